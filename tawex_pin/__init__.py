@@ -1,0 +1,45 @@
+"""tawex_pin: multibody analysis, identification and control of the TAWEx wrist exoskeleton.
+
+Wang & Barry, "Multibody Analysis and Control of a Full-Wrist Exoskeleton for Tremor
+Alleviation", J. Biomech. Eng. (2020), on Pinocchio.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from .exceptions import (  # noqa: E402
+    ClosureError,
+    ControlError,
+    DataError,
+    DependencyError,
+    DynamicsError,
+    EstimationError,
+    IdentificationError,
+    ModelError,
+    ParameterError,
+    PresetError,
+    SimulationError,
+    TawexError,
+    UrdfError,
+)
+from .params import Params, load_preset  # noqa: E402
+
+__all__ = [
+    "ClosureError",
+    "ControlError",
+    "DataError",
+    "DependencyError",
+    "DynamicsError",
+    "EstimationError",
+    "IdentificationError",
+    "ModelError",
+    "ParameterError",
+    "Params",
+    "PresetError",
+    "SimulationError",
+    "TawexError",
+    "UrdfError",
+    "__version__",
+    "load_preset",
+]

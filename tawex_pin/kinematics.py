@@ -1,0 +1,416 @@
+"""Exoskeleton kinematics, loop closure and the input Jacobian (paper Sec. 3.1, Eq. 3, 11-13, 28).
+
+Everything here is batched numpy over leading axes: the exoskeleton chain of Table 1 has six
+revolute joints, so its forward kinematics and LOCAL Jacobian are a few small matrix products;
+doing them for a whole grid at once is what makes the workspace maps fast. The Pinocchio model
+(:mod:`tawex_pin.model`) realises the same chains and the tests check one against the other.
+
+Closure (Eq. 3): for a wrist configuration ``θ_a`` find ``θ_e`` with ``T_E1,E2(θ_e) =
+T_A1,A2(θ_a)`` (with ``E1 = A1``). Residual: the norm of ``[p_E2 - p_A2 (m); log3(R_A2^T R_E2)
+(rad)]``. Newton steps use the ``J_r^{-1}``-corrected rotation Jacobian (quadratic
+convergence). The elbow-raised branch is selected by starting from the authors' zero pose
+(0, 45, -90, 45, 0, 0) deg at ``θ_a = 0`` and continuing from there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .exceptions import ClosureError
+from .params import EXO_JOINT_AXES, ExoParams, Params
+from .rotations import AXIS_ROT, AXIS_VEC, log3, right_jacobian_inv
+from .wrist import wrist_jacobian, wrist_transform
+
+__all__ = [
+    "ELBOW_RAISED_GUESS",
+    "ClosureGrid",
+    "ClosureSolution",
+    "closure_residual",
+    "exo_fk",
+    "exo_jacobian",
+    "exo_joint_frames",
+    "input_jacobian",
+    "solve_closure",
+    "solve_closure_batch",
+    "solve_closure_grid",
+]
+
+#: Initial guess of the elbow-raised branch at θ_a = 0 (authors' joint zero offsets) [rad].
+ELBOW_RAISED_GUESS = np.radians([0.0, 45.0, -90.0, 45.0, 0.0, 0.0])
+
+RESIDUAL_TOL = 1e-12
+"""Newton stops when the closure residual is below this (target of the issue: 1e-10)."""
+SINGULAR_SIGMA = 1e-8
+"""Smallest singular value of the 6x6 exo Jacobian below which a closure counts as singular."""
+
+
+def exo_joint_frames(exo: ExoParams, theta_e: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Poses in E1 of the frames L1..L6 and E2.
+
+    Args:
+        exo: Exoskeleton parameters (Table 1).
+        theta_e: ``(..., 6)`` joint angles [rad].
+
+    Returns:
+        ``(R_L, p_L, R_E2, p_E2)`` with ``R_L (..., 6, 3, 3)``, ``p_L (..., 6, 3)`` [m].
+    """
+    theta_e = np.asarray(theta_e, dtype=float)
+    shape = theta_e.shape[:-1]
+    R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
+    p = np.zeros((*shape, 3))
+    Rs, ps = [], []
+    for i in range(6):
+        p = p + R @ exo.translations[i]
+        R = (R @ exo.rotations[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
+        Rs.append(R)
+        ps.append(p)
+    p_e2 = p + R @ exo.d_7
+    R_e2 = R @ exo.R_7
+    return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R_e2, p_e2
+
+
+def exo_fk(exo: ExoParams, theta_e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pose ``(R, p)`` of E2 in E1, ``T_E1,E2(θ_e)`` of Table 1."""
+    _, _, R, p = exo_joint_frames(exo, theta_e)
+    return R, p
+
+
+def _exo_jacobian_from_frames(R_L, p_L, R_e2, p_e2) -> np.ndarray:
+    axes = np.stack([R_L[..., i, :, :] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)],
+                    axis=-2)  # (..., 6, 3) in E1
+    v = np.cross(axes, p_e2[..., None, :] - p_L)
+    Rt = np.swapaxes(R_e2, -1, -2)
+    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
+    w_loc = np.einsum("...ij,...kj->...ik", Rt, axes)
+    return np.concatenate([v_loc, w_loc], axis=-2)
+
+
+def exo_jacobian(exo: ExoParams, theta_e: np.ndarray) -> np.ndarray:
+    """LOCAL Jacobian of E2 relative to E1, ``(..., 6, 6)``: ``[v; ω]`` of E2 in E2 per ``θ̇_e``.
+
+    Up to the frame choice this is ``J_λ,e,s`` of Eq. 11 (the E2 = A2 fixture rows).
+    """
+    return _exo_jacobian_from_frames(*exo_joint_frames(exo, theta_e))
+
+
+def input_jacobian(exo: ExoParams, theta_e: np.ndarray, J_w: np.ndarray) -> np.ndarray:
+    """The 2x2 input Jacobian ``J_eps_u = ∂θ_e,(1,2) / ∂θ_a`` along the closure (Eq. 12-13, 28).
+
+    From the fixture ``E2 = A2``: ``J_e(θ_e) θ̇_e = J_w θ̇_a`` (both LOCAL twists of the same
+    frame), so ``θ̇_e = J_e^{-1} J_w θ̇_a`` and ``J_eps_u`` is its first two rows. ``J_eps_u^T``
+    maps the actuator torques to generalised wrist torques (Eq. 28, 30).
+
+    Args:
+        exo: Exoskeleton parameters.
+        theta_e: ``(..., 6)`` closed exoskeleton configuration [rad].
+        J_w: ``(..., 6, 2)`` LOCAL twist Jacobian of A2 per wrist coordinate (true:
+            :func:`~tawex_pin.wrist.wrist_jacobian`; estimated: from the identification).
+
+    Raises:
+        ClosureError: if the exoskeleton Jacobian is singular.
+    """
+    J_e = exo_jacobian(exo, theta_e)
+    return _solve_rows(J_e, J_w, theta_e)[..., :2, :]
+
+
+def _solve_rows(J_e: np.ndarray, J_w: np.ndarray, where: object) -> np.ndarray:
+    s = np.linalg.svd(J_e, compute_uv=False)
+    if np.any(s[..., -1] < SINGULAR_SIGMA * np.maximum(s[..., 0], 1e-300)):
+        raise ClosureError(
+            f"exoskeleton Jacobian is singular (sigma_min/sigma_max = "
+            f"{float(np.min(s[..., -1] / s[..., 0])):.3g})", theta_a=where, reason="singular")
+    return np.linalg.solve(J_e, J_w)
+
+
+def _residual_vec(exo: ExoParams, R_t, p_t, theta_e):
+    R_L, p_L, R_c, p_c = exo_joint_frames(exo, theta_e)
+    phi = log3(np.swapaxes(R_t, -1, -2) @ R_c)
+    dp = p_c - p_t
+    return np.concatenate([dp, phi], axis=-1), (R_L, p_L, R_c, p_c), phi
+
+
+def closure_residual(params: Params, theta_a: np.ndarray, theta_e: np.ndarray) -> np.ndarray:
+    """Norm of the closure error ``[p_E2 - p_A2; log3(R_A2^T R_E2)]`` (m and rad), batched."""
+    R_t, p_t = wrist_transform(params.wrist, theta_a)
+    e, *_ = _residual_vec(params.exo, R_t, p_t, theta_e)
+    return np.linalg.norm(e, axis=-1)
+
+
+def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
+            tol: float = RESIDUAL_TOL, damping: float = 0.0):
+    """Batched Newton on the closure; returns (theta_e, residual, converged, J_e)."""
+    exo = params.exo
+    R_t, p_t = wrist_transform(params.wrist, theta_a)
+    th = np.array(theta_e, dtype=float, copy=True)
+    e, frames, phi = _residual_vec(exo, R_t, p_t, th)
+    res = np.linalg.norm(e, axis=-1)
+    for _ in range(max_iter):
+        active = res > tol
+        if not np.any(active):
+            break
+        J = _exo_jacobian_from_frames(*frames)  # LOCAL at E2
+        R_c = frames[2]
+        A = np.concatenate([R_c @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
+                           axis=-2)
+        if damping > 0:
+            At = np.swapaxes(A, -1, -2)
+            H = At @ A + damping * np.eye(6)
+            step = -np.linalg.solve(H, (At @ e[..., None]))[..., 0]
+        else:
+            try:
+                step = -np.linalg.solve(A, e[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                step = -np.linalg.lstsq(A.reshape(6, 6), e.reshape(6), rcond=None)[0].reshape(
+                    e.shape) if A.ndim == 2 else np.zeros_like(e)
+        step = np.where(active[..., None], step, 0.0)
+        # limit the step so a bad start cannot jump branches
+        nrm = np.linalg.norm(step, axis=-1, keepdims=True)
+        step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
+        th = th + step
+        e, frames, phi = _residual_vec(exo, R_t, p_t, th)
+        res = np.linalg.norm(e, axis=-1)
+    J = _exo_jacobian_from_frames(*frames)
+    return th, res, res <= tol * 100, J
+
+
+@dataclass(frozen=True)
+class ClosureSolution:
+    """A closed configuration of the assembly at one wrist configuration."""
+
+    theta_a: np.ndarray
+    """Wrist configuration [RUD, FE] [rad]."""
+    theta_e: np.ndarray
+    """Exoskeleton joint angles 1..6 [rad] (elbow-raised branch)."""
+    residual: float
+    """Closure residual norm (m and rad), below 1e-10 on success."""
+    J_e: np.ndarray = field(repr=False)
+    """6x6 LOCAL exo Jacobian at E2."""
+    J_w: np.ndarray = field(repr=False)
+    """6x2 LOCAL wrist Jacobian at A2."""
+
+    @property
+    def dtheta_e_dtheta_a(self) -> np.ndarray:
+        """Full 6x2 ``∂θ_e/∂θ_a`` along the closure (Eq. 12-13)."""
+        return np.linalg.solve(self.J_e, self.J_w)
+
+    @property
+    def J_eps_u(self) -> np.ndarray:
+        """2x2 input Jacobian (rows actuated joints 1, 2; columns RUD, FE)."""
+        return self.dtheta_e_dtheta_a[:2]
+
+
+def _elbow_raised(params: Params, theta_e: np.ndarray) -> np.ndarray:
+    _, p_L, _, _ = exo_joint_frames(params.exo, theta_e)
+    return p_L[..., 2, 2] > 0.0  # origin of L3 above E1 (dorsal side)
+
+
+def _seed(params: Params) -> np.ndarray:
+    th, res, ok, _ = _newton(params, np.zeros(2), ELBOW_RAISED_GUESS, max_iter=60,
+                             damping=1e-6)
+    if not ok:
+        th, res, ok, _ = _newton(params, np.zeros(2), th, max_iter=60, damping=1e-3)
+    if not ok:
+        raise ClosureError(
+            f"no closure at the neutral wrist pose (residual {float(res):.3g}): the "
+            "exoskeleton cannot reach the hand IMU with these parameters",
+            theta_a=np.zeros(2), residual=float(res), reason="unreachable")
+    if not _elbow_raised(params, th):
+        raise ClosureError("the closure at the neutral pose is not on the elbow-raised branch",
+                           theta_a=np.zeros(2), residual=float(res), reason="not_converged")
+    return th
+
+
+def _check_singular(J_e: np.ndarray, theta_a: np.ndarray, res: float) -> None:
+    s = np.linalg.svd(J_e, compute_uv=False)
+    if s[-1] < SINGULAR_SIGMA * s[0]:
+        raise ClosureError(
+            f"closure at theta_a = {np.degrees(theta_a).round(3).tolist()} deg is singular "
+            f"(sigma_min/sigma_max of the exo Jacobian = {s[-1] / s[0]:.3g})",
+            theta_a=theta_a, residual=res, reason="singular")
+
+
+def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | None = None,
+                  max_step: float = math.radians(5.0)) -> ClosureSolution:
+    """Solve the loop closure at one wrist configuration (Eq. 3).
+
+    Without ``theta_e0`` the solution is continued from the neutral pose along a straight line
+    in ``θ_a`` (steps of at most ``max_step``), which keeps it on the elbow-raised branch.
+
+    Args:
+        params: Parameters (exoskeleton and wrist are used).
+        theta_a: [RUD, FE] [rad].
+        theta_e0: Optional initial guess [rad] close to the solution (e.g. the previous step).
+        max_step: Continuation step [rad].
+
+    Raises:
+        ClosureError: ``reason="unreachable"`` when Newton cannot close the chain (the residual
+            and the point are attached), ``"singular"`` when the exo Jacobian is singular there.
+    """
+    theta_a = np.asarray(theta_a, dtype=float)
+    if theta_a.shape != (2,) or not np.all(np.isfinite(theta_a)):
+        raise ClosureError(f"theta_a must be 2 finite numbers [rad], got {theta_a!r}",
+                           theta_a=theta_a, reason="not_converged")
+    if theta_e0 is not None:
+        th, res, ok, J = _newton(params, theta_a, np.asarray(theta_e0, float), max_iter=20)
+        if ok and float(res) <= 1e-10:
+            _check_singular(J, theta_a, float(res))
+            return ClosureSolution(theta_a, th, float(res), J, wrist_jacobian(params.wrist,
+                                                                              theta_a))
+    th = _seed(params)
+    n = max(1, math.ceil(float(np.max(np.abs(theta_a))) / max_step))
+    res = 0.0
+    for k in range(1, n + 1):
+        ta = theta_a * (k / n)
+        th_prev = th
+        th, res_a, ok, J = _newton(params, ta, th, max_iter=25)
+        res = float(res_a)
+        if not ok or res > 1e-10:
+            raise ClosureError(
+                f"no closure at theta_a = {np.degrees(ta).round(3).tolist()} deg "
+                f"(residual {res:.3g} after Newton): out of the exoskeleton's reach",
+                theta_a=ta, residual=res, reason="unreachable")
+        if np.max(np.abs(th - th_prev)) > 1.0:
+            raise ClosureError(
+                f"closure jumped branch near theta_a = {np.degrees(ta).round(3).tolist()} deg",
+                theta_a=ta, residual=res, reason="singular")
+    _check_singular(J, theta_a, res)
+    return ClosureSolution(theta_a, th, res, J, wrist_jacobian(params.wrist, theta_a))
+
+
+def solve_closure_batch(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray,
+                        max_iter: int = 25) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Newton from given guesses for many points at once.
+
+    Returns:
+        ``(theta_e, residual, converged)`` with shapes ``(N, 6), (N,), (N,)``. Points that do
+        not converge are flagged, not raised: the caller decides.
+    """
+    th, res, ok, _ = _newton(params, np.asarray(theta_a, float), np.asarray(theta_e0, float),
+                             max_iter=max_iter)
+    return th, res, ok & (res <= 1e-10)
+
+
+@dataclass(frozen=True)
+class ClosureGrid:
+    """Closure solutions on a RUD x FE grid (arrays indexed ``[i_fe, j_rud]``)."""
+
+    rud: np.ndarray
+    """RUD values [rad] (columns)."""
+    fe: np.ndarray
+    """FE values [rad] (rows)."""
+    theta_e: np.ndarray
+    """``(n_fe, n_rud, 6)`` joint angles [rad]; NaN where ``valid`` is False."""
+    residual: np.ndarray
+    """``(n_fe, n_rud)`` closure residual norms."""
+    valid: np.ndarray
+    """``(n_fe, n_rud)`` True where the closure converged (< 1e-10) and is not singular."""
+    J_eps_u: np.ndarray
+    """``(n_fe, n_rud, 2, 2)`` input Jacobian; NaN where not valid."""
+
+
+def _nearest(values: np.ndarray, x: float) -> int:
+    return int(np.argmin(np.abs(values - x)))
+
+
+def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
+                       max_step: float = math.radians(2.0)) -> ClosureGrid:
+    """Solve the closure over a grid by continuation (vectorised).
+
+    Seeds at the neutral pose, follows the FE line through the grid column nearest RUD = 0
+    (one point at a time), then sweeps that column outwards over RUD with all FE rows solved at
+    once. Each step uses a first-order predictor (the 6x2 ``∂θ_e/∂θ_a``) and Newton. Points that
+    fail (out of reach, singular) are marked invalid and the sweep continues from the last
+    valid neighbour, so one bad point does not end the map.
+
+    Args:
+        params: Parameters.
+        rud: 1-D increasing RUD values [rad].
+        fe: 1-D increasing FE values [rad].
+        max_step: Largest continuation step [rad]; larger grid steps are subdivided.
+    """
+    rud = np.asarray(rud, float)
+    fe = np.asarray(fe, float)
+    n_fe, n_rud = fe.size, rud.size
+    TH = np.full((n_fe, n_rud, 6), np.nan)
+    RES = np.full((n_fe, n_rud), np.inf)
+    OK = np.zeros((n_fe, n_rud), bool)
+    j0 = _nearest(rud, 0.0)
+    i0 = _nearest(fe, 0.0)
+    sol0 = solve_closure(params, np.array([rud[j0], fe[i0]]))
+    TH[i0, j0], RES[i0, j0], OK[i0, j0] = sol0.theta_e, sol0.residual, True
+
+    def march(ta_from, ta_to, th_from):
+        """Continue a batch of solutions from ta_from to ta_to (…,2) in substeps."""
+        n = max(1, math.ceil(float(np.max(np.abs(ta_to - ta_from))) / max_step))
+        th = th_from
+        ok = np.ones(th.shape[:-1], bool)
+        res = np.zeros(th.shape[:-1])
+        for k in range(1, n + 1):
+            ta0 = ta_from + (ta_to - ta_from) * ((k - 1) / n)
+            ta1 = ta_from + (ta_to - ta_from) * (k / n)
+            J_e = exo_jacobian(params.exo, th)
+            J_w = wrist_jacobian(params.wrist, ta0)
+            try:
+                dth = np.linalg.solve(J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                dth = np.zeros_like(th)
+            dth = np.where(np.isfinite(dth), dth, 0.0)
+            th, res, ok_k, J = _newton(params, ta1, th + dth, max_iter=8)
+            ok &= ok_k & (res <= 1e-10)
+        return th, res, ok, J
+
+    def sweep(axis_vals, start, ta_at, th_index):
+        """Continue outward from index ``start`` along one grid axis, both directions.
+
+        ``ta_at(k)`` gives the (m, 2) wrist configurations of line k; ``th_index(k)`` the
+        (rows) index tuple into TH/OK/RES for line k.
+        """
+        for direction in (1, -1):
+            last = np.full(ta_at(start).shape[0], start)
+            k = start
+            while 0 <= k + direction < axis_vals.size:
+                nxt = k + direction
+                rows = np.arange(last.size)
+                src_ok = np.array([OK[th_index(int(last[r]))][r] for r in rows])
+                idx = rows[src_ok]
+                if idx.size == 0:
+                    break
+                src = np.stack([TH[th_index(int(last[r]))][r] for r in idx])
+                ta_from = np.stack([ta_at(int(last[r]))[r] for r in idx])
+                th, res, ok, _ = march(ta_from, ta_at(nxt)[idx], src)
+                RES[th_index(nxt)][idx] = res
+                cur_th = TH[th_index(nxt)]
+                cur_ok = OK[th_index(nxt)]
+                cur_th[idx[ok]] = th[ok]
+                cur_ok[idx[ok]] = True
+                TH[th_index(nxt)] = cur_th
+                OK[th_index(nxt)] = cur_ok
+                last[idx[ok]] = nxt
+                k = nxt
+
+    # 1) along FE in the column nearest RUD = 0 (a batch of one point)
+    sweep(fe, i0, lambda i: np.array([[rud[j0], fe[i]]]),
+          lambda i: (slice(i, i + 1), j0))
+    # 2) outward over RUD, all FE rows at once
+    sweep(rud, j0, lambda j: np.stack([np.full(n_fe, rud[j]), fe], axis=-1),
+          lambda j: (slice(None), j))
+    # singularity check and Jacobian for the converged points
+    TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
+    J_eps = np.full((n_fe, n_rud, 2, 2), np.nan)
+    if np.any(OK):
+        J_e = exo_jacobian(params.exo, TH[OK])
+        s = np.linalg.svd(J_e, compute_uv=False)
+        nonsing = s[:, -1] >= SINGULAR_SIGMA * s[:, 0]
+        J_w = wrist_jacobian(params.wrist, TA[OK])
+        sol = np.full((J_e.shape[0], 6, 2), np.nan)
+        sol[nonsing] = np.linalg.solve(J_e[nonsing], J_w[nonsing])
+        J_eps[OK] = sol[:, :2, :]
+        okidx = np.argwhere(OK)
+        bad = okidx[~nonsing]
+        OK[bad[:, 0], bad[:, 1]] = False
+    TH[~OK] = np.nan
+    return ClosureGrid(rud=rud, fe=fe, theta_e=TH, residual=RES, valid=OK, J_eps_u=J_eps)

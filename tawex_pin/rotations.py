@@ -1,0 +1,182 @@
+"""Batched SO(3) helpers (arrays of shape ``(..., 3, 3)``), Euler angles and quaternions.
+
+Conventions (``shared/reference/conventions.md``): ``Θ = [θx, θy, θz]`` is the intrinsic z-y-x
+sequence, ``R_Θ = R_z(θz) R_y(θy) R_x(θx)`` (Eq. 4-5). Quaternions in this module are
+``(x, y, z, w)``, Pinocchio's storage order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "euler_zyx_from_matrix",
+    "euler_zyx_rate_matrix",
+    "hat",
+    "log3",
+    "matrix_from_euler_zyx",
+    "matrix_from_quat",
+    "quat_from_matrix",
+    "right_jacobian_inv",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "vee",
+]
+
+
+def _rot(angle: np.ndarray, axis: int) -> np.ndarray:
+    a = np.asarray(angle, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    R = np.zeros((*a.shape, 3, 3))
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R[..., axis, axis] = 1.0
+    R[..., i, i] = c
+    R[..., j, j] = c
+    R[..., i, j] = -s
+    R[..., j, i] = s
+    return R
+
+
+def rot_x(a: np.ndarray | float) -> np.ndarray:
+    """Rotation about x by ``a`` [rad], batched over the shape of ``a``."""
+    return _rot(np.asarray(a), 0)
+
+
+def rot_y(a: np.ndarray | float) -> np.ndarray:
+    """Rotation about y by ``a`` [rad], batched over the shape of ``a``."""
+    return _rot(np.asarray(a), 1)
+
+
+def rot_z(a: np.ndarray | float) -> np.ndarray:
+    """Rotation about z by ``a`` [rad], batched over the shape of ``a``."""
+    return _rot(np.asarray(a), 2)
+
+
+AXIS_ROT = {"x": rot_x, "y": rot_y, "z": rot_z}
+AXIS_VEC = {"x": np.array([1.0, 0, 0]), "y": np.array([0.0, 1, 0]), "z": np.array([0.0, 0, 1])}
+
+
+def hat(w: np.ndarray) -> np.ndarray:
+    """Skew-symmetric matrix ``[w]x`` of ``(..., 3)`` vectors."""
+    w = np.asarray(w, dtype=float)
+    W = np.zeros((*w.shape[:-1], 3, 3))
+    W[..., 0, 1], W[..., 0, 2] = -w[..., 2], w[..., 1]
+    W[..., 1, 0], W[..., 1, 2] = w[..., 2], -w[..., 0]
+    W[..., 2, 0], W[..., 2, 1] = -w[..., 1], w[..., 0]
+    return W
+
+
+def vee(W: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`hat` (antisymmetric part)."""
+    return 0.5 * np.stack(
+        [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def log3(R: np.ndarray) -> np.ndarray:
+    """Rotation vector of ``(..., 3, 3)`` rotations (angle in [0, pi])."""
+    R = np.asarray(R, dtype=float)
+    cos = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) * 0.5, -1.0, 1.0)
+    th = np.arccos(cos)
+    v = vee(R)
+    s = np.sin(th)
+    small = th < 1e-6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.where(small, 1.0 + th**2 / 6.0, th / np.where(small, 1.0, s))
+    out = v * k[..., None]
+    near_pi = th > np.pi - 1e-6
+    if np.any(near_pi):
+        # axis from the symmetric part where sin(th) ~ 0
+        Rp = R[near_pi]
+        B = (Rp + np.swapaxes(Rp, -1, -2)) * 0.5 - np.eye(3) * cos[near_pi][:, None, None]
+        idx = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
+        ax = B[np.arange(len(idx)), idx]
+        ax = ax / np.linalg.norm(ax, axis=-1, keepdims=True)
+        sign = np.sign(np.sum(ax * v[near_pi], axis=-1))
+        sign[sign == 0] = 1.0
+        out[near_pi] = ax * (th[near_pi] * sign)[:, None]
+    return out
+
+
+def right_jacobian_inv(phi: np.ndarray) -> np.ndarray:
+    """Inverse right Jacobian of SO(3): ``d log3(R0 Exp(δ)) / dδ`` at ``log3(R0) = phi``."""
+    phi = np.asarray(phi, dtype=float)
+    th = np.linalg.norm(phi, axis=-1)
+    P = hat(phi)
+    small = th < 1e-5
+    ths = np.where(small, 1.0, th)
+    coef = np.where(
+        small,
+        1.0 / 12.0 + th**2 / 720.0,
+        1.0 / ths**2 - (1.0 + np.cos(ths)) / (2.0 * ths * np.sin(ths)),
+    )
+    return np.eye(3) + 0.5 * P + coef[..., None, None] * (P @ P)
+
+
+def matrix_from_euler_zyx(theta: np.ndarray) -> np.ndarray:
+    """``R_Θ = R_z(θz) R_y(θy) R_x(θx)`` for ``Θ = (..., [θx, θy, θz])`` (Eq. 4)."""
+    theta = np.asarray(theta, dtype=float)
+    return rot_z(theta[..., 2]) @ rot_y(theta[..., 1]) @ rot_x(theta[..., 0])
+
+
+def euler_zyx_from_matrix(R: np.ndarray) -> np.ndarray:
+    """``Θ = [θx, θy, θz]`` of the intrinsic z-y-x sequence (θy in [-pi/2, pi/2])."""
+    R = np.asarray(R, dtype=float)
+    tx = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    ty = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
+    tz = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    return np.stack([tx, ty, tz], axis=-1)
+
+
+def euler_zyx_rate_matrix(theta: np.ndarray) -> np.ndarray:
+    """``E(Θ)`` with body angular velocity ``ω = E(Θ) Θ̇`` (ω in the rotated frame).
+
+    For ``R = R_z R_y R_x``: ``ω_body = e_x θ̇x + R_x^T e_y θ̇y + R_x^T R_y^T e_z θ̇z``.
+    """
+    theta = np.asarray(theta, dtype=float)
+    cx, sx = np.cos(theta[..., 0]), np.sin(theta[..., 0])
+    cy, sy = np.cos(theta[..., 1]), np.sin(theta[..., 1])
+    E = np.zeros((*theta.shape[:-1], 3, 3))
+    E[..., 0, 0] = 1.0
+    E[..., 0, 2] = -sy
+    E[..., 1, 1] = cx
+    E[..., 1, 2] = sx * cy
+    E[..., 2, 1] = -sx
+    E[..., 2, 2] = cx * cy
+    return E
+
+
+def quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion ``(x, y, z, w)`` with ``w >= 0`` of ``(..., 3, 3)`` rotations."""
+    R = np.asarray(R, dtype=float)
+    tr = np.trace(R, axis1=-2, axis2=-1)
+    q = np.empty((*R.shape[:-2], 4))
+    w = np.sqrt(np.maximum(0.0, 1.0 + tr)) * 0.5
+    x = np.sqrt(np.maximum(0.0, 1.0 + R[..., 0, 0] - R[..., 1, 1] - R[..., 2, 2])) * 0.5
+    y = np.sqrt(np.maximum(0.0, 1.0 - R[..., 0, 0] + R[..., 1, 1] - R[..., 2, 2])) * 0.5
+    z = np.sqrt(np.maximum(0.0, 1.0 - R[..., 0, 0] - R[..., 1, 1] + R[..., 2, 2])) * 0.5
+    q[..., 0] = np.copysign(x, R[..., 2, 1] - R[..., 1, 2])
+    q[..., 1] = np.copysign(y, R[..., 0, 2] - R[..., 2, 0])
+    q[..., 2] = np.copysign(z, R[..., 1, 0] - R[..., 0, 1])
+    q[..., 3] = w
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def matrix_from_quat(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix of unit quaternions ``(x, y, z, w)``."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    R = np.empty((*q.shape[:-1], 3, 3))
+    R[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    R[..., 0, 1] = 2 * (x * y - z * w)
+    R[..., 0, 2] = 2 * (x * z + y * w)
+    R[..., 1, 0] = 2 * (x * y + z * w)
+    R[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    R[..., 1, 2] = 2 * (y * z - x * w)
+    R[..., 2, 0] = 2 * (x * z - y * w)
+    R[..., 2, 1] = 2 * (y * z + x * w)
+    R[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return R

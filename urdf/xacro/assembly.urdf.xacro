@@ -1,0 +1,25 @@
+<?xml version="1.0"?>
+<!-- Forearm-TAWEx assembly of tawex_pin: two floating-base subsystems (paper Sec. 3.1) under
+     one world link. The fixtures E1 = A1 and E2 = A2 (Eq. 3) and the optional forearm hold
+     (world = A1) are loop closures and live in the closure side file, not in this tree. -->
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="tawex_assembly">
+  <xacro:arg name="params" default="params.yaml"/>
+  <xacro:property name="params" value="$(arg params)"/>
+  <xacro:include filename="macros.xacro"/>
+  <xacro:include filename="forearm.xacro"/>
+  <xacro:include filename="exo.xacro"/>
+  <xacro:property name="P" value="${xacro.load_yaml(params)}"/>
+  <link name="world"/>
+  <joint name="forearm_base" type="floating">
+    <parent link="world"/>
+    <child link="forearm"/>
+    <origin xyz="${P['base']['forearm']['xyz']}" rpy="${P['base']['forearm']['rpy']}"/>
+  </joint>
+  <xacro:tawex_forearm P="${P}"/>
+  <joint name="exo_base_joint" type="floating">
+    <parent link="world"/>
+    <child link="exo_base"/>
+    <origin xyz="${P['base']['exo']['xyz']}" rpy="${P['base']['exo']['rpy']}"/>
+  </joint>
+  <xacro:tawex_exo P="${P}"/>
+</robot>

@@ -1,0 +1,10 @@
+<?xml version="1.0"?>
+<!-- Exoskeleton subsystem alone (root: exo_base = E1); load with a free-flyer root joint. -->
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="tawex_exo">
+  <xacro:arg name="params" default="params.yaml"/>
+  <xacro:property name="params" value="$(arg params)"/>
+  <xacro:include filename="macros.xacro"/>
+  <xacro:include filename="exo.xacro"/>
+  <xacro:property name="P" value="${xacro.load_yaml(params)}"/>
+  <xacro:tawex_exo P="${P}"/>
+</robot>

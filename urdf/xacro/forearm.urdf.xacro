@@ -1,0 +1,10 @@
+<?xml version="1.0"?>
+<!-- Forearm subsystem alone (root: forearm = A1); load with a free-flyer root joint. -->
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="tawex_forearm">
+  <xacro:arg name="params" default="params.yaml"/>
+  <xacro:property name="params" value="$(arg params)"/>
+  <xacro:include filename="macros.xacro"/>
+  <xacro:include filename="forearm.xacro"/>
+  <xacro:property name="P" value="${xacro.load_yaml(params)}"/>
+  <xacro:tawex_forearm P="${P}"/>
+</robot>
