@@ -1,0 +1,260 @@
+"""The model object: Pinocchio model + data, loop-closure constraint models, frame ids, parameters.
+
+How the paper's two floating bases map onto Pinocchio (Sec. 3.1-3.2): the assembly URDF has a
+``world`` link with two ``floating`` joints, parsed by Pinocchio as free-flyers:
+
+====================  ==========================================
+block                 paper
+====================  ==========================================
+forearm base (A1)     ``ρ_a, ξ_a`` / ``δ̇_a`` (Eq. 1, 6b)
+wrist joints (4)      ``S θ_a`` (Eq. 33), ``θ_a`` = [RUD, FE]
+exo base (E1)         ``ρ_e, ξ_e`` / ``δ̇_e`` (Eq. 1, 7b)
+exo joints 1..6       ``θ_e``
+====================  ==========================================
+
+Pinocchio orders the joints itself (the exo subtree comes first today); the index slices are
+read from the parsed model by joint name and stored on the model object (``q_forearm``,
+``v_wrist``, ...), never hard-coded.
+
+Free-flyer configurations are ``[x, y, z, qx, qy, qz, qw]`` (Pinocchio order) and velocities
+LOCAL ``[v; ω]`` in the base frame (the paper's ``ω`` is also in the base frame, Eq. 1; its
+``ρ̇`` is in G, a difference of a rotation only). The quaternion kinematics of Eq. 6b/7b are
+Pinocchio's ``integrate`` on the free-flyer.
+
+The four wrist joints carry the constant linear coupling ``q_w = S θ_a``; the *reduced*
+velocity is ``v_r = [δ̇_a (6), θ̇_a (2), δ̇_e (6), θ̇_e (6)]`` (20) with ``v = P v_r``
+(:attr:`TawexModel.P`). The fixtures E1 = A1 and E2 = A2 (Eq. 3, 10) are
+``pin.RigidConstraintModel(CONTACT_6D, LOCAL)``; a third one holds A1 to the world as in the
+authors' simulations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import yaml
+
+from .exceptions import ModelError
+from .params import Params, load_preset
+from .urdf import CLOSURE_FORMAT, EXO_JOINT_NAMES, WRIST_JOINT_NAMES, closure_spec, render
+
+__all__ = ["FRAME_NAMES", "TawexModel", "build_model", "load_closure_file"]
+
+FRAME_NAMES = ("A1", "A2", "E1", "E2", "L1", "L2", "L3", "L4", "L5", "L6")
+
+NQ, NV, NR = 24, 22, 20
+#: reduced velocity blocks (paper order: q_a then q_e)
+R_FOREARM, R_WRIST, R_EXO_BASE, R_EXO = slice(0, 6), slice(6, 8), slice(8, 14), slice(14, 20)
+
+
+def load_closure_file(path: str | Path) -> dict[str, Any]:
+    """Read and check a closure side file (format ``tawex-closures/1``).
+
+    Raises:
+        ModelError: for a missing file, another format, or missing keys.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(f"closure side file {p} not found")
+    spec = yaml.safe_load(p.read_text())
+    if not isinstance(spec, dict) or spec.get("format") != CLOSURE_FORMAT:
+        raise ModelError(f"{p}: not a {CLOSURE_FORMAT} file")
+    for key in ("closures", "couplings"):
+        if key not in spec:
+            raise ModelError(f"{p}: missing {key!r}")
+    return spec
+
+
+def _se3(entry: dict[str, Any]) -> pin.SE3:
+    return pin.SE3(pin.rpy.rpyToMatrix(np.asarray(entry["rpy"], float)),
+                   np.asarray(entry["xyz"], float))
+
+
+@dataclass(eq=False)
+class TawexModel:
+    """Everything built once for one parameter set; algorithms are functions taking it.
+
+    Attributes are read-only by convention; ``data`` is the scratch Pinocchio data the
+    functions of this package use (one model object per thread).
+    """
+
+    params: Params
+    """The parameters the model was built from."""
+    model: pin.Model
+    """Pinocchio model of the assembly (nq = 24, nv = 22), gravity and damping set."""
+    data: pin.Data
+    """Scratch data for ``model``."""
+    urdf: str = field(repr=False)
+    """The assembly URDF the model was parsed from."""
+    closures: dict[str, Any] = field(repr=False)
+    """The closure side-file content used (format ``tawex-closures/1``)."""
+    constraint_models: dict[str, pin.RigidConstraintModel] = field(repr=False)
+    """6D LOCAL constraint models by closure name (fixture_base, fixture_end, forearm_hold)."""
+    frame_ids: dict[str, int]
+    """Frame ids of A1, A2, E1, E2, L1..L6 (and ``world``)."""
+    S: np.ndarray = field(repr=False)
+    """4x2 wrist coupling of Eq. 33 (``q_w = S θ_a``)."""
+    P: np.ndarray = field(repr=False)
+    """22x20 map from reduced to full velocities (``v = P v_r``)."""
+    damping_reduced: np.ndarray = field(repr=False)
+    """Viscous damping per reduced coordinate (20) [SI]."""
+    q_forearm: slice = field(repr=False)
+    """Configuration indices of the forearm free-flyer (7: xyz, quaternion x,y,z,w)."""
+    v_forearm: slice = field(repr=False)
+    """Velocity indices of the forearm free-flyer (6: LOCAL v, ω)."""
+    q_wrist: slice = field(repr=False)
+    """Configuration indices of the four wrist joints."""
+    v_wrist: slice = field(repr=False)
+    """Velocity indices of the four wrist joints."""
+    q_exo_base: slice = field(repr=False)
+    """Configuration indices of the exo free-flyer."""
+    v_exo_base: slice = field(repr=False)
+    """Velocity indices of the exo free-flyer."""
+    q_exo: slice = field(repr=False)
+    """Configuration indices of exo joints 1..6."""
+    v_exo: slice = field(repr=False)
+    """Velocity indices of exo joints 1..6."""
+
+    # -- constraint sets ------------------------------------------------------------------
+    def constraint_names(self, hold_forearm: bool = False) -> list[str]:
+        """Names of the active closures: the two fixtures, plus the forearm hold."""
+        names = ["fixture_base", "fixture_end"]
+        if hold_forearm:
+            names.append("forearm_hold")
+        return names
+
+    def constraint_set(self, hold_forearm: bool = False, baumgarte: float | None = None
+                       ) -> tuple[pin.StdVec_RigidConstraintModel,
+                                  pin.StdVec_RigidConstraintData]:
+        """Fresh copies of the active constraint models and their own datas.
+
+        Args:
+            hold_forearm: Add the third constraint (world to A1).
+            baumgarte: Stabilisation factor α [1/s]: Kp = α², Kd = 2α (critically damped);
+                default ``params.dynamics.baumgarte``; 0 disables.
+        """
+        alpha = self.params.dynamics.baumgarte if baumgarte is None else float(baumgarte)
+        cms = pin.StdVec_RigidConstraintModel()
+        cds = pin.StdVec_RigidConstraintData()
+        for name in self.constraint_names(hold_forearm):
+            src = self.constraint_models[name]
+            cm = pin.RigidConstraintModel(src.type, self.model, src.joint1_id,
+                                          src.joint1_placement, src.joint2_id,
+                                          src.joint2_placement, src.reference_frame)
+            cm.name = name
+            cm.setBaumgarteCorrectorParameters(
+                pin.BaumgarteCorrectorParameters(alpha**2, 2.0 * alpha))
+            cms.append(cm)
+            cds.append(cm.createData())
+        return cms, cds
+
+    # -- configurations -------------------------------------------------------------------
+    def q_from(self, theta_a: np.ndarray, theta_e: np.ndarray,
+               base: pin.SE3 | None = None) -> np.ndarray:
+        """Full configuration with both bases at ``base`` (E1 = A1) [SI, quaternion x,y,z,w]."""
+        base = pin.SE3.Identity() if base is None else base
+        q = np.zeros(NQ)
+        ff = pin.SE3ToXYZQUAT(base)
+        q[self.q_forearm] = ff
+        q[self.q_exo_base] = ff
+        q[self.q_wrist] = self.S @ np.asarray(theta_a, float)
+        q[self.q_exo] = np.asarray(theta_e, float)
+        return q
+
+    def theta_a_of(self, q: np.ndarray) -> np.ndarray:
+        """Wrist coordinates ``θ_a`` recovered from the four wrist joints (least squares)."""
+        return np.linalg.lstsq(self.S, np.asarray(q)[self.q_wrist], rcond=None)[0]
+
+    def v_from_reduced(self, v_r: np.ndarray) -> np.ndarray:
+        """Full velocity ``P v_r``."""
+        return self.P @ np.asarray(v_r, float)
+
+    def frame_placement(self, q: np.ndarray, name: str) -> pin.SE3:
+        """World placement of a named frame at ``q`` (uses the scratch data)."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self.frame_ids[name]].copy()
+
+
+def _coupling_matrix(spec: dict[str, Any]) -> np.ndarray:
+    (c,) = [c for c in spec["couplings"] if c["name"] == "wrist"]
+    if list(c["joints"]) != list(WRIST_JOINT_NAMES):
+        raise ModelError(f"wrist coupling joints {c['joints']} != {list(WRIST_JOINT_NAMES)}")
+    S = np.asarray(c["matrix"], float)
+    if S.shape != (4, 2) or np.linalg.matrix_rank(S) != 2:
+        raise ModelError(f"wrist coupling matrix must be 4x2 of rank 2, got {S.tolist()}")
+    return S
+
+
+def build_model(params: Params | str | None = None, closures: dict[str, Any] | None = None
+                ) -> TawexModel:
+    """Build the model object from parameters (or a preset name; default ``paper``).
+
+    The URDF is rendered with xacro in memory and parsed by Pinocchio; the closures come from
+    ``closures`` (a side-file dict, e.g. from :func:`load_closure_file`) or are generated from
+    the same parameters.
+
+    Raises:
+        ModelError: if the URDF or the closure spec does not fit the expected structure.
+    """
+    if params is None or isinstance(params, str):
+        params = load_preset(params or "paper")
+    if params.inertia is None:
+        raise ModelError("params.inertia is missing: the model needs mass properties")
+    text = render(params, "assembly")
+    model = pin.buildModelFromXML(text)
+    if model.nq != NQ or model.nv != NV:
+        raise ModelError(f"assembly model has nq={model.nq}, nv={model.nv}; expected 24, 22")
+    sl = {}
+    for key, names in (("forearm", ["forearm_base"]), ("wrist", list(WRIST_JOINT_NAMES)),
+                       ("exo_base", ["exo_base_joint"]), ("exo", list(EXO_JOINT_NAMES))):
+        if not all(model.existJointName(n) for n in names):
+            raise ModelError(f"joints {names} missing from the URDF")
+        ids = [model.getJointId(n) for n in names]
+        jq = [model.joints[i].idx_q for i in ids]
+        jv = [model.joints[i].idx_v for i in ids]
+        nq = sum(model.joints[i].nq for i in ids)
+        nv = sum(model.joints[i].nv for i in ids)
+        if jq != sorted(jq) or jq[-1] + model.joints[ids[-1]].nq - jq[0] != nq:
+            raise ModelError(f"joints {names} are not contiguous in the Pinocchio model")
+        sl[key] = (slice(jq[0], jq[0] + nq), slice(jv[0], jv[0] + nv))
+    model.gravity.linear = np.array([0.0, 0.0, -params.dynamics.gravity])
+    spec = closures if closures is not None else closure_spec(params)
+    S = _coupling_matrix(spec)
+    frame_ids = {}
+    for name in (*FRAME_NAMES, "world"):
+        fid = model.getFrameId(name)
+        if fid >= model.nframes:
+            raise ModelError(f"frame {name!r} missing from the URDF")
+        frame_ids[name] = fid
+    cmodels: dict[str, pin.RigidConstraintModel] = {}
+    for c in spec["closures"]:
+        if c["type"] != "weld6d":
+            raise ModelError(f"closure {c['name']!r}: unsupported type {c['type']!r}")
+        f1, f2 = model.frames[frame_ids[c["frame1"]]], model.frames[frame_ids[c["frame2"]]]
+        cm = pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_6D, model,
+            f1.parentJoint, f1.placement * _se3(c["placement1"]),
+            f2.parentJoint, f2.placement * _se3(c["placement2"]),
+            pin.ReferenceFrame.LOCAL)
+        cm.name = c["name"]
+        cmodels[c["name"]] = cm
+    P = np.zeros((NV, NR))
+    P[sl["forearm"][1], R_FOREARM] = np.eye(6)
+    P[sl["wrist"][1], R_WRIST] = S
+    P[sl["exo_base"][1], R_EXO_BASE] = np.eye(6)
+    P[sl["exo"][1], R_EXO] = np.eye(6)
+    dyn = params.dynamics
+    damping = np.concatenate([np.full(6, dyn.damping_base), np.full(2, dyn.damping_wrist),
+                              np.full(6, dyn.damping_base), np.full(6, dyn.damping_exo)])
+    model.damping[:] = 0.0  # damping is applied on reduced coordinates by the dynamics
+    return TawexModel(params=params, model=model, data=model.createData(), urdf=text,
+                      closures=spec, constraint_models=cmodels, frame_ids=frame_ids, S=S, P=P,
+                      damping_reduced=damping,
+                      q_forearm=sl["forearm"][0], v_forearm=sl["forearm"][1],
+                      q_wrist=sl["wrist"][0], v_wrist=sl["wrist"][1],
+                      q_exo_base=sl["exo_base"][0], v_exo_base=sl["exo_base"][1],
+                      q_exo=sl["exo"][0], v_exo=sl["exo"][1])
