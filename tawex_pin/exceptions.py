@@ -33,7 +33,7 @@ class ClosureError(TawexError):
     Attributes:
         theta_a: The wrist configuration [RUD, FE] in rad where it failed.
         residual: The closure residual norm reached (m and rad mixed, ``||log6||``).
-        reason: ``"unreachable"``, ``"singular"`` or ``"not_converged"``.
+        reason: ``"unreachable"``, ``"singular"``, ``"joint_limit"`` or ``"not_converged"``.
     """
 
     def __init__(self, message: str, theta_a: object = None, residual: float = float("nan"),

@@ -36,6 +36,7 @@ __all__ = [
     "solve_closure",
     "solve_closure_batch",
     "solve_closure_grid",
+    "wrap_angles",
 ]
 
 #: Initial guess of the elbow-raised branch at θ_a = 0 (authors' joint zero offsets) [rad].
@@ -177,6 +178,33 @@ def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: 
     return th, res, res <= tol * 100, J
 
 
+def _march(params: Params, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.ndarray,
+           max_step: float):
+    """Predictor-corrector continuation of a batch from ``ta_from`` to ``ta_to`` (…, 2).
+
+    Predictor: the 6x2 ``∂θ_e/∂θ_a`` times the step; corrector: Newton. Returns
+    ``(theta_e, residual, converged, J_e)``; a point whose Newton fails stays flagged.
+    """
+    n = max(1, math.ceil(float(np.max(np.abs(ta_to - ta_from))) / max_step))
+    th = th_from
+    ok = np.ones(th.shape[:-1], bool)
+    res = np.zeros(th.shape[:-1])
+    J = exo_jacobian(params.exo, th)
+    for k in range(1, n + 1):
+        ta0 = ta_from + (ta_to - ta_from) * ((k - 1) / n)
+        ta1 = ta_from + (ta_to - ta_from) * (k / n)
+        J_e = exo_jacobian(params.exo, th)
+        J_w = wrist_jacobian(params.wrist, ta0)
+        try:
+            dth = np.linalg.solve(J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            dth = np.zeros_like(th)
+        dth = np.where(np.isfinite(dth), dth, 0.0)
+        th, res, ok_k, J = _newton(params, ta1, th + dth, max_iter=8)
+        ok &= ok_k & (res <= 1e-10)
+    return th, res, ok, J
+
+
 @dataclass(frozen=True)
 class ClosureSolution:
     """A closed configuration of the assembly at one wrist configuration."""
@@ -234,11 +262,12 @@ def _check_singular(J_e: np.ndarray, theta_a: np.ndarray, res: float) -> None:
 
 
 def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | None = None,
-                  max_step: float = math.radians(5.0)) -> ClosureSolution:
+                  max_step: float = math.radians(2.0)) -> ClosureSolution:
     """Solve the loop closure at one wrist configuration (Eq. 3).
 
-    Without ``theta_e0`` the solution is continued from the neutral pose along a straight line
-    in ``θ_a`` (steps of at most ``max_step``), which keeps it on the elbow-raised branch.
+    Without ``theta_e0`` the solution is continued from the neutral pose, first along FE, then
+    along RUD (the path of :func:`solve_closure_grid`, so both give the same branch), with
+    predictor-corrector steps of at most ``max_step``.
 
     Args:
         params: Parameters (exoskeleton and wrist are used).
@@ -258,27 +287,47 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
         th, res, ok, J = _newton(params, theta_a, np.asarray(theta_e0, float), max_iter=20)
         if ok and float(res) <= 1e-10:
             _check_singular(J, theta_a, float(res))
+            th = _within_limits(params, theta_a, th, float(res))
             return ClosureSolution(theta_a, th, float(res), J, wrist_jacobian(params.wrist,
                                                                               theta_a))
     th = _seed(params)
-    n = max(1, math.ceil(float(np.max(np.abs(theta_a))) / max_step))
+    # the same path as the grid solver: FE first at RUD = 0, then RUD
+    corner = np.array([0.0, theta_a[1]])
     res = 0.0
-    for k in range(1, n + 1):
-        ta = theta_a * (k / n)
-        th_prev = th
-        th, res_a, ok, J = _newton(params, ta, th, max_iter=25)
+    J = exo_jacobian(params.exo, th)
+    for ta_from, ta_to in ((np.zeros(2), corner), (corner, theta_a)):
+        if np.array_equal(ta_from, ta_to):
+            continue
+        th, res_a, ok, J = _march(params, ta_from, ta_to, th, max_step)
         res = float(res_a)
-        if not ok or res > 1e-10:
+        if not ok:
             raise ClosureError(
-                f"no closure at theta_a = {np.degrees(ta).round(3).tolist()} deg "
-                f"(residual {res:.3g} after Newton): out of the exoskeleton's reach",
-                theta_a=ta, residual=res, reason="unreachable")
-        if np.max(np.abs(th - th_prev)) > 1.0:
-            raise ClosureError(
-                f"closure jumped branch near theta_a = {np.degrees(ta).round(3).tolist()} deg",
-                theta_a=ta, residual=res, reason="singular")
+                f"no closure at theta_a = {np.degrees(theta_a).round(3).tolist()} deg "
+                f"(residual {res:.3g} on the way from "
+                f"{np.degrees(ta_from).round(3).tolist()} deg): out of the exoskeleton's reach",
+                theta_a=theta_a, residual=res, reason="unreachable")
     _check_singular(J, theta_a, res)
+    th = _within_limits(params, theta_a, th, res)
     return ClosureSolution(theta_a, th, res, J, wrist_jacobian(params.wrist, theta_a))
+
+
+def wrap_angles(theta: np.ndarray) -> np.ndarray:
+    """Angles wrapped into [-pi, pi) (revolute joints: the same pose)."""
+    return (np.asarray(theta, float) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _within_limits(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, res: float
+                   ) -> np.ndarray:
+    th = wrap_angles(theta_e)
+    lo, hi = params.exo.joint_lower, params.exo.joint_upper
+    bad = np.nonzero((th < lo - 1e-12) | (th > hi + 1e-12))[0]
+    if bad.size:
+        j = int(bad[0])
+        raise ClosureError(
+            f"closure at theta_a = {np.degrees(theta_a).round(3).tolist()} deg needs exo joint "
+            f"{j + 1} at {th[j]:.4f} rad, outside its limits [{lo[j]:.4f}, {hi[j]:.4f}] rad",
+            theta_a=theta_a, residual=res, reason="joint_limit")
+    return th
 
 
 def solve_closure_batch(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray,
@@ -343,26 +392,6 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     sol0 = solve_closure(params, np.array([rud[j0], fe[i0]]))
     TH[i0, j0], RES[i0, j0], OK[i0, j0] = sol0.theta_e, sol0.residual, True
 
-    def march(ta_from, ta_to, th_from):
-        """Continue a batch of solutions from ta_from to ta_to (…,2) in substeps."""
-        n = max(1, math.ceil(float(np.max(np.abs(ta_to - ta_from))) / max_step))
-        th = th_from
-        ok = np.ones(th.shape[:-1], bool)
-        res = np.zeros(th.shape[:-1])
-        for k in range(1, n + 1):
-            ta0 = ta_from + (ta_to - ta_from) * ((k - 1) / n)
-            ta1 = ta_from + (ta_to - ta_from) * (k / n)
-            J_e = exo_jacobian(params.exo, th)
-            J_w = wrist_jacobian(params.wrist, ta0)
-            try:
-                dth = np.linalg.solve(J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                dth = np.zeros_like(th)
-            dth = np.where(np.isfinite(dth), dth, 0.0)
-            th, res, ok_k, J = _newton(params, ta1, th + dth, max_iter=8)
-            ok &= ok_k & (res <= 1e-10)
-        return th, res, ok, J
-
     def sweep(axis_vals, start, ta_at, th_index):
         """Continue outward from index ``start`` along one grid axis, both directions.
 
@@ -381,7 +410,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
                     break
                 src = np.stack([TH[th_index(int(last[r]))][r] for r in idx])
                 ta_from = np.stack([ta_at(int(last[r]))[r] for r in idx])
-                th, res, ok, _ = march(ta_from, ta_at(nxt)[idx], src)
+                th, res, ok, _ = _march(params, ta_from, ta_at(nxt)[idx], src, max_step)
                 RES[th_index(nxt)][idx] = res
                 cur_th = TH[th_index(nxt)]
                 cur_ok = OK[th_index(nxt)]
@@ -412,5 +441,10 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
         okidx = np.argwhere(OK)
         bad = okidx[~nonsing]
         OK[bad[:, 0], bad[:, 1]] = False
+    TH = np.where(OK[..., None], wrap_angles(np.nan_to_num(TH)), np.nan)
+    outside = np.any((TH < params.exo.joint_lower - 1e-12) | (TH > params.exo.joint_upper
+                                                               + 1e-12), axis=-1)
+    OK &= ~outside
     TH[~OK] = np.nan
+    J_eps[~OK] = np.nan
     return ClosureGrid(rud=rud, fe=fe, theta_e=TH, residual=RES, valid=OK, J_eps_u=J_eps)

@@ -62,7 +62,7 @@ EXO_SCALAR_ALIASES: dict[str, tuple[str, int]] = {
 _ORTHO_TOL = 1e-9
 
 
-def _ro(a: np.ndarray) -> np.ndarray:
+def _ro(a: Any) -> np.ndarray:
     a = np.array(a, dtype=float)
     a.setflags(write=False)
     return a

@@ -18,7 +18,7 @@ import numpy as np
 from .params import WristParams
 from .rotations import rot_x, rot_z
 
-__all__ = ["WRIST_JOINT_AXES", "wrist_joint_angles", "wrist_jacobian", "wrist_transform"]
+__all__ = ["WRIST_JOINT_AXES", "wrist_jacobian", "wrist_joint_angles", "wrist_transform"]
 
 #: Axes of the four wrist joints in their own frames.
 WRIST_JOINT_AXES = ("z", "x", "z", "x")

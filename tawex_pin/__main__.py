@@ -1,0 +1,3 @@
+from tawex_pin.cli import main
+import sys
+sys.exit(main())

@@ -1,0 +1,82 @@
+"""Pieces shared by every ``tawex`` sub-command: the parameter options and JSON output."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .exceptions import ParameterError
+from .params import Params, available_presets, load_preset
+
+__all__ = ["common_parser", "dump_json", "jsonable", "params_from_args", "write_json"]
+
+
+def common_parser() -> argparse.ArgumentParser:
+    """Parent parser with ``--preset`` and ``--set KEY=VALUE`` (SI values, YAML syntax)."""
+    p = argparse.ArgumentParser(add_help=False)
+    g = p.add_argument_group("parameters")
+    g.add_argument("--preset", default="paper",
+                   help=f"parameter preset name or YAML path (available: "
+                        f"{', '.join(available_presets())}; default: paper)")
+    g.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one parameter, SI units (lengths m, angles rad), e.g. "
+                        "--set wrist.c_a=0.5 --set exo.d_y5=0.03 --set exo.d_6[2]=-0.025")
+    return p
+
+
+def params_from_args(args: argparse.Namespace) -> Params:
+    """Load the preset named by ``args.preset`` with the ``--set`` overrides applied.
+
+    Raises:
+        ParameterError: a malformed ``--set`` item or an invalid value.
+    """
+    overrides: dict[str, str] = {}
+    for item in getattr(args, "overrides", []) or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ParameterError(item, "--set expects KEY=VALUE")
+        overrides[key.strip()] = value.strip()
+    return load_preset(getattr(args, "preset", "paper"), overrides)
+
+
+def jsonable(obj: Any) -> Any:
+    """Convert numpy arrays/scalars (recursively) to JSON types; non-finite floats to None."""
+    if isinstance(obj, Mapping):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        x = float(obj)
+        return x if math.isfinite(x) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def dump_json(obj: Any) -> None:
+    """Print ``obj`` as indented JSON on stdout."""
+    json.dump(jsonable(obj), sys.stdout, indent=2)
+    sys.stdout.write("\n")
+
+
+def write_json(path: str | Path, obj: Any) -> Path:
+    """Write ``obj`` as indented JSON (atomically: temp file then rename)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_suffix(p.suffix + ".tmp")
+    tmp.write_text(json.dumps(jsonable(obj), indent=2) + "\n")
+    tmp.replace(p)
+    return p

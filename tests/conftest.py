@@ -1,0 +1,39 @@
+"""Shared fixtures: parameter sets and model objects are built once per session."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tawex_pin.model import TawexModel, build_model
+from tawex_pin.params import Params, load_preset
+
+
+@pytest.fixture(scope="session")
+def paper_params() -> Params:
+    """The default ``paper`` preset."""
+    return load_preset("paper")
+
+
+@pytest.fixture(scope="session")
+def authors_params() -> Params:
+    """The ``authors-code`` preset."""
+    return load_preset("authors-code")
+
+
+@pytest.fixture(scope="session")
+def paper_model(paper_params: Params) -> TawexModel:
+    """Model object of the paper preset (c_a = 0). Do not mutate: build your own for that."""
+    return build_model(paper_params)
+
+
+@pytest.fixture(scope="session", params=[0.0, 0.37, 1.0], ids=["ca0", "ca0.37", "ca1"])
+def coupled_model(request: pytest.FixtureRequest, paper_params: Params) -> TawexModel:
+    """Model objects for c_a in {0, 0.37, 1}."""
+    return build_model(paper_params.with_overrides({"wrist.c_a": request.param}))
+
+
+@pytest.fixture()
+def rng() -> np.random.Generator:
+    """A seeded generator (same numbers in every test run)."""
+    return np.random.default_rng(20201)

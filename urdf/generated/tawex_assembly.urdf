@@ -1,0 +1,236 @@
+<?xml version="1.0" ?>
+<!-- generated from urdf/xacro/assembly.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:53042cf04c2f9668. Do not edit: run `tawex urdf -o DIR` -->
+<!-- Forearm-TAWEx assembly of tawex_pin: two floating-base subsystems (paper Sec. 3.1) under
+     one world link. The fixtures E1 = A1 and E2 = A2 (Eq. 3) and the optional forearm hold
+     (world = A1) are loop closures and live in the closure side file, not in this tree. -->
+<robot name="tawex_assembly">
+  <link name="world"/>
+  <joint name="forearm_base" type="floating">
+    <parent link="world"/>
+    <child link="forearm"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="forearm">
+    <inertial>
+      <origin rpy="0 0 0" xyz="-0.01361 -0.09518000000000001 -0.05404"/>
+      <mass value="1.76"/>
+      <inertia ixx="0.010859200000000001" ixy="0.000620048" ixz="-3.74e-05" iyy="0.0018004800000000001" iyz="0.000500016" izz="0.01066032"/>
+    </inertial>
+  </link>
+  <link name="A1"/>
+  <joint name="A1_frame" type="fixed">
+    <parent link="forearm"/>
+    <child link="A1"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="wrist_rz1" type="revolute">
+    <parent link="forearm"/>
+    <child link="wrist_rz1_link"/>
+    <origin rpy="0 0 0" xyz="-0.0063 0.07 -0.041"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="0" lower="-0.7853981633974483" upper="0.5235987755982988" velocity="10.0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+  <link name="wrist_rz1_link"/>
+  <joint name="wrist_rx1" type="revolute">
+    <parent link="wrist_rz1_link"/>
+    <child link="carpal"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit effort="0" lower="-1.4835298641951802" upper="1.4835298641951802" velocity="10.0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+  <link name="carpal">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0.01414"/>
+      <inertia ixx="1.2726000000000001e-06" ixy="0" ixz="0" iyy="1.2726000000000001e-06" iyz="0" izz="1.2726000000000001e-06"/>
+    </inertial>
+  </link>
+  <joint name="wrist_rz2" type="revolute">
+    <parent link="carpal"/>
+    <child link="wrist_rz2_link"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="0" lower="-0.7853981633974483" upper="0.5235987755982988" velocity="10.0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+  <link name="wrist_rz2_link"/>
+  <joint name="wrist_rx2" type="revolute">
+    <parent link="wrist_rz2_link"/>
+    <child link="wrist_rx2_link"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit effort="0" lower="-1.4835298641951802" upper="1.4835298641951802" velocity="10.0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+  <link name="wrist_rx2_link"/>
+  <joint name="hand_mount" type="fixed">
+    <parent link="wrist_rx2_link"/>
+    <child link="hand"/>
+    <origin rpy="0 0 0" xyz="0.001 0.062 0.028"/>
+  </joint>
+  <link name="hand">
+    <inertial>
+      <origin rpy="0 0 0" xyz="-0.015380000000000001 0.016489999999999998 -0.028050000000000002"/>
+      <mass value="0.656"/>
+      <inertia ixx="0.0014819040000000003" ixy="-0.00038198880000000004" ixz="6.73712e-05" iyy="0.0009380800000000001" iyz="0.0001447136" izz="0.002200224"/>
+    </inertial>
+  </link>
+  <link name="A2"/>
+  <joint name="A2_frame" type="fixed">
+    <parent link="hand"/>
+    <child link="A2"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_base_joint" type="floating">
+    <parent link="world"/>
+    <child link="exo_base"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="exo_base">
+    <inertial>
+      <origin rpy="0 0 0" xyz="-0.0526 -0.00037 -0.02291"/>
+      <mass value="0.14"/>
+      <inertia ixx="6.7004e-05" ixy="2.8000000000000003e-06" ixz="9.1e-06" iyy="0.00013599600000000002" iyz="-1.9502000000000004e-06" izz="0.00013700400000000003"/>
+    </inertial>
+  </link>
+  <link name="E1"/>
+  <joint name="E1_frame" type="fixed">
+    <parent link="exo_base"/>
+    <child link="E1"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_joint1" type="revolute">
+    <parent link="exo_base"/>
+    <child link="exo_pan"/>
+    <origin rpy="0 0 0" xyz="-0.068 0.012 0"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="1.5" lower="-3.141592653589793" upper="3.141592653589793" velocity="6.0"/>
+    <dynamics damping="0.05" friction="0"/>
+  </joint>
+  <link name="exo_pan">
+    <inertial>
+      <origin rpy="0 0 0" xyz="-0.0030800000000000003 -0.010539999999999999 0.019629999999999998"/>
+      <mass value="0.092"/>
+      <inertia ixx="2.08564e-05" ixy="-1.0258e-06" ixz="-2.8667199999999996e-07" iyy="1.68452e-05" iyz="-9.090520000000001e-07" izz="2.27976e-05"/>
+    </inertial>
+  </link>
+  <link name="L1"/>
+  <joint name="L1_frame" type="fixed">
+    <parent link="exo_pan"/>
+    <child link="L1"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_joint2" type="revolute">
+    <parent link="exo_pan"/>
+    <child link="exo_link1"/>
+    <origin rpy="0 0 0" xyz="0 0 0.0215"/>
+    <axis xyz="1 0 0"/>
+    <limit effort="1.5" lower="-3.141592653589793" upper="3.141592653589793" velocity="6.0"/>
+    <dynamics damping="0.05" friction="0"/>
+  </joint>
+  <link name="exo_link1">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0.02042 0.048049999999999995 0"/>
+      <mass value="0.028"/>
+      <inertia ixx="4.172e-05" ixy="-5.4208e-06" ixz="-8.0332e-06" iyy="3.1192e-05" iyz="-1.89784e-05" izz="1.58816e-05"/>
+    </inertial>
+  </link>
+  <link name="L2"/>
+  <joint name="L2_frame" type="fixed">
+    <parent link="exo_link1"/>
+    <child link="L2"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_joint3" type="revolute">
+    <parent link="exo_link1"/>
+    <child link="exo_link2"/>
+    <origin rpy="0 0 0" xyz="0 0.12 0"/>
+    <axis xyz="1 0 0"/>
+    <limit effort="0" lower="-3.141592653589793" upper="3.141592653589793" velocity="6.0"/>
+    <dynamics damping="0.05" friction="0"/>
+  </joint>
+  <link name="exo_link2">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0.03456 0.06 0"/>
+      <mass value="0.032"/>
+      <inertia ixx="6.9408e-05" ixy="-4.8512e-06" ixz="1.06176e-05" iyy="5.9520000000000006e-05" iyz="2.60416e-05" izz="1.54016e-05"/>
+    </inertial>
+  </link>
+  <link name="L3"/>
+  <joint name="L3_frame" type="fixed">
+    <parent link="exo_link2"/>
+    <child link="L3"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_joint4" type="revolute">
+    <parent link="exo_link2"/>
+    <child link="exo_link3"/>
+    <origin rpy="0 0 0" xyz="0 0.12 0"/>
+    <axis xyz="1 0 0"/>
+    <limit effort="0" lower="-3.141592653589793" upper="3.141592653589793" velocity="6.0"/>
+    <dynamics damping="0.05" friction="0"/>
+  </joint>
+  <link name="exo_link3">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0.00906 0.00828 0"/>
+      <mass value="0.012"/>
+      <inertia ixx="6.8184e-07" ixy="2.4132e-07" ixz="1.16988e-10" iyy="1.956e-06" iyz="-2.8272e-11" izz="2.1312e-06"/>
+    </inertial>
+  </link>
+  <link name="L4"/>
+  <joint name="L4_frame" type="fixed">
+    <parent link="exo_link3"/>
+    <child link="L4"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_joint5" type="revolute">
+    <parent link="exo_link3"/>
+    <child link="exo_link4"/>
+    <origin rpy="0 0 0" xyz="0 0.03 0"/>
+    <axis xyz="0 1 0"/>
+    <limit effort="0" lower="-3.141592653589793" upper="3.141592653589793" velocity="6.0"/>
+    <dynamics damping="0.05" friction="0"/>
+  </joint>
+  <link name="exo_link4">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0.00172 -0.00449 -0.01065"/>
+      <mass value="0.018"/>
+      <inertia ixx="2.8836e-06" ixy="7.7436e-09" ixz="-7.3962e-07" iyy="2.6874e-06" iyz="-4.2858e-07" izz="2.9807999999999995e-06"/>
+    </inertial>
+  </link>
+  <link name="L5"/>
+  <joint name="L5_frame" type="fixed">
+    <parent link="exo_link4"/>
+    <child link="L5"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <joint name="exo_joint6" type="revolute">
+    <parent link="exo_link4"/>
+    <child link="exo_link_joint"/>
+    <origin rpy="0 0 0" xyz="0.01 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="0" lower="-3.141592653589793" upper="3.141592653589793" velocity="6.0"/>
+    <dynamics damping="0.05" friction="0"/>
+  </joint>
+  <link name="exo_link_joint">
+    <inertial>
+      <origin rpy="0 0 0" xyz="-0.00132 -0.01835 -0.00232"/>
+      <mass value="0.03"/>
+      <inertia ixx="6.7799999999999995e-06" ixy="4.6169999999999996e-07" ixz="4.95e-14" iyy="9.318e-06" iyz="-1.9278e-13" izz="1.5501e-05"/>
+    </inertial>
+  </link>
+  <link name="L6"/>
+  <joint name="L6_frame" type="fixed">
+    <parent link="exo_link_joint"/>
+    <child link="L6"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="E2"/>
+  <joint name="E2_frame" type="fixed">
+    <parent link="exo_link_joint"/>
+    <child link="E2"/>
+    <origin rpy="0 0 0" xyz="0 -0.03 -0.005"/>
+  </joint>
+</robot>
