@@ -8,7 +8,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .exceptions import (  # noqa: E402
+from .exceptions import (
     ClosureError,
     ControlError,
     DataError,
@@ -23,7 +23,7 @@ from .exceptions import (  # noqa: E402
     TawexError,
     UrdfError,
 )
-from .params import Params, load_preset  # noqa: E402
+from .params import Params, load_preset
 
 __all__ = [
     "ClosureError",
