@@ -392,43 +392,39 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     sol0 = solve_closure(params, np.array([rud[j0], fe[i0]]))
     TH[i0, j0], RES[i0, j0], OK[i0, j0] = sol0.theta_e, sol0.residual, True
 
-    def sweep(axis_vals, start, ta_at, th_index):
-        """Continue outward from index ``start`` along one grid axis, both directions.
+    def sweep(n_moving: int, start: int, rows: np.ndarray, cell) -> None:
+        """Continue outward from index ``start`` of a moving grid axis, both directions.
 
-        ``ta_at(k)`` gives the (m, 2) wrist configurations of line k; ``th_index(k)`` the
-        (rows) index tuple into TH/OK/RES for line k.
+        ``cell(k, rows)`` gives the ``(i_fe, j_rud)`` index arrays of the lines ``rows`` at
+        moving index ``k`` (arrays of ``k`` allowed). Each line starts from its last valid point.
         """
         for direction in (1, -1):
-            last = np.full(ta_at(start).shape[0], start)
+            last = np.full(rows.size, start)
             k = start
-            while 0 <= k + direction < axis_vals.size:
+            while 0 <= k + direction < n_moving:
                 nxt = k + direction
-                rows = np.arange(last.size)
-                src_ok = np.array([OK[th_index(int(last[r]))][r] for r in rows])
-                idx = rows[src_ok]
-                if idx.size == 0:
+                src = cell(last, rows)
+                live = OK[src]
+                if not np.any(live):
                     break
-                src = np.stack([TH[th_index(int(last[r]))][r] for r in idx])
-                ta_from = np.stack([ta_at(int(last[r]))[r] for r in idx])
-                th, res, ok, _ = _march(params, ta_from, ta_at(nxt)[idx], src, max_step)
-                RES[th_index(nxt)][idx] = res
-                cur_th = TH[th_index(nxt)]
-                cur_ok = OK[th_index(nxt)]
-                cur_th[idx[ok]] = th[ok]
-                cur_ok[idx[ok]] = True
-                TH[th_index(nxt)] = cur_th
-                OK[th_index(nxt)] = cur_ok
-                last[idx[ok]] = nxt
+                src = (src[0][live], src[1][live])
+                dst = cell(nxt, rows[live])
+                th, res, ok, _ = _march(params, TA[src], TA[dst], TH[src], max_step)
+                RES[dst] = res
+                good = (dst[0][ok], dst[1][ok])
+                TH[good] = th[ok]
+                OK[good] = True
+                last[np.nonzero(live)[0][ok]] = nxt
                 k = nxt
 
-    # 1) along FE in the column nearest RUD = 0 (a batch of one point)
-    sweep(fe, i0, lambda i: np.array([[rud[j0], fe[i]]]),
-          lambda i: (slice(i, i + 1), j0))
-    # 2) outward over RUD, all FE rows at once
-    sweep(rud, j0, lambda j: np.stack([np.full(n_fe, rud[j]), fe], axis=-1),
-          lambda j: (slice(None), j))
-    # singularity check and Jacobian for the converged points
     TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
+    # 1) along FE in the column nearest RUD = 0 (one line)
+    sweep(n_fe, i0, np.array([j0]),
+          lambda k, r: (np.broadcast_to(k, r.shape).astype(int), r))
+    # 2) outward over RUD, all FE rows at once
+    sweep(n_rud, j0, np.arange(n_fe),
+          lambda k, r: (r, np.broadcast_to(k, r.shape).astype(int)))
+    # singularity check and Jacobian for the converged points
     J_eps = np.full((n_fe, n_rud, 2, 2), np.nan)
     if np.any(OK):
         J_e = exo_jacobian(params.exo, TH[OK])
