@@ -418,12 +418,47 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
                 k = nxt
 
     TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
-    # 1) along FE in the column nearest RUD = 0 (one line)
-    sweep(n_fe, i0, np.array([j0]),
-          lambda k, r: (np.broadcast_to(k, r.shape).astype(int), r))
+    def coarse_then_fill(values: np.ndarray, start: int, rows: np.ndarray, cell) -> None:
+        """Sweep a moving axis through coarse points ~6 degrees apart, then fill the rest.
+
+        Sequential steps are where the time goes; the points between coarse ones are solved
+        in one batch, each from its nearest solved coarse point on the same line.
+        """
+        n = values.size
+        d = float(np.median(np.diff(values))) if n > 1 else 1.0
+        stride = max(1, math.floor(math.radians(6.0) / max(d, 1e-12)))
+        coarse = np.unique(np.concatenate([np.arange(start, -1, -stride),
+                                           np.arange(start, n, stride), [0, n - 1]]))
+        sweep(coarse.size, int(np.searchsorted(coarse, start)), rows,
+              lambda k, r: cell(coarse[np.broadcast_to(k, r.shape).astype(int)], r))
+        rest = np.setdiff1d(np.arange(n), coarse)
+        if rest.size == 0:
+            return
+        R_, K_ = np.meshgrid(rows, rest, indexing="ij")  # every (line, moving index) to fill
+        R_, K_ = R_.ravel(), K_.ravel()
+        ok_c = OK[cell(np.broadcast_to(coarse, (rows.size, coarse.size)),
+                       np.broadcast_to(rows[:, None], (rows.size, coarse.size)))]
+        dist = np.abs(values[K_][:, None] - values[coarse][None, :])
+        line = np.searchsorted(rows, R_) if rows.size > 1 else np.zeros(R_.size, int)
+        dist = np.where(ok_c[line], dist, np.inf)
+        best = np.argmin(dist, axis=1)
+        have = np.isfinite(dist[np.arange(dist.shape[0]), best])
+        if not np.any(have):
+            return
+        src = cell(coarse[best[have]], R_[have])
+        dst = cell(K_[have], R_[have])
+        th, res, ok, _ = _march(params, TA[src], TA[dst], TH[src], max_step)
+        RES[dst] = res
+        good = (dst[0][ok], dst[1][ok])
+        TH[good] = th[ok]
+        OK[good] = True
+
+    # 1) along FE in the column nearest RUD = 0
+    coarse_then_fill(fe, i0, np.array([j0]), lambda k, r: (np.asarray(k, int),
+                                                            np.broadcast_to(r, np.shape(k))))
     # 2) outward over RUD, all FE rows at once
-    sweep(n_rud, j0, np.arange(n_fe),
-          lambda k, r: (r, np.broadcast_to(k, r.shape).astype(int)))
+    #    (plain sweep: a batched fill of ~10^4 points costs more than 75 steps of 171)
+    sweep(n_rud, j0, np.arange(n_fe), lambda k, r: (r, np.broadcast_to(k, r.shape).astype(int)))
     # singularity check and Jacobian for the converged points
     J_eps = np.full((n_fe, n_rud, 2, 2), np.nan)
     if np.any(OK):
