@@ -236,7 +236,7 @@ def _elbow_raised(params: Params, theta_e: np.ndarray) -> np.ndarray:
     return p_L[..., 2, 2] > 0.0  # origin of L3 above E1 (dorsal side)
 
 
-def _seed(params: Params) -> np.ndarray:
+def _seed(params: Params) -> tuple[np.ndarray, float]:
     th, res, ok, _ = _newton(params, np.zeros(2), ELBOW_RAISED_GUESS, max_iter=60,
                              damping=1e-6)
     if not ok:
@@ -249,7 +249,7 @@ def _seed(params: Params) -> np.ndarray:
     if not _elbow_raised(params, th):
         raise ClosureError("the closure at the neutral pose is not on the elbow-raised branch",
                            theta_a=np.zeros(2), residual=float(res), reason="not_converged")
-    return th
+    return th, float(res)
 
 
 def _check_singular(J_e: np.ndarray, theta_a: np.ndarray, res: float) -> None:
@@ -290,10 +290,9 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             th = _within_limits(params, theta_a, th, float(res))
             return ClosureSolution(theta_a, th, float(res), J, wrist_jacobian(params.wrist,
                                                                               theta_a))
-    th = _seed(params)
+    th, res = _seed(params)
     # the same path as the grid solver: FE first at RUD = 0, then RUD
     corner = np.array([0.0, theta_a[1]])
-    res = 0.0
     J = exo_jacobian(params.exo, th)
     for ta_from, ta_to in ((np.zeros(2), corner), (corner, theta_a)):
         if np.array_equal(ta_from, ta_to):

@@ -203,13 +203,298 @@ base:
     xyz: 0 0 0
     rpy: 0 0 0
 visuals:
-  forearm: []
-  carpal: []
-  hand: []
-  exo_base: []
-  pan: []
-  link1: []
-  link2: []
-  link3: []
-  link4: []
-  link_joint: []
+  forearm:
+  - name: forearm_0
+    shape: cylinder
+    xyz: -0.0063 0.052500000000000005 -0.041
+    rpy: -1.5707963267948966 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.022490000000000003'
+    length: '0.035699999999999996'
+  - name: forearm_1
+    shape: cylinder
+    xyz: -0.0063 0.017500000000000016 -0.041
+    rpy: -1.5707963267948966 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.02483'
+    length: '0.035699999999999996'
+  - name: forearm_2
+    shape: cylinder
+    xyz: -0.0063 -0.017499999999999988 -0.041
+    rpy: -1.5707963267948966 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.026390000000000004'
+    length: '0.035699999999999996'
+  - name: forearm_3
+    shape: cylinder
+    xyz: -0.0063 -0.05249999999999998 -0.041
+    rpy: -1.5707963267948966 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.027170000000000003'
+    length: '0.035699999999999996'
+  - name: forearm_4
+    shape: cylinder
+    xyz: -0.0063 -0.08749999999999997 -0.041
+    rpy: -1.5707963267948966 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.027950000000000006'
+    length: '0.035699999999999996'
+  - name: forearm_5
+    shape: cylinder
+    xyz: -0.0063 -0.12249999999999997 -0.041
+    rpy: -1.5707963267948966 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.028730000000000006'
+    length: '0.035699999999999996'
+  - name: A1_pad
+    shape: box
+    xyz: 0 0 -0.01175
+    rpy: 0 0 0
+    material: tawex_pad
+    rgba: 0.28 0.28 0.3 1.0
+    size: 0.045 0.045 0.0225
+  - name: A1_imu
+    shape: box
+    xyz: 0 0 0.0022500000000000003
+    rpy: 0 0 0
+    material: tawex_imu
+    rgba: 0.1 0.62 0.3 1.0
+    size: 0.02 0.016 0.0055
+  - name: A1_axis_x
+    shape: box
+    xyz: 0.01 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_axis_x
+    rgba: 0.9 0.1 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: A1_axis_y
+    shape: box
+    xyz: 0 0.01 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_axis_y
+    rgba: 0.1 0.75 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: A1_axis_z
+    shape: box
+    xyz: 0 0 0.01
+    rpy: 0 0 0
+    material: tawex_axis_z
+    rgba: 0.1 0.1 0.9 1.0
+    size: 0.002 0.002 0.02
+  carpal:
+  - name: wrist_0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    radius: '0.0206804'
+  hand:
+  - name: palm
+    shape: box
+    size: 0.08 0.09 0.03
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    xyz: 0 -0.012999999999999998 -0.021
+    rpy: 0 0 0
+  - name: fingers
+    shape: box
+    size: 0.074 0.08199999999999999 0.02
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    xyz: 0 0.07100000000000001 -0.020000000000000004
+    rpy: 0 0 0
+  - name: thumb
+    shape: box
+    size: 0.021999999999999992 0.05500000000000001 0.022
+    material: tawex_skin
+    rgba: 0.93 0.72 0.58 1.0
+    xyz: -0.047 -0.018499999999999996 -0.023
+    rpy: 0 0 0
+  - name: A2_pad
+    shape: box
+    xyz: 0 0 -0.0032500000000000003
+    rpy: 0 0 0
+    material: tawex_pad
+    rgba: 0.28 0.28 0.3 1.0
+    size: 0.045 0.04 0.0055
+  - name: A2_imu
+    shape: box
+    xyz: 0 0 0.0022500000000000003
+    rpy: 0 0 0
+    material: tawex_imu
+    rgba: 0.1 0.62 0.3 1.0
+    size: 0.02 0.016 0.0055
+  - name: A2_axis_x
+    shape: box
+    xyz: 0.01 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_axis_x
+    rgba: 0.9 0.1 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: A2_axis_y
+    shape: box
+    xyz: 0 0.01 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_axis_y
+    rgba: 0.1 0.75 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: A2_axis_z
+    shape: box
+    xyz: 0 0 0.01
+    rpy: 0 0 0
+    material: tawex_axis_z
+    rgba: 0.1 0.1 0.9 1.0
+    size: 0.002 0.002 0.02
+  exo_base:
+  - name: bar_0
+    shape: box
+    xyz: -0.034 0.006 0
+    rpy: 0 -1.5707963267948966 -0.1746721990082397
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.06905070600652828
+  - name: actuator_1
+    shape: cylinder
+    xyz: -0.068 0.012 -0.008
+    rpy: 0 0 0
+    material: tawex_actuator
+    rgba: 0.14 0.14 0.16 1.0
+    radius: '0.012'
+    length: '0.02'
+  - name: E1_axis_x
+    shape: box
+    xyz: 0.01 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_axis_x
+    rgba: 0.9 0.1 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: E1_axis_y
+    shape: box
+    xyz: 0 0.01 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_axis_y
+    rgba: 0.1 0.75 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: E1_axis_z
+    shape: box
+    xyz: 0 0 0.01
+    rpy: 0 0 0
+    material: tawex_axis_z
+    rgba: 0.1 0.1 0.9 1.0
+    size: 0.002 0.002 0.02
+  pan:
+  - name: bar_1
+    shape: box
+    xyz: 0 0 0.01075
+    rpy: 0 0 0
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.0215
+  - name: actuator_2
+    shape: cylinder
+    xyz: 0 0 0.0215
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_actuator
+    rgba: 0.14 0.14 0.16 1.0
+    radius: '0.012'
+    length: '0.02'
+  link1:
+  - name: bar_2
+    shape: box
+    xyz: 0 0.06 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.12
+  link2:
+  - name: bar_3
+    shape: box
+    xyz: 0 0.06 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.12
+  - name: joint_3
+    shape: cylinder
+    xyz: 0 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_exo_joint
+    rgba: 0.74 0.76 0.8 1.0
+    radius: '0.0055'
+    length: '0.014'
+  link3:
+  - name: bar_4
+    shape: box
+    xyz: 0 0.015 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.03
+  - name: joint_4
+    shape: cylinder
+    xyz: 0 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_exo_joint
+    rgba: 0.74 0.76 0.8 1.0
+    radius: '0.0055'
+    length: '0.014'
+  link4:
+  - name: bar_5
+    shape: box
+    xyz: 0.005 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.01
+  - name: joint_5
+    shape: cylinder
+    xyz: 0 0 0
+    rpy: -1.5707963267948966 0 0
+    material: tawex_exo_joint
+    rgba: 0.74 0.76 0.8 1.0
+    radius: '0.0055'
+    length: '0.014'
+  link_joint:
+  - name: bar_6
+    shape: box
+    xyz: 0 -0.015 -0.0025
+    rpy: 3.141592653589793 -1.4056476493802699 -1.5707963267948966
+    material: tawex_exo_bar
+    rgba: 0.16 0.38 0.82 1.0
+    size: 0.004 0.009 0.0304138126514911
+  - name: joint_6
+    shape: cylinder
+    xyz: 0 0 0.005600000000000001
+    rpy: 0 0 0
+    material: tawex_exo_joint
+    rgba: 0.74 0.76 0.8 1.0
+    radius: '0.0055'
+    length: '0.014'
+  - name: E2_axis_x
+    shape: box
+    xyz: 0.01 -0.03 -0.005
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    material: tawex_axis_x
+    rgba: 0.9 0.1 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: E2_axis_y
+    shape: box
+    xyz: 0 -0.019999999999999997 -0.005
+    rpy: -1.5707963267948966 0 0
+    material: tawex_axis_y
+    rgba: 0.1 0.75 0.1 1.0
+    size: 0.002 0.002 0.02
+  - name: E2_axis_z
+    shape: box
+    xyz: 0 -0.03 0.005
+    rpy: 0 0 0
+    material: tawex_axis_z
+    rgba: 0.1 0.1 0.9 1.0
+    size: 0.002 0.002 0.02

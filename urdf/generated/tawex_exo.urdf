@@ -1,5 +1,5 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/exo.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:53042cf04c2f9668. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/exo.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Exoskeleton subsystem alone (root: exo_base = E1); load with a free-flyer root joint. -->
 <robot name="tawex_exo">
   <link name="exo_base">
@@ -8,6 +8,51 @@
       <mass value="0.14"/>
       <inertia ixx="6.7004e-05" ixy="2.8000000000000003e-06" ixz="9.1e-06" iyy="0.00013599600000000002" iyz="-1.9502000000000004e-06" izz="0.00013700400000000003"/>
     </inertial>
+    <visual name="bar_0">
+      <origin rpy="0 -1.5707963267948966 -0.1746721990082397" xyz="-0.034 0.006 0"/>
+      <geometry>
+        <box size="0.004 0.009 0.06905070600652828"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
+    <visual name="actuator_1">
+      <origin rpy="0 0 0" xyz="-0.068 0.012 -0.008"/>
+      <geometry>
+        <cylinder length="0.02" radius="0.012"/>
+      </geometry>
+      <material name="tawex_actuator">
+        <color rgba="0.14 0.14 0.16 1.0"/>
+      </material>
+    </visual>
+    <visual name="E1_axis_x">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.01 0 0"/>
+      <geometry>
+        <box size="0.002 0.002 0.02"/>
+      </geometry>
+      <material name="tawex_axis_x">
+        <color rgba="0.9 0.1 0.1 1.0"/>
+      </material>
+    </visual>
+    <visual name="E1_axis_y">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.01 0"/>
+      <geometry>
+        <box size="0.002 0.002 0.02"/>
+      </geometry>
+      <material name="tawex_axis_y">
+        <color rgba="0.1 0.75 0.1 1.0"/>
+      </material>
+    </visual>
+    <visual name="E1_axis_z">
+      <origin rpy="0 0 0" xyz="0 0 0.01"/>
+      <geometry>
+        <box size="0.002 0.002 0.02"/>
+      </geometry>
+      <material name="tawex_axis_z">
+        <color rgba="0.1 0.1 0.9 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="E1"/>
   <joint name="E1_frame" type="fixed">
@@ -29,6 +74,24 @@
       <mass value="0.092"/>
       <inertia ixx="2.08564e-05" ixy="-1.0258e-06" ixz="-2.8667199999999996e-07" iyy="1.68452e-05" iyz="-9.090520000000001e-07" izz="2.27976e-05"/>
     </inertial>
+    <visual name="bar_1">
+      <origin rpy="0 0 0" xyz="0 0 0.01075"/>
+      <geometry>
+        <box size="0.004 0.009 0.0215"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
+    <visual name="actuator_2">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0.0215"/>
+      <geometry>
+        <cylinder length="0.02" radius="0.012"/>
+      </geometry>
+      <material name="tawex_actuator">
+        <color rgba="0.14 0.14 0.16 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="L1"/>
   <joint name="L1_frame" type="fixed">
@@ -50,6 +113,15 @@
       <mass value="0.028"/>
       <inertia ixx="4.172e-05" ixy="-5.4208e-06" ixz="-8.0332e-06" iyy="3.1192e-05" iyz="-1.89784e-05" izz="1.58816e-05"/>
     </inertial>
+    <visual name="bar_2">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
+      <geometry>
+        <box size="0.004 0.009 0.12"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="L2"/>
   <joint name="L2_frame" type="fixed">
@@ -71,6 +143,24 @@
       <mass value="0.032"/>
       <inertia ixx="6.9408e-05" ixy="-4.8512e-06" ixz="1.06176e-05" iyy="5.9520000000000006e-05" iyz="2.60416e-05" izz="1.54016e-05"/>
     </inertial>
+    <visual name="bar_3">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
+      <geometry>
+        <box size="0.004 0.009 0.12"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
+    <visual name="joint_3">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+      <material name="tawex_exo_joint">
+        <color rgba="0.74 0.76 0.8 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="L3"/>
   <joint name="L3_frame" type="fixed">
@@ -92,6 +182,24 @@
       <mass value="0.012"/>
       <inertia ixx="6.8184e-07" ixy="2.4132e-07" ixz="1.16988e-10" iyy="1.956e-06" iyz="-2.8272e-11" izz="2.1312e-06"/>
     </inertial>
+    <visual name="bar_4">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.015 0"/>
+      <geometry>
+        <box size="0.004 0.009 0.03"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
+    <visual name="joint_4">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+      <material name="tawex_exo_joint">
+        <color rgba="0.74 0.76 0.8 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="L4"/>
   <joint name="L4_frame" type="fixed">
@@ -113,6 +221,24 @@
       <mass value="0.018"/>
       <inertia ixx="2.8836e-06" ixy="7.7436e-09" ixz="-7.3962e-07" iyy="2.6874e-06" iyz="-4.2858e-07" izz="2.9807999999999995e-06"/>
     </inertial>
+    <visual name="bar_5">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.005 0 0"/>
+      <geometry>
+        <box size="0.004 0.009 0.01"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
+    <visual name="joint_5">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+      <material name="tawex_exo_joint">
+        <color rgba="0.74 0.76 0.8 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="L5"/>
   <joint name="L5_frame" type="fixed">
@@ -134,6 +260,51 @@
       <mass value="0.03"/>
       <inertia ixx="6.7799999999999995e-06" ixy="4.6169999999999996e-07" ixz="4.95e-14" iyy="9.318e-06" iyz="-1.9278e-13" izz="1.5501e-05"/>
     </inertial>
+    <visual name="bar_6">
+      <origin rpy="3.141592653589793 -1.4056476493802699 -1.5707963267948966" xyz="0 -0.015 -0.0025"/>
+      <geometry>
+        <box size="0.004 0.009 0.0304138126514911"/>
+      </geometry>
+      <material name="tawex_exo_bar">
+        <color rgba="0.16 0.38 0.82 1.0"/>
+      </material>
+    </visual>
+    <visual name="joint_6">
+      <origin rpy="0 0 0" xyz="0 0 0.005600000000000001"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+      <material name="tawex_exo_joint">
+        <color rgba="0.74 0.76 0.8 1.0"/>
+      </material>
+    </visual>
+    <visual name="E2_axis_x">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.01 -0.03 -0.005"/>
+      <geometry>
+        <box size="0.002 0.002 0.02"/>
+      </geometry>
+      <material name="tawex_axis_x">
+        <color rgba="0.9 0.1 0.1 1.0"/>
+      </material>
+    </visual>
+    <visual name="E2_axis_y">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 -0.019999999999999997 -0.005"/>
+      <geometry>
+        <box size="0.002 0.002 0.02"/>
+      </geometry>
+      <material name="tawex_axis_y">
+        <color rgba="0.1 0.75 0.1 1.0"/>
+      </material>
+    </visual>
+    <visual name="E2_axis_z">
+      <origin rpy="0 0 0" xyz="0 -0.03 0.005"/>
+      <geometry>
+        <box size="0.002 0.002 0.02"/>
+      </geometry>
+      <material name="tawex_axis_z">
+        <color rgba="0.1 0.1 0.9 1.0"/>
+      </material>
+    </visual>
   </link>
   <link name="L6"/>
   <joint name="L6_frame" type="fixed">
