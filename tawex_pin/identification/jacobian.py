@@ -1,0 +1,278 @@
+"""The estimated input Jacobian from a fitted wrist model (paper Eq. 11, 37-38) and its truth.
+
+The controllers measure ``Θ`` (hand IMU relative to forearm IMU) and use ``θ_a = [θz, θx]``
+(RUD, FE measures, Eq. 37) as wrist coordinates. From a :class:`FittedWristModel`:
+
+1. ``J_Θ,a = ∂Θ/∂θ_a = [[0, 1], [J_F,Θ], [1, 0]]`` (Eq. 37), where ``θ̇_y = J_F,Θ θ̇_a`` follows
+   from the implicit constraint ``F_Θ(Θ) = 0``:
+   ``J_F,Θ = -(∂F_Θ/∂θy)^{-1} [∂F_Θ/∂θz, ∂F_Θ/∂θx]`` (Eq. 38).
+2. The estimated LOCAL twist Jacobian of A2 (the estimate of ``J_λ,a,s``, Eq. 11, in
+   Pinocchio's LOCAL convention, rows ``[v; ω]`` in A2 coordinates):
+   ``Ĵ_w = [R_Θ^T J_F,d ; E(Θ)] J_Θ,a`` (6×2), with ``J_F,d = ∂F_d/∂Θ`` (Eq. 38: ``ḋ_w = J_F,d
+   Θ̇`` in A1, rotated into A2 by ``R_Θ^T``) and ``E(Θ)`` the Euler rate matrix
+   (``ω = E(Θ) Θ̇``).
+3. ``Ĵ_eps_u = input_jacobian(exo, θ_e, Ĵ_w)`` (:func:`tawex_pin.kinematics.input_jacobian`,
+   the first two rows of ``J_e(θ_e)^{-1} Ĵ_w``) at the measured exoskeleton configuration.
+
+The truth in the same coordinates. The wrist model is parameterised by ``θ_a*`` (Eq. 31-33);
+the estimate by ``θ_a = [θz, θx]``. They differ (unless ``R_S = I`` and ``c_a = 0``), so the true
+Jacobian must be chained into Euler coordinates before comparing:
+
+``J_eps_u,true,euler = J_eps_u(θ_a*) · C(θ_a*)^{-1}``, ``C = ∂[θz, θx]/∂θ_a*``
+
+with ``∂Θ/∂θ_a* = E(Θ)^{-1} J_ω(θ_a*)`` (``J_ω`` the angular rows of
+:func:`tawex_pin.wrist.wrist_jacobian`) and ``C`` its rows z and x. The same chain gives the true
+``J_w`` in Euler coordinates, ``J_w(θ_a*) C^{-1}``, which :func:`estimated_wrist_jacobian`
+estimates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ClosureError, IdentificationError
+from ..params import ExoParams, Params, WristParams
+from ..rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix, log3, matrix_from_euler_zyx
+from ..wrist import wrist_jacobian, wrist_transform
+from .fit import FittedWristModel
+
+__all__ = [
+    "InputJacobianComparison",
+    "compare_input_jacobian",
+    "estimated_input_jacobian",
+    "estimated_wrist_jacobian",
+    "euler_chart_jacobian",
+    "euler_coordinate_jacobian",
+    "theta_a_star_from_euler",
+    "true_input_jacobian_euler",
+    "true_wrist_jacobian_euler",
+]
+
+
+def _kinematics() -> Any:
+    try:
+        from .. import kinematics
+    except ImportError as exc:  # pragma: no cover - the module is part of the package
+        raise IdentificationError(f"tawex_pin.kinematics is not available: {exc}") from exc
+    return kinematics
+
+
+def euler_coordinate_jacobian(model: FittedWristModel, theta: np.ndarray) -> np.ndarray:
+    """``J_Θ,a = ∂Θ/∂θ_a`` of Eq. 37 for ``θ_a = [θz, θx]``, shape ``(..., 3, 2)`` [-].
+
+    Raises:
+        IdentificationError: where the fitted constraint does not determine θy
+            (``∂F_Θ/∂θy = 0``).
+    """
+    J_F = model.J_F_theta(theta)
+    if not np.all(np.isfinite(J_F)):
+        raise IdentificationError("the fitted constraint F_Θ does not determine θy at some "
+                                  "poses (∂F_Θ/∂θy = 0); the model cannot be used there")
+    shape = J_F.shape[:-1]
+    J = np.zeros((*shape, 3, 2))
+    J[..., 0, 1] = 1.0
+    J[..., 1, :] = J_F
+    J[..., 2, 0] = 1.0
+    return J
+
+
+def estimated_wrist_jacobian(model: FittedWristModel, theta: np.ndarray) -> np.ndarray:
+    """``Ĵ_w = [R_Θ^T J_F,d ; E(Θ)] J_Θ,a`` (Eq. 37-38), shape ``(..., 6, 2)``.
+
+    The estimated LOCAL twist Jacobian of A2 (rows ``[v; ω]`` in A2 coordinates, columns
+    ``∂/∂θz, ∂/∂θx``) [m/rad; rad/rad], i.e. the estimate of ``J_λ,a,s`` of Eq. 11 in the
+    frame convention of :func:`tawex_pin.wrist.wrist_jacobian`.
+
+    Args:
+        model: Fitted wrist model.
+        theta: ``(..., 3)`` measured Euler angles [rad].
+    """
+    th = np.asarray(theta, dtype=float)
+    R = matrix_from_euler_zyx(th)
+    top = np.swapaxes(R, -1, -2) @ model.J_F_d(th)
+    J_lam = np.concatenate([top, euler_zyx_rate_matrix(th)], axis=-2)  # (..., 6, 3)
+    return J_lam @ euler_coordinate_jacobian(model, th)
+
+
+def estimated_input_jacobian(model: FittedWristModel, exo: ExoParams, theta: np.ndarray,
+                             theta_e: np.ndarray) -> np.ndarray:
+    """``Ĵ_eps_u`` at measured poses: ``input_jacobian(exo, θ_e, Ĵ_w)``, shape ``(..., 2, 2)``.
+
+    ``Ĵ_eps_u[i, j] = ∂θ_e,i/∂θ_a,j`` with ``i`` over actuated joints 1, 2 and ``j`` over
+    ``θ_a = [θz, θx]`` (RUD, FE measures).
+
+    Args:
+        model: Fitted wrist model.
+        exo: Exoskeleton parameters.
+        theta: ``(..., 3)`` measured Euler angles [rad].
+        theta_e: ``(..., 6)`` measured exoskeleton joint angles [rad].
+
+    Raises:
+        IdentificationError: where the fitted constraint is degenerate.
+        ClosureError: where the exoskeleton Jacobian is singular.
+    """
+    J_w = estimated_wrist_jacobian(model, theta)
+    return _kinematics().input_jacobian(exo, np.asarray(theta_e, dtype=float), J_w)
+
+
+def euler_chart_jacobian(wrist: WristParams, theta_a_star: np.ndarray) -> np.ndarray:
+    """``C = ∂[θz, θx]/∂θ_a*`` of the true wrist, shape ``(..., 2, 2)`` [-].
+
+    ``∂Θ/∂θ_a* = E(Θ)^{-1} J_ω(θ_a*)`` with ``J_ω`` the LOCAL angular rows of the wrist Jacobian
+    and ``Θ`` the Euler angles of ``R_w(θ_a*)``; ``C`` keeps rows θz and θx.
+    """
+    ta = np.asarray(theta_a_star, dtype=float)
+    R, _ = wrist_transform(wrist, ta)
+    theta = euler_zyx_from_matrix(R)
+    dTheta = np.linalg.solve(euler_zyx_rate_matrix(theta), wrist_jacobian(wrist, ta)[..., 3:, :])
+    return np.stack([dTheta[..., 2, :], dTheta[..., 0, :]], axis=-2)
+
+
+def true_wrist_jacobian_euler(wrist: WristParams, theta_a_star: np.ndarray) -> np.ndarray:
+    """True LOCAL twist Jacobian of A2 per ``θ_a = [θz, θx]``: ``J_w(θ_a*) C^{-1}`` (..., 6, 2).
+    """
+    ta = np.asarray(theta_a_star, dtype=float)
+    C = euler_chart_jacobian(wrist, ta)
+    return wrist_jacobian(wrist, ta) @ np.linalg.inv(C)
+
+
+def true_input_jacobian_euler(params: Params, theta_a_star: np.ndarray
+                              ) -> tuple[np.ndarray, np.ndarray]:
+    """True ``J_eps_u`` in Euler coordinates along a sequence of wrist poses.
+
+    ``J_eps_u(θ_a*) C(θ_a*)^{-1}`` with ``J_eps_u(θ_a*)`` from
+    :func:`tawex_pin.kinematics.solve_closure` (each pose continued from the previous
+    solution, so pass poses in trajectory order).
+
+    Args:
+        params: Parameters of the assembly (exoskeleton and the TRUE wrist).
+        theta_a_star: ``(N, 2)`` true wrist coordinates [RUD, FE] [rad].
+
+    Returns:
+        ``(J, theta_e)`` with shapes ``(N, 2, 2)`` and ``(N, 6)``.
+
+    Raises:
+        ClosureError: at a pose the exoskeleton cannot reach.
+    """
+    kin = _kinematics()
+    ta = np.atleast_2d(np.asarray(theta_a_star, dtype=float))
+    J = np.empty((ta.shape[0], 2, 2))
+    th_e = np.empty((ta.shape[0], 6))
+    prev = None
+    for i, a in enumerate(ta):
+        try:
+            sol = kin.solve_closure(params, a, prev)
+        except ClosureError:
+            if prev is None:
+                raise
+            sol = kin.solve_closure(params, a)
+        J[i] = sol.J_eps_u
+        th_e[i] = sol.theta_e
+        prev = sol.theta_e
+    return J @ np.linalg.inv(euler_chart_jacobian(params.wrist, ta)), th_e
+
+
+def theta_a_star_from_euler(wrist: WristParams, theta: np.ndarray,
+                            theta_a0: np.ndarray | None = None, max_iter: int = 30,
+                            tol: float = 1e-12) -> np.ndarray:
+    """The ``θ_a*`` whose rotation best matches measured ``Θ`` (Gauss-Newton on SO(3)), batched.
+
+    Minimises ``|log3(R_w(θ_a*)^T R_Θ)|`` using the LOCAL angular rows of the wrist Jacobian.
+    Exact for noise-free data, a least-squares projection otherwise.
+
+    Args:
+        wrist: Wrist parameters.
+        theta: ``(..., 3)`` Euler angles [rad].
+        theta_a0: Initial guess ``(..., 2)`` (default ``[θz, θx]``).
+        max_iter: Iteration limit.
+        tol: Step tolerance [rad].
+
+    Raises:
+        IdentificationError: if Gauss-Newton does not converge.
+    """
+    th = np.asarray(theta, dtype=float)
+    R_t = matrix_from_euler_zyx(th)
+    ta = np.stack([th[..., 2], th[..., 0]], axis=-1) if theta_a0 is None else \
+        np.array(theta_a0, dtype=float)
+    for _ in range(max_iter):
+        R_w, _ = wrist_transform(wrist, ta)
+        err = log3(np.swapaxes(R_w, -1, -2) @ R_t)  # body-frame rotation error
+        Jw = wrist_jacobian(wrist, ta)[..., 3:, :]
+        JT = np.swapaxes(Jw, -1, -2)
+        step = np.linalg.solve(JT @ Jw, (JT @ err[..., None]))[..., 0]
+        ta = ta + step
+        if np.max(np.abs(step), initial=0.0) < tol:
+            return ta
+    raise IdentificationError("could not recover θ_a* from the Euler angles (Gauss-Newton "
+                              "did not converge)")
+
+
+@dataclass(frozen=True, eq=False)
+class InputJacobianComparison:
+    """Estimated against true ``J_eps_u`` (both in Euler coordinates) along poses.
+
+    Attributes:
+        theta_a_star: ``(N, 2)`` true wrist coordinates [rad].
+        theta: ``(N, 3)`` Euler angles the estimate was evaluated at [rad].
+        theta_e: ``(N, 6)`` closed exoskeleton configurations [rad].
+        J_true: ``(N, 2, 2)`` true ``J_eps_u`` chained into ``θ_a = [θz, θx]``.
+        J_est: ``(N, 2, 2)`` ``Ĵ_eps_u``.
+    """
+
+    theta_a_star: np.ndarray
+    theta: np.ndarray
+    theta_e: np.ndarray
+    J_true: np.ndarray
+    J_est: np.ndarray
+
+    @property
+    def rmse(self) -> float:
+        """RMS over poses and the four entries of ``Ĵ - J`` [rad/rad]."""
+        return float(np.sqrt(np.mean((self.J_est - self.J_true) ** 2)))
+
+    @property
+    def max_abs_error(self) -> float:
+        """Largest entry of ``|Ĵ - J|`` [rad/rad]."""
+        return float(np.max(np.abs(self.J_est - self.J_true)))
+
+    @property
+    def relative_errors(self) -> np.ndarray:
+        """``||Ĵ - J||_F / ||J||_F`` per pose."""
+        return np.linalg.norm(self.J_est - self.J_true, axis=(-2, -1)) / \
+            np.linalg.norm(self.J_true, axis=(-2, -1))
+
+    def summary(self) -> dict[str, float | int]:
+        """JSON-ready numbers."""
+        rel = self.relative_errors
+        return {"n_poses": int(self.J_true.shape[0]), "rmse_J_eps_u": self.rmse,
+                "max_abs_error_J_eps_u": self.max_abs_error,
+                "median_relative_error_J_eps_u": float(np.median(rel)),
+                "max_relative_error_J_eps_u": float(np.max(rel))}
+
+
+def compare_input_jacobian(model: FittedWristModel, params: Params, theta_a_star: np.ndarray,
+                           theta: np.ndarray | None = None) -> InputJacobianComparison:
+    """Compare ``Ĵ_eps_u`` with the truth on the wrist of ``params`` at poses ``θ_a*``.
+
+    Args:
+        model: Fitted wrist model.
+        params: Assembly with the TRUE wrist.
+        theta_a_star: ``(N, 2)`` true wrist coordinates [rad], in trajectory order.
+        theta: Measured Euler angles for the estimate (default: the noise-free ``Θ(θ_a*)``).
+
+    Raises:
+        ClosureError: at an unreachable pose.
+        IdentificationError: where the fitted constraint is degenerate.
+    """
+    ta = np.atleast_2d(np.asarray(theta_a_star, dtype=float))
+    if theta is None:
+        R, _ = wrist_transform(params.wrist, ta)
+        theta = euler_zyx_from_matrix(R)
+    th = np.atleast_2d(np.asarray(theta, dtype=float))
+    J_true, th_e = true_input_jacobian_euler(params, ta)
+    J_est = estimated_input_jacobian(model, params.exo, th, th_e)
+    return InputJacobianComparison(theta_a_star=ta, theta=th, theta_e=th_e, J_true=J_true,
+                                   J_est=J_est)
