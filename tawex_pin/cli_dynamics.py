@@ -1,0 +1,133 @@
+"""``tawex simulate`` and ``tawex validate``, and the dynamics step of ``tawex reproduce``.
+
+Durations in seconds, rates in Hz; JSON output in SI units.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+from .cli_common import dump_json, params_from_args, write_json
+
+__all__ = ["add_parsers", "reproduce"]
+
+
+def _positive(s: str) -> float:
+    x = float(s)
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {s}")
+    return x
+
+
+def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
+    """Register ``simulate`` and ``validate`` on the ``tawex`` sub-command parser."""
+    from .scenarios import SCENARIOS
+
+    p = subparsers.add_parser(
+        "simulate", parents=[common], help="run a Sec. 6.2 simulation scenario",
+        description="Simulate the closed forearm-TAWEx assembly (Pinocchio constrained "
+                    "dynamics, RK4). passive: no damping or inputs, forearm held, energy "
+                    "check; tracking: the muscle tracks the augmentation reference (Fig. 11 "
+                    "set-up).")
+    p.add_argument("scenario", choices=sorted(SCENARIOS), help="scenario name")
+    p.add_argument("--duration", type=_positive, default=None,
+                   help="simulated time [s] (default: the scenario's)")
+    p.add_argument("--rate", type=_positive, default=None,
+                   help="integration rate [Hz] (default: the scenario's)")
+    p.add_argument("--out", default=None, help="write NPZ/CSV/PNG/JSON into this directory")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
+    p.set_defaults(func=_cmd_simulate)
+
+    p = subparsers.add_parser(
+        "validate", parents=[common], help="cross-check the dynamics against MuJoCo (Fig. 11)",
+        description="Drive Pinocchio and MuJoCo with the same tracking input (forearm held, "
+                    "RK4 in both) and report the deviation of theta_a; writes validate.json, "
+                    ".npz and .png (Fig. 11 layout) with --out. Needs tawex-pin[validate].")
+    p.add_argument("--duration", type=_positive, default=5.0, help="simulated time [s]")
+    p.add_argument("--rate", type=_positive, default=2000.0, help="integration rate [Hz]")
+    p.add_argument("--out", default="results",
+                   help="output directory (default: results; '' writes nothing)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
+    p.set_defaults(func=_cmd_validate)
+
+
+def _run_scenario(name: str, model: Any, duration: float | None, rate: float | None,
+                  out: str | Path | None) -> dict[str, Any]:
+    from .scenarios import SCENARIOS
+
+    fn = SCENARIOS[name]
+    kw: dict[str, Any] = {"out_dir": out}
+    if duration is not None:
+        kw["duration"] = duration
+    if rate is not None:
+        kw["rate"] = rate
+    accepted = inspect.signature(fn).parameters
+    return fn(model, **{k: v for k, v in kw.items() if k in accepted})
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .model import build_model
+
+    t0 = time.perf_counter()
+    model = build_model(params_from_args(args))
+    res = _run_scenario(args.scenario, model, args.duration, args.rate, args.out)
+    res.setdefault("seconds", time.perf_counter() - t0)
+    if args.json:
+        dump_json(res)
+    else:
+        for key in ("max_closure_residual", "energy_drift_relative", "max_tracking_error_rad",
+                    "simulated_seconds", "seconds"):
+            if key in res:
+                print(f"{key}: {res[key]:.6g}")
+        for kind, path in (res.get("files") or {}).items():
+            print(f"wrote {kind}: {path}")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .model import build_model
+    from .validate import validate
+
+    model = build_model(params_from_args(args))
+    res = validate(model, args.out or None, duration=args.duration, rate=args.rate)
+    if args.json:
+        dump_json(res)
+    else:
+        print(f"max |theta_a(Pinocchio) - theta_a(MuJoCo)| = "
+              f"{res['max_theta_a_deviation_rad']:.3e} rad over {res['duration_s']:g} s")
+        mj = res["mujoco"]
+        print(f"MuJoCo {mj['version']}: {mj['integrator']}, dt {mj['timestep']:g} s, solver "
+              f"{mj['solver']} (tol {mj['tolerance']:g}), solref {mj['solref']}, solimp "
+              f"{mj['solimp']}")
+        for kind, path in (res.get("files") or {}).items():
+            print(f"wrote {kind}: {path}")
+    return 0
+
+
+def reproduce(out_dir: Path, quick: bool) -> dict[str, Any]:
+    """The dynamics part of ``tawex reproduce`` (paper preset) into ``out_dir/dynamics``.
+
+    Passive run (10 s at 1 kHz; quick: 2 s), tracking run (5 s at 2 kHz; quick: 1 s) and the
+    MuJoCo cross-validation (5 s; quick: 1 s). Returns their summaries.
+    """
+    from .exceptions import DependencyError
+    from .model import build_model
+    from .validate import validate
+
+    out = Path(out_dir) / "dynamics"
+    model = build_model("paper")
+    doc: dict[str, Any] = {
+        "passive": _run_scenario("passive", model, 2.0 if quick else 10.0, 1000.0, out),
+        "tracking": _run_scenario("tracking", model, 1.0 if quick else 5.0, 2000.0, out),
+    }
+    try:
+        doc["validate"] = validate(model, out, duration=1.0 if quick else 5.0)
+    except DependencyError as exc:
+        doc["validate"] = {"skipped": str(exc)}
+    write_json(out / "dynamics.json", doc)
+    return doc
