@@ -90,10 +90,6 @@ A_ORDER = np.r_[np.arange(R_WRIST.start, R_WRIST.stop), np.arange(R_FOREARM.star
 #: Indices into ``v_r`` of the paper's ``q_e = [θ_e (6); δ_e (6)]``.
 E_ORDER = np.r_[np.arange(R_EXO.start, R_EXO.stop), np.arange(R_EXO_BASE.start,
                                                                 R_EXO_BASE.stop)]
-#: Constraint names in the paper's row order (Eq. 10), then the optional forearm hold.
-FIXTURES = ("fixture_base", "fixture_end")
-HOLD = "forearm_hold"
-
 SINGULAR_RCOND = 1e-10
 """Reciprocal condition number of ``J_λ,e`` (or the KKT Schur complement) below which a
 configuration counts as singular."""
@@ -171,49 +167,11 @@ def disturbance_jacobian() -> np.ndarray:
     return np.eye(8)
 
 
-def _frame_constraint(pmodel: pin.Model, frame1: str, frame2: str, placement1: pin.SE3,
-                      placement2: pin.SE3, name: str, alpha: float) -> pin.RigidConstraintModel:
-    for f in (frame1, frame2):
-        if not pmodel.existFrame(f):
-            raise ModelError(f"frame {f!r} of closure {name!r} missing from the model")
-    f1 = pmodel.frames[pmodel.getFrameId(frame1)]
-    f2 = pmodel.frames[pmodel.getFrameId(frame2)]
-    cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_6D, pmodel, f1.parentJoint,
-                                  f1.placement * placement1, f2.parentJoint,
-                                  f2.placement * placement2, pin.ReferenceFrame.LOCAL)
-    cm.name = name
-    cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(alpha**2, 2.0 * alpha))
-    return cm
-
-
 def _constraint_set(tm: TawexModel, pmodel: pin.Model, hold_forearm: bool, alpha: float,
                     hold_pose: pin.SE3 | None
                     ) -> tuple[pin.StdVec_RigidConstraintModel, pin.StdVec_RigidConstraintData]:
-    """Constraint models for ``pmodel`` (the assembly or a reduced copy) from the closure spec.
-
-    Same closures as :meth:`TawexModel.constraint_set`, rebuilt by frame name so that they fit
-    a reduced model too; the forearm hold keeps A1 at ``hold_pose`` (world frame, default
-    identity) instead of at the world origin.
-    """
-    spec = {c["name"]: c for c in tm.closures["closures"]}
-    names = [*FIXTURES, HOLD] if hold_forearm else list(FIXTURES)
-    cms = pin.StdVec_RigidConstraintModel()
-    cds = pin.StdVec_RigidConstraintData()
-    for n in names:
-        c = spec[n]
-        p1 = _se3(c["placement1"])
-        if n == HOLD and hold_pose is not None:
-            p1 = hold_pose * p1
-        cm = _frame_constraint(pmodel, c["frame1"], c["frame2"], p1, _se3(c["placement2"]), n,
-                               alpha)
-        cms.append(cm)
-        cds.append(cm.createData())
-    return cms, cds
-
-
-def _se3(entry: dict) -> pin.SE3:
-    return pin.SE3(pin.rpy.rpyToMatrix(np.asarray(entry["rpy"], float)),
-                   np.asarray(entry["xyz"], float))
+    """:meth:`TawexModel.constraint_set` for ``pmodel`` (the assembly or a reduced copy)."""
+    return tm.constraint_set(hold_forearm, alpha, hold_pose, pmodel)
 
 
 def _alpha(tm: TawexModel, baumgarte: float | None) -> float:

@@ -42,7 +42,14 @@ from .exceptions import ModelError
 from .params import Params, load_preset
 from .urdf import CLOSURE_FORMAT, EXO_JOINT_NAMES, WRIST_JOINT_NAMES, closure_spec, render
 
-__all__ = ["FRAME_NAMES", "TawexModel", "build_model", "load_closure_file"]
+__all__ = [
+    "FRAME_NAMES",
+    "TawexModel",
+    "build_model",
+    "closure_constraint",
+    "load_closure_file",
+    "placement_from_entry",
+]
 
 FRAME_NAMES = ("A1", "A2", "E1", "E2", "L1", "L2", "L3", "L4", "L5", "L6")
 
@@ -69,9 +76,41 @@ def load_closure_file(path: str | Path) -> dict[str, Any]:
     return spec
 
 
-def _se3(entry: dict[str, Any]) -> pin.SE3:
+def placement_from_entry(entry: dict[str, Any]) -> pin.SE3:
+    """``{xyz: [m], rpy: [rad]}`` of the closure side file as a ``pin.SE3``."""
     return pin.SE3(pin.rpy.rpyToMatrix(np.asarray(entry["rpy"], float)),
                    np.asarray(entry["xyz"], float))
+
+
+def closure_constraint(pmodel: pin.Model, closure: dict[str, Any], alpha: float,
+                       hold_pose: pin.SE3 | None = None) -> pin.RigidConstraintModel:
+    """A 6D LOCAL ``RigidConstraintModel`` of one closure-file weld on ``pmodel``.
+
+    Built by frame name, so it fits the assembly model and any reduced copy of it (locked
+    joints). ``hold_pose`` (world frame) moves frame 1 of a weld to the world (the forearm
+    hold) away from the identity. Baumgarte gains: ``Kp = α²``, ``Kd = 2α``.
+
+    Raises:
+        ModelError: unknown closure type or a frame missing from ``pmodel``.
+    """
+    name = closure["name"]
+    if closure["type"] != "weld6d":
+        raise ModelError(f"closure {name!r}: unsupported type {closure['type']!r}")
+    for f in (closure["frame1"], closure["frame2"]):
+        if not pmodel.existFrame(f):
+            raise ModelError(f"frame {f!r} of closure {name!r} missing from the model")
+    p1 = placement_from_entry(closure["placement1"])
+    if hold_pose is not None and closure["frame1"] == "world":
+        p1 = hold_pose * p1
+    f1 = pmodel.frames[pmodel.getFrameId(closure["frame1"])]
+    f2 = pmodel.frames[pmodel.getFrameId(closure["frame2"])]
+    cm = pin.RigidConstraintModel(
+        pin.ContactType.CONTACT_6D, pmodel, f1.parentJoint, f1.placement * p1,
+        f2.parentJoint, f2.placement * placement_from_entry(closure["placement2"]),
+        pin.ReferenceFrame.LOCAL)
+    cm.name = name
+    cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(alpha**2, 2.0 * alpha))
+    return cm
 
 
 @dataclass(eq=False)
@@ -127,27 +166,26 @@ class TawexModel:
             names.append("forearm_hold")
         return names
 
-    def constraint_set(self, hold_forearm: bool = False, baumgarte: float | None = None
+    def constraint_set(self, hold_forearm: bool = False, baumgarte: float | None = None,
+                       hold_pose: pin.SE3 | None = None, pmodel: pin.Model | None = None
                        ) -> tuple[pin.StdVec_RigidConstraintModel,
                                   pin.StdVec_RigidConstraintData]:
-        """Fresh copies of the active constraint models and their own datas.
+        """Fresh constraint models of the active closures and their own datas.
 
         Args:
             hold_forearm: Add the third constraint (world to A1).
             baumgarte: Stabilisation factor α [1/s]: Kp = α², Kd = 2α (critically damped);
                 default ``params.dynamics.baumgarte``; 0 disables.
+            hold_pose: World pose at which the forearm is held (default identity).
+            pmodel: Build them for this model (e.g. a reduced copy) instead of ``model``.
         """
         alpha = self.params.dynamics.baumgarte if baumgarte is None else float(baumgarte)
+        spec = {c["name"]: c for c in self.closures["closures"]}
         cms = pin.StdVec_RigidConstraintModel()
         cds = pin.StdVec_RigidConstraintData()
         for name in self.constraint_names(hold_forearm):
-            src = self.constraint_models[name]
-            cm = pin.RigidConstraintModel(src.type, self.model, src.joint1_id,
-                                          src.joint1_placement, src.joint2_id,
-                                          src.joint2_placement, src.reference_frame)
-            cm.name = name
-            cm.setBaumgarteCorrectorParameters(
-                pin.BaumgarteCorrectorParameters(alpha**2, 2.0 * alpha))
+            cm = closure_constraint(self.model if pmodel is None else pmodel, spec[name],
+                                    alpha, hold_pose)
             cms.append(cm)
             cds.append(cm.createData())
         return cms, cds
@@ -230,18 +268,8 @@ def build_model(params: Params | str | None = None, closures: dict[str, Any] | N
         if fid >= model.nframes:
             raise ModelError(f"frame {name!r} missing from the URDF")
         frame_ids[name] = fid
-    cmodels: dict[str, pin.RigidConstraintModel] = {}
-    for c in spec["closures"]:
-        if c["type"] != "weld6d":
-            raise ModelError(f"closure {c['name']!r}: unsupported type {c['type']!r}")
-        f1, f2 = model.frames[frame_ids[c["frame1"]]], model.frames[frame_ids[c["frame2"]]]
-        cm = pin.RigidConstraintModel(
-            pin.ContactType.CONTACT_6D, model,
-            f1.parentJoint, f1.placement * _se3(c["placement1"]),
-            f2.parentJoint, f2.placement * _se3(c["placement2"]),
-            pin.ReferenceFrame.LOCAL)
-        cm.name = c["name"]
-        cmodels[c["name"]] = cm
+    cmodels = {c["name"]: closure_constraint(model, c, params.dynamics.baumgarte)
+               for c in spec["closures"]}
     P = np.zeros((NV, NR))
     P[sl["forearm"][1], R_FOREARM] = np.eye(6)
     P[sl["wrist"][1], R_WRIST] = S

@@ -40,7 +40,7 @@ import pinocchio as pin
 
 from .dynamics import A_ORDER
 from .exceptions import DependencyError, SimulationError
-from .model import TawexModel
+from .model import TawexModel, placement_from_entry
 from .simulate import (
     Measurement,
     MuscleTracking,
@@ -268,8 +268,8 @@ def build_mujoco(tm: TawexModel, timestep: float, settings: MujocoSettings | Non
         c = closures[name]
         b1, P1 = body_and_placement(c["frame1"])
         b2, P2 = body_and_placement(c["frame2"])
-        P1 = P1 * _se3(c["placement1"])
-        P2 = P2 * _se3(c["placement2"])
+        P1 = P1 * placement_from_entry(c["placement1"])
+        P2 = P2 * placement_from_entry(c["placement2"])
         if name == "forearm_hold" and hold_pose is not None:
             P1 = hold_pose * P1
         b1 = joint_body[b1[1:]] if b1.startswith("@") else b1
@@ -329,11 +329,6 @@ def build_mujoco(tm: TawexModel, timestep: float, settings: MujocoSettings | Non
         v_map.append((slice(jp.idx_v, jp.idx_v + nv), slice(va, va + nv), kind))
     return MujocoAssembly(model=model, data=data, tm=tm, settings=st, tiny_bodies=tiny,
                           q_map=q_map, v_map=v_map)
-
-
-def _se3(entry: dict[str, Any]) -> pin.SE3:
-    return pin.SE3(pin.rpy.rpyToMatrix(np.asarray(entry["rpy"], float)),
-                   np.asarray(entry["xyz"], float))
 
 
 def with_tiny_bodies(tm: TawexModel, bodies: list[str], settings: MujocoSettings
