@@ -42,6 +42,7 @@ import pinocchio as pin
 
 from .exceptions import DynamicsError, ModelError
 from .model import R_EXO, R_EXO_BASE, R_FOREARM, R_WRIST, TawexModel
+from .rotations import hat, quat_conjugate, quat_multiply
 from .urdf import WRIST_JOINT_NAMES
 
 __all__ = [
@@ -90,6 +91,7 @@ A_ORDER = np.r_[np.arange(R_WRIST.start, R_WRIST.stop), np.arange(R_FOREARM.star
 #: Indices into ``v_r`` of the paper's ``q_e = [θ_e (6); δ_e (6)]``.
 E_ORDER = np.r_[np.arange(R_EXO.start, R_EXO.stop), np.arange(R_EXO_BASE.start,
                                                                 R_EXO_BASE.stop)]
+
 SINGULAR_RCOND = 1e-10
 """Reciprocal condition number of ``J_λ,e`` (or the KKT Schur complement) below which a
 configuration counts as singular."""
@@ -621,22 +623,8 @@ def energy(tm: TawexModel, q: np.ndarray, v: np.ndarray,
 # ============================================================================================
 
 
-def _hat(x: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -x[2], x[1]], [x[2], 0.0, -x[0]], [-x[1], x[0], 0.0]])
-
-
-def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Quaternion product, (x, y, z, w) storage."""
-    av, aw, bv, bw = a[:3], a[3], b[:3], b[3]
-    return np.r_[aw * bv + bw * av + np.cross(av, bv), aw * bw - av @ bv]
-
-
-def _qconj(a: np.ndarray) -> np.ndarray:
-    return np.r_[-a[:3], a[3]]
-
-
 def _orientation_error(quat_a: np.ndarray, quat_r: np.ndarray) -> np.ndarray:
-    return _qmul(np.asarray(quat_a, float), _qconj(np.asarray(quat_r, float)))
+    return quat_multiply(quat_a, quat_conjugate(quat_r))
 
 
 def output_jacobian(R_a: np.ndarray, quat_a: np.ndarray, quat_r: np.ndarray) -> np.ndarray:
@@ -656,7 +644,7 @@ def output_jacobian(R_a: np.ndarray, quat_a: np.ndarray, quat_r: np.ndarray) -> 
     J = np.zeros((8, 8))
     J[:2, :2] = np.eye(2)
     J[2:5, 2:5] = R_a
-    J[5:, 5:] = 0.5 * (e[3] * np.eye(3) + _hat(e[:3])) @ R_r
+    J[5:, 5:] = 0.5 * (e[3] * np.eye(3) + hat(e[:3])) @ R_r
     return J
 
 
@@ -671,7 +659,7 @@ def output_jacobian_rate(R_a: np.ndarray, quat_a: np.ndarray, quat_r: np.ndarray
     e = _orientation_error(quat_a, quat_r)
     R_r = pin.Quaternion(np.asarray(quat_r, float)).toRotationMatrix()
     u = R_r @ w
-    e_dot = 0.5 * _qmul(e, np.r_[u, 0.0])
+    e_dot = 0.5 * quat_multiply(e, np.r_[u, 0.0])
     out = np.zeros(8)
     out[2:5] = R_a @ np.cross(w, v)
     out[5:] = 0.5 * (e_dot[3] * u + np.cross(e_dot[:3], u))

@@ -22,6 +22,7 @@ import numpy as np
 import yaml
 
 from .exceptions import ParameterError, PresetError
+from .rotations import exp3
 
 __all__ = [
     "BodyInertia",
@@ -91,9 +92,7 @@ def _finite(name: str, value: Any) -> float:
 
 
 def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    axis = axis / np.linalg.norm(axis)
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+    return exp3(axis / np.linalg.norm(axis) * angle)
 
 
 def rotation_from_spec(name: str, spec: Any) -> np.ndarray:

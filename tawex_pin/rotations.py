@@ -12,11 +12,15 @@ import numpy as np
 __all__ = [
     "euler_zyx_from_matrix",
     "euler_zyx_rate_matrix",
+    "exp3",
     "hat",
     "log3",
     "matrix_from_euler_zyx",
     "matrix_from_quat",
+    "quat_conjugate",
     "quat_from_matrix",
+    "quat_multiply",
+    "right_jacobian",
     "right_jacobian_inv",
     "rot_x",
     "rot_y",
@@ -98,6 +102,45 @@ def log3(R: np.ndarray) -> np.ndarray:
         sign[sign == 0] = 1.0
         out[near_pi] = ax * (th[near_pi] * sign)[:, None]
     return out
+
+
+def exp3(phi: np.ndarray) -> np.ndarray:
+    """Rotation matrices of ``(..., 3)`` rotation vectors (Rodrigues) [rad]."""
+    phi = np.asarray(phi, dtype=float)
+    th = np.linalg.norm(phi, axis=-1)
+    K = hat(phi)
+    small = th < 1e-8
+    ths = np.where(small, 1.0, th)
+    a = np.where(small, 1.0 - th**2 / 6.0, np.sin(ths) / ths)
+    b = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(ths)) / ths**2)
+    return np.eye(3) + a[..., None, None] * K + b[..., None, None] * (K @ K)
+
+
+def right_jacobian(phi: np.ndarray) -> np.ndarray:
+    """Right Jacobian of SO(3): ``Exp(φ + δ) ≈ Exp(φ) Exp(J_r(φ) δ)``, batched."""
+    phi = np.asarray(phi, dtype=float)
+    th = np.linalg.norm(phi, axis=-1)
+    K = hat(phi)
+    small = th < 1e-6
+    ths = np.where(small, 1.0, th)
+    a = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(ths)) / ths**2)
+    b = np.where(small, 1.0 / 6.0 - th**2 / 120.0, (ths - np.sin(ths)) / ths**3)
+    return np.eye(3) - a[..., None, None] * K + b[..., None, None] * (K @ K)
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of ``(..., 4)`` quaternions stored ``(x, y, z, w)``."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    av, aw, bv, bw = a[..., :3], a[..., 3:], b[..., :3], b[..., 3:]
+    return np.concatenate([aw * bv + bw * av + np.cross(av, bv),
+                           aw * bw - np.sum(av * bv, axis=-1, keepdims=True)], axis=-1)
+
+
+def quat_conjugate(q: np.ndarray) -> np.ndarray:
+    """Conjugate of ``(..., 4)`` quaternions stored ``(x, y, z, w)``."""
+    q = np.asarray(q, dtype=float)
+    return np.concatenate([-q[..., :3], q[..., 3:]], axis=-1)
 
 
 def right_jacobian_inv(phi: np.ndarray) -> np.ndarray:

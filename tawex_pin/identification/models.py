@@ -49,7 +49,14 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import IdentificationError, ParameterError
-from ..rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix, hat, matrix_from_euler_zyx
+from ..rotations import (
+    euler_zyx_from_matrix,
+    euler_zyx_rate_matrix,
+    exp3,
+    hat,
+    matrix_from_euler_zyx,
+    right_jacobian,
+)
 
 __all__ = [
     "PAPER_C_D",
@@ -93,25 +100,6 @@ def _params_array(p: np.ndarray, n: int, name: str) -> np.ndarray:
 # --------------------------------------------------------------------------------------------
 # Small SO(3) helpers not provided by tawex_pin.rotations
 # --------------------------------------------------------------------------------------------
-
-
-def _exp3(v: np.ndarray) -> np.ndarray:
-    """Rodrigues: rotation matrix of the rotation vector ``v`` (3,) [rad]."""
-    th = float(np.linalg.norm(v))
-    K = hat(v)
-    if th < 1e-8:
-        return np.eye(3) + K + 0.5 * K @ K
-    return np.eye(3) + math.sin(th) / th * K + (1.0 - math.cos(th)) / th**2 * K @ K
-
-
-def _right_jacobian(v: np.ndarray) -> np.ndarray:
-    """Right Jacobian of SO(3): ``Exp(v + δ) ≈ Exp(v) Exp(J_r(v) δ)``."""
-    th = float(np.linalg.norm(v))
-    K = hat(v)
-    if th < 1e-6:
-        return np.eye(3) - 0.5 * K + K @ K / 6.0
-    return (np.eye(3) - (1.0 - math.cos(th)) / th**2 * K
-            + (th - math.sin(th)) / th**3 * K @ K)
 
 
 # --------------------------------------------------------------------------------------------
@@ -398,7 +386,7 @@ class ConstraintModel:
     def preset_rotation(self, p_theta: np.ndarray) -> np.ndarray:
         """``R_p = Exp(p_Θ,1)``, the preset rotation of Eq. 41-42 (3×3)."""
         p = _params_array(p_theta, self.n_params, "p_Theta")
-        return _exp3(p[:3])
+        return exp3(p[:3])
 
     # -- core evaluation ----------------------------------------------------------------------
     def _terms(self, phi: np.ndarray, derivs: bool = True
@@ -449,7 +437,7 @@ class ConstraintModel:
 
     def _phi(self, R_theta: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``Φ`` (Eq. 42) and ``R_Φ = R_p^T R_Θ`` from precomputed ``R_Θ``."""
-        R_phi = _exp3(p[:3]).T @ R_theta
+        R_phi = exp3(p[:3]).T @ R_theta
         return euler_zyx_from_matrix(R_phi), R_phi
 
     def _dF_dphi(self, phi: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray,
@@ -495,7 +483,7 @@ class ConstraintModel:
         # row vector dF E(Φ)^{-1}, then times -R_Φ^T J_r
         a = _row_times_rate_inv(dF, phi)
         b = -np.matmul(R_phi, a[..., None])[..., 0]  # row vector a R_Φ^T
-        J1 = b @ _right_jacobian(p[:3])
+        J1 = b @ right_jacobian(p[:3])
         return np.concatenate([J1, G], axis=-1)
 
     def theta_gradient(self, theta: np.ndarray, p_theta: np.ndarray) -> np.ndarray:

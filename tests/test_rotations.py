@@ -1,0 +1,60 @@
+"""Batched SO(3) helpers against scipy and finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from tawex_pin.rotations import (
+    euler_zyx_from_matrix,
+    euler_zyx_rate_matrix,
+    exp3,
+    log3,
+    matrix_from_euler_zyx,
+    matrix_from_quat,
+    quat_conjugate,
+    quat_from_matrix,
+    quat_multiply,
+    right_jacobian,
+    right_jacobian_inv,
+)
+
+
+def test_exp_log_against_scipy(rng):
+    phi = rng.normal(size=(50, 3)) * rng.uniform(0, 3, (50, 1))
+    phi[0] = 0.0
+    phi[1] = [1e-9, 0, 0]
+    np.testing.assert_allclose(exp3(phi), Rotation.from_rotvec(phi).as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(log3(exp3(phi)), phi, atol=1e-10)
+
+
+def test_right_jacobians(rng):
+    h = 1e-7
+    for phi in (rng.normal(size=3), np.array([1e-8, 0, 0])):
+        Jr = right_jacobian(phi)
+        np.testing.assert_allclose(right_jacobian_inv(phi) @ Jr, np.eye(3), atol=1e-9)
+        for k in range(3):
+            d = np.zeros(3)
+            d[k] = h
+            num = log3(exp3(phi).T @ exp3(phi + d)) / h
+            np.testing.assert_allclose(num, Jr[:, k], atol=1e-6)
+
+
+def test_quaternions_and_euler(rng):
+    R = Rotation.random(20, random_state=1)
+    q = R.as_quat()  # scipy: (x, y, z, w) too
+    np.testing.assert_allclose(matrix_from_quat(q), R.as_matrix(), atol=1e-14)
+    qq = quat_from_matrix(R.as_matrix())
+    np.testing.assert_allclose(np.abs(np.sum(qq * q, axis=-1)), 1.0, atol=1e-12)
+    prod = quat_multiply(q[:10], quat_conjugate(q[10:]))
+    np.testing.assert_allclose(matrix_from_quat(prod),
+                               (R[:10] * R[10:].inv()).as_matrix(), atol=1e-13)
+    theta = rng.uniform(-1.2, 1.2, (20, 3))
+    M = matrix_from_euler_zyx(theta)
+    np.testing.assert_allclose(M, Rotation.from_euler("ZYX", theta[:, ::-1]).as_matrix(),
+                               atol=1e-14)
+    np.testing.assert_allclose(euler_zyx_from_matrix(M), theta, atol=1e-12)
+    # body angular velocity omega = E(theta) theta_dot
+    th, dth, h = theta[0], rng.normal(size=3), 1e-7
+    w = log3(matrix_from_euler_zyx(th).T @ matrix_from_euler_zyx(th + h * dth)) / h
+    np.testing.assert_allclose(euler_zyx_rate_matrix(th) @ dth, w, atol=1e-6)
