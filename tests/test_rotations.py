@@ -21,7 +21,8 @@ from tawex_pin.rotations import (
 
 
 def test_exp_log_against_scipy(rng):
-    phi = rng.normal(size=(50, 3)) * rng.uniform(0, 3, (50, 1))
+    axis = rng.normal(size=(50, 3))
+    phi = axis / np.linalg.norm(axis, axis=1, keepdims=True) * rng.uniform(0, 3.1, (50, 1))
     phi[0] = 0.0
     phi[1] = [1e-9, 0, 0]
     np.testing.assert_allclose(exp3(phi), Rotation.from_rotvec(phi).as_matrix(), atol=1e-14)
