@@ -1,3 +1,7 @@
-from tawex_pin.cli import main
+"""python -m tawex_pin: the tawex command line."""
+
 import sys
+
+from tawex_pin.cli import main
+
 sys.exit(main())

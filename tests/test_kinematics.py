@@ -37,7 +37,7 @@ def test_closure_closes_in_pinocchio(coupled_model, rng):
         data = m.model.createData()
         pin.initConstraintDynamics(m.model, data, cms, cds)
         pin.forwardKinematics(m.model, data, q)
-        for cm, cd in zip(cms, cds):
+        for cm, cd in zip(cms, cds, strict=True):
             cm.calc(m.model, data, cd)
             assert np.linalg.norm(pin.log6(cd.c1Mc2).vector) < 1e-10
 
@@ -100,7 +100,7 @@ def test_exo_and_wrist_jacobians_match_pinocchio(coupled_model, rng):
     E2 = data.oMf[m.frame_ids["E2"]]
     np.testing.assert_allclose(R, E2.rotation, atol=1e-12)
     np.testing.assert_allclose(p, E2.translation, atol=1e-12)
-    Rw, pw = wrist_transform(m.params.wrist, theta_a)
+    _, pw = wrist_transform(m.params.wrist, theta_a)
     np.testing.assert_allclose(pw, data.oMf[m.frame_ids["A2"]].translation, atol=1e-12)
 
 

@@ -1,0 +1,312 @@
+"""Model-reference adaptive wrist control (paper Eq. 50-56).
+
+The controller is Eq. 46 with adaptive terms::
+
+    τ   = -k_i ε_i - k_p ε_p - k_d ε_d - Σ_j X_j p̂_j          (generalised torque)
+    u_e = J_ε,u^{-T} τ
+    ṗ̂_j = Γ_j^{-1} X_j^T (c_V ε_p + ε_d) - σ_j p̂_j            (update law)
+
+Two regressors are provided:
+
+* :class:`GravityRegressor` (Eq. 50, 3 parameters): the torque of a constant force (gravity on
+  the hand and exoskeleton) applied at an unknown point fixed in the hand,
+  ``X = (J_ω,Θ J_Θ,y)^T skew(e_up) R_Θ``, ``J_ω,Θ = R_Θ E(Θ)`` the A1-frame angular velocity
+  per Euler-angle rate, ``J_Θ,y = ∂Θ/∂[θ_z, θ_x]`` and ``R_Θ`` the hand orientation in A1. With
+  ``p = m g c`` (``c`` the point in A2) this is exactly the gravity torque of a rigid hand on a
+  wrist rotating about a fixed centre.
+* :class:`TremorRegressor` (Eq. 51, ``4η`` parameters): sines and cosines at ``η`` frequencies
+  per axis; the authors use 4:0.25:8 Hz (17 frequencies, 68 parameters).
+
+Sign of the update law. Eq. 46 subtracts ``X p̂`` and Eq. 53 writes ``ṗ̂ = -Γ^{-1} X^T s``;
+together these make the parameter error grow. The Lyapunov argument (Eq. 54-56) cancels the
+cross term ``2 p̃^T (Γ ṗ̂ - X^T s)`` only for ``ṗ̂ = +Γ^{-1} X^T s`` when the compensation enters
+as ``-X p̂`` (equivalently, Eq. 53 as printed with ``+X p̂`` in the control, which is what the
+authors' tremor code does). We keep Eq. 46's ``-X p̂`` and use the ``+`` update: ``p̂`` then
+estimates the disturbance ``X p`` itself.
+
+``Γ`` convention: the facts sheet's "adaptation gain" is ``Γ_u^{-1}`` (the authors' code names
+it ``invGamma`` / ``adptGain`` and multiplies the step with it): identity for gravity, 0.2 I
+for tremor.
+
+Integration: two-step Adams-Bashforth at the control rate,
+``p̂_{k+1} = p̂_k + Δt (3/2 f_k - 1/2 f_{k-1})`` (Euler on the first step), as the authors.
+The new ``p̂`` is used in the same step's command.
+
+Bounded parameters: after each step every parameter is projected onto the box
+``|p̂_i| <= bound`` (discrete projection: when the true parameters lie inside the box, the
+projection never increases ``p̃^T Γ p̃`` for diagonal ``Γ``, so Eq. 56 still holds); an optional
+σ-leakage ``-σ p̂`` trades a small bias for robustness to unmodelled disturbances.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..exceptions import ControlError
+from ..rotations import hat
+from .base import ReferenceProvider, StateEstimator, WristEstimate
+from .pid import PIDController, PIDGains
+from .stability import check_gains
+
+__all__ = [
+    "AdaptiveTerm",
+    "GravityRegressor",
+    "MRACController",
+    "Regressor",
+    "TremorRegressor",
+    "gravity_mrac",
+    "tremor_frequencies",
+    "tremor_mrac",
+]
+
+
+class Regressor(Protocol):
+    """An adaptive model ``X(t, state) p`` with ``X`` of shape ``(2, n_params)``."""
+
+    n_params: int
+
+    def evaluate(self, t: float, est: WristEstimate) -> np.ndarray:
+        """``X`` (2, n_params); may return an internal buffer valid until the next call."""
+
+
+def tremor_frequencies(f_lo: float = 4.0, f_hi: float = 8.0, step: float = 0.25) -> np.ndarray:
+    """The tremor basis frequencies ``f_lo:step:f_hi`` [Hz] (defaults: 17 from 4 to 8 Hz)."""
+    if not (0 < f_lo <= f_hi and step > 0):
+        raise ControlError(f"bad tremor band {f_lo}:{step}:{f_hi} Hz")
+    n = math.floor((f_hi - f_lo) / step + 1e-9) + 1
+    return f_lo + step * np.arange(n)
+
+
+class TremorRegressor:
+    """Eq. 51: ``X = [[b(t), 0], [0, b(t)]]``, ``b = [sin(ω_i t)..., cos(ω_i t)...]``.
+
+    Parameter order (Eq. 51): axis 1 sines, axis 1 cosines, axis 2 sines, axis 2 cosines.
+    """
+
+    def __init__(self, frequencies_hz: Any = None) -> None:
+        """Args: frequencies_hz: basis frequencies [Hz] (default 4:0.25:8)."""
+        f = tremor_frequencies() if frequencies_hz is None else np.asarray(frequencies_hz,
+                                                                           dtype=float)
+        if f.ndim != 1 or f.size == 0 or np.any(f <= 0) or not np.all(np.isfinite(f)):
+            raise ControlError(f"tremor frequencies must be positive, got {f!r}")
+        self.frequencies_hz = f
+        self.eta = f.size
+        self.n_params = 4 * f.size
+        self._omega = 2 * np.pi * f
+        self._X = np.zeros((2, self.n_params))
+        self._arg = np.empty(f.size)
+
+    def evaluate(self, t: float, est: WristEstimate | None = None) -> np.ndarray:
+        """``X(t)`` (2, 4η) (internal buffer)."""
+        n = self.eta
+        np.multiply(self._omega, t, out=self._arg)
+        X = self._X
+        np.sin(self._arg, out=X[0, :n])
+        np.cos(self._arg, out=X[0, n:2 * n])
+        X[1, 2 * n:] = X[0, :2 * n]
+        return X
+
+
+def _theta_of(est: WristEstimate) -> np.ndarray:
+    if est.Theta is not None:
+        return est.Theta
+    # RUD-FE reading: θ_a = [θ_z, θ_x], θ_y = 0
+    return np.array([est.theta_a[1], 0.0, est.theta_a[0]])
+
+
+class GravityRegressor:
+    """Eq. 50: ``X = (R_Θ E(Θ) J_Θ,y)^T skew(e_up) R_Θ`` (2x3), gravity along ``-e_up``.
+
+    Uses ``estimate.Theta`` when present (else ``[θ_x, θ_y, θ_z] = [θ_a,2, 0, θ_a,1]``).
+    ``J_Θ,y = ∂Θ/∂[θ_z, θ_x]``: its ``θ_y`` row is zero unless ``dtheta_y`` (e.g. from the
+    identified rotation constraint, ``F_Θ(Θ) = 0``) supplies ``(∂θ_y/∂θ_z, ∂θ_y/∂θ_x)``.
+    """
+
+    n_params = 3
+
+    def __init__(self, up: Any = (0.0, 0.0, 1.0),
+                 dtheta_y: Callable[[np.ndarray], tuple[float, float]] | None = None) -> None:
+        """Args:
+        up: Unit "up" vector (opposite to gravity) in A1 (forearm held level: +z).
+        dtheta_y: Optional ``Θ -> (∂θ_y/∂θ_z, ∂θ_y/∂θ_x)``.
+        """
+        u = np.asarray(up, dtype=float).reshape(3)
+        nrm = float(np.linalg.norm(u))
+        if not nrm > 0:
+            raise ControlError("GravityRegressor: 'up' must be a non-zero vector")
+        self.skew_up = hat(u / nrm)
+        self.dtheta_y = dtheta_y
+
+    def evaluate(self, t: float, est: WristEstimate) -> np.ndarray:
+        """``X`` (2, 3) (``p`` carries N m)."""
+        tx, ty, tz = (float(v) for v in _theta_of(est))
+        cx, sx = math.cos(tx), math.sin(tx)
+        cy, sy = math.cos(ty), math.sin(ty)
+        cz, sz = math.cos(tz), math.sin(tz)
+        # R = R_z R_y R_x, written out
+        R = np.array([[cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+                      [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+                      [-sy, cy * sx, cy * cx]])
+        # A1-frame angular velocity per Euler rate: ω = θ̇_x R_z R_y e_x + θ̇_y R_z e_y + θ̇_z e_z
+        ex = R[:, 0]
+        ey = np.array([-sz, cz, 0.0])
+        ez = np.array([0.0, 0.0, 1.0])
+        dy_dz, dy_dx = (0.0, 0.0) if self.dtheta_y is None else self.dtheta_y(
+            np.array([tx, ty, tz]))
+        J_omega = np.stack([ez + dy_dz * ey, ex + dy_dx * ey])  # (2, 3): rows d/dθ_z, d/dθ_x
+        return J_omega @ (self.skew_up @ R)
+
+
+@dataclass
+class AdaptiveTerm:
+    """One adaptive component of Eq. 46 with its update law (Eq. 53)."""
+
+    regressor: Regressor
+    """The model ``X``."""
+    gain: Any = 1.0
+    """``Γ^{-1}``: scalar, diagonal (n,) or matrix (n, n) [per unit of ``X^T s``]."""
+    bound: float = math.inf
+    """Box bound of each parameter (projection) [N m]."""
+    leakage: float = 0.0
+    """σ of the σ-modification [1/s]."""
+    name: str = "adaptive"
+    """Label used in logs."""
+
+    def __post_init__(self) -> None:
+        n = self.regressor.n_params
+        g = np.asarray(self.gain, dtype=float)
+        if g.ndim == 0:
+            g = np.full(n, float(g))
+        if g.shape not in ((n,), (n, n)) or not np.all(np.isfinite(g)):
+            raise ControlError(f"{self.name}: gain must be a scalar, ({n},) or ({n}, {n})")
+        if g.ndim == 1 and np.any(g <= 0):
+            raise ControlError(f"{self.name}: adaptation gains must be > 0")
+        if g.ndim == 2:
+            if np.max(np.abs(g - g.T)) > 1e-12 * max(1.0, float(np.max(np.abs(g)))) or \
+                    np.linalg.eigvalsh(g)[0] <= 0:
+                raise ControlError(f"{self.name}: adaptation gain must be symmetric positive "
+                                   "definite")
+        self.gain = g
+        if not (self.bound > 0):
+            raise ControlError(f"{self.name}: bound must be > 0")
+        if not (math.isfinite(self.leakage) and self.leakage >= 0):
+            raise ControlError(f"{self.name}: leakage must be >= 0")
+
+
+class MRACController(PIDController):
+    """PID/PD + adaptive compensation (Eq. 46 with Eq. 50-53), through ``J_ε,u^{-T}``."""
+
+    def __init__(self, gains: PIDGains, jacobian: Callable[[WristEstimate], np.ndarray],
+                 reference: ReferenceProvider, terms: Sequence[AdaptiveTerm],
+                 c_V: float = 0.5, rate_hz: float = 200.0,
+                 estimator: StateEstimator | None = None, kappas: np.ndarray | None = None,
+                 on_violation: str = "raise", integral_limit: float | None = None) -> None:
+        """Args:
+        gains: Feedback gains (``k_i = 0`` for the paper's PD + MRAC).
+        jacobian: Input-Jacobian provider.
+        reference: Reference provider.
+        terms: The adaptive terms (gravity and/or tremor).
+        c_V: Constant of the update law and Lyapunov function (Eq. 53-55) [1/s].
+        rate_hz: Control rate [Hz].
+        estimator: Optional state estimator.
+        kappas: Eigenvalues of ``M_ε^{-1}`` over the workspace: checks Eq. 48-49 and Eq. 55.
+        on_violation: ``"raise"``, ``"warn"`` or ``"ignore"``.
+        integral_limit: Bound on ``|ε_i|`` [rad s].
+
+        Raises:
+            ControlError: for ``c_V <= 0``, no terms, or gains violating the checks.
+        """
+        if not (math.isfinite(c_V) and c_V > 0):
+            raise ControlError(f"c_V must be > 0, got {c_V}")
+        if not terms:
+            raise ControlError("MRACController needs at least one adaptive term")
+        super().__init__(gains, jacobian, reference, rate_hz, estimator, kappas=None,
+                         integral_limit=integral_limit)
+        self.c_V = float(c_V)
+        self.terms = list(terms)
+        if kappas is not None:
+            self.stability = check_gains(gains.k_i, gains.k_p, gains.k_d, kappas, c_V=c_V,
+                                         on_violation=on_violation)
+        self._p = [np.zeros(tm.regressor.n_params) for tm in self.terms]
+        self._f_prev: list[np.ndarray | None] = [None] * len(self.terms)
+
+    def _reset_state(self) -> None:
+        super()._reset_state()
+        self._p = [np.zeros(tm.regressor.n_params) for tm in self.terms]
+        self._f_prev = [None] * len(self.terms)
+
+    @property
+    def parameters(self) -> list[np.ndarray]:
+        """Current estimates ``p̂_j`` (copies), in the order of ``terms``."""
+        return [p.copy() for p in self._p]
+
+    def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
+                           e_d: np.ndarray) -> np.ndarray:
+        """``τ = -k_i ε_i - k_p ε_p - k_d ε_d - Σ X_j p̂_j`` with the updated ``p̂_j``."""
+        tau = super().generalized_torque(t, est, e_p, e_d)
+        s = self.c_V * e_p + e_d
+        dt = self.dt
+        for j, tm in enumerate(self.terms):
+            X = tm.regressor.evaluate(t, est)
+            g = s @ X  # X^T s, (n,)
+            f = tm.gain @ g if tm.gain.ndim == 2 else tm.gain * g
+            p = self._p[j]
+            if tm.leakage:
+                f = f - tm.leakage * p
+            f_prev = self._f_prev[j]
+            p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * f_prev)
+            if math.isfinite(tm.bound):
+                np.clip(p, -tm.bound, tm.bound, out=p)
+            self._p[j] = p
+            self._f_prev[j] = f
+            tau = tau - X @ p
+        return tau
+
+
+def gravity_mrac(jacobian: Callable[[WristEstimate], np.ndarray],
+                 reference: ReferenceProvider, gains: PIDGains | None = None,
+                 gain: float = 1.0, c_V: float = 0.5, bound: float = 3.0,
+                 up: Any = (0.0, 0.0, 1.0), **kw: Any) -> MRACController:
+    """PD + gravity-compensation MRAC of Fig. 12 (authors: Γ^{-1} = I, c_V = 0.5).
+
+    Args:
+        jacobian: Input-Jacobian provider (the paper uses ``Ĵ_eps_u``).
+        reference: Reference provider.
+        gains: Feedback gains (default the paper's PD: k_p = 1, k_d = 0.75, k_i = 0).
+        gain: ``Γ^{-1}`` (scalar).
+        c_V: Update-law constant [1/s].
+        bound: Parameter box bound [N m].
+        up: Up direction in A1.
+        **kw: Passed to :class:`MRACController` (rate_hz, estimator, kappas, on_violation...).
+    """
+    gains = PIDGains().pd() if gains is None else gains
+    term = AdaptiveTerm(GravityRegressor(up), gain=gain, bound=bound, name="gravity")
+    return MRACController(gains, jacobian, reference, [term], c_V=c_V, **kw)
+
+
+def tremor_mrac(jacobian: Callable[[WristEstimate], np.ndarray],
+                reference: ReferenceProvider, gains: PIDGains | None = None,
+                frequencies_hz: Any = None, gain: float = 0.2, c_V: float = 0.5,
+                bound: float = 1.5, leakage: float = 0.0, **kw: Any) -> MRACController:
+    """Active tremor suppression of Fig. 13: PD scaled by 0.1 + Eq. 51 MRAC.
+
+    Args:
+        jacobian: Input-Jacobian provider.
+        reference: Reference provider (truth, or a BMFLC split).
+        gains: Feedback gains (default the paper's PD scaled by 0.1).
+        frequencies_hz: Basis frequencies (default 4:0.25:8 Hz, 17 of them).
+        gain: ``Γ^{-1}`` (scalar; authors 0.2).
+        c_V: Update-law constant [1/s].
+        bound: Parameter box bound [N m].
+        leakage: σ-modification [1/s].
+        **kw: Passed to :class:`MRACController`.
+    """
+    gains = PIDGains().pd().scaled(0.1) if gains is None else gains
+    term = AdaptiveTerm(TremorRegressor(frequencies_hz), gain=gain, bound=bound,
+                        leakage=leakage, name="tremor")
+    return MRACController(gains, jacobian, reference, [term], c_V=c_V, **kw)

@@ -1,0 +1,116 @@
+"""PID wrist controller (paper Eq. 46-47, gains of Sec. 6.2).
+
+``u_e = J_ε,u^{-T} (-k_i ε_i - k_p ε_p - k_d ε_d)`` with ``ε_i = ∫ ε_p dt`` (Eq. 47).
+
+The paper writes ``J_e,u^{-1}``; the matrix that multiplies ``u_e`` in the error dynamics
+(Eq. 30) is ``J_ε,u^T``, so the consistent inverse is ``J_ε,u^{-T}`` (see
+:func:`~tawex_pin.control.base.generalized_to_actuator`). The gains act on the generalised
+torque: ``k_p`` [N m/rad], ``k_d`` [N m s/rad], ``k_i`` [N m/(rad s)].
+
+The integral is the trapezoidal rule over the control samples (the authors' code uses a
+two-step Adams-Bashforth extrapolation; the trapezoid is the exact integral of the piecewise
+linear error and never overshoots). An optional clamp bounds ``|ε_i|`` (anti-windup).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import ControlError
+from .base import ReferenceProvider, StateEstimator, WristController, WristEstimate
+from .stability import StabilityReport, check_gains
+
+__all__ = ["PAPER_GAINS", "PIDController", "PIDGains"]
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """PID gains on the wrist error (Eq. 46)."""
+
+    k_i: float = 0.25
+    """Integral gain [N m/(rad s)] (Sec. 6.2: 0.25)."""
+    k_p: float = 1.0
+    """Proportional gain [N m/rad] (Sec. 6.2: 1)."""
+    k_d: float = 0.75
+    """Derivative gain [N m s/rad] (Sec. 6.2: 0.75)."""
+
+    def __post_init__(self) -> None:
+        for name in ("k_i", "k_p", "k_d"):
+            v = float(getattr(self, name))
+            if not math.isfinite(v) or v < 0:
+                raise ControlError(f"gain {name} must be finite and >= 0, got {v}")
+            object.__setattr__(self, name, v)
+
+    def pd(self) -> PIDGains:
+        """The same gains with ``k_i = 0`` (the paper's PD controllers)."""
+        return PIDGains(0.0, self.k_p, self.k_d)
+
+    def scaled(self, factor: float) -> PIDGains:
+        """All gains multiplied by ``factor`` (the tremor runs scale the PD by 0.1)."""
+        return PIDGains(self.k_i * factor, self.k_p * factor, self.k_d * factor)
+
+
+PAPER_GAINS = PIDGains()
+"""``k_i = 0.25, k_p = 1, k_d = 0.75`` (Sec. 6.2)."""
+
+
+class PIDController(WristController):
+    """PID (or PD, ``k_i = 0``) on the wrist error, Eq. 46-47, through ``J_ε,u^{-T}``."""
+
+    def __init__(self, gains: PIDGains, jacobian: Callable[[WristEstimate], np.ndarray],
+                 reference: ReferenceProvider, rate_hz: float = 200.0,
+                 estimator: StateEstimator | None = None, kappas: np.ndarray | None = None,
+                 on_violation: str = "raise", integral_limit: float | None = None) -> None:
+        """Args:
+        gains: PID gains.
+        jacobian: Input-Jacobian provider (true ``J_eps_u`` or identified ``Ĵ_eps_u``).
+        reference: Reference provider.
+        rate_hz: Control rate [Hz].
+        estimator: Optional state estimator.
+        kappas: Eigenvalues of ``M_ε^{-1}`` over the workspace
+            (:func:`~tawex_pin.control.stability.kappa_m`); when given, the gains are checked
+            against Routh-Hurwitz (Eq. 48-49) at construction.
+        on_violation: ``"raise"``, ``"warn"`` or ``"ignore"`` for failed checks.
+        integral_limit: Optional bound on each component of ``|ε_i|`` [rad s].
+
+        Raises:
+            ControlError: for gains violating Eq. 48-49 (with ``on_violation="raise"``).
+        """
+        super().__init__(jacobian, reference, rate_hz, estimator)
+        self.gains = gains
+        self.integral_limit = integral_limit
+        self.stability: StabilityReport | None = None
+        if kappas is not None:
+            self.stability = check_gains(gains.k_i, gains.k_p, gains.k_d, kappas,
+                                         on_violation=on_violation)
+        self._e_int = np.zeros(2)
+        self._e_prev: np.ndarray | None = None
+
+    def _reset_state(self) -> None:
+        self._e_int = np.zeros(2)
+        self._e_prev = None
+
+    @property
+    def integral(self) -> np.ndarray:
+        """The integral error ``ε_i`` [rad s] (Eq. 47), a copy."""
+        return self._e_int.copy()
+
+    def _integrate(self, e_p: np.ndarray) -> None:
+        if self._e_prev is not None:
+            self._e_int = self._e_int + 0.5 * self.dt * (e_p + self._e_prev)
+            if self.integral_limit is not None:
+                np.clip(self._e_int, -self.integral_limit, self.integral_limit,
+                        out=self._e_int)
+        self._e_prev = e_p
+
+    def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
+                           e_d: np.ndarray) -> np.ndarray:
+        """``τ = -k_i ε_i - k_p ε_p - k_d ε_d`` [N m] (Eq. 46 without adaptive terms)."""
+        g = self.gains
+        if g.k_i != 0.0:
+            self._integrate(e_p)
+        return -g.k_i * self._e_int - g.k_p * e_p - g.k_d * e_d

@@ -1,0 +1,212 @@
+"""Safety layer around any controller: saturation, rate limit, fault latch (Sec. 2, issue 5).
+
+:class:`SafetyLimiter` wraps a controller and guarantees, for every call:
+
+* each actuator command is within ``±torque_limit`` (1.5 N m, the XL-430 peak torque; lower it
+  to limit the load on the user, as Sec. 2 suggests);
+* each command changes by at most ``rate_limit · Δt`` from the previous output;
+* a non-finite measurement, a stale or out-of-order time stamp, a non-finite inner command or
+  an exception of the inner controller (e.g. a singular input Jacobian) latches a fault: the
+  output is zero torque until :meth:`SafetyLimiter.reset`. (Zero is applied at once, not
+  rate-limited: on this device zero torque is the safe state.)
+
+Inside the limits the inner command passes through bit-for-bit unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ControlError, TawexError
+from .base import Controller, WristEstimate
+
+__all__ = ["Fault", "SafetyLimiter", "SafetyLimits", "rate_limit", "saturate"]
+
+
+def saturate(u: Any, limit: float) -> np.ndarray:
+    """Clip each component of ``u`` to ``[-limit, limit]`` (idempotent; NaN stays NaN)."""
+    return np.clip(np.asarray(u, dtype=float), -limit, limit)
+
+
+def rate_limit(u: np.ndarray, u_prev: np.ndarray, max_step: float) -> np.ndarray:
+    """Limit ``|u - u_prev| <= max_step`` per component; exact pass-through inside."""
+    du = u - u_prev
+    return np.where(np.abs(du) <= max_step, u, u_prev + np.sign(du) * max_step)
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Limits enforced by :class:`SafetyLimiter` (SI)."""
+
+    torque_limit: float = 1.5
+    """Per-actuator torque bound [N m] (XL-430: 1.5 N m; ``ExoParams.torque_limit``)."""
+    rate_limit: float = 200.0
+    """Per-actuator slew-rate bound [N m/s] (full scale in 7.5 ms; an 8 Hz, 1 N m tremor
+    command needs 50 N m/s)."""
+    max_age: float = 0.02
+    """Largest accepted age ``t - measurement.t`` of a measurement [s] (4 periods at 200 Hz)."""
+    require_timestamp: bool = False
+    """Treat a measurement without a time stamp as stale."""
+
+    def __post_init__(self) -> None:
+        for name in ("torque_limit", "rate_limit", "max_age"):
+            v = float(getattr(self, name))
+            if not (v > 0) or math.isnan(v):
+                raise ControlError(f"SafetyLimits.{name} must be > 0, got {v}")
+            object.__setattr__(self, name, v)
+
+
+@dataclass(frozen=True)
+class Fault:
+    """A latched fault."""
+
+    t: float
+    """Controller time at which it latched [s]."""
+    reason: str
+    """``"non_finite_measurement"``, ``"stale_measurement"``, ``"time_not_increasing"``,
+    ``"non_finite_command"`` or ``"controller_error"``."""
+    detail: str = ""
+    """Human-readable detail (the exception message, the age...)."""
+
+
+def _numeric_fields(measurement: Any) -> list[Any]:
+    if isinstance(measurement, WristEstimate):
+        return [measurement.theta_a, measurement.dtheta_a, measurement.Theta, measurement.d_w,
+                measurement.theta_e]
+    if isinstance(measurement, Mapping):
+        return list(measurement.values())
+    if isinstance(measurement, (np.ndarray, list, tuple, float, int)):
+        return [measurement]
+    d = getattr(measurement, "__dict__", None)
+    if d is not None:
+        return list(d.values())
+    slots = getattr(type(measurement), "__dataclass_fields__", None)
+    if slots:
+        return [getattr(measurement, k) for k in slots]
+    return []
+
+
+def _all_finite(values: list[Any]) -> bool:
+    for v in values:
+        if v is None or isinstance(v, (str, bytes, bool)):
+            continue
+        if isinstance(v, np.ndarray) and v.dtype == np.float64:
+            # one BLAS call: NaN/Inf propagate (|x| > 1e154 also counts as non-finite)
+            w = v if v.ndim == 1 else v.ravel()
+            if not math.isfinite(w @ w):
+                return False
+            continue
+        if isinstance(v, float):
+            if not math.isfinite(v):
+                return False
+            continue
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            continue
+        if not np.all(np.isfinite(a)):
+            return False
+    return True
+
+
+def _stamp(measurement: Any) -> float | None:
+    if isinstance(measurement, Mapping):
+        s = measurement.get("t")
+    else:
+        s = getattr(measurement, "t", None)
+    return None if s is None else float(s)
+
+
+class SafetyLimiter:
+    """Wrap a controller with saturation, a rate limit and a latching fault monitor."""
+
+    def __init__(self, controller: Controller, limits: SafetyLimits | None = None) -> None:
+        """Args:
+        controller: The wrapped controller (anything with ``reset``, ``update``, ``rate_hz``).
+        limits: The limits (default :class:`SafetyLimits`).
+        """
+        self.controller = controller
+        self.limits = SafetyLimits() if limits is None else limits
+        self.rate_hz = float(controller.rate_hz)
+        self._u_prev = np.zeros(2)
+        self._t_prev: float | None = None
+        self.fault: Fault | None = None
+        self.saturated = False
+        """True when the last command was clipped by the torque limit."""
+        self.rate_limited = False
+        """True when the last command was slowed by the rate limit."""
+        self.raw = np.zeros(2)
+        """The inner controller's last command (before limiting)."""
+
+    def reset(self) -> None:
+        """Clear the fault latch and the limiter state, and reset the inner controller."""
+        self.controller.reset()
+        self._u_prev = np.zeros(2)
+        self._t_prev = None
+        self.fault = None
+        self.saturated = False
+        self.rate_limited = False
+        self.raw = np.zeros(2)
+
+    def _latch(self, t: float, reason: str, detail: str = "") -> np.ndarray:
+        if self.fault is None:
+            self.fault = Fault(t=t, reason=reason, detail=detail)
+        self._u_prev = np.zeros(2)
+        self.saturated = False
+        self.rate_limited = False
+        return np.zeros(2)
+
+    def update(self, t: float, measurement: Any) -> np.ndarray:
+        """Safe actuator command ``u_e`` (2,) [N m] for time ``t`` [s]."""
+        if self.fault is not None:
+            return np.zeros(2)
+        lim = self.limits
+        if not math.isfinite(t):
+            return self._latch(t, "time_not_increasing", f"t = {t}")
+        if self._t_prev is not None and t <= self._t_prev:
+            return self._latch(t, "time_not_increasing", f"t = {t} after {self._t_prev}")
+        if not _all_finite(_numeric_fields(measurement)):
+            return self._latch(t, "non_finite_measurement")
+        stamp = _stamp(measurement)
+        if stamp is not None and not math.isfinite(stamp):
+            return self._latch(t, "non_finite_measurement", f"time stamp {stamp}")
+        if stamp is None:
+            if lim.require_timestamp:
+                return self._latch(t, "stale_measurement", "no time stamp")
+        elif t - stamp > lim.max_age or stamp > t + 1e-9:
+            return self._latch(t, "stale_measurement", f"age {t - stamp:.4g} s")
+        try:
+            u = np.asarray(self.controller.update(t, measurement), dtype=float)
+        except (TawexError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
+            return self._latch(t, "controller_error", f"{type(exc).__name__}: {exc}")
+        if u.shape != (2,) or not np.all(np.isfinite(u)):
+            return self._latch(t, "non_finite_command", f"u = {u!r}")
+        self.raw = u
+        dt = 1.0 / self.rate_hz if self._t_prev is None else t - self._t_prev
+        # per component, scalar math (same results as saturate() and rate_limit())
+        L = lim.torque_limit
+        step = lim.rate_limit * dt
+        out = [0.0, 0.0]
+        sat = slew = False
+        for i in (0, 1):
+            x = float(u[i])
+            s = L if x > L else (-L if x < -L else x)
+            sat = sat or s != x
+            p = float(self._u_prev[i])
+            d = s - p
+            y = s if abs(d) <= step else (p + step if d > 0 else p - step)
+            slew = slew or y != s
+            out[i] = y
+        self.saturated = sat
+        self.rate_limited = slew
+        u_out = np.array(out)
+        self._u_prev = u_out
+        self._t_prev = t
+        return u_out
+
+    __call__ = update

@@ -1,0 +1,583 @@
+"""The Sec. 6.2 control runs: light-power augmentation (Fig. 12), tremor suppression (Fig. 13).
+
+Both run the full constrained multibody model (:mod:`tawex_pin.simulate`, RK4 at 2 kHz) with the
+controllers at 200 Hz (zero-order hold), every controller wrapped in the
+:class:`~tawex_pin.control.safety.SafetyLimiter` (1.5 N m per actuator, ``ExoParams.torque_limit``).
+The controllers see the wrist through the IMUs as the authors' code does: ``θ_a = [θ_z, θ_x]``
+of the relative rotation of A2 in A1 and its rate (:class:`~tawex_pin.estimation.ImuView`,
+perfect sensors; ``kalman=True`` uses noisy sensors and the Kalman filter instead).
+``Ĵ_eps_u`` comes from a wrist model fitted (Sec. 4.2, Eq. 57 structure) on a 10 s noisy
+synthetic recording of the simulated wrist (Sec. 6.1 noise levels).
+
+* :func:`augmentation` (Fig. 12): forearm held, no human input (``u_a = w = 0``), ``c_a = 0``,
+  the 30 s reference of the authors' code, starting at rest at the neutral pose. PID
+  (``k_i, k_p, k_d = 0.25, 1, 0.75``) with the true ``J_eps_u``; PID with ``Ĵ_eps_u``; PD +
+  gravity MRAC (Eq. 50, ``Γ^{-1} = I``, ``c_V = 0.5``) with ``Ĵ_eps_u``.
+* :func:`tremor` (Fig. 13): floating forearm held at its default pose by the human model
+  (Eq. 21 with the Eq. 29 PD, ``K = B = 25``, evaluated at the control rate as in the authors'
+  code), ``c_a`` drawn uniformly in [0, 1], the 17-harmonic 4-8 Hz tremor torque
+  ``0.2 Σ a_i sin(2π f_i t + φ_i)`` on each wrist coordinate, 20 s, controllers on after 5 s:
+  no control, passive PD (paper PD x 0.1), active PD x 0.1 + tremor MRAC (Eq. 51, 4:0.25:8 Hz,
+  ``Γ^{-1} = 0.2 I``), the same with the voluntary reference from the BMFLC instead of the
+  truth, and (not in the paper) the same with a five times faster adaptation, ``Γ^{-1} = I``.
+
+Tremor metrics: the wrist error ``θ_a - θ_r`` (truth: the default pose) band-passed to 4-8 Hz
+(zero-phase Butterworth, 4th order); its RMS norm before switch-on (from 2 s to ``t_on``) and
+after (from ``t_on + settle`` to the end); the reduction against no control over the same
+window. Each function writes PNGs, an NPZ of the traces (200 Hz) and a JSON summary into
+``out_dir`` and returns the summary.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..control import (
+    PAPER_GAINS,
+    ConstantReference,
+    FunctionReference,
+    IdentifiedJacobian,
+    ModelJacobian,
+    PIDController,
+    SafetyLimiter,
+    SafetyLimits,
+    SwitchOn,
+    ZeroController,
+    augmentation_reference,
+    gravity_mrac,
+    kappa_m,
+    tremor_mrac,
+)
+from ..control.base import Controller
+from ..estimation import (
+    BMFLCReference,
+    ImuView,
+    KalmanEstimator,
+    PoseKalmanFilter,
+    SimulatedSensors,
+)
+from ..exceptions import SimulationError
+from ..model import TawexModel, build_model
+from ..params import Params, load_preset
+
+__all__ = [
+    "AUGMENTATION_CONTROLLERS",
+    "TREMOR_CONTROLLERS",
+    "TremorDisturbance",
+    "augmentation",
+    "band_rms",
+    "plot_fig12",
+    "plot_fig13",
+    "tremor",
+]
+
+AUGMENTATION_CONTROLLERS = ("pid_true_J", "pid_hat_J", "pd_mrac_hat_J")
+"""Fig. 12 (a), (b), (c)."""
+TREMOR_CONTROLLERS = ("no_control", "passive_pd", "active_mrac", "active_mrac_bmflc",
+                      "active_mrac_tuned")
+"""Fig. 13 curves, plus the BMFLC-reference variant and a faster-adapting one (Γ^{-1} = I)."""
+
+_LABELS = {
+    "pid_true_J": "PID with $J_{\\varepsilon,u}$",
+    "pid_hat_J": "PID with $\\hat J_{\\varepsilon,u}$",
+    "pd_mrac_hat_J": "PD + MRAC with $\\hat J_{\\varepsilon,u}$",
+    "no_control": "no control",
+    "passive_pd": "passive (PD)",
+    "active_mrac": "active (PD + MRAC)",
+    "active_mrac_bmflc": "active, BMFLC reference",
+    "active_mrac_tuned": "active, $\\Gamma^{-1} = I$ (tuned)",
+}
+
+
+# --------------------------------------------------------------------------------------------
+# inputs
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TremorDisturbance:
+    """``w(t) = scale · Σ_i a_i sin(2π f_i t + φ_i)`` on each wrist coordinate [N m]."""
+
+    frequencies_hz: np.ndarray
+    """(n,) [Hz]."""
+    amplitudes: np.ndarray
+    """(2, n), uniform in [0, 1]."""
+    phases: np.ndarray
+    """(2, n), uniform in [-π, π] [rad]."""
+    scale: float = 0.2
+    """Overall factor [N m] (authors: 0.2)."""
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator, n: int = 17, f_lo: float = 4.0, f_hi: float = 8.0,
+             scale: float = 0.2) -> TremorDisturbance:
+        """The authors' tremor: ``n`` frequencies evenly in [f_lo, f_hi], random a and φ."""
+        return cls(np.linspace(f_lo, f_hi, n), rng.uniform(0.0, 1.0, (2, n)),
+                   rng.uniform(-math.pi, math.pi, (2, n)), scale)
+
+    def __call__(self, t: float) -> np.ndarray:
+        """Torques on ``[θ_a,1, θ_a,2]`` [N m]."""
+        return self.scale * np.sum(
+            self.amplitudes * np.sin(2 * np.pi * self.frequencies_hz * t + self.phases), axis=1)
+
+
+class HeldInput:
+    """Zero-order hold of an input ``f(t, measurement)`` at a fixed period."""
+
+    def __init__(self, fn: Callable[[float, Any], Any], period: float) -> None:
+        """Args: fn: the input; period: hold period [s]."""
+        self.fn = fn
+        self.period = float(period)
+        self._next = -math.inf
+        self._u: np.ndarray | None = None
+
+    def __call__(self, t: float, measurement: Any) -> np.ndarray:
+        """The held value."""
+        if self._u is None or t >= self._next - 1e-12:
+            self._u = np.asarray(self.fn(t, measurement), dtype=float)
+            self._next = t + self.period
+        return self._u
+
+
+class _Recorder:
+    """The simulator's controller hook: runs the safe controller, records its flags."""
+
+    def __init__(self, ctrl: SafetyLimiter) -> None:
+        self.ctrl = ctrl
+        self.t: list[float] = []
+        self.u: list[np.ndarray] = []
+        self.sat: list[bool] = []
+        self.seconds = 0.0
+
+    def __call__(self, t: float, measurement: Any) -> np.ndarray:
+        t0 = time.perf_counter()
+        u = self.ctrl.update(t, measurement)
+        self.seconds += time.perf_counter() - t0
+        self.t.append(t)
+        self.u.append(u)
+        self.sat.append(self.ctrl.saturated)
+        return u
+
+
+# --------------------------------------------------------------------------------------------
+# helpers
+# --------------------------------------------------------------------------------------------
+
+
+def _model(model: TawexModel | Params | str | None, c_a: float | None) -> TawexModel:
+    if model is None:
+        params = load_preset("paper")
+    elif isinstance(model, str):
+        params = load_preset(model)
+    elif isinstance(model, Params):
+        params = model
+    else:
+        params = model.params
+        if c_a is None or params.wrist.c_a == c_a:
+            return model
+    if c_a is not None and params.wrist.c_a != c_a:
+        params = params.with_overrides({"wrist.c_a": float(c_a)})
+    return build_model(params)
+
+
+def fit_wrist_model(params: Params, seed: int = 0) -> Any:
+    """Fit the wrist of ``params`` on a noisy 10 s synthetic recording (Sec. 4.2, 6.1)."""
+    from ..identification import fit_wrist, synth_recording
+
+    rec = synth_recording(seed, wrist=params.wrist, noise="noisy")
+    return fit_wrist(rec)
+
+
+def workspace_kappas(tm: TawexModel, hold_forearm: bool,
+                     points_deg: Sequence[tuple[float, float]] | None = None) -> np.ndarray:
+    """Eigenvalues of ``M_ε^{-1}`` (Eq. 27) at a few wrist poses (Eq. 48-49, 55 checks)."""
+    from ..dynamics import wrist_error_system
+    from ..kinematics import solve_closure
+
+    pts = points_deg or [(r, f) for r in (-30.0, 0.0, 20.0) for f in (-50.0, 0.0, 50.0)]
+    mats = []
+    prev = None
+    for r, f in pts:
+        ta = np.radians([r, f])
+        sol = solve_closure(tm.params, ta, prev)
+        prev = sol.theta_e
+        mats.append(wrist_error_system(tm, tm.q_from(ta, sol.theta_e),
+                                       hold_forearm=hold_forearm).M_eps)
+    return kappa_m(mats)
+
+
+def band_rms(t: np.ndarray, x: np.ndarray, t0: float, t1: float,
+             band: tuple[float, float] = (4.0, 8.0)) -> float:
+    """RMS of ``||x||`` band-passed to ``band`` [Hz] (zero-phase, 4th order) over [t0, t1]."""
+    from scipy import signal
+
+    fs = 1.0 / float(np.median(np.diff(t)))
+    sos = signal.butter(4, band, "bandpass", fs=fs, output="sos")
+    y = signal.sosfiltfilt(sos, np.asarray(x, float), axis=0)
+    sel = (t >= t0) & (t <= t1)
+    return float(np.sqrt(np.mean(np.sum(y[sel] ** 2, axis=1))))
+
+
+def _torque_stats(rec: _Recorder, dt: float, t0: float = 0.0) -> dict[str, Any]:
+    t = np.array(rec.t)
+    u = np.array(rec.u).reshape(-1, 2)
+    sel = t >= t0
+    us = u[sel]
+    return {
+        "peak_torque_nm": float(np.max(np.abs(us))) if us.size else 0.0,
+        "peak_torque_norm_nm": float(np.max(np.linalg.norm(us, axis=1))) if us.size else 0.0,
+        "rms_torque_nm": float(np.sqrt(np.mean(np.sum(us**2, axis=1)))) if us.size else 0.0,
+        "time_saturated_s": float(np.sum(np.array(rec.sat)[sel]) * dt),
+        "fault": None if rec.ctrl.fault is None else
+        {"t": rec.ctrl.fault.t, "reason": rec.ctrl.fault.reason,
+         "detail": rec.ctrl.fault.detail},
+        "controller_seconds_per_update": rec.seconds / max(len(rec.t), 1),
+    }
+
+
+def _estimator(tm: TawexModel, kalman: bool, seed: int) -> Any:
+    if not kalman:
+        return ImuView(tm)
+    return KalmanEstimator(SimulatedSensors(tm, rng=np.random.default_rng(seed + 1)),
+                           PoseKalmanFilter(tm))
+
+
+def _write(out_dir: Path | None, name: str, summary: dict[str, Any], traces: dict[str, Any],
+           plot: Callable[[Mapping[str, Any], Path], Path]) -> dict[str, Any]:
+    if out_dir is None:
+        return summary
+    from ..cli_common import write_json
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    npz = out / f"{name}.npz"
+    np.savez_compressed(npz, **traces)
+    files: dict[str, str | None] = {"npz": str(npz), "json": str(out / f"{name}.json")}
+    try:
+        files["png"] = str(plot(traces, out / f"{name}.png"))
+    except ImportError:  # matplotlib missing: numbers only
+        files["png"] = None
+    summary["files"] = files
+    write_json(out / f"{name}.json", summary)
+    return summary
+
+
+# --------------------------------------------------------------------------------------------
+# Fig. 12: light-power augmentation
+# --------------------------------------------------------------------------------------------
+
+
+def augmentation(model: TawexModel | Params | str | None = None, *, duration: float = 30.0,
+                 quick: bool = False, out_dir: str | Path | None = None, seed: int = 0,
+                 kalman: bool = False, controllers: Sequence[str] | None = None,
+                 integrator: str = "rk4", rate: float = 2000.0) -> dict[str, Any]:
+    """Light-power motion augmentation (paper Fig. 12).
+
+    Args:
+        model: Model object, parameters or preset name (``c_a`` is set to 0).
+        duration: Simulated time [s] (paper 30 s; ``quick``: 10 s).
+        quick: Shorter run.
+        out_dir: Where to write ``fig12.{png,npz,json}`` (None: nothing written).
+        seed: Seed of the identification recording (and sensor noise).
+        kalman: Noisy sensors + Kalman filter instead of perfect sensors.
+        controllers: Subset of :data:`AUGMENTATION_CONTROLLERS`.
+        integrator: ``"rk4"`` (paper) or ``"semi_implicit"``.
+        rate: Integration rate [Hz] (paper 2 kHz; a multiple of the 200 Hz control rate).
+
+    Returns:
+        The JSON summary: per controller ``tracking_rmse_rad`` (whole run),
+        ``final_error_rad`` (RMS of ``||ε_p||`` over the last 20%), peak/RMS torque, time
+        saturated; ``findings``.
+    """
+    from ..simulate import SimulationConfig, Simulator, initial_state
+
+    T = 10.0 if quick and duration == 30.0 else float(duration)
+    tm = _model(model, 0.0)
+    names = list(controllers or AUGMENTATION_CONTROLLERS)
+    unknown = set(names) - set(AUGMENTATION_CONTROLLERS)
+    if unknown:
+        raise SimulationError(f"unknown augmentation controllers {sorted(unknown)}")
+    fitted = fit_wrist_model(tm.params, seed)
+    kap = workspace_kappas(tm, hold_forearm=True)
+    lim = SafetyLimits(torque_limit=tm.params.exo.torque_limit)
+    cfg = SimulationConfig(duration=T, rate=rate, hold_forearm=True, integrator=integrator)
+    sim = Simulator(tm, cfg)
+    q0, v0 = initial_state(tm, np.zeros(2))
+    dt_c = 1.0 / cfg.controller_rate
+    every = round(cfg.rate / cfg.controller_rate)
+    results: dict[str, Any] = {}
+    traces: dict[str, Any] = {}
+    stab: dict[str, Any] = {}
+    t_log = None
+    for name in names:
+        ref = FunctionReference(lambda t: augmentation_reference(t))
+        est = _estimator(tm, kalman, seed)
+        if name == "pid_true_J":
+            ctrl: Controller = PIDController(PAPER_GAINS, ModelJacobian(tm), ref, estimator=est,
+                                             kappas=kap)
+        elif name == "pid_hat_J":
+            ctrl = PIDController(PAPER_GAINS, IdentifiedJacobian(fitted, tm), ref,
+                                 estimator=est, kappas=kap)
+        else:
+            ctrl = gravity_mrac(IdentifiedJacobian(fitted, tm), ref, estimator=est, kappas=kap)
+        rep = getattr(ctrl, "stability", None)
+        stab[name] = None if rep is None else rep.to_dict()
+        rec = _Recorder(SafetyLimiter(ctrl, lim))
+        t0 = time.perf_counter()
+        log = sim.run(q0, v0, controller=rec)
+        wall = time.perf_counter() - t0
+        r, _ = augmentation_reference(log.t)
+        err = np.linalg.norm(log.theta_a - r, axis=1)
+        last = log.t >= 0.8 * T
+        results[name] = {
+            "tracking_rmse_rad": float(np.sqrt(np.mean(err**2))),
+            "final_error_rad": float(np.sqrt(np.mean(err[last] ** 2))),
+            "max_error_after_2s_rad": float(np.max(err[log.t >= 2.0], initial=0.0)),
+            **_torque_stats(rec, dt_c),
+            "wall_seconds": wall,
+        }
+        t_log = log.t[::every]
+        traces[f"{name}/theta_a"] = log.theta_a[::every]
+        traces[f"{name}/u_e"] = log.u_e[::every]
+    assert t_log is not None
+    traces["t"] = t_log
+    traces["reference"] = augmentation_reference(t_log)[0]
+    findings = {}
+    if "pd_mrac_hat_J" in results and "pid_hat_J" in results:
+        findings["mrac_final_error_below_pid_hat_J"] = (
+            results["pd_mrac_hat_J"]["final_error_rad"] < results["pid_hat_J"]["final_error_rad"])
+    if "pid_true_J" in results and "pid_hat_J" in results:
+        a, b = results["pid_true_J"]["tracking_rmse_rad"], results["pid_hat_J"]["tracking_rmse_rad"]
+        findings["pid_true_and_hat_J_nearly_identical"] = abs(a - b) < 0.1 * max(a, b)
+    findings["all_within_torque_limit"] = all(
+        v["peak_torque_nm"] <= lim.torque_limit + 1e-12 for v in results.values())
+    summary = {
+        "scenario": "augmentation", "figure": "Fig. 12", "duration_s": T, "c_a": 0.0,
+        "preset": tm.params.name, "kalman": kalman, "torque_limit_nm": lim.torque_limit,
+        "gains": {"k_i": PAPER_GAINS.k_i, "k_p": PAPER_GAINS.k_p, "k_d": PAPER_GAINS.k_d,
+                  "c_V": 0.5, "adaptation_gain": 1.0},
+        "kappa_m_range": [float(kap.min()), float(kap.max())], "stability": stab,
+        "identification": {"success": bool(fitted.success), "verdict": fitted.verdict},
+        "controllers": results, "findings": findings,
+    }
+    return _write(None if out_dir is None else Path(out_dir), "fig12", summary, traces,
+                  plot_fig12)
+
+
+# --------------------------------------------------------------------------------------------
+# Fig. 13: tremor suppression
+# --------------------------------------------------------------------------------------------
+
+
+def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 20.0,
+           t_on: float | None = None, settle: float | None = None, c_a: float | None = None,
+           seed: int = 0,
+           quick: bool = False, out_dir: str | Path | None = None, kalman: bool = False,
+           controllers: Sequence[str] | None = None, integrator: str = "rk4",
+           rate: float = 2000.0) -> dict[str, Any]:
+    """Tremor suppression (paper Fig. 13).
+
+    Args:
+        model: Model object, parameters or preset name.
+        duration: Simulated time [s] (paper 20 s; ``quick``: 11 s).
+        t_on: Controllers switched on for ``t > t_on`` [s] (default 5 s as the paper; 3/8 of
+            the run for runs shorter than 10 s).
+        settle: Time after switch-on left out of the "after" window [s] (default 2 s; a
+            quarter of the run below 10 s).
+        c_a: Wrist coupling (default: drawn uniformly in [0, 1] from ``seed``, as the authors).
+        seed: Seed of ``c_a``, the tremor amplitudes and phases, the identification recording.
+        quick: Shorter run.
+        out_dir: Where to write ``fig13.{png,npz,json}``.
+        kalman: Noisy sensors + Kalman filter instead of perfect sensors.
+        controllers: Subset of :data:`TREMOR_CONTROLLERS` (``no_control`` is always run: the
+            reductions are relative to it).
+        integrator: ``"rk4"`` or ``"semi_implicit"``.
+        rate: Integration rate [Hz] (paper 2 kHz).
+
+    Returns:
+        The JSON summary: per controller ``tremor_rms_before_rad``, ``tremor_rms_after_rad``,
+        ``tremor_rms_reduction_percent`` (after, against no control),
+        ``switch_on_reduction_percent`` (after against before, same run), peak/RMS torque after
+        switch-on, time saturated; ``findings``.
+    """
+    from ..simulate import MuscleTracking, SimulationConfig, Simulator, initial_state
+
+    T = 11.0 if quick and duration == 20.0 else float(duration)
+    if t_on is None:
+        t_on = 5.0 if T >= 10.0 else 0.375 * T
+    if settle is None:
+        settle = 2.0 if T >= 10.0 else 0.25 * T
+    if not (0.0 < t_on < T - settle and settle >= 0.0):
+        raise SimulationError(f"t_on = {t_on} s must lie in (0, duration - settle = "
+                              f"{T - settle} s)")
+    rng = np.random.default_rng(seed)
+    ca = float(rng.uniform(0.0, 1.0)) if c_a is None else float(c_a)
+    dist = TremorDisturbance.draw(rng)
+    tm = _model(model, ca)
+    names = ["no_control"] + [n for n in (controllers or TREMOR_CONTROLLERS)
+                              if n != "no_control"]
+    unknown = set(names) - set(TREMOR_CONTROLLERS)
+    if unknown:
+        raise SimulationError(f"unknown tremor controllers {sorted(unknown)}")
+    fitted = fit_wrist_model(tm.params, seed)
+    kap = workspace_kappas(tm, hold_forearm=False)
+    lim = SafetyLimits(torque_limit=tm.params.exo.torque_limit)
+    cfg = SimulationConfig(duration=T, rate=rate, hold_forearm=False, integrator=integrator)
+    sim = Simulator(tm, cfg)
+    q0, v0 = initial_state(tm, np.zeros(2), hold_forearm=False)
+    dt_c = 1.0 / cfg.controller_rate
+    every = round(cfg.rate / cfg.controller_rate)
+    pd = PAPER_GAINS.pd().scaled(0.1)
+
+    def hold(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.zeros(2), np.zeros(2), np.zeros(2)
+
+    results: dict[str, Any] = {}
+    traces: dict[str, Any] = {}
+    stab: dict[str, Any] = {}
+    t_log = None
+    for name in names:
+        est = _estimator(tm, kalman, seed)
+        ctrl: Controller
+        if name == "no_control":
+            ctrl = ZeroController()
+        elif name == "passive_pd":
+            ctrl = PIDController(pd, IdentifiedJacobian(fitted, tm), ConstantReference(),
+                                 estimator=est, kappas=kap)
+        else:
+            ref = BMFLCReference() if name == "active_mrac_bmflc" else ConstantReference()
+            ctrl = tremor_mrac(IdentifiedJacobian(fitted, tm), ref, gains=pd, estimator=est,
+                               kappas=kap, gain=1.0 if name == "active_mrac_tuned" else 0.2)
+        rep = getattr(ctrl, "stability", None)
+        stab[name] = None if rep is None else rep.to_dict()
+        rec = _Recorder(SafetyLimiter(SwitchOn(ctrl, t_on), lim))
+        muscle = HeldInput(MuscleTracking(tm, hold, hold_forearm=False, feedforward="state"),
+                           dt_c)
+        t0 = time.perf_counter()
+        log = sim.run(q0, v0, u_a=muscle, controller=rec, w=dist)
+        wall = time.perf_counter() - t0
+        err = log.theta_a  # truth reference: the default pose θ_a = 0
+        before = band_rms(log.t, err, min(2.0, 0.5 * t_on), t_on)
+        after = band_rms(log.t, err, t_on + settle, T)
+        results[name] = {
+            "tremor_rms_before_rad": before,
+            "tremor_rms_after_rad": after,
+            "switch_on_reduction_percent": 100.0 * (1.0 - after / before) if before > 0
+            else 0.0,
+            "error_rms_after_rad": float(np.sqrt(np.mean(np.sum(
+                err[log.t >= t_on + settle] ** 2, axis=1)))),
+            **_torque_stats(rec, dt_c, t_on),
+            "wall_seconds": wall,
+        }
+        t_log = log.t[::every]
+        traces[f"{name}/theta_a"] = log.theta_a[::every]
+        traces[f"{name}/u_e"] = log.u_e[::every]
+    assert t_log is not None
+    ref_after = results["no_control"]["tremor_rms_after_rad"]
+    for v in results.values():
+        v["tremor_rms_reduction_percent"] = 100.0 * (1.0 - v["tremor_rms_after_rad"] / ref_after)
+    traces["t"] = t_log
+    traces["t_on"] = np.array(t_on)
+    findings: dict[str, Any] = {"all_within_torque_limit": all(
+        v["peak_torque_nm"] <= lim.torque_limit + 1e-12 for v in results.values())}
+    if "active_mrac" in results:
+        a = results["active_mrac"]["tremor_rms_reduction_percent"]
+        findings["active_reduction_at_least_50_percent"] = a >= 50.0
+        if "passive_pd" in results:
+            findings["active_beats_passive"] = a > results["passive_pd"][
+                "tremor_rms_reduction_percent"]
+    summary = {
+        "scenario": "tremor", "figure": "Fig. 13", "duration_s": T, "t_on_s": t_on,
+        "settle_s": settle, "c_a": ca, "seed": seed, "preset": tm.params.name,
+        "kalman": kalman, "torque_limit_nm": lim.torque_limit, "band_hz": [4.0, 8.0],
+        "gains": {"k_p": pd.k_p, "k_d": pd.k_d, "c_V": 0.5, "adaptation_gain": 0.2,
+                  "basis_hz": "4:0.25:8 (17)"},
+        "tremor": {"frequencies_hz": dist.frequencies_hz.tolist(), "scale_nm": dist.scale},
+        "kappa_m_range": [float(kap.min()), float(kap.max())], "stability": stab,
+        "identification": {"success": bool(fitted.success), "verdict": fitted.verdict},
+        "controllers": results, "findings": findings,
+    }
+    return _write(None if out_dir is None else Path(out_dir), "fig13", summary, traces,
+                  plot_fig13)
+
+
+# --------------------------------------------------------------------------------------------
+# figures (from the saved traces)
+# --------------------------------------------------------------------------------------------
+
+
+def _names(traces: Mapping[str, Any]) -> list[str]:
+    return sorted({k.split("/")[0] for k in traces if "/" in k},
+                  key=lambda n: (AUGMENTATION_CONTROLLERS + TREMOR_CONTROLLERS).index(n))
+
+
+def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
+    """Fig. 12: ``θ_a`` against the reference for each controller, and ``||ε_p||``."""
+    from ..plots import pyplot
+
+    plt = pyplot()
+    t = np.asarray(traces["t"])
+    r = np.asarray(traces["reference"])
+    names = _names(traces)
+    fig, ax = plt.subplots(len(names) + 1, 1, figsize=(8, 2.4 * (len(names) + 1)), sharex=True)
+    for i, n in enumerate(names):
+        th = np.asarray(traces[f"{n}/theta_a"])
+        ax[i].plot(t, r[:, 0], "b-", lw=1.2, label="$\\theta_{r,a,1}$")
+        ax[i].plot(t, th[:, 0], "r:", lw=2.0, label="$\\theta_{a,1}$")
+        ax[i].plot(t, r[:, 1], "k--", lw=0.8, label="$\\theta_{r,a,2}$")
+        ax[i].plot(t, th[:, 1], "g-.", lw=0.8, label="$\\theta_{a,2}$")
+        ax[i].set_ylabel("$\\theta_a$ [rad]")
+        ax[i].set_title(f"({'abc'[i] if i < 3 else i}) {_LABELS[n]}", fontsize=9)
+        ax[i].legend(loc="lower right", ncol=4, fontsize=7)
+    for n in names:
+        e = np.linalg.norm(np.asarray(traces[f"{n}/theta_a"]) - r, axis=1)
+        ax[-1].plot(t, e, label=_LABELS[n])
+    ax[-1].set_ylabel("$\\|\\varepsilon_p\\|$ [rad]")
+    ax[-1].set_xlabel("t [s]")
+    ax[-1].legend(fontsize=8)
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p
+
+
+def plot_fig13(traces: Mapping[str, Any], path: str | Path) -> Path:
+    """Fig. 13: ``||ε_p||`` and ``||u_e||`` of the tremor controllers."""
+    from ..plots import pyplot
+
+    plt = pyplot()
+    t = np.asarray(traces["t"])
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    styles = {"no_control": ("k--", 0.8), "passive_pd": ("r:", 1.6),
+              "active_mrac": ("b-", 1.2), "active_mrac_bmflc": ("g-", 0.9),
+              "active_mrac_tuned": ("m-", 0.7)}
+    for n in _names(traces):
+        st, lw = styles.get(n, ("-", 1.0))
+        ax[0].plot(t, np.linalg.norm(np.asarray(traces[f"{n}/theta_a"]), axis=1), st, lw=lw,
+                   label=_LABELS[n])
+        ax[1].plot(t, np.linalg.norm(np.asarray(traces[f"{n}/u_e"]), axis=1), st, lw=lw,
+                   label=_LABELS[n])
+    t_on = float(np.asarray(traces.get("t_on", 5.0)))
+    for a in ax:
+        a.axvline(t_on, color="0.5", lw=0.8)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8, ncol=2, loc="upper left")
+    ax[0].set_ylabel("(a) $\\|\\varepsilon_p\\|$ [rad]")
+    ax[0].set_ylim(0, 0.5)
+    ax[1].set_ylabel("(b) $\\|u_e\\|$ [N m]")
+    ax[1].set_ylim(0, 1.6)
+    ax[1].set_xlabel("t [s]")
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p

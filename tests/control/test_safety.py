@@ -1,0 +1,128 @@
+"""Safety layer: saturation, rate limit, fault latch, pass-through (hypothesis properties)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tawex_pin.control import (
+    ConstantJacobian,
+    ConstantReference,
+    PIDController,
+    PIDGains,
+    SafetyLimiter,
+    SafetyLimits,
+    WristEstimate,
+    rate_limit,
+    saturate,
+)
+from tawex_pin.exceptions import ControlError
+
+
+class Scripted:
+    """A controller returning preset commands (or raising)."""
+
+    def __init__(self, commands):
+        self.commands = list(commands)
+        self.k = 0
+        self.rate_hz = 200.0
+        self.resets = 0
+
+    def reset(self):
+        self.k = 0
+        self.resets += 1
+
+    def update(self, t, measurement):
+        c = self.commands[min(self.k, len(self.commands) - 1)]
+        self.k += 1
+        if isinstance(c, Exception):
+            raise c
+        return np.asarray(c, float)
+
+
+def meas(t, theta=(0.0, 0.0)):
+    return WristEstimate(t, np.asarray(theta, float), np.zeros(2))
+
+
+finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
+
+
+@given(st.lists(st.tuples(finite, finite), min_size=1, max_size=30))
+@settings(max_examples=60, deadline=None)
+def test_any_finite_command_is_bounded(cmds):
+    lim = SafetyLimiter(Scripted(cmds))
+    for k in range(len(cmds)):
+        u = lim.update(k * 0.005, meas(k * 0.005))
+        assert np.all(np.abs(u) <= 1.5)
+        assert lim.fault is None
+
+
+@given(st.tuples(finite, finite), st.floats(0.01, 10.0))
+def test_saturation_idempotent(u, limit):
+    once = saturate(u, limit)
+    np.testing.assert_array_equal(saturate(once, limit), once)
+    assert np.all(np.abs(once) <= limit)
+
+
+@given(st.tuples(st.floats(-1.4, 1.4), st.floats(-1.4, 1.4)))
+def test_inside_limits_pass_through_exactly(u):
+    # from a previous output within the rate limit: the command is returned bit for bit
+    lim = SafetyLimiter(Scripted([u]), SafetyLimits(rate_limit=1e4))
+    out = lim.update(0.0, meas(0.0))
+    assert out[0] == u[0] and out[1] == u[1]
+    assert not lim.saturated and not lim.rate_limited
+
+
+def test_saturation_and_rate_limit_values():
+    lim = SafetyLimiter(Scripted([[5.0, -0.3], [5.0, -0.3], [5.0, -0.3]]),
+                        SafetyLimits(torque_limit=1.5, rate_limit=200.0))
+    u1 = lim.update(0.0, meas(0.0))
+    np.testing.assert_allclose(u1, [1.0, -0.3])  # 200 N m/s * 5 ms from zero
+    assert lim.rate_limited and lim.saturated
+    u2 = lim.update(0.005, meas(0.005))
+    np.testing.assert_allclose(u2, [1.5, -0.3])
+    np.testing.assert_array_equal(rate_limit(np.array([0.5]), np.array([0.0]), 1.0), [0.5])
+
+
+def test_nan_measurement_latches_until_reset():
+    inner = PIDController(PIDGains(), ConstantJacobian(np.eye(2)), ConstantReference())
+    lim = SafetyLimiter(inner)
+    assert np.any(lim.update(0.0, meas(0.0, (0.1, 0.0))) != 0)
+    out = lim.update(0.005, meas(0.005, (np.nan, 0.0)))
+    np.testing.assert_array_equal(out, 0.0)
+    assert lim.fault is not None and lim.fault.reason == "non_finite_measurement"
+    np.testing.assert_array_equal(lim.update(0.010, meas(0.010, (0.1, 0.0))), 0.0)
+    lim.reset()
+    assert lim.fault is None
+    assert np.any(lim.update(0.015, meas(0.015, (0.1, 0.0))) != 0)
+
+
+@pytest.mark.parametrize(
+    ("measurement", "reason"),
+    [
+        (WristEstimate(0.0, np.zeros(2), np.zeros(2)), "stale_measurement"),  # 0.5 s old
+        ({"t": 0.5, "theta_a": [0.0, np.inf], "dtheta_a": [0, 0]}, "non_finite_measurement"),
+    ],
+)
+def test_stale_or_non_finite(measurement, reason):
+    lim = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    np.testing.assert_array_equal(lim.update(0.5, measurement), 0.0)
+    assert lim.fault is not None and lim.fault.reason == reason
+
+
+def test_controller_errors_and_bad_commands_latch():
+    lim = SafetyLimiter(Scripted([[0.1, 0.1], ControlError("singular J")]))
+    lim.update(0.0, meas(0.0))
+    np.testing.assert_array_equal(lim.update(0.005, meas(0.005)), 0.0)
+    assert lim.fault is not None and lim.fault.reason == "controller_error"
+    lim2 = SafetyLimiter(Scripted([[np.nan, 0.0]]))
+    np.testing.assert_array_equal(lim2.update(0.0, meas(0.0)), 0.0)
+    assert lim2.fault is not None and lim2.fault.reason == "non_finite_command"
+    lim3 = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    lim3.update(0.01, meas(0.01))
+    lim3.update(0.01, meas(0.01))
+    assert lim3.fault is not None and lim3.fault.reason == "time_not_increasing"
+    with pytest.raises(ControlError):
+        SafetyLimits(torque_limit=0.0)

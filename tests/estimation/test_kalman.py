@@ -1,0 +1,109 @@
+"""Kalman fusion of IMUs and encoders: kinematics, accuracy, NEES/NIS consistency."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tawex_pin.estimation import (
+    PoseKalmanFilter,
+    SensorNoise,
+    SensorReading,
+    consistency_check,
+    encoder_pose,
+    exo_ik,
+    sensor_readings,
+)
+from tawex_pin.estimation.kalman import _Kinematics
+from tawex_pin.exceptions import EstimationError
+from tawex_pin.kinematics import exo_fk, solve_closure
+from tawex_pin.rotations import euler_zyx_from_matrix
+from tawex_pin.wrist import wrist_transform
+
+
+def test_consistent_filter_passes_and_mistuned_fails(paper_model):
+    good = consistency_check(paper_model, n_runs=25, n_steps=150,
+                             rng=np.random.default_rng(7))
+    assert good.passed, good.to_dict()
+    lo, hi = good.nees_bounds
+    assert lo < good.mean_anees < hi and lo < good.mean_anis < hi
+    bad = consistency_check(paper_model, n_runs=25, n_steps=150, R_scale=0.1,
+                            rng=np.random.default_rng(7))
+    assert not bad.passed
+    assert bad.mean_anis > hi and bad.mean_anees > hi
+
+
+def test_encoder_pose_covariance_is_first_order(paper_model):
+    th = solve_closure(paper_model.params, np.array([0.2, -0.3])).theta_e
+    kin = _Kinematics(paper_model)
+    z, R = encoder_pose(kin, th, 1.0)
+    Rm, p = exo_fk(paper_model.params.exo, th)
+    np.testing.assert_allclose(z, np.r_[euler_zyx_from_matrix(Rm), p], atol=1e-12)
+    # G G^T from finite differences of the pose
+    h = 1e-6
+    G = np.zeros((6, 6))
+    for j in range(6):
+        d = np.zeros(6)
+        d[j] = h
+        Rp, pp = exo_fk(paper_model.params.exo, th + d)
+        Rn, pn = exo_fk(paper_model.params.exo, th - d)
+        G[:, j] = np.r_[euler_zyx_from_matrix(Rp) - euler_zyx_from_matrix(Rn), pp - pn] / (2 * h)
+    np.testing.assert_allclose(R, G @ G.T, atol=1e-8)
+    # the numpy and the Pinocchio kinematics agree
+    z2, R2 = encoder_pose(_Kinematics(paper_model.params), th, 1.0)
+    np.testing.assert_allclose(z2, z, atol=1e-12)
+    np.testing.assert_allclose(R2, R, atol=1e-12)
+
+
+def test_exo_ik_round_trip(paper_model):
+    exo = paper_model.params.exo
+    th0 = solve_closure(paper_model.params, np.zeros(2)).theta_e
+    th = th0 + np.array([0.05, -0.03, 0.02, 0.01, -0.04, 0.03])
+    R, p = exo_fk(exo, th)
+    np.testing.assert_allclose(exo_ik(exo, R, p, th0), th, atol=1e-9)
+
+
+def test_fusion_beats_each_sensor(paper_model):
+    """On a wrist motion with tremor: better than the IMUs and than the encoders alone."""
+    rng = np.random.default_rng(3)
+    t = np.arange(0, 2.0, 0.005)
+    ta = np.stack([0.2 * np.sin(2 * np.pi * 0.5 * t) + 0.03 * np.sin(2 * np.pi * 6 * t),
+                   0.4 * np.sin(2 * np.pi * 0.3 * t) + 0.04 * np.sin(2 * np.pi * 5 * t + 1)], 1)
+    R, d = wrist_transform(paper_model.params.wrist, ta)
+    Theta = euler_zyx_from_matrix(R)
+    Z, TH, _ = sensor_readings(paper_model.params, Theta, d, rng)
+    kf = PoseKalmanFilter(paper_model)
+    kin = _Kinematics(paper_model)
+    errs, raw_imu, raw_enc = [], [], []
+    for k in range(t.size):
+        e = kf.update(float(t[k]), SensorReading(t[k], Z[k, :3], Z[k, 3:], TH[k]))
+        truth = np.r_[Theta[k], d[k]]
+        errs.append(np.r_[e.Theta, e.d_w] - truth)
+        raw_imu.append(Z[k] - truth)
+        raw_enc.append(encoder_pose(kin, TH[k], 1.0)[0] - truth)
+        np.testing.assert_allclose(e.theta_a, [e.Theta[2], e.Theta[0]])
+    late = slice(50, None)
+    rms = np.sqrt(np.mean(np.square(errs)[late], axis=0))
+    rms_imu = np.sqrt(np.mean(np.square(raw_imu)[late], axis=0))
+    rms_enc = np.sqrt(np.mean(np.square(raw_enc)[late], axis=0))
+    assert np.all(rms < 0.5 * rms_imu)
+    assert np.all(rms < rms_enc)
+    assert rms[:3].max() < math.radians(0.1)  # better than the encoder resolution
+    # the wrist coordinates (RUD-FE wrist: θ_a = [θ_z, θ_x]) and their rates
+    e_ta = e.theta_a - ta[-1]
+    assert np.max(np.abs(e_ta)) < math.radians(0.2)
+
+
+def test_filter_configuration_errors(paper_model):
+    with pytest.raises(EstimationError):
+        PoseKalmanFilter(paper_model, accel_psd=(0.0, 1.0))
+    with pytest.raises(EstimationError):
+        SensorNoise(imu_angle=0.0)
+    kf = PoseKalmanFilter(paper_model)
+    with pytest.raises(EstimationError):
+        kf.update(0.0, SensorReading(0.0))
+    kf.update(0.0, SensorReading(0.0, np.zeros(3), np.array([0.0, 0.1, 0.0])))
+    with pytest.raises(EstimationError):
+        kf.update(-1.0, SensorReading(-1.0, np.zeros(3), np.array([0.0, 0.1, 0.0])))

@@ -1,0 +1,115 @@
+"""Sec. 6.2 control simulations (Fig. 12, 13) on short runs, checked through their JSON."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tawex_pin.scenarios import SCENARIOS
+from tawex_pin.scenarios.control_runs import (
+    TremorDisturbance,
+    augmentation,
+    band_rms,
+    plot_fig12,
+    tremor,
+)
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def aug(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fig12")
+    return augmentation(duration=15.0, rate=1000.0, out_dir=out), out
+
+
+@pytest.fixture(scope="module")
+def trem(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fig13")
+    return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out), out
+
+
+def test_registered():
+    assert SCENARIOS["augmentation"] is augmentation
+    assert SCENARIOS["tremor"] is tremor
+
+
+def test_augmentation_mrac_ends_better_than_pid_with_jhat(aug):
+    _, out = aug
+    doc = json.loads((out / "fig12.json").read_text())
+    c = doc["controllers"]
+    assert set(c) == {"pid_true_J", "pid_hat_J", "pd_mrac_hat_J"}
+    # Fig. 12 (d): the MRAC overcomes the uncompensated gravity better at the end of the run
+    assert c["pd_mrac_hat_J"]["final_error_rad"] < c["pid_hat_J"]["final_error_rad"]
+    # (a) and (b) are almost identical since Ĵ^-1 J ≈ I
+    a, b = c["pid_true_J"]["tracking_rmse_rad"], c["pid_hat_J"]["tracking_rmse_rad"]
+    assert abs(a - b) < 0.05 * a
+    for v in c.values():
+        assert 0.0 < v["tracking_rmse_rad"] < 0.5
+        assert v["peak_torque_nm"] <= 1.5 + 1e-12
+        assert v["fault"] is None
+    assert doc["kappa_m_range"][0] > 100.0  # the paper: min(κ_m) > 100 in the workspace
+    assert all(s["ok"] for s in doc["stability"].values())
+    assert (out / "fig12.png").stat().st_size > 10_000
+    traces = np.load(out / "fig12.npz")
+    assert traces["pid_true_J/theta_a"].shape == (traces["t"].size, 2)
+    plot_fig12({k: traces[k] for k in traces.files}, out / "redraw.png")  # from saved data
+
+
+def test_tremor_active_suppression(trem):
+    _, out = trem
+    doc = json.loads((out / "fig13.json").read_text())
+    c = doc["controllers"]
+    assert set(c) == {"no_control", "passive_pd", "active_mrac", "active_mrac_bmflc",
+                      "active_mrac_tuned"}
+    active = c["active_mrac"]["tremor_rms_reduction_percent"]
+    assert active >= 50.0
+    assert active > c["passive_pd"]["tremor_rms_reduction_percent"] > 5.0
+    assert c["active_mrac_bmflc"]["tremor_rms_reduction_percent"] >= 50.0
+    assert c["active_mrac_tuned"]["tremor_rms_reduction_percent"] > active
+    assert c["no_control"]["tremor_rms_reduction_percent"] == 0.0
+    for v in c.values():
+        assert v["peak_torque_nm"] <= 1.5 + 1e-12  # every command within the actuator limit
+        assert v["fault"] is None
+    assert c["no_control"]["peak_torque_nm"] == 0.0
+    assert 0.0 <= doc["c_a"] <= 1.0
+    assert doc["findings"]["active_beats_passive"]
+    assert (out / "fig13.png").is_file()
+
+
+def test_tremor_disturbance_and_band_rms():
+    d = TremorDisturbance.draw(np.random.default_rng(0))
+    assert d.frequencies_hz.size == 17 and d.frequencies_hz[0] == 4.0
+    assert d.frequencies_hz[-1] == 8.0
+    t = np.arange(0, 4, 0.0005)
+    w = np.array([d(x) for x in t[::20]])
+    assert np.all(np.abs(w) <= 0.2 * 17)
+    # a 6 Hz sine of amplitude A has band RMS A/√2; a 1 Hz one is rejected
+    x = np.stack([0.1 * np.sin(2 * np.pi * 6 * t), 0.3 * np.sin(2 * np.pi * 1 * t)], 1)
+    assert band_rms(t, x, 1.0, 3.0) == pytest.approx(0.1 / np.sqrt(2), rel=0.03)
+
+
+def test_reproduce_step_collects_both_scenarios(monkeypatch, tmp_path):
+    import tawex_pin.scenarios.control_runs as cr
+    from tawex_pin import cli_control
+
+    calls = {}
+
+    def fake(name, keys):
+        def run(**kw):
+            calls[name] = kw
+            return {"controllers": {"c": dict.fromkeys(keys, 1.0)}, "findings": {"ok": True},
+                    "files": {}, "duration_s": 1.0}
+        return run
+
+    monkeypatch.setattr(cr, "augmentation", fake("aug", ["tracking_rmse_rad"]))
+    monkeypatch.setattr(cr, "tremor", fake("trem", ["tremor_rms_reduction_percent",
+                                                    "peak_torque_nm"]))
+    out = cli_control.reproduce(tmp_path, quick=True)
+    assert calls["aug"] == {"quick": True, "out_dir": tmp_path}
+    assert calls["trem"] == {"quick": True, "out_dir": tmp_path}
+    assert out["augmentation"]["controllers"]["c"]["tracking_rmse_rad"] == 1.0
+    assert out["tremor"]["controllers"]["c"]["tremor_rms_reduction_percent"] == 1.0
+    assert out["tremor"]["controllers"]["c"]["peak_torque_nm"] == 1.0
