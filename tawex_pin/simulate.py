@@ -48,6 +48,7 @@ from .dynamics import (
 from .exceptions import DynamicsError, SimulationError
 from .kinematics import solve_closure
 from .model import R_EXO, R_WRIST, TawexModel
+from .references import augmentation_reference
 
 __all__ = [
     "Measurement",
@@ -326,23 +327,6 @@ def initial_state(tm: TawexModel, theta_a: np.ndarray, theta_a_dot: np.ndarray |
         v_r[R_WRIST] = np.asarray(theta_a_dot, float)
     v = project_velocity(tm, q, tm.P @ v_r, hold_forearm)
     return q, v
-
-
-def augmentation_reference(t: float, amplitude: tuple[float, float] = (math.pi / 8,
-                                                                       math.pi / 4)
-                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The authors' light-power augmentation reference and its two derivatives [rad, s].
-
-    ``r(t) = 1.25 A (0.5 [sin t, cos t] + 0.25 [cos 1.5t, cos 1.5t] + 0.25 [cos 2t, sin 2t])``
-    per axis [RUD, FE], ``A = [π/8, π/4]`` (authors' code; the paper does not print it).
-    """
-    A = 1.25 * np.asarray(amplitude, float)
-    s1, c1, s15, c15, s2, c2 = (math.sin(t), math.cos(t), math.sin(1.5 * t), math.cos(1.5 * t),
-                                math.sin(2 * t), math.cos(2 * t))
-    r = A * np.array([0.5 * s1 + 0.25 * c15 + 0.25 * c2, 0.5 * c1 + 0.25 * c15 + 0.25 * s2])
-    rd = A * np.array([0.5 * c1 - 0.375 * s15 - 0.5 * s2, -0.5 * s1 - 0.375 * s15 + 0.5 * c2])
-    rdd = A * np.array([-0.5 * s1 - 0.5625 * c15 - c2, -0.5 * c1 - 0.5625 * c15 - s2])
-    return r, rd, rdd
 
 
 class MuscleTracking:

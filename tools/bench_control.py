@@ -90,7 +90,7 @@ def main() -> int:
     jac = {"true J (Pinocchio, encoders)": ModelJacobian(tm),
            "J-hat (identified, direct)": IdentifiedJacobian(fitted, tm),
            "J-hat (identified, tabulated 2.5 deg)": tab}
-    ref_aug = FunctionReference(lambda t: augmentation_reference(t))
+    ref_aug = FunctionReference(lambda t: augmentation_reference(t)[:2])
 
     def at(k: int) -> WristEstimate:
         return WristEstimate(k * 0.005, est.theta_a, est.dtheta_a, est.Theta, est.d_w,

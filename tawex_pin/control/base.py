@@ -38,6 +38,7 @@ import pinocchio as pin
 from ..exceptions import ClosureError, ControlError
 from ..kinematics import solve_closure
 from ..params import Params
+from ..references import augmentation_reference
 
 if TYPE_CHECKING:
     from ..model import TawexModel
@@ -219,36 +220,6 @@ class FunctionReference:
         return self._fn(t)
 
 
-AUGMENTATION_AMPLITUDE = np.array([math.pi / 8, math.pi / 4])
-"""``A`` of the light-power augmentation reference, per axis [RUD, FE] [rad] (facts sheet)."""
-
-
-def augmentation_reference(t: Any) -> tuple[np.ndarray, np.ndarray]:
-    """The 30 s light-power augmentation reference of Fig. 12 (authors' settings).
-
-    ``r(t) = 1.25 A (0.5 [sin t, cos t] + 0.25 [cos 1.5t, cos 1.5t] + 0.25 [cos 2t, sin 2t])``
-    with ``A = [π/8, π/4]`` per axis [RUD, FE].
-
-    Args:
-        t: Time [s], scalar or array of shape ``(n,)``.
-
-    Returns:
-        ``(r, dr)`` [rad], [rad/s] with shape ``(2,)`` or ``(n, 2)``.
-    """
-    A = 1.25 * AUGMENTATION_AMPLITUDE
-    if np.ndim(t) == 0:  # the per-sample real-time path: scalar math
-        s1, c1, s15, c15, s2, c2 = (math.sin(t), math.cos(t), math.sin(1.5 * t),
-                                    math.cos(1.5 * t), math.sin(2 * t), math.cos(2 * t))
-        return (A * np.array([0.5 * s1 + 0.25 * c15 + 0.25 * c2,
-                              0.5 * c1 + 0.25 * c15 + 0.25 * s2]),
-                A * np.array([0.5 * c1 - 0.375 * s15 - 0.5 * s2,
-                              -0.5 * s1 - 0.375 * s15 + 0.5 * c2]))
-    t = np.asarray(t, dtype=float)
-    r = np.stack([0.5 * np.sin(t) + 0.25 * np.cos(1.5 * t) + 0.25 * np.cos(2 * t),
-                  0.5 * np.cos(t) + 0.25 * np.cos(1.5 * t) + 0.25 * np.sin(2 * t)], axis=-1)
-    dr = np.stack([0.5 * np.cos(t) - 0.375 * np.sin(1.5 * t) - 0.5 * np.sin(2 * t),
-                   -0.5 * np.sin(t) - 0.375 * np.sin(1.5 * t) + 0.5 * np.cos(2 * t)], axis=-1)
-    return r * A, dr * A
 
 
 # --------------------------------------------------------------------------------------------

@@ -316,7 +316,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
     stab: dict[str, Any] = {}
     t_log = None
     for name in names:
-        ref = FunctionReference(lambda t: augmentation_reference(t))
+        ref = FunctionReference(lambda t: augmentation_reference(t)[:2])
         est = _estimator(tm, kalman, seed)
         if name == "pid_true_J":
             ctrl: Controller = PIDController(PAPER_GAINS, ModelJacobian(tm), ref, estimator=est,
@@ -332,7 +332,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
         t0 = time.perf_counter()
         log = sim.run(q0, v0, controller=rec)
         wall = time.perf_counter() - t0
-        r, _ = augmentation_reference(log.t)
+        r = augmentation_reference(log.t)[0]
         err = np.linalg.norm(log.theta_a - r, axis=1)
         last = log.t >= 0.8 * T
         results[name] = {

@@ -126,12 +126,12 @@ def test_tabulated_jacobian_interpolates(paper_model):
 
 def test_augmentation_reference_rate_is_its_derivative():
     t = np.linspace(0, 30, 301)
-    _, dr = augmentation_reference(t)
+    _, dr, _ = augmentation_reference(t)
     h = 1e-6
-    rp, _ = augmentation_reference(t + h)
-    rm, _ = augmentation_reference(t - h)
+    rp = augmentation_reference(t + h)[0]
+    rm = augmentation_reference(t - h)[0]
     np.testing.assert_allclose((rp - rm) / (2 * h), dr, atol=1e-7)
-    r0, _ = augmentation_reference(0.0)
+    r0 = augmentation_reference(0.0)[0]
     A = 1.25 * np.array([math.pi / 8, math.pi / 4])
     np.testing.assert_allclose(r0, A * np.array([0.25 + 0.25, 0.5 + 0.25]))
 

@@ -1,0 +1,44 @@
+"""Reference trajectories of the paper's simulations (authors' settings)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["AUGMENTATION_AMPLITUDE", "augmentation_reference"]
+
+AUGMENTATION_AMPLITUDE = (math.pi / 8, math.pi / 4)
+"""Per-axis amplitude ``A`` [RUD, FE] of the augmentation reference [rad]."""
+
+
+def augmentation_reference(t: Any, amplitude: tuple[float, float] = AUGMENTATION_AMPLITUDE
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 30 s light-power augmentation reference of Fig. 12 and its two derivatives.
+
+    ``r(t) = 1.25 A (0.5 [sin t, cos t] + 0.25 [cos 1.5t, cos 1.5t] + 0.25 [cos 2t, sin 2t])``
+    per axis [RUD, FE] with ``A = [π/8, π/4]`` (authors' code; the paper does not print it).
+
+    Args:
+        t: Time [s], a scalar (the real-time path: scalar math) or an array ``(n,)``.
+        amplitude: ``A`` [rad].
+
+    Returns:
+        ``(r, ṙ, r̈)`` [rad, rad/s, rad/s²], each ``(2,)`` or ``(n, 2)``.
+    """
+    A = 1.25 * np.asarray(amplitude, float)
+    if np.ndim(t) == 0:
+        t = float(t)
+        s1, c1, s15, c15, s2, c2 = (math.sin(t), math.cos(t), math.sin(1.5 * t),
+                                    math.cos(1.5 * t), math.sin(2 * t), math.cos(2 * t))
+    else:
+        t = np.asarray(t, float)
+        s1, c1, s15, c15, s2, c2 = (np.sin(t), np.cos(t), np.sin(1.5 * t), np.cos(1.5 * t),
+                                    np.sin(2 * t), np.cos(2 * t))
+    r = np.stack([0.5 * s1 + 0.25 * c15 + 0.25 * c2, 0.5 * c1 + 0.25 * c15 + 0.25 * s2],
+                 axis=-1)
+    rd = np.stack([0.5 * c1 - 0.375 * s15 - 0.5 * s2, -0.5 * s1 - 0.375 * s15 + 0.5 * c2],
+                  axis=-1)
+    rdd = np.stack([-0.5 * s1 - 0.5625 * c15 - c2, -0.5 * c1 - 0.5625 * c15 - s2], axis=-1)
+    return r * A, rd * A, rdd * A
