@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import math
 import sys
 import time
 import traceback
@@ -20,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .cli_common import common_parser, dump_json, params_from_args, write_json
+from .cli_common import common_parser, dump_json, finite_float, params_from_args, write_json
 from .exceptions import TawexError
 
 __all__ = ["main"]
@@ -222,11 +221,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 
 
-def _finite_float(s: str) -> float:
-    x = float(s)
-    if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"not a finite number: {s}")
-    return x
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -251,15 +245,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("jacobian", parents=[common], help="input Jacobian at one wrist pose",
                        description="Closure and J_eps_u (Eq. 28, 34) at one wrist pose.")
-    p.add_argument("--rud", type=_finite_float, required=True, help="RUD angle [deg]")
-    p.add_argument("--fe", type=_finite_float, required=True, help="FE angle [deg]")
+    p.add_argument("--rud", type=finite_float, required=True, help="RUD angle [deg]")
+    p.add_argument("--fe", type=finite_float, required=True, help="FE angle [deg]")
     p.add_argument("--json", action="store_true", help="print JSON (SI units)")
     p.set_defaults(func=_cmd_jacobian)
 
     p = sub.add_parser("workspace", parents=[common], help="workspace map (Fig. 5)",
                        description="Map of gamma, |kappa1| and singular values over FE -85..85 "
                                    "deg x RUD -45..30 deg.")
-    p.add_argument("--step", type=_finite_float, default=1.0, help="grid step [deg]")
+    p.add_argument("--step", type=finite_float, default=1.0, help="grid step [deg]")
     p.add_argument("--png", default=None, help="write the map (or Fig. 5) as PNG")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--fig5", action="store_true", help="the four cases of Fig. 5")

@@ -15,7 +15,57 @@ import numpy as np
 from .exceptions import ParameterError
 from .params import Params, available_presets, load_preset
 
-__all__ = ["common_parser", "dump_json", "jsonable", "params_from_args", "write_json"]
+__all__ = [
+    "common_parser",
+    "dump_json",
+    "finite_float",
+    "jsonable",
+    "params_from_args",
+    "positive_float",
+    "positive_int",
+    "unit_interval",
+    "write_json",
+]
+
+
+def _number(s: str, kind: type = float) -> float:
+    try:
+        x = kind(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"not {'an integer' if kind is int else 'a number'}: {s!r}") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"not a finite number: {s}")
+    return x
+
+
+def finite_float(s: str) -> float:
+    """argparse type: a finite number."""
+    return _number(s)
+
+
+def positive_float(s: str) -> float:
+    """argparse type: a finite number > 0."""
+    x = _number(s)
+    if x <= 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {s}")
+    return x
+
+
+def positive_int(s: str) -> int:
+    """argparse type: an integer >= 1."""
+    x = int(_number(s, int))
+    if x < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {s}")
+    return x
+
+
+def unit_interval(s: str) -> float:
+    """argparse type: a number in [0, 1]."""
+    x = _number(s)
+    if not 0.0 <= x <= 1.0:
+        raise argparse.ArgumentTypeError(f"must lie in [0, 1], got {s}")
+    return x
 
 
 def common_parser() -> argparse.ArgumentParser:

@@ -7,21 +7,15 @@ from __future__ import annotations
 
 import argparse
 import inspect
-import math
 import time
 from pathlib import Path
 from typing import Any
 
-from .cli_common import dump_json, params_from_args, write_json
+from .cli_common import dump_json, params_from_args, positive_float, write_json
 
 __all__ = ["add_parsers", "reproduce"]
 
 
-def _positive(s: str) -> float:
-    x = float(s)
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s}")
-    return x
 
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -35,9 +29,9 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                     "check; tracking: the muscle tracks the augmentation reference (Fig. 11 "
                     "set-up).")
     p.add_argument("scenario", choices=sorted(SCENARIOS), help="scenario name")
-    p.add_argument("--duration", type=_positive, default=None,
+    p.add_argument("--duration", type=positive_float, default=None,
                    help="simulated time [s] (default: the scenario's)")
-    p.add_argument("--rate", type=_positive, default=None,
+    p.add_argument("--rate", type=positive_float, default=None,
                    help="integration rate [Hz] (default: the scenario's)")
     p.add_argument("--out", default=None, help="write NPZ/CSV/PNG/JSON into this directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
@@ -48,8 +42,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
         description="Drive Pinocchio and MuJoCo with the same tracking input (forearm held, "
                     "RK4 in both) and report the deviation of theta_a; writes validate.json, "
                     ".npz and .png (Fig. 11 layout) with --out. Needs tawex-pin[validate].")
-    p.add_argument("--duration", type=_positive, default=5.0, help="simulated time [s]")
-    p.add_argument("--rate", type=_positive, default=2000.0, help="integration rate [Hz]")
+    p.add_argument("--duration", type=positive_float, default=5.0, help="simulated time [s]")
+    p.add_argument("--rate", type=positive_float, default=2000.0, help="integration rate [Hz]")
     p.add_argument("--out", default="results",
                    help="output directory (default: results; '' writes nothing)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")

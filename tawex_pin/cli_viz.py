@@ -15,17 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from .cli_common import params_from_args
+from .cli_common import finite_float, params_from_args
 from .exceptions import TawexError
 
 __all__ = ["add_parsers", "reproduce"]
 
 
-def _finite(s: str) -> float:
-    x = float(s)
-    if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"not a finite number: {s}")
-    return x
 
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -41,8 +36,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
     g.add_argument("--pose", choices=list(POSES), default=None,
                    help="named pose (Fig. 2): " + ", ".join(
                        f"{k} (RUD {r:g}, FE {f:g} deg)" for k, (r, f) in POSES.items()))
-    g.add_argument("--rud", type=_finite, default=None, help="RUD angle [deg] (radial > 0)")
-    g.add_argument("--fe", type=_finite, default=None, help="FE angle [deg] (extension > 0)")
+    g.add_argument("--rud", type=finite_float, default=None, help="RUD angle [deg] (radial > 0)")
+    g.add_argument("--fe", type=finite_float, default=None, help="FE angle [deg] (extension > 0)")
     g.add_argument("--poses", action="store_true",
                    help="the five Fig. 2 poses side by side in one scene")
     g.add_argument("--animate", metavar="RESULT.npz", default=None,
@@ -54,7 +49,7 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                    help="write a screenshot (headless Chromium) of the static HTML")
     o.add_argument("--size", default="1600x900", metavar="WxH",
                    help="screenshot size in pixels (default 1600x900)")
-    o.add_argument("--serve-seconds", type=_finite, default=None, metavar="S",
+    o.add_argument("--serve-seconds", type=finite_float, default=None, metavar="S",
                    help="live viewer: stop after S seconds (default: until Ctrl+C)")
     p.set_defaults(func=_cmd_view)
 

@@ -17,53 +17,34 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..cli_common import common_parser, dump_json, params_from_args
-from ..exceptions import DataError, TawexError
+from ..cli_common import (
+    common_parser,
+    dump_json,
+    params_from_args,
+    positive_float,
+    positive_int,
+    unit_interval,
+)
+from ..exceptions import DataError
 from .data import load_recording, save_recording
 from .fit import FittedWristModel, fit_wrist, load_model, save_model
 from .models import PAPER_C_D, PAPER_C_THETA, ConstraintModel, TranslationModel
 from .study import StudyConfig, evaluate_velocities, run_study
 
-__all__ = ["add_parsers", "add_subparser", "evaluate_recording", "main", "reproduce",
+__all__ = ["add_parsers", "add_subparser", "evaluate_recording", "reproduce",
            "run_study_for_reproduce"]
 
 
-def _unit_interval(s: str) -> float:
-    try:
-        x = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {s!r}") from None
-    if not (math.isfinite(x) and 0.0 <= x <= 1.0):
-        raise argparse.ArgumentTypeError(f"must lie in [0, 1], got {s}")
-    return x
 
 
-def _positive(s: str) -> float:
-    try:
-        x = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {s!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"must be positive, got {s}")
-    return x
 
 
-def _positive_int(s: str) -> int:
-    try:
-        x = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {s!r}") from None
-    if x < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {s}")
-    return x
 
 
 # --------------------------------------------------------------------------------------------
@@ -251,13 +232,13 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     f.add_argument("-o", "--out", required=True, metavar="MODEL.json", help="model file")
     f.add_argument("--force", action="store_true",
                    help="write the model even if the fit is not a success (warns on stderr)")
-    f.add_argument("--c-d", nargs=2, type=_unit_interval, default=list(PAPER_C_D),
+    f.add_argument("--c-d", nargs=2, type=unit_interval, default=list(PAPER_C_D),
                    metavar=("C2", "C3"), help="weights of F_d,2 and F_d,3 in [0, 1] "
                                               "(default Eq. 57: 0 0)")
-    f.add_argument("--c-theta", nargs=3, type=_unit_interval, default=list(PAPER_C_THETA),
+    f.add_argument("--c-theta", nargs=3, type=unit_interval, default=list(PAPER_C_THETA),
                    metavar=("C2", "C3", "C4"),
                    help="weights of F_Theta,2..4 in [0, 1] (default Eq. 57: 0.1 0.01 0.01)")
-    f.add_argument("--c-q", type=_unit_interval, default=0.0,
+    f.add_argument("--c-q", type=unit_interval, default=0.0,
                    help="weight of the quaternion term (project extension, not in the paper; "
                         "default 0)")
     f.add_argument("--json", action="store_true", help="print the fit summary as JSON")
@@ -288,13 +269,13 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     s.add_argument("--noise", choices=("none", "noisy", "filtered"), default="none",
                    help="data variant: none, noisy (+-1 deg, +-0.25 cm uniform) or filtered "
                         "(noisy, 2 Hz zero-phase low-pass, 20 samples cut per end)")
-    s.add_argument("--c-a", type=_unit_interval, default=None,
+    s.add_argument("--c-a", type=unit_interval, default=None,
                    help="coupling constant c_a in [0, 1] (default: uniform random)")
     s.add_argument("--wrist-from", default=None, metavar="DATA",
                    help="reuse the wrist parameters named in another recording (e.g. to make "
                         "test data for the wrist of a training recording)")
-    s.add_argument("--duration", type=_positive, default=10.0, help="length [s] (default 10)")
-    s.add_argument("--rate", type=_positive, default=200.0,
+    s.add_argument("--duration", type=positive_float, default=10.0, help="length [s] (default 10)")
+    s.add_argument("--rate", type=positive_float, default=200.0,
                    help="sampling rate [Hz] (default 200)")
     s.set_defaults(func=_cmd_synth)
 
@@ -307,7 +288,7 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                     help="output directory (default results/identification)")
     st.add_argument("--json", action="store_true", help="print the summary as JSON")
     st.add_argument("--seed", type=int, default=2020, help="root seed (default 2020)")
-    st.add_argument("--workers", type=_positive_int, default=None,
+    st.add_argument("--workers", type=positive_int, default=None,
                     help="worker processes (default: all cores)")
     st.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     st.set_defaults(func=_cmd_study)
@@ -331,17 +312,3 @@ def reproduce(out_dir: str | Path, quick: bool) -> dict[str, Any]:
     return run_study_for_reproduce(Path(out_dir) / "identification", quick)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Stand-alone entry point (``python -m tawex_pin.identification.cli identify ...``)."""
-    parser = argparse.ArgumentParser(prog="tawex")
-    add_subparser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except TawexError as exc:
-        print(f"tawex: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

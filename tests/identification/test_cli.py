@@ -7,13 +7,14 @@ from pathlib import Path
 
 import pytest
 
+from tawex_pin.cli import main
 from tawex_pin.identification import cli as idcli
 from tawex_pin.identification.data import Recording, save_recording
 from tawex_pin.identification.study import StudyConfig
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    code = idcli.main(["identify", *argv])
+    code = main(["identify", *argv])
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -51,7 +52,7 @@ def test_errors_are_one_line_and_nonzero(tmp_path: Path, capsys) -> None:
     code, _, err = run(capsys, "evaluate", str(tmp_path / "m.json"), str(data))
     assert code == 2 and "no velocity columns" in err
     with pytest.raises(SystemExit):
-        idcli.main(["identify", "synth", "-o", "x.csv", "--c-a", "2"])
+        main(["identify", "synth", "-o", "x.csv", "--c-a", "2"])
 
 
 def test_study_quick_json(tmp_path: Path, capsys, monkeypatch) -> None:
