@@ -28,6 +28,7 @@ __all__ = [
     "ELBOW_RAISED_GUESS",
     "ClosureGrid",
     "ClosureSolution",
+    "InputJacobianSolver",
     "closure_residual",
     "exo_fk",
     "exo_jacobian",
@@ -112,19 +113,76 @@ def input_jacobian(exo: ExoParams, theta_e: np.ndarray, J_w: np.ndarray) -> np.n
             :func:`~tawex_pin.wrist.wrist_jacobian`; estimated: from the identification).
 
     Raises:
-        ClosureError: if the exoskeleton Jacobian is singular.
+        ClosureError: if the exoskeleton Jacobian is singular (``σ_min < SINGULAR_SIGMA σ_max``
+            at some pose).
     """
     J_e = exo_jacobian(exo, theta_e)
+    J_w = np.asarray(J_w, dtype=float)
+    if J_e.ndim == 2 and J_w.ndim == 2:  # one pose: the same test without the SVD
+        return InputJacobianSolver(J_e.shape[0])(J_e, J_w, theta_e)
     return _solve_rows(J_e, J_w, theta_e)[..., :2, :]
 
 
-def _solve_rows(J_e: np.ndarray, J_w: np.ndarray, where: object) -> np.ndarray:
+def _check_not_singular(J_e: np.ndarray, where: object) -> None:
+    """The singularity test of the input Jacobian: ``σ_min < SINGULAR_SIGMA σ_max`` (SVD)."""
     s = np.linalg.svd(J_e, compute_uv=False)
     if np.any(s[..., -1] < SINGULAR_SIGMA * np.maximum(s[..., 0], 1e-300)):
         raise ClosureError(
             f"exoskeleton Jacobian is singular (sigma_min/sigma_max = "
-            f"{float(np.min(s[..., -1] / s[..., 0])):.3g})", theta_a=where, reason="singular")
+            f"{float(np.min(s[..., -1] / np.maximum(s[..., 0], 1e-300))):.3g})", theta_a=where,
+            reason="singular")
+
+
+def _solve_rows(J_e: np.ndarray, J_w: np.ndarray, where: object) -> np.ndarray:
+    _check_not_singular(J_e, where)
     return np.linalg.solve(J_e, J_w)
+
+
+class InputJacobianSolver:
+    """``J_eps_u = [J_e^{-1} J_w]_{1:2}`` at one pose, with the singularity test of
+    :func:`input_jacobian`, for real-time loops (~5 µs instead of ~16 µs).
+
+    The test is ``σ_min < SINGULAR_SIGMA σ_max`` of the 6x6 ``J_e``; an SVD costs ~7 µs for
+    one matrix. Here one LU solve with the right-hand side ``[J_w | I]`` also gives
+    ``J_e^{-1}``, and ``κ_F = ||J_e||_F ||J_e^{-1}||_F`` brackets ``κ_2 = σ_max/σ_min`` by
+    ``κ_2 <= κ_F <= n κ_2``. Only where the bracket (with a factor-2 margin for rounding)
+    cannot decide, or the LU fails, does the SVD run, so the verdict is the SVD test's.
+    Holds the LAPACK routine and the identity; no other state.
+    """
+
+    __slots__ = ("_eye", "_gesv", "_n")
+
+    def __init__(self, n: int = 6) -> None:
+        """Args: n: size of ``J_e``."""
+        from scipy.linalg.lapack import dgesv  # scipy.linalg costs ~0.2 s to import: not at
+        # module import (fit.py loads it anyway)
+
+        self._gesv = dgesv
+        self._n = n
+        self._eye = np.eye(n)
+
+    def __call__(self, J_e: np.ndarray, J_w: np.ndarray, where: object = None) -> np.ndarray:
+        """First two rows of ``J_e^{-1} J_w`` (a fresh ``(2, k)`` array).
+
+        Args:
+            J_e: ``(n, n)`` exoskeleton Jacobian.
+            J_w: ``(n, k)`` wrist Jacobian.
+            where: Attached to the error as ``theta_a``.
+
+        Raises:
+            ClosureError: ``reason="singular"`` when ``σ_min < SINGULAR_SIGMA σ_max``.
+        """
+        n, k = self._n, J_w.shape[1]
+        _, _, x, info = self._gesv(J_e, np.concatenate((J_w, self._eye), axis=1))
+        if info == 0:
+            inv = x[:, k:]
+            kappa = math.sqrt(float(np.vdot(J_e, J_e)) * float(np.vdot(inv, inv)))
+            if kappa <= 0.5 / SINGULAR_SIGMA:  # κ_2 <= κ_F: regular
+                return x[:2, :k].copy()
+            if kappa >= 2.0 * n / SINGULAR_SIGMA:  # κ_2 >= κ_F / n: singular
+                _check_not_singular(J_e, where)  # (raises, with the SVD's ratio)
+        # undecided (or an exact zero pivot, or not finite): exactly input_jacobian's path
+        return _solve_rows(J_e, J_w, where)[:2].copy()
 
 
 def _residual_vec(exo: ExoParams, R_t, p_t, theta_e):

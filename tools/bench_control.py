@@ -6,7 +6,9 @@ Usage::
 
 Each case is timed call by call (``perf_counter_ns``) on a closed wrist state, and the median
 is reported (target for a controller update including the ``Ĵ_eps_u`` evaluation: 100 µs at the
-200 Hz control rate). Controllers run inside the safety layer, as on the device, fed with a
+200 Hz control rate). The direct ``Ĵ`` is :class:`~tawex_pin.control.IdentifiedJacobian` (the
+single-pose path); the batched functions at one pose are timed as a reference. Controllers run
+inside the safety layer, as on the device, fed with a
 :class:`~tawex_pin.control.WristEstimate` (IMU pose ``Θ``, ``d_w`` and encoder angles).
 ``alloc_bytes_per_update`` is the memory allocated per update (tracemalloc, net of frees at the
 end of a call: transient arrays only, nothing retained).
@@ -39,7 +41,7 @@ from tawex_pin.control import (
     tremor_mrac,
 )
 from tawex_pin.estimation import BMFLC, PoseKalmanFilter, SensorReading
-from tawex_pin.identification import fit_wrist, synth_recording
+from tawex_pin.identification import estimated_input_jacobian, fit_wrist, synth_recording
 from tawex_pin.kinematics import solve_closure
 from tawex_pin.model import build_model
 from tawex_pin.rotations import euler_zyx_from_matrix
@@ -97,6 +99,9 @@ def main() -> int:
                              est.theta_e)
 
     out: dict[str, Any] = {"controller_update": {}, "jacobian_only": {}}
+    # reference: the same J-hat through the batched functions (numpy exo Jacobian), one pose
+    out["jacobian_only"]["J-hat (batched estimated_input_jacobian, one pose)"] = _time(
+        lambda k: estimated_input_jacobian(fitted, params.exo, Theta, sol.theta_e), args.n)
     for jname, J in jac.items():
         out["jacobian_only"][jname] = _time(lambda k, J=J: J(est), args.n)
         cases = {

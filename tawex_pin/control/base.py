@@ -302,11 +302,16 @@ class ModelJacobian:
 class IdentifiedJacobian:
     """``Ĵ_eps_u`` from a fitted wrist model at the measured pose (Eq. 37-38, Sec. 4.2).
 
-    ``Ĵ_eps_u = [J_E2(θ_e)^{-1} Ĵ_w(Θ)]_{1:2}`` with ``Ĵ_w`` from
+    ``Ĵ_eps_u = [J_E2(θ_e)^{-1} Ĵ_w(Θ)]_{1:2}`` with ``Ĵ_w`` the numbers of
     :func:`tawex_pin.identification.estimated_wrist_jacobian` (columns ``∂/∂[θ_z, θ_x]``) and the
-    exo Jacobian at the measured encoder angles (Pinocchio, own data). Needs ``estimate.Theta``
-    and ``estimate.theta_e`` (e.g. from :class:`~tawex_pin.estimation.sensors.ImuView` or the
-    Kalman filter).
+    exo Jacobian at the measured encoder angles (Pinocchio, own data): the numbers of
+    :func:`tawex_pin.identification.estimated_input_jacobian`, with its singularity test. Needs
+    ``estimate.Theta`` and ``estimate.theta_e`` (e.g. from
+    :class:`~tawex_pin.estimation.sensors.ImuView` or the Kalman filter).
+
+    Built for the control rate: the fitted model's constants are computed once at construction
+    (:class:`~tawex_pin.identification.jacobian.SinglePoseWristJacobian`) and the solve skips the
+    SVD (:class:`~tawex_pin.kinematics.InputJacobianSolver`), ~16 µs per call (was ~160 µs).
     """
 
     def __init__(self, fitted: Any, model: TawexModel) -> None:
@@ -314,20 +319,29 @@ class IdentifiedJacobian:
         fitted: A :class:`tawex_pin.identification.FittedWristModel`.
         model: Model object (exoskeleton kinematics).
         """
-        from ..identification import estimated_wrist_jacobian
+        from ..identification.jacobian import SinglePoseWristJacobian
+        from ..kinematics import InputJacobianSolver
 
-        self.fitted = fitted
+        self._fitted = fitted
         self.model = model
-        self._jw = estimated_wrist_jacobian
+        self._jw = SinglePoseWristJacobian(fitted)
+        self._solve = InputJacobianSolver()
         self._data = model.model.createData()
         self._q = model.q_from(np.zeros(2), np.zeros(6))
         self._fid = model.frame_ids["E2"]
 
+    @property
+    def fitted(self) -> Any:
+        """The fitted wrist model (read-only: its constants are precomputed)."""
+        return self._fitted
+
     def __call__(self, estimate: WristEstimate) -> np.ndarray:
-        """``Ĵ_eps_u`` (2, 2).
+        """``Ĵ_eps_u`` (2, 2), a fresh array.
 
         Raises:
             ControlError: without ``Theta`` or ``theta_e`` in the estimate.
+            IdentificationError: where the fitted constraint does not determine θy.
+            ClosureError: ``reason="singular"`` where the exoskeleton Jacobian is singular.
         """
         if estimate.Theta is None or estimate.theta_e is None:
             raise ControlError("IdentifiedJacobian needs estimate.Theta and estimate.theta_e")
@@ -335,12 +349,7 @@ class IdentifiedJacobian:
         q = self._q
         q[m.q_exo] = estimate.theta_e
         J_e = pin.computeFrameJacobian(m.model, self._data, q, self._fid, pin.LOCAL)[:, m.v_exo]
-        J_w = self._jw(self.fitted, estimate.Theta)
-        try:
-            return np.linalg.solve(J_e, J_w)[:2]
-        except np.linalg.LinAlgError as exc:
-            raise ClosureError("exoskeleton Jacobian is singular", theta_a=estimate.theta_a,
-                               reason="singular") from exc
+        return self._solve(J_e, self._jw(estimate.Theta), estimate.theta_a)
 
 
 class TabulatedJacobian:

@@ -24,6 +24,7 @@ from .fit import (
     save_model,
 )
 from .jacobian import (
+    SinglePoseWristJacobian,
     compare_input_jacobian,
     estimated_input_jacobian,
     estimated_wrist_jacobian,
@@ -55,6 +56,7 @@ __all__ = [
     "FittedWristModel",
     "LMSettings",
     "Recording",
+    "SinglePoseWristJacobian",
     "StudyConfig",
     "TranslationModel",
     "add_noise",

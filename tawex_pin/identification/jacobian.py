@@ -14,6 +14,9 @@ The controllers measure ``Θ`` (hand IMU relative to forearm IMU) and use ``θ_a
 3. ``Ĵ_eps_u = input_jacobian(exo, θ_e, Ĵ_w)`` (:func:`tawex_pin.kinematics.input_jacobian`,
    the first two rows of ``J_e(θ_e)^{-1} Ĵ_w``) at the measured exoskeleton configuration.
 
+The functions are batched; :class:`SinglePoseWristJacobian` is the one-pose-per-call path of
+``Ĵ_w`` for the controllers (:class:`tawex_pin.control.IdentifiedJacobian`), with the same numbers.
+
 The truth in the same coordinates. The wrist model is parameterised by ``θ_a*`` (Eq. 31-33);
 the estimate by ``θ_a = [θz, θx]``. They differ (unless ``R_S = I`` and ``c_a = 0``), so the true
 Jacobian must be chained into Euler coordinates before comparing:
@@ -28,6 +31,7 @@ estimates.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,9 +42,11 @@ from ..params import ExoParams, Params, WristParams
 from ..rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix, log3, matrix_from_euler_zyx
 from ..wrist import wrist_jacobian, wrist_transform
 from .fit import FittedWristModel
+from .models import _tmatmul3, zyx_matrix, zyx_rate_matrix
 
 __all__ = [
     "InputJacobianComparison",
+    "SinglePoseWristJacobian",
     "compare_input_jacobian",
     "estimated_input_jacobian",
     "estimated_wrist_jacobian",
@@ -60,6 +66,10 @@ def _kinematics() -> Any:
     return kinematics
 
 
+_DEGENERATE = ("the fitted constraint F_Θ does not determine θy at some poses "
+               "(∂F_Θ/∂θy = 0); the model cannot be used there")
+
+
 def euler_coordinate_jacobian(model: FittedWristModel, theta: np.ndarray) -> np.ndarray:
     """``J_Θ,a = ∂Θ/∂θ_a`` of Eq. 37 for ``θ_a = [θz, θx]``, shape ``(..., 3, 2)`` [-].
 
@@ -69,8 +79,7 @@ def euler_coordinate_jacobian(model: FittedWristModel, theta: np.ndarray) -> np.
     """
     J_F = model.J_F_theta(theta)
     if not np.all(np.isfinite(J_F)):
-        raise IdentificationError("the fitted constraint F_Θ does not determine θy at some "
-                                  "poses (∂F_Θ/∂θy = 0); the model cannot be used there")
+        raise IdentificationError(_DEGENERATE)
     shape = J_F.shape[:-1]
     J = np.zeros((*shape, 3, 2))
     J[..., 0, 1] = 1.0
@@ -84,7 +93,8 @@ def estimated_wrist_jacobian(model: FittedWristModel, theta: np.ndarray) -> np.n
 
     The estimated LOCAL twist Jacobian of A2 (rows ``[v; ω]`` in A2 coordinates, columns
     ``∂/∂θz, ∂/∂θx``) [m/rad; rad/rad], i.e. the estimate of ``J_λ,a,s`` of Eq. 11 in the
-    frame convention of :func:`tawex_pin.wrist.wrist_jacobian`.
+    frame convention of :func:`tawex_pin.wrist.wrist_jacobian`. For one pose per call (a
+    control loop) :class:`SinglePoseWristJacobian` gives the same numbers ~20 times faster.
 
     Args:
         model: Fitted wrist model.
@@ -95,6 +105,59 @@ def estimated_wrist_jacobian(model: FittedWristModel, theta: np.ndarray) -> np.n
     top = np.swapaxes(R, -1, -2) @ model.J_F_d(th)
     J_lam = np.concatenate([top, euler_zyx_rate_matrix(th)], axis=-2)  # (..., 6, 3)
     return J_lam @ euler_coordinate_jacobian(model, th)
+
+
+class SinglePoseWristJacobian:
+    """``Ĵ_w`` of one fitted model at one pose per call (Eq. 37-38): the real-time path.
+
+    The numbers of :func:`estimated_wrist_jacobian` (a test pins both to 1e-12) without its
+    per-call numpy overhead: the per-model constants (``R_p^T``, ``-[p_d,2]×``, the weighted
+    coefficients) are computed once here, and the pose is evaluated on Python floats through
+    :meth:`~tawex_pin.identification.models.ConstraintModel.single_pose` and
+    :meth:`~tawex_pin.identification.models.TranslationModel.single_pose`, which share their
+    kernels with the batched code. About 8 µs per call instead of ~150 µs.
+    """
+
+    __slots__ = ("_constraint", "_model", "_translation")
+
+    def __init__(self, model: FittedWristModel) -> None:
+        """Args: model: Fitted wrist model (its parameters are read once, here)."""
+        self._model = model
+        self._translation = model.translation.single_pose(model.p_d)
+        self._constraint = model.constraint.single_pose(model.p_theta)
+
+    @property
+    def model(self) -> FittedWristModel:
+        """The fitted model (read-only: the constants were computed from it)."""
+        return self._model
+
+    def __call__(self, theta: np.ndarray) -> np.ndarray:
+        """``Ĵ_w`` (6, 2) at measured Euler angles ``theta = [θx, θy, θz]`` [rad].
+
+        Raises:
+            IdentificationError: for a malformed or non-finite ``theta``, or where the fitted
+                constraint does not determine θy.
+        """
+        th = np.asarray(theta, dtype=float)
+        if th.shape != (3,):
+            raise IdentificationError(f"Θ must have shape (3,) [θx, θy, θz], got {th.shape}")
+        tx, ty, tz = th.tolist()
+        if not (math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz)):
+            raise IdentificationError(f"Θ must be finite, got {[tx, ty, tz]}")
+        cx, sx, cy, sy = math.cos(tx), math.sin(tx), math.cos(ty), math.sin(ty)
+        cz, sz = math.cos(tz), math.sin(tz)
+        R = zyx_matrix(cx, sx, cy, sy, cz, sz)
+        E = zyx_rate_matrix(cx, sx, cy, sy)
+        j0, j1 = self._constraint.rate_jacobian(R, E)  # J_F,Θ
+        if not (math.isfinite(j0) and math.isfinite(j1)):
+            raise IdentificationError(_DEGENERATE)
+        T = _tmatmul3(R, self._translation.theta_jacobian((tx, ty, tz), (sx, sy, sz),
+                                                          (cx, cy, cz), R, E))
+        # [R^T J_F,d; E] J_Θ,a with J_Θ,a = [[0, 1], [J_F,Θ], [1, 0]] (rows θx, θy, θz)
+        return np.array([T[2] + T[1] * j0, T[0] + T[1] * j1, T[5] + T[4] * j0, T[3] + T[4] * j1,
+                         T[8] + T[7] * j0, T[6] + T[7] * j1, E[2] + E[1] * j0, E[0] + E[1] * j1,
+                         E[5] + E[4] * j0, E[3] + E[4] * j1, E[8] + E[7] * j0, E[6] + E[7] * j1]
+                        ).reshape(6, 2)
 
 
 def estimated_input_jacobian(model: FittedWristModel, exo: ExoParams, theta: np.ndarray,

@@ -37,12 +37,16 @@ the extra residuals ``sinh⁵(c_C,j p_Θ,j)`` (their squares sum to Eq. 45).
 
 Every function is batched over the leading axes of ``Θ`` (``(..., 3)``, [θx, θy, θz] in rad,
 intrinsic z-y-x, ``R_Θ = R_z R_y R_x``) and has an exact analytic Jacobian with respect to its
-parameters and to ``Θ``.
+parameters and to ``Θ``. For a control loop, :meth:`TranslationModel.single_pose` and
+:meth:`ConstraintModel.single_pose` evaluate ``J_F,d`` and ``J_F,Θ`` of fixed parameters at one
+pose on Python floats (for one pose numpy's per-call overhead dominates); they share the
+equation kernels below with the batched methods, and a test pins both paths together.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -62,7 +66,9 @@ __all__ = [
     "PAPER_C_D",
     "PAPER_C_THETA",
     "ConstraintModel",
+    "ConstraintPose",
     "TranslationModel",
+    "TranslationPose",
 ]
 
 #: Eq. 57: scaling constants ``[c_d,2, c_d,3]`` of the translational model. The paper prints
@@ -97,14 +103,89 @@ def _params_array(p: np.ndarray, n: int, name: str) -> np.ndarray:
     return a
 
 
+#: ``|∂F_Θ/∂θy| <= DEGENERATE_RTOL |∇F_Θ|``: the fitted constraint does not determine θy there.
+DEGENERATE_RTOL = 1e-10
+
+#: Row-major entries of a 3×3 matrix as floats (the single-pose path works on Python floats: for
+#: one pose each numpy call costs more than the arithmetic it does).
+Mat3 = tuple[float, float, float, float, float, float, float, float, float]
+
+
 # --------------------------------------------------------------------------------------------
-# Small SO(3) helpers not provided by tawex_pin.rotations
+# Scalar SO(3) helpers of the single-pose path (twins of tawex_pin.rotations for one pose,
+# pinned to it by tests/identification/test_jacobian.py)
 # --------------------------------------------------------------------------------------------
+
+
+def zyx_matrix(cx: float, sx: float, cy: float, sy: float, cz: float, sz: float) -> Mat3:
+    """``R_Θ = R_z(θz) R_y(θy) R_x(θx)`` from the cosines and sines of ``Θ`` (one pose).
+
+    The scalar twin of :func:`tawex_pin.rotations.matrix_from_euler_zyx`.
+    """
+    return (cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx,
+            sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx,
+            -sy, cy * sx, cy * cx)
+
+
+def zyx_rate_matrix(cx: float, sx: float, cy: float, sy: float) -> Mat3:
+    """``E(Θ)`` (body rates ``ω = E(Θ) Θ̇``) from the cosines and sines of θx, θy (one pose).
+
+    The scalar twin of :func:`tawex_pin.rotations.euler_zyx_rate_matrix`.
+    """
+    return (1.0, 0.0, -sy, 0.0, cx, sx * cy, 0.0, -sx, cx * cy)
+
+
+def _zyx_angles(r00: float, r10: float, r20: float, r21: float, r22: float
+                ) -> tuple[float, float, float]:
+    """``[θx, θy, θz]`` from the five entries of ``R`` the z-y-x angles use (one pose).
+
+    The scalar twin of :func:`tawex_pin.rotations.euler_zyx_from_matrix`.
+    """
+    return (math.atan2(r21, r22), math.asin(min(max(-r20, -1.0), 1.0)), math.atan2(r10, r00))
+
+
+def _matmul3(A: Mat3, B: Mat3) -> Mat3:
+    """``A B`` of row-major 3×3 entries."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = A
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = B
+    return (a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8,
+            a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
+            a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8)
+
+
+def _tmatmul3(A: Mat3, B: Mat3) -> Mat3:
+    """``A^T B`` of row-major 3×3 entries."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = A
+    return _matmul3((a0, a3, a6, a1, a4, a7, a2, a5, a8), B)
+
+
+def _mat3(M: np.ndarray) -> Mat3:
+    """Row-major float entries of a 3×3 array."""
+    a = np.asarray(M, dtype=float)
+    if a.shape != (3, 3):
+        raise IdentificationError(f"expected a 3×3 matrix, got shape {a.shape}")
+    v = a.ravel().tolist()
+    return (v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
 
 
 # --------------------------------------------------------------------------------------------
 # Translational model F_d (Eq. 35, 39, 40)
 # --------------------------------------------------------------------------------------------
+
+
+def _translation_bases(c_d2: float, c_d3: float, th: Any, s: Any, c: Any, one: Any
+                       ) -> list[tuple[float, Any, Any]]:
+    """``(weight, basis, d basis/dΘ)`` of ``P_d,3 .. P_d,6`` (Eq. 39), for arrays or floats.
+
+    ``th``, ``s = sin Θ``, ``c = cos Θ`` and ``one`` are ``(..., 3)`` arrays (batched) or the
+    floats of one component (single pose); ``s``, ``c`` are only used when ``c_d2 > 0``.
+    """
+    out: list[tuple[float, Any, Any]] = []
+    if c_d2 > 0:
+        out += [(c_d2, s, c), (c_d2, c, -s)]
+    if c_d3 > 0:
+        out += [(c_d3, th, one), (c_d3, th * th, 2.0 * th)]
+    return out
 
 
 @dataclass(frozen=True)
@@ -181,15 +262,10 @@ class TranslationModel:
             k += n
         return out
 
-    def _bases(self, th: np.ndarray) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    def _bases(self, th: np.ndarray) -> list[tuple[float, Any, Any]]:
         """``(weight, basis (...,3), d basis/dΘ diagonal (...,3))`` per 3×3 block."""
-        out: list[tuple[float, np.ndarray, np.ndarray]] = []
-        if self.c_d2 > 0:
-            s, c = np.sin(th), np.cos(th)
-            out += [(self.c_d2, s, c), (self.c_d2, c, -s)]
-        if self.c_d3 > 0:
-            out += [(self.c_d3, th, np.ones_like(th)), (self.c_d3, th * th, 2.0 * th)]
-        return out
+        s, c = (np.sin(th), np.cos(th)) if self.c_d2 > 0 else (None, None)
+        return _translation_bases(self.c_d2, self.c_d3, th, s, c, np.ones_like(th))
 
     # -- evaluation ---------------------------------------------------------------------------
     def evaluate(self, theta: np.ndarray, p_d: np.ndarray) -> np.ndarray:
@@ -237,6 +313,13 @@ class TranslationModel:
             J = J + w * P * dbasis[..., None, :]
         return J
 
+    def single_pose(self, p_d: np.ndarray) -> TranslationPose:
+        """``J_F,d`` of fixed parameters at one pose at a time (the real-time path).
+
+        See :class:`TranslationPose`; it gives the numbers of :meth:`theta_jacobian`.
+        """
+        return TranslationPose(self, p_d)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description of the model structure."""
         return {"type": "F_d", "c_d2": self.c_d2, "c_d3": self.c_d3}
@@ -247,61 +330,137 @@ class TranslationModel:
         return cls(c_d2=d.get("c_d2", 0.0), c_d3=d.get("c_d3", 0.0))
 
 
+class TranslationPose:
+    """``J_F,d`` of one fitted ``p_d`` at one pose at a time, in scalar arithmetic.
+
+    The same equation as :meth:`TranslationModel.theta_jacobian`
+    (``J_F,d = -R_Θ [p_d,2]× E(Θ) + Σ_k c_k P_d,k diag(∂basis_k/∂Θ)``) with the per-parameter
+    constants (``-[p_d,2]×``, ``c_k P_d,k``) computed once and the basis kernel shared with it,
+    on Python floats. A test pins both paths to 1e-12.
+    """
+
+    __slots__ = ("_blocks", "_c_d2", "_c_d3", "_neg_hat_p2")
+
+    def __init__(self, model: TranslationModel, p_d: np.ndarray) -> None:
+        """Args:
+        model: Structure of ``F_d``.
+        p_d: Its ``(n_params,)`` parameters.
+        """
+        blk = model.split(p_d)
+        self._c_d2, self._c_d3 = model.c_d2, model.c_d3
+        self._neg_hat_p2 = _mat3(-hat(blk["p_d2"]))
+        # weight × matrix per 3×3 block, in the order of _translation_bases
+        self._blocks = tuple(_mat3(w * blk[name]) for (name, _), (w, _, _) in zip(
+            model.blocks[2:], _translation_bases(model.c_d2, model.c_d3, 0.0, 0.0, 0.0, 1.0),
+            strict=True))
+
+    def theta_jacobian(self, theta: Sequence[float], sin: Sequence[float],
+                       cos: Sequence[float], R: Mat3, E: Mat3) -> Mat3:
+        """``J_F,d`` at one pose, row-major [m/rad].
+
+        Args:
+            theta: ``[θx, θy, θz]`` [rad].
+            sin: Their sines.
+            cos: Their cosines.
+            R: ``R_Θ`` (:func:`zyx_matrix`).
+            E: ``E(Θ)`` (:func:`zyx_rate_matrix`).
+        """
+        J = _matmul3(_matmul3(R, self._neg_hat_p2), E)
+        if not self._blocks:
+            return J
+        # d basis_k/dΘ per component j: per_j[j][k] = (w, basis, dbasis)
+        per_j = [_translation_bases(self._c_d2, self._c_d3, theta[j], sin[j], cos[j], 1.0)
+                 for j in range(3)]
+        out = list(J)
+        for k, W in enumerate(self._blocks):
+            db = (per_j[0][k][2], per_j[1][k][2], per_j[2][k][2])
+            for i in range(9):
+                out[i] += W[i] * db[i % 3]
+        return (out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8])
+
+
 # --------------------------------------------------------------------------------------------
 # Rotational constraint model F_Θ (Eq. 36, 41-45)
 # --------------------------------------------------------------------------------------------
 
 
-def _quat_zyx(phi: np.ndarray, derivs: bool = True
-              ) -> tuple[np.ndarray, np.ndarray | None]:
+def _quat_zyx_halves(c: Sequence[Any] | np.ndarray, s: Sequence[Any] | np.ndarray,
+                     derivs: bool = True
+                     ) -> tuple[tuple[Any, Any, Any, Any], tuple[tuple[Any, Any, Any], ...] | None]:
     """Scalar-first quaternion ``(w, x, y, z)`` of ``R_z R_y R_x (Φ)`` and ``∂q/∂Φ``.
 
+    Args:
+        c: ``cos(Φ/2)`` per component ``(x, y, z)``: arrays (batched) or floats (one pose).
+        s: ``sin(Φ/2)`` likewise.
+        derivs: Also return the derivatives.
+
     Returns:
-        ``q`` of shape ``(4, ...)`` (component first) and, if ``derivs``, ``dq`` of shape
-        ``(4, 3, ...)``.
+        ``q`` (4 components) and, if ``derivs``, ``dq[i][j] = ∂q_i/∂φ_j``.
     """
-    h = 0.5 * np.moveaxis(phi, -1, 0)
-    c = np.cos(h)
-    s = np.sin(h)
     cx, cy, cz = c
     sx, sy, sz = s
     czcy, szsy, czsy, szcy = cz * cy, sz * sy, cz * sy, sz * cy
-    q = np.empty((4, *h.shape[1:]))
-    q[0] = czcy * cx + szsy * sx
-    q[1] = czcy * sx - szsy * cx
-    q[2] = czsy * cx + szcy * sx
-    q[3] = szcy * cx - czsy * sx
+    w = czcy * cx + szsy * sx
+    q = (w, czcy * sx - szsy * cx, czsy * cx + szcy * sx, szcy * cx - czsy * sx)
     if not derivs:
         return q, None
-    # derivatives with respect to the half angles (rows w, x, y, z; columns x, y, z), then × 1/2
-    dq = np.empty((4, 3, *h.shape[1:]))
-    dq[0, 0] = szsy * cx - czcy * sx
-    dq[0, 1] = szcy * sx - czsy * cx
-    dq[0, 2] = czsy * sx - szcy * cx
-    dq[1, 0] = q[0]
-    dq[1, 1] = -czsy * sx - szcy * cx
-    dq[1, 2] = -szcy * sx - czsy * cx
-    dq[2, 0] = szcy * cx - czsy * sx
-    dq[2, 1] = czcy * cx - szsy * sx
-    dq[2, 2] = czcy * sx - szsy * cx
-    dq[3, 0] = -szcy * sx - czsy * cx
-    dq[3, 1] = -szsy * cx - czcy * sx
-    dq[3, 2] = q[0]
-    dq *= 0.5
-    return q, dq
+    # derivatives with respect to the half angles (rows w, x, y, z; columns x, y, z), × 1/2
+    return q, ((0.5 * (szsy * cx - czcy * sx), 0.5 * (szcy * sx - czsy * cx),
+                0.5 * (czsy * sx - szcy * cx)),
+               (0.5 * w, 0.5 * (-czsy * sx - szcy * cx), 0.5 * (-szcy * sx - czsy * cx)),
+               (0.5 * (szcy * cx - czsy * sx), 0.5 * (czcy * cx - szsy * sx),
+                0.5 * (czcy * sx - szsy * cx)),
+               (0.5 * (-szcy * sx - czsy * cx), 0.5 * (-szsy * cx - czcy * sx), 0.5 * w))
+
+
+def _eq44_columns(c_theta: tuple[float, float, float], sx: Any, cx: Any, sz: Any, cz: Any
+                  ) -> list[tuple[float, Any, Any, Any]]:
+    """``(weight, basis, ∂/∂φx, ∂/∂φz)`` of each coefficient of Eq. 44 (arrays or floats).
+
+    ``sx, cx, sz, cz`` are the sines and cosines of ``φx/2`` and ``φz/2``.
+    """
+    qx2, qz2 = 0.5 * (1.0 - cx), 0.5 * (1.0 - cz)  # sin²(φ/4)
+    # d sin(φ/2) = cos(φ/2)/2, d sin²(φ/4) = sin(φ/2)/4
+    cols: list[tuple[float, Any, Any, Any]] = []
+    c2, c3, c4 = c_theta
+    if c2 > 0:  # Eq. 44, F_Θ,2
+        cols.append((c2, sx * sz, 0.5 * cx * sz, 0.5 * sx * cz))
+        cols.append((c2, cx * cz, -0.5 * sx * cz, -0.5 * cx * sz))
+    if c3 > 0:  # F_Θ,3
+        cols.append((c3, qx2 * sz, 0.25 * sx * sz, 0.5 * qx2 * cz))
+        cols.append((c3, qx2 * cz, 0.25 * sx * cz, -0.5 * qx2 * sz))
+    if c4 > 0:  # F_Θ,4
+        cols.append((c4, qz2 * sx, 0.5 * qz2 * cx, 0.25 * sz * sx))
+        cols.append((c4, qz2 * cx, -0.5 * qz2 * sx, 0.25 * sz * cx))
+    return cols
+
+
+def _q_term(q: Sequence[Any]) -> Any:
+    """The project extension's basis ``ξx ξz / ξw`` (arrays or floats)."""
+    return q[1] * q[3] / q[0]
+
+
+def _q_term_grad(q: Sequence[Any], dq: Sequence[Sequence[Any]], gq: Any) -> tuple[Any, Any, Any]:
+    """``∂(ξx ξz / ξw)/∂Φ`` from ``q``, ``∂q/∂Φ`` and ``gq = ξx ξz / ξw``."""
+    d = [(dq[1][k] * q[3] + q[1] * dq[3][k]) / q[0] - (gq / q[0]) * dq[0][k] for k in range(3)]
+    return d[0], d[1], d[2]
+
+
+def _row_times_rate_inv_parts(a0: Any, a1: Any, a2: Any, cx: Any, sx: Any, cy: Any, ty: Any
+                              ) -> tuple[Any, Any, Any]:
+    """``a E(Φ)^{-1}`` with ``E^{-1} = [[1, sx ty, cx ty], [0, cx, -sx], [0, sx/cy, cx/cy]]``.
+
+    ``cx, sx = cos, sin φx``, ``cy = cos φy``, ``ty = tan φy``; arrays or floats.
+    """
+    return (a0, a0 * sx * ty + a1 * cx + a2 * sx / cy, a0 * cx * ty - a1 * sx + a2 * cx / cy)
 
 
 def _row_times_rate_inv(a: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """Row vectors ``a E(Φ)^{-1}`` (``(..., 3)``) with the closed-form inverse of the rate matrix.
-
-    ``E^{-1} = [[1, sx ty, cx ty], [0, cx, -sx], [0, sx/cy, cx/cy]]`` (``ty = tan φy``).
     """
-    cx, sx = np.cos(phi[..., 0]), np.sin(phi[..., 0])
-    cy = np.cos(phi[..., 1])
-    ty = np.tan(phi[..., 1])
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    return np.stack([a0, a0 * sx * ty + a1 * cx + a2 * sx / cy,
-                     a0 * cx * ty - a1 * sx + a2 * cx / cy], axis=-1)
+    return np.stack(_row_times_rate_inv_parts(
+        a[..., 0], a[..., 1], a[..., 2], np.cos(phi[..., 0]), np.sin(phi[..., 0]),
+        np.cos(phi[..., 1]), np.tan(phi[..., 1])), axis=-1)
 
 
 @dataclass(frozen=True)
@@ -397,42 +556,28 @@ class ConstraintModel:
             ``f1 (...)``, ``df1 (..., 3)``, ``G (..., m)`` (weight × basis, one column per
             coefficient), ``dG (..., m, 3)``; the derivatives are ``None`` unless ``derivs``.
         """
-        q, dq = _quat_zyx(phi, derivs)
+        h = 0.5 * np.moveaxis(phi, -1, 0)
+        c, sn = np.cos(h), np.sin(h)
+        q, dq = _quat_zyx_halves(c, sn, derivs)
         f1 = -q[2]
-        hx, hz = 0.5 * phi[..., 0], 0.5 * phi[..., 2]
-        sx, cx, sz, cz = np.sin(hx), np.cos(hx), np.sin(hz), np.cos(hz)
-        qx2, qz2 = 0.5 * (1.0 - cx), 0.5 * (1.0 - cz)  # sin²(φ/4)
-        # (weight, basis, ∂/∂φx, ∂/∂φz); d sin(φ/2) = cos(φ/2)/2, d sin²(φ/4) = sin(φ/2)/4
-        cols: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
-        c2, c3, c4 = self.c_theta
-        if c2 > 0:  # Eq. 44, F_Θ,2
-            cols.append((c2, sx * sz, 0.5 * cx * sz, 0.5 * sx * cz))
-            cols.append((c2, cx * cz, -0.5 * sx * cz, -0.5 * cx * sz))
-        if c3 > 0:  # F_Θ,3
-            cols.append((c3, qx2 * sz, 0.25 * sx * sz, 0.5 * qx2 * cz))
-            cols.append((c3, qx2 * cz, 0.25 * sx * cz, -0.5 * qx2 * sz))
-        if c4 > 0:  # F_Θ,4
-            cols.append((c4, qz2 * sx, 0.5 * qz2 * cx, 0.25 * sz * sx))
-            cols.append((c4, qz2 * cx, -0.5 * qz2 * sx, 0.25 * sz * cx))
+        cols = _eq44_columns(self.c_theta, sn[0], c[0], sn[2], c[2])
         shape = phi.shape[:-1]
         m = len(cols) + (1 if self.c_q > 0 else 0)
         G = np.empty((*shape, m))
         for j, (w, g, _, _) in enumerate(cols):
             G[..., j] = w * g
         if self.c_q > 0:  # project extension: ξx ξz / ξw
-            gq = q[1] * q[3] / q[0]
+            gq = _q_term(q)
             G[..., -1] = self.c_q * gq
-        if not derivs:
+        if dq is None:
             return f1, None, G, None
-        assert dq is not None
-        df1 = -np.moveaxis(dq[2], 0, -1)
+        df1 = -np.stack(dq[2], axis=-1)
         dG = np.zeros((*shape, m, 3))
         for j, (w, _, gx, gz) in enumerate(cols):
             dG[..., j, 0] = w * gx
             dG[..., j, 2] = w * gz
         if self.c_q > 0:
-            dgq = (dq[1] * q[3] + q[1] * dq[3]) / q[0] - (gq / q[0]) * dq[0]
-            dG[..., -1, :] = self.c_q * np.moveaxis(dgq, 0, -1)
+            dG[..., -1, :] = self.c_q * np.stack(_q_term_grad(q, dq, gq), axis=-1)
         return f1, df1, G, dG
 
     def _phi(self, R_theta: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -511,7 +656,7 @@ class ConstraintModel:
         """
         g = self.theta_gradient(theta, p_theta)
         gy = g[..., 1:2]
-        degenerate = np.abs(gy) <= 1e-10 * np.linalg.norm(g, axis=-1, keepdims=True)
+        degenerate = np.abs(gy) <= DEGENERATE_RTOL * np.linalg.norm(g, axis=-1, keepdims=True)
         with np.errstate(divide="ignore", invalid="ignore"):
             J = -np.stack([g[..., 2], g[..., 0]], axis=-1) / gy
         return np.where(degenerate, np.nan, J)
@@ -544,6 +689,14 @@ class ConstraintModel:
             if np.all(np.isfinite(step)) and np.max(np.abs(step), initial=0.0) < tol:
                 return ty
         raise IdentificationError("solving the fitted constraint F_Θ = 0 for θy did not converge")
+
+    def single_pose(self, p_theta: np.ndarray) -> ConstraintPose:
+        """``∂F_Θ/∂Θ`` and ``J_F,Θ`` of fixed parameters at one pose at a time (real-time path).
+
+        See :class:`ConstraintPose`; it gives the numbers of :meth:`theta_gradient` and
+        :meth:`rate_jacobian`.
+        """
+        return ConstraintPose(self, p_theta)
 
     # -- Eq. 45 ---------------------------------------------------------------------------
     def penalty_residuals(self, p_theta: np.ndarray) -> np.ndarray:
@@ -581,3 +734,85 @@ class ConstraintModel:
         return cls(c_theta=tuple(d.get("c_theta", PAPER_C_THETA)), c_q=d.get("c_q", 0.0),
                    bound_rotation=d.get("bound_rotation", 1.0),
                    bound_coefficient=d.get("bound_coefficient", 0.05))
+
+
+class ConstraintPose:
+    """``∂F_Θ/∂Θ`` and ``J_F,Θ`` of one fitted ``p_Θ`` at one pose at a time, in scalar arithmetic.
+
+    The equations of :meth:`ConstraintModel.theta_gradient` and
+    :meth:`ConstraintModel.rate_jacobian` (the quaternion, Eq. 44 and ``E(Φ)^{-1}`` kernels are
+    shared with them) on Python floats, with ``R_p^T`` computed once: for one pose each numpy
+    call costs more than the arithmetic it does. A test pins both paths to 1e-12.
+    """
+
+    __slots__ = ("_RpT", "_c_q", "_c_theta", "_coef", "_n_cols")
+
+    def __init__(self, model: ConstraintModel, p_theta: np.ndarray) -> None:
+        """Args:
+        model: Structure of ``F_Θ``.
+        p_theta: Its ``(n_params,)`` parameters.
+        """
+        p = _params_array(p_theta, model.n_params, "p_Theta")
+        self._RpT = _mat3(exp3(p[:3]).T)
+        self._coef: tuple[float, ...] = tuple(p[3:].tolist())
+        self._c_theta = model.c_theta
+        self._c_q = model.c_q
+        self._n_cols = len(self._coef) - (1 if model.c_q > 0 else 0)  # Eq. 44 coefficients
+
+    def theta_gradient(self, R: Mat3, E: Mat3) -> tuple[float, float, float]:
+        """``∂F_Θ/∂Θ`` at one pose [1/rad].
+
+        Args:
+            R: ``R_Θ`` (:func:`zyx_matrix`).
+            E: ``E(Θ)`` (:func:`zyx_rate_matrix`).
+
+        Raises:
+            ZeroDivisionError: where the batched code gives ``inf``/``nan`` (``ξ_Φ,w = 0`` with
+                the extension term).
+        """
+        a0, a1, a2, a3, a4, a5, a6, a7, a8 = self._RpT
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = R
+        # Φ of R_Φ = R_p^T R_Θ (Eq. 42): only the five entries the z-y-x angles use
+        px, py, pz = _zyx_angles(a0 * r0 + a1 * r3 + a2 * r6, a3 * r0 + a4 * r3 + a5 * r6,
+                                 a6 * r0 + a7 * r3 + a8 * r6, a6 * r1 + a7 * r4 + a8 * r7,
+                                 a6 * r2 + a7 * r5 + a8 * r8)
+        hx, hy, hz = 0.5 * px, 0.5 * py, 0.5 * pz
+        c = (math.cos(hx), math.cos(hy), math.cos(hz))
+        s = (math.sin(hx), math.sin(hy), math.sin(hz))
+        q, dq = _quat_zyx_halves(c, s)
+        assert dq is not None
+        # p_Θ,2.. · ∂G/∂Φ (Eq. 44 columns have no φy part)
+        sx_ = sz_ = 0.0
+        coef = self._coef
+        for k, (w, _, gx, gz) in enumerate(_eq44_columns(self._c_theta, s[0], c[0], s[2], c[2])):
+            sx_ += coef[k] * (w * gx)
+            sz_ += coef[k] * (w * gz)
+        sy_ = 0.0
+        if self._c_q > 0:
+            pq, cq = coef[-1], self._c_q
+            d0, d1, d2 = _q_term_grad(q, dq, _q_term(q))
+            sx_ += pq * (cq * d0)
+            sy_ += pq * (cq * d1)
+            sz_ += pq * (cq * d2)
+        # ∂F/∂Φ (F_Θ,1 = -ξ_y), then ∂Φ/∂Θ = E(Φ)^{-1} E(Θ)
+        b0, b1, b2 = _row_times_rate_inv_parts(-dq[2][0] + sx_, -dq[2][1] + sy_, -dq[2][2] + sz_,
+                                               math.cos(px), math.sin(px), math.cos(py),
+                                               math.tan(py))
+        e0, e1, e2, e3, e4, e5, e6, e7, e8 = E
+        return (b0 * e0 + b1 * e3 + b2 * e6, b0 * e1 + b1 * e4 + b2 * e7,
+                b0 * e2 + b1 * e5 + b2 * e8)
+
+    def rate_jacobian(self, R: Mat3, E: Mat3) -> tuple[float, float]:
+        """``J_F,Θ = -(∂F/∂θy)^{-1} [∂F/∂θz, ∂F/∂θx]`` at one pose (Eq. 38) [-].
+
+        Returns:
+            ``(nan, nan)`` where the fitted constraint does not determine θy (the rule of
+            :meth:`ConstraintModel.rate_jacobian`).
+        """
+        try:
+            g0, g1, g2 = self.theta_gradient(R, E)
+        except ZeroDivisionError:
+            return math.nan, math.nan
+        if g1 == 0.0 or abs(g1) <= DEGENERATE_RTOL * math.sqrt(g0 * g0 + g1 * g1 + g2 * g2):
+            return math.nan, math.nan
+        return -g2 / g1, -g0 / g1

@@ -10,6 +10,9 @@ import pytest
 
 from tawex_pin.exceptions import IdentificationError
 from tawex_pin.identification import (
+    ConstraintModel,
+    FittedWristModel,
+    TranslationModel,
     compare_input_jacobian,
     estimated_input_jacobian,
     estimated_wrist_jacobian,
@@ -19,9 +22,11 @@ from tawex_pin.identification import (
     true_input_jacobian_euler,
     true_wrist_jacobian_euler,
 )
+from tawex_pin.identification.jacobian import SinglePoseWristJacobian
+from tawex_pin.identification.models import _zyx_angles, zyx_matrix, zyx_rate_matrix
 from tawex_pin.kinematics import solve_closure
 from tawex_pin.params import WristParams
-from tawex_pin.rotations import euler_zyx_from_matrix
+from tawex_pin.rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix, matrix_from_euler_zyx
 from tawex_pin.wrist import wrist_transform
 
 POSES = np.arange(0, 2000, 100)  # 20 poses of the test trajectory
@@ -114,3 +119,87 @@ def test_degenerate_fitted_constraint_is_an_error(random_case) -> None:
     assert not np.all(np.isfinite(bad.J_F_theta(np.zeros((1, 3)))))
     with pytest.raises(IdentificationError, match="does not determine θy"):
         euler_coordinate_jacobian(bad, np.zeros((1, 3)))
+
+
+# -- the single-pose path (real-time controllers) against the batched functions --------------
+
+
+def _with_params(m: FittedWristModel, translation: TranslationModel, constraint: ConstraintModel,
+                 p_d: np.ndarray, p_theta: np.ndarray) -> FittedWristModel:
+    return dataclasses.replace(
+        m, translation=translation, constraint=constraint,
+        report_d=dataclasses.replace(m.report_d, params=p_d),
+        report_theta=dataclasses.replace(m.report_theta, params=p_theta))
+
+
+def _models(ideal_fits, random_case) -> list[FittedWristModel]:
+    """Every fit of the fixtures, and random parameters for every model structure."""
+    fits = [*ideal_fits.values(), *random_case["fits"].values()]
+    rng = np.random.default_rng(99)
+    base = fits[0]
+    out = list(fits)
+    for c_d in [(0.0, 0.0), (0.3, 0.0), (0.0, 0.7), (1.0, 0.2)]:
+        for kw in [{}, {"c_theta": (0.1, 0.0, 0.5)}, {"c_q": 0.3},
+                   {"c_theta": (0.0, 0.3, 0.0), "c_q": 1.0}]:
+            tm, cm = TranslationModel(*c_d), ConstraintModel(**kw)
+            p_d = rng.normal(scale=0.05, size=tm.n_params)
+            p_theta = rng.normal(scale=0.3, size=cm.n_params)
+            p_theta[0] = 0.2  # keep θy determined over the test poses (see the degenerate test)
+            out.append(_with_params(base, tm, cm, p_d, p_theta))
+    return out
+
+
+def test_single_pose_wrist_jacobian_equals_the_batched_one(ideal_fits, random_case) -> None:
+    rng = np.random.default_rng(5)
+    theta = rng.uniform([-0.8, -0.4, -0.6], [0.8, 0.4, 0.6], (40, 3))
+    for m in _models(ideal_fits, random_case):
+        batched = estimated_wrist_jacobian(m, theta)
+        one = SinglePoseWristJacobian(m)
+        single = np.stack([one(th) for th in theta])
+        assert single.shape == (40, 6, 2)
+        np.testing.assert_allclose(single, batched, rtol=0, atol=1e-12)
+        # the two halves of the model, each against its batched method
+        tp = m.translation.single_pose(m.p_d)
+        cp = m.constraint.single_pose(m.p_theta)
+        for th in theta[:5]:
+            c, s = np.cos(th), np.sin(th)
+            R = zyx_matrix(c[0], s[0], c[1], s[1], c[2], s[2])
+            E = zyx_rate_matrix(c[0], s[0], c[1], s[1])
+            np.testing.assert_allclose(np.reshape(tp.theta_jacobian(th, s, c, R, E), (3, 3)),
+                                       m.J_F_d(th), rtol=0, atol=1e-12)
+            np.testing.assert_allclose(cp.theta_gradient(R, E),
+                                       m.constraint.theta_gradient(th, m.p_theta),
+                                       rtol=0, atol=1e-12)
+            np.testing.assert_allclose(cp.rate_jacobian(R, E), m.J_F_theta(th), rtol=0,
+                                       atol=1e-12)
+
+
+def test_scalar_rotation_helpers_equal_rotations_module(rng) -> None:
+    """The single-pose twins of rotations.py give its numbers."""
+    for th in rng.uniform(-3.0, 3.0, (50, 3)) * [1.0, 0.5, 1.0]:
+        c, s = np.cos(th), np.sin(th)
+        R = matrix_from_euler_zyx(th)
+        np.testing.assert_allclose(np.reshape(zyx_matrix(c[0], s[0], c[1], s[1], c[2], s[2]),
+                                              (3, 3)), R, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(np.reshape(zyx_rate_matrix(c[0], s[0], c[1], s[1]), (3, 3)),
+                                   euler_zyx_rate_matrix(th), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(_zyx_angles(R[0, 0], R[1, 0], R[2, 0], R[2, 1], R[2, 2]),
+                                   euler_zyx_from_matrix(R), rtol=0, atol=1e-14)
+    # |θy| = π/2 rounding beyond ±1 is clipped as in euler_zyx_from_matrix
+    assert _zyx_angles(0.0, 0.0, -1.0 - 1e-16, 0.0, 0.0)[1] == euler_zyx_from_matrix(
+        np.array([[0.0, 0, 0], [0, 0, 0], [-1.0 - 1e-16, 0, 0]]))[1]
+
+
+def test_single_pose_errors_match_the_batched_ones(random_case) -> None:
+    m = random_case["fits"]["noise_free"]
+    p = np.zeros_like(m.p_theta)
+    p[0] = math.pi
+    bad = dataclasses.replace(m, report_theta=dataclasses.replace(m.report_theta, params=p))
+    with pytest.raises(IdentificationError, match="does not determine θy"):
+        SinglePoseWristJacobian(bad)(np.zeros(3))
+    one = SinglePoseWristJacobian(m)
+    with pytest.raises(IdentificationError, match="finite"):
+        one(np.array([0.1, math.nan, 0.0]))
+    with pytest.raises(IdentificationError, match="shape"):
+        one(np.zeros((1, 3)))
+    assert one.model is m
