@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .exceptions import DependencyError, TawexError
+from .fileio import atomic_path
 
 __all__ = [
     "CHROMIUM_CANDIDATES",
@@ -116,11 +117,11 @@ def screenshot(page: str | Path, png: str | Path, width: int = 1600, height: int
             raise TawexError(f"no such page: {path}")
         url = path.as_uri()
     out = Path(png).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if out.exists():
-        out.unlink()
-    with tempfile.TemporaryDirectory(prefix="tawex_chromium_") as tmp:
-        cmd = chromium_command(exe, url, out, Path(tmp) / "profile", width, height,
+    # Chromium writes a temporary file beside ``out``, renamed onto it only when the run
+    # succeeded: a failed or killed run leaves no partial PNG (and an older one intact)
+    with tempfile.TemporaryDirectory(prefix="tawex_chromium_") as tmp, \
+            atomic_path(out) as shot:
+        cmd = chromium_command(exe, url, shot, Path(tmp) / "profile", width, height,
                                budget_ms, block_network)
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -132,10 +133,10 @@ def screenshot(page: str | Path, png: str | Path, width: int = 1600, height: int
             proc.communicate()
             raise TawexError(f"Chromium timed out after {timeout:g} s on {url}") from exc
         dt = time.perf_counter() - t0
-    if proc.returncode != 0 or not out.is_file():
-        tail = err.decode(errors="replace").strip().splitlines()[-5:]
-        raise TawexError(f"Chromium failed (exit {proc.returncode}) on {url}: "
-                         + " | ".join(tail))
+        if proc.returncode != 0 or not shot.is_file() or shot.stat().st_size == 0:
+            tail = err.decode(errors="replace").strip().splitlines()[-5:]
+            raise TawexError(f"Chromium failed (exit {proc.returncode}) on {url}: "
+                             + " | ".join(tail))
     return Screenshot(path=out, seconds=dt, command=cmd)
 
 

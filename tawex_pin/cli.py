@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import inspect
+import math
 import sys
 import time
 import traceback
@@ -19,8 +21,16 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .cli_common import common_parser, dump_json, finite_float, params_from_args, write_json
+from .cli_common import (
+    common_parser,
+    dump_json,
+    finite_float,
+    params_from_args,
+    positive_float,
+    write_json,
+)
 from .exceptions import TawexError
+from .fileio import ensure_dir
 
 __all__ = ["main"]
 
@@ -97,36 +107,74 @@ def _cmd_jacobian(args: argparse.Namespace) -> int:
     return 0
 
 
-def fig5_reproduce(params: Any, out_dir: Path, step_deg: float = 1.0) -> dict[str, Any]:
-    """Compute the four Fig. 5 maps, save NPZ + JSON summary + PNG into ``out_dir``."""
+def fig5_reproduce(params: Any, out_dir: Path, step_deg: float = 1.0,
+                   png: str | Path | None = None) -> dict[str, Any]:
+    """Compute the four Fig. 5 maps; write ``fig5_[abcd].npz``, ``fig5.json`` and the PNG.
+
+    Everything is computed before the first file is written, and each file is written
+    atomically.
+
+    Args:
+        params: Base parameters (the cases override ``c_a``, ``d_y,5``, ``d_x,6``).
+        out_dir: Directory of the NPZ and JSON files.
+        step_deg: Grid step [deg].
+        png: The figure (default ``out_dir/fig5.png``).
+    """
     from .plots import plot_fig5
     from .workspace import FIG5_CASES, fig5_maps
 
     maps = fig5_maps(params, step_deg)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for k, m in maps.items():
-        m.save_npz(out_dir / f"fig5_{k}.npz")
+    _check_plottable(maps["a"], step_deg)
     summary = {k: {"overrides": FIG5_CASES[k], **m.summary()} for k, m in maps.items()}
     findings = fig5_findings(summary)
-    png = plot_fig5(maps, out_dir / "fig5.png")
-    doc = {"step_deg": step_deg, "cases": summary, "findings": findings, "png": str(png)}
+    png_path = plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png")
+    for k, m in maps.items():
+        m.save_npz(out_dir / f"fig5_{k}.npz")
+    doc = {"step_deg": step_deg, "cases": summary, "findings": findings, "png": str(png_path)}
     write_json(out_dir / "fig5.json", doc)
     return doc
 
 
-def fig5_findings(summary: dict[str, dict[str, Any]]) -> dict[str, bool]:
-    """The paper's Fig. 5 conclusions (conventions) checked on the summaries."""
+def _check_plottable(m: Any, step_deg: float) -> None:
+    """A contour map needs at least two grid points along each axis."""
+    if min(m.rud.size, m.fe.size) < 2:
+        raise TawexError(f"--step {step_deg:g} deg gives a {m.fe.size} x {m.rud.size} grid: "
+                         "too coarse to plot (use a step of at most 75 deg)")
+
+
+def fig5_findings(summary: dict[str, dict[str, Any]]) -> dict[str, bool | None]:
+    """The paper's Fig. 5 conclusions (conventions) checked on the summaries.
+
+    A finding whose numbers are missing (a grid too coarse to have points inside the
+    envelope, or no poor region at all) is ``None``: neither confirmed nor refuted.
+    """
     a, b, c, d = (summary[k] for k in "abcd")
+
+    def known(*xs: Any) -> bool:
+        return all(x is not None for x in xs)
+
+    fa, ka = a["fraction_gamma_below_0.5_in_envelope"], a["min_kappa1_in_envelope"]
+    rc, rd = c["poor_region_min_envelope_radius"], d["poor_region_min_envelope_radius"]
+
+    def satisfying(s: dict[str, Any]) -> bool | None:
+        f = s["fraction_poor_in_envelope"]
+        return bool(f < 0.01) if f is not None else None
+
     return {
-        "a_poor_region_reaches_into_envelope": bool(
-            a["fraction_gamma_below_0.5_in_envelope"] > 0.01
-            and a["min_kappa1_in_envelope"] < 0.25),
-        "b_satisfying_in_envelope": bool(b["fraction_poor_in_envelope"] < 0.01),
-        "c_satisfying_in_envelope": bool(c["fraction_poor_in_envelope"] < 0.01),
-        "d_satisfying_in_envelope": bool(d["fraction_poor_in_envelope"] < 0.01),
-        "d_poor_region_closer_to_envelope_than_c": bool(
-            d["poor_region_min_envelope_radius"] < c["poor_region_min_envelope_radius"]),
+        "a_poor_region_reaches_into_envelope":
+            bool(fa > 0.01 and ka < 0.25) if known(fa, ka) else None,
+        "b_satisfying_in_envelope": satisfying(b),
+        "c_satisfying_in_envelope": satisfying(c),
+        "d_satisfying_in_envelope": satisfying(d),
+        # no poor region at all counts as infinitely far from the envelope
+        "d_poor_region_closer_to_envelope_than_c":
+            None if rc is None and rd is None else
+            bool((math.inf if rd is None else rd) < (math.inf if rc is None else rc)),
     }
+
+
+def _fmt(x: Any, spec: str = ".3f") -> str:
+    return "n/a" if x is None else format(x, spec)
 
 
 def _cmd_workspace(args: argparse.Namespace) -> int:
@@ -137,22 +185,21 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     if args.fig5:
         if not args.png:
             raise TawexError("--fig5 needs --png FILE")
-        out = Path(args.png).parent
-        doc = fig5_reproduce(params, out, args.step)
-        Path(doc["png"]).replace(args.png) if Path(doc["png"]) != Path(args.png) else None
-        doc["png"] = args.png
+        doc = fig5_reproduce(params, Path(args.png).parent, args.step, png=args.png)
         if args.json:
             dump_json(doc)
         else:
             for k, s in doc["cases"].items():
-                print(f"({k}) min gamma in envelope {s['min_gamma_in_envelope']:.3f}, "
-                      f"fraction gamma<0.5 {s['fraction_gamma_below_0.5_in_envelope']:.3f}, "
-                      f"min |kappa1| {s['min_kappa1_in_envelope']:.3f}")
-            print(f"wrote {args.png}")
+                print(f"({k}) min gamma in envelope {_fmt(s['min_gamma_in_envelope'])}, "
+                      "fraction gamma<0.5 "
+                      f"{_fmt(s['fraction_gamma_below_0.5_in_envelope'])}, "
+                      f"min |kappa1| {_fmt(s['min_kappa1_in_envelope'])}")
+            print(f"wrote {doc['png']} (and fig5.json, fig5_[abcd].npz beside it)")
         return 0
     m = workspace_map(params, args.step)
     s = m.summary()
     if args.png:
+        _check_plottable(m, args.step)
         plot_workspace(m, args.png)
         s["png"] = args.png
     if args.json:
@@ -168,26 +215,37 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 
 
-def _bind_reproduce(mod: Any, out: Path, quick: bool) -> Callable[[], Any]:
-    return lambda: mod.reproduce(out, quick)
+def _bind_reproduce(mod: Any, out: Path, quick: bool, params: Any | None
+                    ) -> Callable[[], Any]:
+    if params is None:
+        return lambda: mod.reproduce(out, quick)
+    return lambda: mod.reproduce(out, quick, params=params)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from . import urdf
 
     params = params_from_args(args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_dir(args.out)
     steps: list[tuple[str, Callable[[], Any]]] = [
         ("urdf", lambda: {"files": [str(p) for p in urdf.write(params, out / "urdf")]}),
         ("fig5", lambda: fig5_reproduce(params, out, 2.0 if args.quick else 1.0)),
     ]
+    presets = {"urdf": params.name, "fig5": params.name}
     for mod in _extensions():
         if hasattr(mod, "reproduce"):
             name = mod.__name__.rsplit(".", 1)[-1].replace("cli_", "")
             if name == "cli":
                 name = mod.__name__.split(".")[-2]
-            steps.append((name, _bind_reproduce(mod, out, args.quick)))
+            # steps whose reproduce() takes no parameters run on the paper preset
+            takes = "params" in inspect.signature(mod.reproduce).parameters
+            steps.append((name, _bind_reproduce(mod, out, args.quick,
+                                                params if takes else None)))
+            presets[name] = params.name if takes else "paper"
+    fixed = [n for n, p in presets.items() if p != params.name]
+    if fixed:
+        print(f"tawex: note: {', '.join(fixed)} run on the paper preset, not "
+              f"{params.name!r}", file=sys.stderr)
     report: dict[str, Any] = {"version": __version__, "preset": params.name,
                               "quick": args.quick, "steps": {}}
     failed = []
@@ -206,7 +264,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             status = "failed"
             failed.append(name)
         dt = time.perf_counter() - t0
-        report["steps"][name] = {"status": status, "seconds": dt, "result": result}
+        report["steps"][name] = {"status": status, "seconds": dt, "preset": presets[name],
+                                 "result": result}
         print(f"[reproduce] {name}: {status} in {dt:.1f} s", flush=True)
     write_json(out / "summary.json", report)
     print(f"wrote {out / 'summary.json'}")
@@ -219,8 +278,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 # main
 # --------------------------------------------------------------------------------------------
-
-
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -253,8 +310,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("workspace", parents=[common], help="workspace map (Fig. 5)",
                        description="Map of gamma, |kappa1| and singular values over FE -85..85 "
                                    "deg x RUD -45..30 deg.")
-    p.add_argument("--step", type=finite_float, default=1.0, help="grid step [deg]")
-    p.add_argument("--png", default=None, help="write the map (or Fig. 5) as PNG")
+    p.add_argument("--step", type=positive_float, default=1.0, help="grid step [deg]")
+    p.add_argument("--png", default=None,
+                   help="write the map as PNG (with --fig5: the figure, plus fig5.json and "
+                        "fig5_[abcd].npz in the same directory)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--fig5", action="store_true", help="the four cases of Fig. 5")
     p.set_defaults(func=_cmd_workspace)
@@ -271,6 +330,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line (YAML and xacro errors span several)."""
+    return " ".join(str(exc).split())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``tawex`` console script."""
     parser = build_parser()
@@ -278,7 +342,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except TawexError as exc:
-        print(f"tawex: error: {exc}", file=sys.stderr)
+        print(f"tawex: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. an output path that is a file, a read-only directory
+        print(f"tawex: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # pragma: no cover
         print("tawex: interrupted", file=sys.stderr)

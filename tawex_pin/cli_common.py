@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from .exceptions import ParameterError
+from .fileio import atomic_path
 from .params import Params, available_presets, load_preset
 
 __all__ = [
@@ -123,10 +124,13 @@ def dump_json(obj: Any) -> None:
 
 
 def write_json(path: str | Path, obj: Any) -> Path:
-    """Write ``obj`` as indented JSON (atomically: temp file then rename)."""
+    """Write ``obj`` as indented JSON (atomically: temp file then rename).
+
+    Raises:
+        OutputError: if the file cannot be written.
+    """
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_suffix(p.suffix + ".tmp")
-    tmp.write_text(json.dumps(jsonable(obj), indent=2) + "\n")
-    tmp.replace(p)
+    text = json.dumps(jsonable(obj), indent=2) + "\n"
+    with atomic_path(p) as tmp:
+        tmp.write_text(text)
     return p

@@ -12,10 +12,10 @@ from pathlib import Path
 from typing import Any
 
 from .cli_common import dump_json, params_from_args, positive_float, write_json
+from .exceptions import TawexError
+from .params import Params
 
 __all__ = ["add_parsers", "reproduce"]
-
-
 
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -41,11 +41,12 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
         "validate", parents=[common], help="cross-check the dynamics against MuJoCo (Fig. 11)",
         description="Drive Pinocchio and MuJoCo with the same tracking input (forearm held, "
                     "RK4 in both) and report the deviation of theta_a; writes validate.json, "
-                    ".npz and .png (Fig. 11 layout) with --out. Needs tawex-pin[validate].")
+                    ".npz and .png (Fig. 11 layout) with --out DIR (tawex reproduce writes "
+                    "them to results/dynamics). Needs tawex-pin[validate].")
     p.add_argument("--duration", type=positive_float, default=5.0, help="simulated time [s]")
     p.add_argument("--rate", type=positive_float, default=2000.0, help="integration rate [Hz]")
-    p.add_argument("--out", default="results",
-                   help="output directory (default: results; '' writes nothing)")
+    p.add_argument("--out", default=None,
+                   help="write validate.json/.npz/.png into this directory (default: none)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
     p.set_defaults(func=_cmd_validate)
 
@@ -55,13 +56,15 @@ def _run_scenario(name: str, model: Any, duration: float | None, rate: float | N
     from .scenarios import SCENARIOS
 
     fn = SCENARIOS[name]
-    kw: dict[str, Any] = {"out_dir": out}
-    if duration is not None:
-        kw["duration"] = duration
-    if rate is not None:
-        kw["rate"] = rate
     accepted = inspect.signature(fn).parameters
-    return fn(model, **{k: v for k, v in kw.items() if k in accepted})
+    kw: dict[str, Any] = {"out_dir": out}
+    for key, value in (("duration", duration), ("rate", rate)):
+        if value is None:
+            continue
+        if key not in accepted:  # an option given but not taken: say so, do not drop it
+            raise TawexError(f"scenario {name!r} has no --{key}")
+        kw[key] = value
+    return fn(model, **kw)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -74,8 +77,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.json:
         dump_json(res)
     else:
-        for key in ("max_closure_residual", "energy_drift_relative", "max_tracking_error_rad",
-                    "simulated_seconds", "seconds"):
+        for key in ("max_closure_residual", "energy_drift_relative", "energy_change_J",
+                    "max_tracking_error_rad", "simulated_seconds", "seconds"):
             if key in res:
                 print(f"{key}: {res[key]:.6g}")
         for kind, path in (res.get("files") or {}).items():
@@ -103,18 +106,23 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
-def reproduce(out_dir: Path, quick: bool) -> dict[str, Any]:
-    """The dynamics part of ``tawex reproduce`` (paper preset) into ``out_dir/dynamics``.
+def reproduce(out_dir: Path, quick: bool, params: Params | None = None) -> dict[str, Any]:
+    """The dynamics part of ``tawex reproduce`` into ``out_dir/dynamics``.
 
     Passive run (10 s at 1 kHz; quick: 2 s), tracking run (5 s at 2 kHz; quick: 1 s) and the
     MuJoCo cross-validation (5 s; quick: 1 s). Returns their summaries.
+
+    Args:
+        out_dir: The ``reproduce`` output directory.
+        quick: Shorter runs.
+        params: Parameters (default: the ``paper`` preset), as given to ``tawex reproduce``.
     """
     from .exceptions import DependencyError
     from .model import build_model
     from .validate import validate
 
     out = Path(out_dir) / "dynamics"
-    model = build_model("paper")
+    model = build_model(params if params is not None else "paper")
     doc: dict[str, Any] = {
         "passive": _run_scenario("passive", model, 2.0 if quick else 10.0, 1000.0, out),
         "tracking": _run_scenario("tracking", model, 1.0 if quick else 5.0, 2000.0, out),

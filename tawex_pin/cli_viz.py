@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -16,11 +17,9 @@ from typing import Any
 import numpy as np
 
 from .cli_common import finite_float, params_from_args
-from .exceptions import TawexError
+from .exceptions import DependencyError, ParameterError
 
 __all__ = ["add_parsers", "reproduce"]
-
-
 
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -58,7 +57,7 @@ def _pose_arg(args: argparse.Namespace) -> str | list[float]:
     modes = [args.poses, args.pose is not None, args.rud is not None or args.fe is not None,
              args.animate is not None]
     if sum(modes) > 1:
-        raise TawexError("choose one of --pose, --rud/--fe, --poses and --animate")
+        raise ParameterError("view", "choose one of --pose, --rud/--fe, --poses and --animate")
     if args.rud is not None or args.fe is not None:
         return [math.radians(args.rud or 0.0), math.radians(args.fe or 0.0)]
     return args.pose or "default"
@@ -68,9 +67,9 @@ def _size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError as exc:
-        raise TawexError(f"--size expects WxH in pixels, got {text!r}") from exc
-    if w < 16 or h < 16:
-        raise TawexError(f"--size too small: {text}")
+        raise ParameterError("--size", f"expects WxH in pixels, got {text!r}") from exc
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise ParameterError("--size", f"each side must lie in [16, 8192] px, got {text}")
     return w, h
 
 
@@ -79,6 +78,12 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from .model import build_model
 
     pose = _pose_arg(args)
+    size = _size(args.size)  # bad options fail before any work is done
+    if args.png:
+        from .browser import INSTALL_HINT, find_chromium
+
+        if find_chromium() is None:
+            raise DependencyError(f"--png needs headless Chromium: {INSTALL_HINT}")
     model = build_model(params_from_args(args))
     if args.html is None and args.png is None:
         return _live(args, model, pose)
@@ -93,23 +98,28 @@ def _cmd_view(args: argparse.Namespace) -> int:
             viz.poses_html(html, model)
         else:
             p = viz.solve_pose(model, pose)
-            _print_pose(p)
+            _print_pose(p, model)
             viz.view_html(html, model, pose)
         if args.html:
             print(f"wrote {html}")
         if args.png:
             from .browser import screenshot
 
-            w, h = _size(args.size)
-            shot = screenshot(html, args.png, w, h)
+            shot = screenshot(html, args.png, *size)
             print(f"wrote {shot.path} ({shot.seconds:.1f} s)")
     return 0
 
 
-def _print_pose(p: Any) -> None:
+def _print_pose(p: Any, model: Any) -> None:
+    from .viz import outside_range
+
     rud, fe = np.degrees(p.theta_a)
     print(f"pose {p.name}: RUD {rud:g} deg, FE {fe:g} deg; theta_e = "
           f"{np.round(p.theta_e, 6).tolist()} rad; closure residual {p.residual:.2e}")
+    why = outside_range(model, p.theta_a)
+    if why:
+        print(f"tawex: note: beyond the wrist's range of motion ({why}); drawn anyway",
+              file=sys.stderr)
 
 
 def _live(args: argparse.Namespace, model: Any, pose: str | list[float]) -> int:
@@ -121,7 +131,7 @@ def _live(args: argparse.Namespace, model: Any, pose: str | list[float]) -> int:
             viz.build_animation(scene, model, t, q)
             return _serve(scene, args.serve_seconds)
     if not args.poses:
-        _print_pose(viz.solve_pose(model, pose))
+        _print_pose(viz.solve_pose(model, pose), model)
     with viz.live_viewer(model, pose=pose, poses=args.poses) as scene:
         return _serve(scene, args.serve_seconds)
 

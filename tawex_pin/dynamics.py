@@ -102,6 +102,26 @@ configuration counts as singular."""
 # ============================================================================================
 
 
+def _vector(name: str, x: object, n: int) -> np.ndarray:
+    """``x`` as ``n`` finite floats, or :class:`DynamicsError` naming it."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise DynamicsError(f"{name} must be {n} finite numbers, got {x!r}") from exc
+    if a.shape != (n,):
+        raise DynamicsError(f"{name} must be {n} finite numbers, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise DynamicsError(f"{name} must be {n} finite numbers, got non-finite entries")
+    return a
+
+
+def _state(tm: TawexModel, q: object, v: object | None) -> tuple[np.ndarray, np.ndarray]:
+    """Checked ``(q (24), v (22))``; ``v = None`` is zero."""
+    qa = _vector("q", q, tm.model.nq)
+    va = np.zeros(tm.model.nv) if v is None else _vector("v", v, tm.model.nv)
+    return qa, va
+
+
 def reduced_velocity(tm: TawexModel, v: np.ndarray) -> np.ndarray:
     """Reduced velocity ``v_r`` (20) from the full one (22): least squares of ``v = P v_r``."""
     return np.linalg.lstsq(tm.P, np.asarray(v, float), rcond=None)[0]
@@ -167,13 +187,6 @@ def forearm_input_jacobian() -> np.ndarray:
 def disturbance_jacobian() -> np.ndarray:
     """``W_a = I_8`` (Eq. 6a): the disturbance is a generalised force on ``q_a``."""
     return np.eye(8)
-
-
-def _constraint_set(tm: TawexModel, pmodel: pin.Model, hold_forearm: bool, alpha: float,
-                    hold_pose: pin.SE3 | None
-                    ) -> tuple[pin.StdVec_RigidConstraintModel, pin.StdVec_RigidConstraintData]:
-    """:meth:`TawexModel.constraint_set` for ``pmodel`` (the assembly or a reduced copy)."""
-    return tm.constraint_set(hold_forearm, alpha, hold_pose, pmodel)
 
 
 def _alpha(tm: TawexModel, baumgarte: float | None) -> float:
@@ -247,13 +260,15 @@ def constraint_terms(tm: TawexModel, q: np.ndarray, v: np.ndarray | None = None,
         hold_forearm: Add the third constraint (world to A1).
         baumgarte: Stabilisation factor α [1/s] (default ``params.dynamics.baumgarte``).
         hold_pose: World pose at which the hold keeps A1 (default identity).
+
+    Raises:
+        DynamicsError: for a state of the wrong size or with non-finite entries.
     """
-    q = np.asarray(q, float)
-    v = np.zeros(tm.model.nv) if v is None else np.asarray(v, float)
+    q, v = _state(tm, q, v)
     alpha = _alpha(tm, baumgarte)
     model = tm.model
     data = model.createData()
-    cms, cds = _constraint_set(tm, model, hold_forearm, alpha, hold_pose)
+    cms, cds = tm.constraint_set(hold_forearm, alpha, hold_pose)
     pin.computeJointJacobians(model, data, q)
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
     for cm, cd in zip(cms, cds, strict=True):
@@ -301,9 +316,8 @@ def subsystem_dynamics(tm: TawexModel, q: np.ndarray, v: np.ndarray,
         v: Full velocity (22), assumed to satisfy the wrist coupling (``v = P v_r``).
         damping: Include the viscous damping ``params.dynamics.damping_*`` in ``H``.
     """
+    q, v = _state(tm, q, v)
     model, data = tm.model, tm.model.createData()
-    q = np.asarray(q, float)
-    v = np.asarray(v, float)
     M = pin.crba(model, data, q)
     M = np.triu(M) + np.triu(M, 1).T
     b = pin.nonLinearEffects(model, data, q, v)
@@ -418,6 +432,7 @@ def project_velocity(tm: TawexModel, q: np.ndarray, v: np.ndarray,
     Returns:
         The full velocity (22).
     """
+    q, v = _state(tm, q, v)
     v_r = reduced_velocity(tm, v)
     cj = constraint_jacobians(tm, q, None, hold_forearm, 0.0)
     Gamma = velocity_map(cj.J_a, cj.J_e)
@@ -589,19 +604,27 @@ def inverse_dynamics(tm: TawexModel, q: np.ndarray, v: np.ndarray, qdd_a: np.nda
 
     Returns:
         ``u_a`` (8) in ``q_a`` order [N m, N].
+
+    Raises:
+        DynamicsError: for a badly shaped or non-finite ``qdd_a`` or state, or a singular
+            configuration.
     """
+    qdd = np.asarray(qdd_a, float)
+    if hold_forearm and qdd.shape == (2,):  # only θ̈_a is prescribed with the forearm held
+        qdd = np.r_[qdd, np.zeros(6)]
+    qdd = _vector("qdd_a (2 or 8 with the forearm held)" if hold_forearm else "qdd_a", qdd, 8)
     cd = coupled if coupled is not None else coupled_dynamics(
         tm, q, v, None, u_e, w, hold_forearm, baumgarte, damping, hold_pose)
-    qdd_a = np.asarray(qdd_a, float)
     if hold_forearm:
-        th = qdd_a[:2]
+        th = qdd[:2]
         dd = cd.qdd_a[2:]  # fixed by the hold, independent of u_a
         u = np.zeros(8)
         u[:2] = cd.M[:2, :2] @ th + cd.M[:2, 2:] @ dd - cd.rhs[:2]
-        return u
-    if qdd_a.shape != (8,):
-        raise DynamicsError("with a floating forearm qdd_a must have 8 entries")
-    return cd.M @ qdd_a - cd.rhs
+    else:
+        u = cd.M @ qdd - cd.rhs
+    if not np.all(np.isfinite(u)):
+        raise DynamicsError("non-finite muscle input from the inverse dynamics")
+    return u
 
 
 def energy(tm: TawexModel, q: np.ndarray, v: np.ndarray,
@@ -610,7 +633,11 @@ def energy(tm: TawexModel, q: np.ndarray, v: np.ndarray,
 
     Args:
         data: Scratch data (default: a fresh one).
+
+    Raises:
+        DynamicsError: for a state of the wrong size or with non-finite entries.
     """
+    q, v = _state(tm, q, v)
     model = tm.model
     data = model.createData() if data is None else data
     T = float(pin.computeKineticEnergy(model, data, q, v))
@@ -783,10 +810,18 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
 
     Returns:
         ``u_a`` (8) in ``q_a`` order.
+
+    Raises:
+        DynamicsError: for a non-finite state or reference, a singular configuration, or a
+            non-finite result.
     """
     K = tm.params.dynamics.human_stiffness if K is None else K
     B = tm.params.dynamics.human_damping if B is None else B
-    q = np.asarray(q, float)
+    q, v = _state(tm, q, v)
+    for name, x, n in (("ref.theta", ref.theta, 2), ("ref.theta_dot", ref.theta_dot, 2),
+                       ("ref.theta_ddot", ref.theta_ddot, 2), ("ref.rho", ref.rho, 3),
+                       ("ref.quat", ref.quat, 4)):
+        _vector(name, x, n)
     v_r = reduced_velocity(tm, v)
     qd_a = v_r[A_ORDER]
     theta = np.linalg.pinv(tm.S) @ q[tm.q_wrist]
@@ -797,6 +832,8 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
         u = np.zeros(8)
         u[:2] = (cd.M[:2, :2] @ (ref.theta_ddot + psi) + cd.M[:2, 2:] @ cd.qdd_a[2:]
                  - cd.rhs[:2] + H0[:2])
+        if not np.all(np.isfinite(u)):
+            raise DynamicsError("non-finite muscle input (check K, B and H_0)")
         return u
     base = pin.XYZQUATToSE3(q[tm.q_forearm])
     quat = q[tm.q_forearm][3:]
@@ -809,7 +846,10 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
     psi = muscle_feedback(y - r, yd - rd, K, B)
     ydd = rdd - output_jacobian_rate(base.rotation, quat, ref.quat, qd_a) + psi
     u = cd.M @ np.linalg.solve(J_h, ydd) - cd.rhs + H0
-    return np.linalg.solve(forearm_input_jacobian().T, u)
+    u = np.linalg.solve(forearm_input_jacobian().T, u)
+    if not np.all(np.isfinite(u)):
+        raise DynamicsError("non-finite muscle input (check K, B and H_0)")
+    return u
 
 
 @dataclass(frozen=True)
@@ -849,7 +889,7 @@ def wrist_error_system(tm: TawexModel, q: np.ndarray, v: np.ndarray | None = Non
             orientation (``J_h,a,ξ = ½ R_a``).
         baumgarte: Stabilisation factor α (only enters the drift, not these matrices).
     """
-    v = np.zeros(tm.model.nv) if v is None else v
+    q, v = _state(tm, q, v)
     cd = coupled_dynamics(tm, q, v, hold_forearm=hold_forearm, baumgarte=baumgarte)
     K, B = tm.params.dynamics.human_stiffness, tm.params.dynamics.human_damping
     if hold_forearm:
@@ -921,8 +961,7 @@ class ConstrainedDynamics:
         if method == "kkt":
             self._model = model
             self._data = model.createData()
-            self._cms, self._cds = _constraint_set(tm, model, hold_forearm, self.alpha,
-                                                   hold_pose)
+            self._cms, self._cds = tm.constraint_set(hold_forearm, self.alpha, hold_pose, model)
             N = coupling_null_space(tm.S)
             self._C = np.zeros((2, model.nv))
             self._C[:, tm.v_wrist] = N.T
@@ -940,8 +979,7 @@ class ConstrainedDynamics:
             rmodel.gravity = model.gravity
             self._model = rmodel
             self._data = rmodel.createData()
-            self._cms, self._cds = _constraint_set(tm, rmodel, hold_forearm, self.alpha,
-                                                   hold_pose)
+            self._cms, self._cds = tm.constraint_set(hold_forearm, self.alpha, hold_pose, rmodel)
             pin.initConstraintDynamics(rmodel, self._data, self._cms, self._cds)
             iq, iv = [], []
             for j in range(1, rmodel.njoints):
@@ -998,13 +1036,8 @@ class ConstrainedDynamics:
         Raises:
             DynamicsError: at a singular configuration, or for non-finite inputs or results.
         """
-        q = np.asarray(q, float)
-        v = np.asarray(v, float)
-        tau_r = np.zeros(20) if tau_r is None else np.asarray(tau_r, float)
-        for name, x, n in (("q", q, self.tm.model.nq), ("v", v, self.tm.model.nv),
-                           ("tau_r", tau_r, 20)):
-            if x.shape != (n,) or not np.all(np.isfinite(x)):
-                raise DynamicsError(f"{name} must be {n} finite numbers")
+        q, v = _state(self.tm, q, v)
+        tau_r = np.zeros(20) if tau_r is None else _vector("tau_r", tau_r, 20)
         rc = self.exo_jacobian_rcond(q)
         if rc < SINGULAR_RCOND:
             raise DynamicsError(f"singular configuration: exo Jacobian sigma_min/sigma_max = "

@@ -70,3 +70,7 @@ class EstimationError(TawexError):
 
 class DependencyError(TawexError, ImportError):
     """An optional dependency is missing; the message gives the install command."""
+
+
+class OutputError(TawexError, OSError):
+    """An output file or directory that cannot be written (the message names the path)."""

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import ClosureError
+from .exceptions import ClosureError, ParameterError
 from .params import EXO_JOINT_AXES, ExoParams, Params
 from .rotations import AXIS_ROT, AXIS_VEC, log3, right_jacobian_inv
 from .wrist import wrist_jacobian, wrist_transform
@@ -35,7 +35,6 @@ __all__ = [
     "exo_joint_frames",
     "input_jacobian",
     "solve_closure",
-    "solve_closure_batch",
     "solve_closure_grid",
     "wrap_angles",
 ]
@@ -123,18 +122,40 @@ def input_jacobian(exo: ExoParams, theta_e: np.ndarray, J_w: np.ndarray) -> np.n
     return _solve_rows(J_e, J_w, theta_e)[..., :2, :]
 
 
-def _check_not_singular(J_e: np.ndarray, where: object) -> None:
-    """The singularity test of the input Jacobian: ``σ_min < SINGULAR_SIGMA σ_max`` (SVD)."""
+def _sigma_ratio(J_e: np.ndarray) -> np.ndarray:
+    """``σ_min/σ_max`` of (batched) exo Jacobians, 0 for a zero matrix."""
     s = np.linalg.svd(J_e, compute_uv=False)
-    if np.any(s[..., -1] < SINGULAR_SIGMA * np.maximum(s[..., 0], 1e-300)):
+    return s[..., -1] / np.maximum(s[..., 0], 1e-300)
+
+
+def _check_not_singular(J_e: np.ndarray, where: object, residual: float = float("nan")
+                        ) -> None:
+    """The one singularity test of the closure and the input Jacobian (SVD):
+    ``σ_min < SINGULAR_SIGMA σ_max`` of the 6x6 exo Jacobian raises.
+
+    Args:
+        J_e: ``(..., 6, 6)`` exo Jacobian(s).
+        where: The wrist configuration [rad] (named in the message when it is a 2-vector).
+        residual: Closure residual attached to the error.
+    """
+    if not np.all(np.isfinite(J_e)):
+        raise ClosureError("exoskeleton Jacobian is not finite (non-finite theta_e?)",
+                           theta_a=where, residual=residual, reason="not_converged")
+    ratio = _sigma_ratio(J_e)
+    if np.any(ratio < SINGULAR_SIGMA):
+        at = ""
+        if isinstance(where, np.ndarray) and where.shape == (2,):
+            at = f"closure at theta_a = {np.degrees(where).round(3).tolist()} deg: "
         raise ClosureError(
-            f"exoskeleton Jacobian is singular (sigma_min/sigma_max = "
-            f"{float(np.min(s[..., -1] / np.maximum(s[..., 0], 1e-300))):.3g})", theta_a=where,
-            reason="singular")
+            f"{at}exoskeleton Jacobian is singular (sigma_min/sigma_max = "
+            f"{float(np.min(ratio)):.3g})", theta_a=where, residual=residual, reason="singular")
 
 
 def _solve_rows(J_e: np.ndarray, J_w: np.ndarray, where: object) -> np.ndarray:
     _check_not_singular(J_e, where)
+    if not np.all(np.isfinite(J_w)):
+        raise ClosureError("wrist Jacobian J_w is not finite", theta_a=where,
+                           reason="not_converged")
     return np.linalg.solve(J_e, J_w)
 
 
@@ -170,7 +191,8 @@ class InputJacobianSolver:
             where: Attached to the error as ``theta_a``.
 
         Raises:
-            ClosureError: ``reason="singular"`` when ``σ_min < SINGULAR_SIGMA σ_max``.
+            ClosureError: ``reason="singular"`` when ``σ_min < SINGULAR_SIGMA σ_max``;
+                ``"not_converged"`` for a non-finite ``J_e`` or ``J_w``.
         """
         n, k = self._n, J_w.shape[1]
         _, _, x, info = self._gesv(J_e, np.concatenate((J_w, self._eye), axis=1))
@@ -178,7 +200,10 @@ class InputJacobianSolver:
             inv = x[:, k:]
             kappa = math.sqrt(float(np.vdot(J_e, J_e)) * float(np.vdot(inv, inv)))
             if kappa <= 0.5 / SINGULAR_SIGMA:  # κ_2 <= κ_F: regular
-                return x[:2, :k].copy()
+                out = x[:2, :k].copy()
+                if math.isfinite(sum(out.ravel().tolist())):
+                    return out
+                # a non-finite J_w: the checked path below raises
             if kappa >= 2.0 * n / SINGULAR_SIGMA:  # κ_2 >= κ_F / n: singular
                 _check_not_singular(J_e, where)  # (raises, with the SVD's ratio)
         # undecided (or an exact zero pivot, or not finite): exactly input_jacobian's path
@@ -310,15 +335,6 @@ def _seed(params: Params) -> tuple[np.ndarray, float]:
     return th, float(res)
 
 
-def _check_singular(J_e: np.ndarray, theta_a: np.ndarray, res: float) -> None:
-    s = np.linalg.svd(J_e, compute_uv=False)
-    if s[-1] < SINGULAR_SIGMA * s[0]:
-        raise ClosureError(
-            f"closure at theta_a = {np.degrees(theta_a).round(3).tolist()} deg is singular "
-            f"(sigma_min/sigma_max of the exo Jacobian = {s[-1] / s[0]:.3g})",
-            theta_a=theta_a, residual=res, reason="singular")
-
-
 def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | None = None,
                   max_step: float = math.radians(2.0)) -> ClosureSolution:
     """Solve the loop closure at one wrist configuration (Eq. 3).
@@ -342,9 +358,13 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
         raise ClosureError(f"theta_a must be 2 finite numbers [rad], got {theta_a!r}",
                            theta_a=theta_a, reason="not_converged")
     if theta_e0 is not None:
-        th, res, ok, J = _newton(params, theta_a, np.asarray(theta_e0, float), max_iter=20)
+        theta_e0 = np.asarray(theta_e0, dtype=float)
+        if theta_e0.shape != (6,):
+            raise ClosureError(f"theta_e0 must be 6 joint angles [rad], got shape "
+                               f"{theta_e0.shape}", theta_a=theta_a, reason="not_converged")
+        th, res, ok, J = _newton(params, theta_a, theta_e0, max_iter=20)
         if ok and float(res) <= 1e-10:
-            _check_singular(J, theta_a, float(res))
+            _check_not_singular(J, theta_a, float(res))
             th = _within_limits(params, theta_a, th, float(res))
             return ClosureSolution(theta_a, th, float(res), J, wrist_jacobian(params.wrist,
                                                                               theta_a))
@@ -363,7 +383,7 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
                 f"(residual {res:.3g} on the way from "
                 f"{np.degrees(ta_from).round(3).tolist()} deg): out of the exoskeleton's reach",
                 theta_a=theta_a, residual=res, reason="unreachable")
-    _check_singular(J, theta_a, res)
+    _check_not_singular(J, theta_a, res)
     th = _within_limits(params, theta_a, th, res)
     return ClosureSolution(theta_a, th, res, J, wrist_jacobian(params.wrist, theta_a))
 
@@ -373,11 +393,16 @@ def wrap_angles(theta: np.ndarray) -> np.ndarray:
     return (np.asarray(theta, float) + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _outside_limits(exo: ExoParams, theta_e: np.ndarray) -> np.ndarray:
+    """``(..., 6)`` mask of wrapped joint angles outside ``[joint_lower, joint_upper]``."""
+    return (theta_e < exo.joint_lower - 1e-12) | (theta_e > exo.joint_upper + 1e-12)
+
+
 def _within_limits(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, res: float
                    ) -> np.ndarray:
     th = wrap_angles(theta_e)
     lo, hi = params.exo.joint_lower, params.exo.joint_upper
-    bad = np.nonzero((th < lo - 1e-12) | (th > hi + 1e-12))[0]
+    bad = np.nonzero(_outside_limits(params.exo, th))[0]
     if bad.size:
         j = int(bad[0])
         raise ClosureError(
@@ -385,19 +410,6 @@ def _within_limits(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, res
             f"{j + 1} at {th[j]:.4f} rad, outside its limits [{lo[j]:.4f}, {hi[j]:.4f}] rad",
             theta_a=theta_a, residual=res, reason="joint_limit")
     return th
-
-
-def solve_closure_batch(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray,
-                        max_iter: int = 25) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Newton from given guesses for many points at once.
-
-    Returns:
-        ``(theta_e, residual, converged)`` with shapes ``(N, 6), (N,), (N,)``. Points that do
-        not converge are flagged, not raised: the caller decides.
-    """
-    th, res, ok, _ = _newton(params, np.asarray(theta_a, float), np.asarray(theta_e0, float),
-                             max_iter=max_iter)
-    return th, res, ok & (res <= 1e-10)
 
 
 @dataclass(frozen=True)
@@ -416,6 +428,14 @@ class ClosureGrid:
     """``(n_fe, n_rud)`` True where the closure converged (< 1e-10) and is not singular."""
     J_eps_u: np.ndarray
     """``(n_fe, n_rud, 2, 2)`` input Jacobian; NaN where not valid."""
+
+
+def _grid_axis(name: str, values: np.ndarray) -> np.ndarray:
+    a = np.asarray(values, dtype=float)
+    if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)) or np.any(np.diff(a) <= 0):
+        raise ParameterError(name, "grid values must be a non-empty, finite, strictly "
+                                   f"increasing 1-D array [rad], got {np.asarray(values)!r}")
+    return a
 
 
 def _nearest(values: np.ndarray, x: float) -> int:
@@ -437,9 +457,14 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
         rud: 1-D increasing RUD values [rad].
         fe: 1-D increasing FE values [rad].
         max_step: Largest continuation step [rad]; larger grid steps are subdivided.
+
+    Raises:
+        ParameterError: if ``rud`` or ``fe`` is not a non-empty, finite, strictly increasing
+            1-D array.
+        ClosureError: if the grid point nearest the neutral pose cannot be closed.
     """
-    rud = np.asarray(rud, float)
-    fe = np.asarray(fe, float)
+    rud = _grid_axis("rud", rud)
+    fe = _grid_axis("fe", fe)
     n_fe, n_rud = fe.size, rud.size
     TH = np.full((n_fe, n_rud, 6), np.nan)
     RES = np.full((n_fe, n_rud), np.inf)
@@ -520,8 +545,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     J_eps = np.full((n_fe, n_rud, 2, 2), np.nan)
     if np.any(OK):
         J_e = exo_jacobian(params.exo, TH[OK])
-        s = np.linalg.svd(J_e, compute_uv=False)
-        nonsing = s[:, -1] >= SINGULAR_SIGMA * s[:, 0]
+        nonsing = _sigma_ratio(J_e) >= SINGULAR_SIGMA
         J_w = wrist_jacobian(params.wrist, TA[OK])
         sol = np.full((J_e.shape[0], 6, 2), np.nan)
         sol[nonsing] = np.linalg.solve(J_e[nonsing], J_w[nonsing])
@@ -530,8 +554,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
         bad = okidx[~nonsing]
         OK[bad[:, 0], bad[:, 1]] = False
     TH = np.where(OK[..., None], wrap_angles(np.nan_to_num(TH)), np.nan)
-    outside = np.any((TH < params.exo.joint_lower - 1e-12) | (TH > params.exo.joint_upper
-                                                               + 1e-12), axis=-1)
+    outside = np.any(_outside_limits(params.exo, TH), axis=-1)
     OK &= ~outside
     TH[~OK] = np.nan
     J_eps[~OK] = np.nan

@@ -46,6 +46,7 @@ __all__ = [
     "FRAME_NAMES",
     "TawexModel",
     "build_model",
+    "check_closure_spec",
     "closure_constraint",
     "load_closure_file",
     "placement_from_entry",
@@ -62,18 +63,55 @@ def load_closure_file(path: str | Path) -> dict[str, Any]:
     """Read and check a closure side file (format ``tawex-closures/1``).
 
     Raises:
-        ModelError: for a missing file, another format, or missing keys.
+        ModelError: for a missing or unreadable file, another format, or malformed entries.
     """
     p = Path(path)
     if not p.is_file():
         raise ModelError(f"closure side file {p} not found")
-    spec = yaml.safe_load(p.read_text())
+    try:
+        spec = yaml.safe_load(p.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ModelError(f"{p}: cannot read the closure side file: {exc}") from exc
     if not isinstance(spec, dict) or spec.get("format") != CLOSURE_FORMAT:
         raise ModelError(f"{p}: not a {CLOSURE_FORMAT} file")
-    for key in ("closures", "couplings"):
-        if key not in spec:
-            raise ModelError(f"{p}: missing {key!r}")
+    check_closure_spec(spec, str(p))
     return spec
+
+
+_WELD_KEYS = ("name", "type", "frame1", "frame2", "placement1", "placement2")
+_COUPLING_KEYS = ("name", "type", "coordinates", "joints", "matrix", "coordinate_damping")
+
+
+def check_closure_spec(spec: Any, where: str = "closure spec") -> None:
+    """Check the structure of a closure side-file dict (keys, types, one ``wrist`` coupling).
+
+    Raises:
+        ModelError: naming the first missing or malformed entry.
+    """
+    if not isinstance(spec, dict):
+        raise ModelError(f"{where}: expected a mapping, got {type(spec).__name__}")
+    for key in ("closures", "couplings", "base_damping"):
+        if key not in spec:
+            raise ModelError(f"{where}: missing {key!r}")
+    if not isinstance(spec["closures"], list) or not isinstance(spec["couplings"], list):
+        raise ModelError(f"{where}: 'closures' and 'couplings' must be lists")
+    for i, c in enumerate(spec["closures"]):
+        missing = [k for k in _WELD_KEYS if not isinstance(c, dict) or k not in c]
+        if missing:
+            raise ModelError(f"{where}: closures[{i}] misses {missing}")
+        for k in ("placement1", "placement2"):
+            if not isinstance(c[k], dict) or "xyz" not in c[k] or "rpy" not in c[k]:
+                raise ModelError(f"{where}: closures[{i}].{k} needs xyz [m] and rpy [rad]")
+    names = [c["name"] for c in spec["closures"]]
+    for needed in ("fixture_base", "fixture_end", "forearm_hold"):
+        if needed not in names:
+            raise ModelError(f"{where}: no closure named {needed!r}")
+    wrist = [c for c in spec["couplings"] if isinstance(c, dict) and c.get("name") == "wrist"]
+    if len(wrist) != 1:
+        raise ModelError(f"{where}: needs exactly one coupling named 'wrist', got {len(wrist)}")
+    missing = [k for k in _COUPLING_KEYS if k not in wrist[0]]
+    if missing:
+        raise ModelError(f"{where}: coupling 'wrist' misses {missing}")
 
 
 def placement_from_entry(entry: dict[str, Any]) -> pin.SE3:
@@ -207,10 +245,6 @@ class TawexModel:
         """Wrist coordinates ``θ_a`` recovered from the four wrist joints (least squares)."""
         return np.linalg.lstsq(self.S, np.asarray(q)[self.q_wrist], rcond=None)[0]
 
-    def v_from_reduced(self, v_r: np.ndarray) -> np.ndarray:
-        """Full velocity ``P v_r``."""
-        return self.P @ np.asarray(v_r, float)
-
     def frame_placement(self, q: np.ndarray, name: str) -> pin.SE3:
         """World placement of a named frame at ``q`` (uses the scratch data)."""
         pin.framesForwardKinematics(self.model, self.data, q)
@@ -221,10 +255,39 @@ def _coupling_matrix(spec: dict[str, Any]) -> np.ndarray:
     (c,) = [c for c in spec["couplings"] if c["name"] == "wrist"]
     if list(c["joints"]) != list(WRIST_JOINT_NAMES):
         raise ModelError(f"wrist coupling joints {c['joints']} != {list(WRIST_JOINT_NAMES)}")
-    S = np.asarray(c["matrix"], float)
-    if S.shape != (4, 2) or np.linalg.matrix_rank(S) != 2:
+    try:
+        S = np.asarray(c["matrix"], float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"wrist coupling matrix is not numeric: {c['matrix']!r}") from exc
+    if S.shape != (4, 2) or not np.all(np.isfinite(S)) or np.linalg.matrix_rank(S) != 2:
         raise ModelError(f"wrist coupling matrix must be 4x2 of rank 2, got {S.tolist()}")
     return S
+
+
+def _check_spec_matches(spec: dict[str, Any], params: Params) -> None:
+    """A closure file must describe the same wrist and damping as the parameters.
+
+    The kinematics, the choice of solver (``c_a`` in {0, 1}) and the damping all read
+    ``params``; a side file that disagrees would give a model inconsistent with itself.
+    """
+    S = _coupling_matrix(spec)
+    if np.max(np.abs(S - params.wrist.coupling)) > 1e-12:
+        raise ModelError(f"closure file wrist matrix {S.tolist()} does not match "
+                         f"wrist.c_a = {params.wrist.c_a!r} of the parameters "
+                         f"({params.wrist.coupling.tolist()}): generate both from the same "
+                         "parameters")
+    (c,) = [c for c in spec["couplings"] if c["name"] == "wrist"]
+    dyn = params.dynamics
+    for what, got, want in (("coordinate_damping", c["coordinate_damping"],
+                             [dyn.damping_wrist] * 2),
+                            ("base_damping", spec["base_damping"], dyn.damping_base)):
+        try:
+            ok = np.allclose(np.asarray(got, float), want, rtol=1e-12, atol=0.0)
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise ModelError(f"closure file {what} {got!r} does not match the parameters "
+                             f"({want!r}; the dynamics use dynamics.damping_*)")
 
 
 def build_model(params: Params | str | None = None, closures: dict[str, Any] | None = None
@@ -236,7 +299,8 @@ def build_model(params: Params | str | None = None, closures: dict[str, Any] | N
     the same parameters.
 
     Raises:
-        ModelError: if the URDF or the closure spec does not fit the expected structure.
+        ModelError: if the URDF or the closure spec does not fit the expected structure, or
+            the closure spec describes another wrist coupling or damping than ``params``.
     """
     if params is None or isinstance(params, str):
         params = load_preset(params or "paper")
@@ -260,6 +324,9 @@ def build_model(params: Params | str | None = None, closures: dict[str, Any] | N
             raise ModelError(f"joints {names} are not contiguous in the Pinocchio model")
         sl[key] = (slice(jq[0], jq[0] + nq), slice(jv[0], jv[0] + nv))
     model.gravity.linear = np.array([0.0, 0.0, -params.dynamics.gravity])
+    if closures is not None:
+        check_closure_spec(closures)
+        _check_spec_matches(closures, params)
     spec = closures if closures is not None else closure_spec(params)
     S = _coupling_matrix(spec)
     frame_ids = {}

@@ -69,7 +69,18 @@ def _ro(a: Any) -> np.ndarray:
     return a
 
 
+def _is_bool(value: Any) -> bool:
+    """YAML reads ``yes``/``on``/``true`` as booleans; a number field must not take them as 1."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return any(_is_bool(v) for v in value)
+    return isinstance(value, np.ndarray) and value.dtype == bool
+
+
 def _vec3(name: str, value: Any) -> np.ndarray:
+    if _is_bool(value):
+        raise ParameterError(name, f"expected 3 numbers, got {value!r}")
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -82,6 +93,8 @@ def _vec3(name: str, value: Any) -> np.ndarray:
 
 
 def _finite(name: str, value: Any) -> float:
+    if _is_bool(value):
+        raise ParameterError(name, f"expected a number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError) as exc:
@@ -128,11 +141,17 @@ def rotation_from_spec(name: str, spec: Any) -> np.ndarray:
                 @ _axis_angle(np.array([1.0, 0, 0]), r)
             )
         if key == "axis_angle_deg":
-            a = np.asarray(val, dtype=float)
+            try:
+                a = np.asarray(val, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise ParameterError(
+                    name, f"axis_angle_deg needs [ax, ay, az, deg], got {val!r}") from exc
             if a.shape != (4,) or not np.all(np.isfinite(a)) or np.linalg.norm(a[:3]) == 0:
                 raise ParameterError(name, f"axis_angle_deg needs [ax, ay, az, deg], got {val!r}")
             return _ro(_axis_angle(a[:3], math.radians(a[3])))
         raise ParameterError(name, f"unknown rotation key {key!r}")
+    if _is_bool(spec):
+        raise ParameterError(name, f"cannot read rotation {spec!r}")
     try:
         R = np.asarray(spec, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -215,6 +234,15 @@ class ExoParams:
             object.__setattr__(
                 self, f"R_{i}", rotation_from_spec(f"exo.R_{i}", getattr(self, f"R_{i}"))
             )
+        for nm in ("joint_lower", "joint_upper"):
+            raw = getattr(self, nm)
+            if _is_bool(raw):
+                raise ParameterError(f"exo.{nm}", f"expected 6 numbers [rad], got {raw!r}")
+            try:
+                np.asarray(raw, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise ParameterError(f"exo.{nm}",
+                                     f"expected 6 numbers [rad], got {raw!r}") from exc
         lo = np.asarray(self.joint_lower, dtype=float)
         hi = np.asarray(self.joint_upper, dtype=float)
         for nm, a in (("exo.joint_lower", lo), ("exo.joint_upper", hi)):
@@ -294,6 +322,8 @@ class WristParams:
             object.__setattr__(self, nm, rotation_from_spec(f"wrist.{nm}", getattr(self, nm)))
         for nm in ("rud_range", "fe_range"):
             v = getattr(self, nm)
+            if _is_bool(v):
+                raise ParameterError(f"wrist.{nm}", f"expected [lower, upper], got {v!r}")
             try:
                 lo, hi = (float(x) for x in v)
             except (TypeError, ValueError) as exc:
@@ -339,7 +369,13 @@ class BodyInertia:
             raise ParameterError(f"{p}.mass", f"must be > 0 kg, got {m}")
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "com", _vec3(f"{p}.com", self.com))
-        I = np.asarray(self.inertia, dtype=float)
+        if _is_bool(self.inertia):
+            raise ParameterError(f"{p}.inertia", f"expected a 3x3 matrix, got {self.inertia!r}")
+        try:
+            I = np.asarray(self.inertia, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"{p}.inertia",
+                                 f"expected a 3x3 matrix, got {self.inertia!r}") from exc
         if I.shape != (3, 3):
             raise ParameterError(f"{p}.inertia", f"expected 3x3, got shape {I.shape}")
         if not np.all(np.isfinite(I)):
@@ -362,10 +398,21 @@ class BodyInertia:
 
     @classmethod
     def from_per_mass(cls, name: str, mass: float, com_mm: Any, i_per_mass: Any) -> BodyInertia:
-        """Build from the facts-sheet form: COM in mm and ``(xx, xy, xz, yy, yz, zz) / m`` [m^2]."""
-        xx, xy, xz, yy, yz, zz = (float(v) for v in i_per_mass)
-        I = mass * np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-        return cls(mass=mass, com=np.asarray(com_mm, dtype=float) * 1e-3, inertia=I, name=name)
+        """Build from the facts-sheet form: COM in mm and ``(xx, xy, xz, yy, yz, zz) / m`` [m^2].
+
+        Raises:
+            ParameterError: naming ``inertia.NAME.*`` for a malformed entry.
+        """
+        m = _finite(f"inertia.{name}.mass", mass)
+        com = _vec3(f"inertia.{name}.com_mm", com_mm) * 1e-3
+        try:
+            xx, xy, xz, yy, yz, zz = (float(v) for v in i_per_mass)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"inertia.{name}.i_per_mass",
+                                 f"expected 6 numbers (xx, xy, xz, yy, yz, zz), got "
+                                 f"{i_per_mass!r}") from exc
+        I = m * np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        return cls(mass=m, com=com, inertia=I, name=name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -555,7 +602,9 @@ class Params:
         if unknown:
             raise ParameterError(sorted(unknown)[0], "unknown section in parameter file")
 
-        def build(sec_name: str, klass: type, raw: Mapping[str, Any] | None) -> Any:
+        def build(sec_name: str, klass: type, raw: Any) -> Any:
+            if raw is not None and not isinstance(raw, Mapping):
+                raise ParameterError(sec_name, f"expected a mapping of fields, got {raw!r}")
             raw = dict(raw or {})
             names = {f.name for f in dataclasses.fields(klass)}
             kwargs: dict[str, Any] = {}
@@ -567,10 +616,17 @@ class Params:
 
         inertia = None
         if data.get("inertia") is not None:
+            if not isinstance(data["inertia"], Mapping):
+                raise ParameterError("inertia", "expected a mapping of body name -> mass data")
             bodies: dict[str, BodyInertia] = {}
             for bname, b in data["inertia"].items():
                 if bname not in BODY_NAMES:
                     raise ParameterError(f"inertia.{bname}", "unknown body")
+                keys = (("mass", "com_mm", "i_per_mass") if isinstance(b, Mapping)
+                        and "i_per_mass" in b else ("mass", "com", "inertia"))
+                if not isinstance(b, Mapping) or any(k not in b for k in keys):
+                    raise ParameterError(f"inertia.{bname}",
+                                         f"expected a mapping with {', '.join(keys)}, got {b!r}")
                 if "i_per_mass" in b:
                     bodies[bname] = BodyInertia.from_per_mass(
                         bname, b["mass"], b["com_mm"], b["i_per_mass"]
@@ -612,6 +668,8 @@ def load_preset(name_or_path: str | Path = "paper", overrides: Mapping[str, Any]
         data = yaml.safe_load(p.read_text())
     except yaml.YAMLError as exc:
         raise PresetError(f"{p}: not valid YAML: {exc}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PresetError(f"{p}: cannot read: {exc}") from exc
     if not isinstance(data, Mapping):
         raise PresetError(f"{p}: expected a mapping at top level")
     params = Params.from_dict(data, name=p.stem)

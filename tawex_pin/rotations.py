@@ -1,11 +1,18 @@
 """Batched SO(3) helpers (arrays of shape ``(..., 3, 3)``), Euler angles and quaternions.
 
+For one pose at a time (a control loop, where each numpy call costs more than the arithmetic
+it does) :func:`zyx_matrix`, :func:`zyx_rate_matrix` and :func:`zyx_angles` are the scalar
+twins of :func:`matrix_from_euler_zyx`, :func:`euler_zyx_rate_matrix` and
+:func:`euler_zyx_from_matrix`, on Python floats (tests pin each pair together).
+
 Conventions (``shared/reference/conventions.md``): ``Θ = [θx, θy, θz]`` is the intrinsic z-y-x
 sequence, ``R_Θ = R_z(θz) R_y(θy) R_x(θx)`` (Eq. 4-5). Quaternions in this module are
 ``(x, y, z, w)``, Pinocchio's storage order.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -25,7 +32,11 @@ __all__ = [
     "rot_x",
     "rot_y",
     "rot_z",
+    "rpy_from_matrix",
     "vee",
+    "zyx_angles",
+    "zyx_matrix",
+    "zyx_rate_matrix",
 ]
 
 
@@ -223,3 +234,52 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     R[..., 2, 1] = 2 * (y * z + x * w)
     R[..., 2, 2] = 1 - 2 * (x * x + y * y)
     return R
+
+
+# --------------------------------------------------------------------------------------------
+# One pose on Python floats (the scalar twins of the batched functions above)
+# --------------------------------------------------------------------------------------------
+
+#: Row-major entries of a 3×3 matrix as floats.
+Mat3 = tuple[float, float, float, float, float, float, float, float, float]
+
+
+def zyx_matrix(cx: float, sx: float, cy: float, sy: float, cz: float, sz: float) -> Mat3:
+    """``R_Θ = R_z(θz) R_y(θy) R_x(θx)`` (Eq. 4) from the cosines and sines of ``Θ`` [-].
+
+    The scalar twin of :func:`matrix_from_euler_zyx` (row-major entries).
+    """
+    return (cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx,
+            sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx,
+            -sy, cy * sx, cy * cx)
+
+
+def zyx_rate_matrix(cx: float, sx: float, cy: float, sy: float) -> Mat3:
+    """``E(Θ)`` (body rates ``ω = E(Θ) Θ̇``) from the cosines and sines of θx, θy [-].
+
+    The scalar twin of :func:`euler_zyx_rate_matrix` (row-major entries).
+    """
+    return (1.0, 0.0, -sy, 0.0, cx, sx * cy, 0.0, -sx, cx * cy)
+
+
+def zyx_angles(r00: float, r10: float, r20: float, r21: float, r22: float
+               ) -> tuple[float, float, float]:
+    """``[θx, θy, θz]`` [rad] from the five entries of ``R`` the z-y-x angles use.
+
+    The scalar twin of :func:`euler_zyx_from_matrix` (θy in [-π/2, π/2]).
+    """
+    return (math.atan2(r21, r22), math.asin(min(max(-r20, -1.0), 1.0)), math.atan2(r10, r00))
+
+
+def rpy_from_matrix(R: np.ndarray) -> tuple[float, float, float]:
+    """URDF roll-pitch-yaw ``(r, p, y)`` [rad] of one rotation ``R = R_z(y) R_y(p) R_x(r)``.
+
+    The angles of :func:`euler_zyx_from_matrix` (``[θx, θy, θz]``), except at gimbal lock
+    (``|cos p| < 1e-12``), where the roll is set to 0 and the yaw carries the whole rotation
+    about z, so that the triple still reproduces ``R``.
+    """
+    R = np.asarray(R, dtype=float)
+    p = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    if abs(math.cos(p)) < 1e-12:
+        return 0.0, p, math.atan2(-R[0, 1], R[1, 1])
+    return math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])

@@ -25,6 +25,7 @@ from __future__ import annotations
 import csv
 import math
 import time
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,7 +46,8 @@ from .dynamics import (
     muscle_input,
     project_velocity,
 )
-from .exceptions import DynamicsError, SimulationError
+from .exceptions import DataError, DynamicsError, SimulationError
+from .fileio import atomic_path
 from .kinematics import solve_closure
 from .model import R_EXO, R_WRIST, TawexModel
 from .references import augmentation_reference
@@ -90,6 +92,15 @@ Disturbance = Callable[[float], Any]
 """``w(t) -> w`` (2 or 8, like ``u_a``)."""
 
 
+def _positive(name: str, x: Any) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
+        raise SimulationError(f"{name} must be a positive number, got {x!r}")
+    x = float(x)
+    if not math.isfinite(x) or x <= 0:
+        raise SimulationError(f"{name} must be a positive number, got {x}")
+    return x
+
+
 @dataclass(frozen=True)
 class SimulationConfig:
     """Settings of one run."""
@@ -127,10 +138,15 @@ class SimulationConfig:
     """Show a tqdm progress bar (None: only for runs over 20000 steps on a terminal)."""
 
     def __post_init__(self) -> None:
-        for name in ("duration", "rate", "controller_rate"):
-            x = float(getattr(self, name))
-            if not math.isfinite(x) or x <= 0:
-                raise SimulationError(f"{name} must be a positive number, got {x}")
+        for name in ("duration", "rate", "controller_rate", "initial_tolerance", "max_residual",
+                     "max_speed"):
+            x = _positive(name, getattr(self, name))
+            object.__setattr__(self, name, x)
+        rc = self.singular_rcond
+        if not (isinstance(rc, (int, float, np.integer, np.floating))
+                and not isinstance(rc, bool)
+                and math.isfinite(rc) and 0.0 <= rc < 1.0):
+            raise SimulationError(f"singular_rcond must be a number in [0, 1), got {rc!r}")
         if self.integrator not in ("rk4", "semi_implicit"):
             raise SimulationError(f"integrator must be 'rk4' or 'semi_implicit', not "
                                   f"{self.integrator!r}")
@@ -138,8 +154,12 @@ class SimulationConfig:
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise SimulationError(f"controller rate {self.controller_rate} Hz must divide the "
                                   f"integration rate {self.rate} Hz")
-        if int(self.log_every) < 1:
-            raise SimulationError("log_every must be >= 1")
+        le = self.log_every
+        if isinstance(le, bool) or not isinstance(le, (int, np.integer)) or le < 1:
+            raise SimulationError(f"log_every must be an integer >= 1, got {le!r}")
+        if self.n_steps < 1:
+            raise SimulationError(f"duration {self.duration} s is shorter than one step of "
+                                  f"{1.0 / self.rate:g} s at {self.rate} Hz")
 
     @property
     def n_steps(self) -> int:
@@ -192,22 +212,35 @@ class SimulationLog:
         """Total mechanical energy (n) [J]."""
         return self.kinetic + self.potential
 
-    def truncated(self, n: int) -> SimulationLog:
-        """The first ``n`` rows."""
-        return SimulationLog(**{k: getattr(self, k)[:n] for k in self.ARRAYS},
-                             meta=dict(self.meta))
+    @property
+    def conservative(self) -> bool:
+        """Whether the run conserves mechanical energy: no damping and no inputs (``meta``)."""
+        return bool(self.meta.get("conservative", False))
 
     def summary(self) -> dict[str, Any]:
-        """Key numbers: closure residual, energy drift, times."""
+        """Key numbers: closure residual, energy, times.
+
+        The energy drift (``energy_drift_relative``: largest ``|E - E(0)|`` over the peak
+        kinetic energy, and ``energy_drift_J``) is a conservation check, reported only for
+        :attr:`conservative` runs. A damped or driven run reports ``energy_change_J``
+        (``E(end) - E(0)``: the net work of the inputs and the damping) instead.
+        """
         E = self.energy
         peak_T = float(np.max(self.kinetic)) if self.kinetic.size else 0.0
-        drift = float(np.max(np.abs(E - E[0]))) if E.size else 0.0
-        return {
+        out: dict[str, Any] = {
             "max_closure_residual": float(np.max(self.residual_position, initial=0.0)),
             "max_closure_residual_rotation": float(np.max(self.residual_rotation,
                                                           initial=0.0)),
-            "energy_drift_relative": drift / peak_T if peak_T > 0 else 0.0,
-            "energy_drift_J": drift,
+        }
+        if self.conservative:
+            drift = float(np.max(np.abs(E - E[0]))) if E.size else 0.0
+            out["energy_drift_relative"] = drift / peak_T if peak_T > 0 else 0.0
+            out["energy_drift_J"] = drift
+        else:
+            out["energy_change_J"] = float(E[-1] - E[0]) if E.size else 0.0
+        return {
+            **out,
+            "conservative": self.conservative,
             "peak_kinetic_energy_J": peak_T,
             "simulated_seconds": float(self.t[-1] - self.t[0]) if self.t.size else 0.0,
             "seconds": float(self.meta.get("wall_seconds", float("nan"))),
@@ -218,34 +251,50 @@ class SimulationLog:
         }
 
     def save_npz(self, path: str | Path) -> Path:
-        """Write all arrays (and ``meta`` as JSON text) to an ``.npz`` file."""
+        """Write all arrays (and ``meta`` as JSON text) to ``path`` (NPZ format, atomically).
+
+        Raises:
+            OutputError: if the file cannot be written.
+        """
         import json
 
         p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(p, **{k: getattr(self, k) for k in self.ARRAYS},
-                            meta=np.array(json.dumps(self.meta, default=str)))
+        with atomic_path(p) as tmp, tmp.open("wb") as fh:
+            np.savez_compressed(fh, **{k: getattr(self, k) for k in self.ARRAYS},
+                                meta=np.array(json.dumps(self.meta, default=str)))
         return p
 
     @classmethod
     def load_npz(cls, path: str | Path) -> SimulationLog:
-        """Read a log written by :meth:`save_npz`."""
+        """Read a log written by :meth:`save_npz`.
+
+        Raises:
+            DataError: if the file cannot be read or is not a simulation log.
+        """
         import json
 
-        with np.load(Path(path), allow_pickle=False) as z:
-            arrays = {k: z[k] for k in cls.ARRAYS}
-            meta = json.loads(str(z["meta"]))
+        try:
+            with np.load(Path(path), allow_pickle=False) as z:
+                missing = [k for k in (*cls.ARRAYS, "meta") if k not in z.files]
+                if missing:
+                    raise DataError(f"{path}: not a simulation log (missing {missing})")
+                arrays = {k: z[k] for k in cls.ARRAYS}
+                meta = json.loads(str(z["meta"]))
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise DataError(f"{path}: cannot read a simulation log: {exc}") from exc
         return cls(**arrays, meta=meta)
 
     def save_csv(self, path: str | Path, full: bool = False) -> Path:
         """Write a flat CSV (one column per scalar; headers name units).
 
         Args:
-            path: File to write.
+            path: File to write (atomically).
             full: Also write ``q``, ``v`` and the constraint forces (the NPZ has them all).
+
+        Raises:
+            OutputError: if the file cannot be written.
         """
         p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
         cols: list[tuple[str, np.ndarray]] = [("t_s", self.t)]
         named: tuple[tuple[str, np.ndarray, str], ...] = (
             ("theta_a", self.theta_a, "rad"), ("theta_a_dot", self.theta_a_dot, "rad_s"),
@@ -260,22 +309,24 @@ class SimulationLog:
         cols += [("residual_position_m", self.residual_position),
                  ("residual_rotation_rad", self.residual_rotation),
                  ("kinetic_J", self.kinetic), ("potential_J", self.potential)]
-        with p.open("w", newline="") as fh:
+        data = np.column_stack([c[1] for c in cols])
+        with atomic_path(p) as tmp, tmp.open("w", newline="") as fh:
             wr = csv.writer(fh)
             wr.writerow([c[0] for c in cols])
-            data = np.column_stack([c[1] for c in cols])
             wr.writerows(data.tolist())
         return p
 
     def plot(self, path: str | Path, title: str | None = None) -> Path:
-        """PNG with ``θ_a``, ``θ_e``, inputs, closure residual and energy."""
-        import matplotlib
+        """PNG with ``θ_a``, ``θ_e``, inputs, closure residual and energy (written atomically).
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        Raises:
+            DependencyError: without matplotlib (``pip install 'tawex-pin[plot]'``).
+            OutputError: if the file cannot be written.
+        """
+        from .plots import pyplot
 
+        plt = pyplot()  # matplotlib, or DependencyError with the install command
         p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
         fig, ax = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
         ax[0].plot(self.t, np.degrees(self.theta_a))
         ax[0].set_ylabel("θ_a [deg]")
@@ -296,8 +347,11 @@ class SimulationLog:
         if title:
             fig.suptitle(title)
         fig.tight_layout()
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
+        try:
+            with atomic_path(p) as tmp:
+                fig.savefig(tmp, dpi=110)
+        finally:
+            plt.close(fig)
         return p
 
 
@@ -556,6 +610,9 @@ class Simulator:
         Lrot = np.zeros(n_rows)
         LT = np.zeros(n_rows)
         LV = np.zeros(n_rows)
+        inputs = [name for name, f in (("u_a", u_a), ("controller", controller), ("w", w))
+                  if f is not None]
+        info = {"inputs": inputs, "conservative": not inputs and not np.any(self._damp)}
         prepare = getattr(u_a, "prepare", None)
         if callable(prepare):  # inputs with tabulated terms (MuscleTracking)
             prepare(n * h)
@@ -575,7 +632,7 @@ class Simulator:
 
         def fail(msg: str, k: int) -> SimulationError:
             err = SimulationError(msg)
-            err.log = self._make_log(Lt, L, Lres, Lrot, LT, LV, row, k, t0)  # type: ignore[attr-defined]
+            err.log = self._make_log(Lt, L, Lres, Lrot, LT, LV, row, k, t0, info)  # type: ignore[attr-defined]
             return err
 
         k = 0
@@ -649,22 +706,22 @@ class Simulator:
         except SimulationError as exc:
             if not hasattr(exc, "log"):  # e.g. a bad input: attach the log so far
                 exc.log = self._make_log(  # type: ignore[attr-defined]
-                    Lt, L, Lres, Lrot, LT, LV, row, k, t0)
+                    Lt, L, Lres, Lrot, LT, LV, row, k, t0, info)
             raise
         finally:
             if bar is not None:
                 bar.close()
-        return self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0)
+        return self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info)
 
     def _make_log(self, Lt, L, Lres, Lrot, LT, LV, rows: int, steps: int,
-                  t0: float) -> SimulationLog:
+                  t0: float, info: dict[str, Any]) -> SimulationLog:
         cfg = self.config
         meta = {"rate": cfg.rate, "controller_rate": cfg.controller_rate,
                 "integrator": cfg.integrator, "method": self.dynamics.method,
                 "hold_forearm": cfg.hold_forearm, "damping": cfg.damping,
                 "baumgarte": self.dynamics.alpha, "steps": int(steps),
                 "wall_seconds": time.perf_counter() - t0, "preset": self.tm.params.name,
-                "c_a": self.tm.params.wrist.c_a}
+                "c_a": self.tm.params.wrist.c_a, **info}
         return SimulationLog(t=Lt[:rows].copy(), **{k: a[:rows].copy() for k, a in L.items()},
                              residual_position=Lres[:rows].copy(),
                              residual_rotation=Lrot[:rows].copy(), kinetic=LT[:rows].copy(),

@@ -30,7 +30,8 @@ import numpy as np
 import yaml
 
 from . import __version__
-from .exceptions import UrdfError
+from .exceptions import OutputError, UrdfError
+from .fileio import ensure_dir
 from .params import BODY_NAMES, EXO_JOINT_AXES, Params
 from .visual_geometry import visual_items
 from .wrist import WRIST_JOINT_AXES
@@ -213,17 +214,14 @@ def render(params: Params, which: str = "assembly") -> str:
     with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
         ppath = Path(tmp) / "params.yaml"
         ppath.write_text(yaml.safe_dump(tparams, sort_keys=False))
-        cwd = os.getcwd()
         try:
-            # xacro resolves includes relative to the working directory of the template
-            os.chdir(template.parent)
-            xacro.init_stacks(str(template.name))
-            doc = xacro.parse(None, str(template.name))
+            # xacro resolves includes relative to the file on its stack: an absolute template
+            # path needs no change of the working directory (process-wide state)
+            xacro.init_stacks(str(template))
+            doc = xacro.parse(None, str(template))
             xacro.process_doc(doc, mappings={"params": str(ppath)})
         except Exception as exc:  # xacro raises plain exceptions
             raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
-        finally:
-            os.chdir(cwd)
     header = (
         f" generated from urdf/xacro/{template.name} with tawex_pin {__version__} (xacro), "
         f"preset {params.name!r}, template parameters sha256:{_digest(tparams)}. "
@@ -239,14 +237,23 @@ def render(params: Params, which: str = "assembly") -> str:
 
 
 def _check_inertias(text: str, which: str) -> None:
-    root = xml.dom.minidom.parseString(text)
+    try:
+        root = xml.dom.minidom.parseString(text)
+    except Exception as exc:  # expat raises its own ExpatError
+        raise UrdfError(f"{which}: not well-formed XML: {exc}") from exc
     for link in root.getElementsByTagName("link"):
         name = link.getAttribute("name")
         for inertial in link.getElementsByTagName("inertial"):
-            m = float(inertial.getElementsByTagName("mass")[0].getAttribute("value"))
-            el = inertial.getElementsByTagName("inertia")[0]
-            g = {k: float(el.getAttribute(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz",
-                                                        "izz")}
+            try:
+                m = float(inertial.getElementsByTagName("mass")[0].getAttribute("value"))
+                el = inertial.getElementsByTagName("inertia")[0]
+                g = {k: float(el.getAttribute(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz",
+                                                            "izz")}
+            except (IndexError, ValueError) as exc:
+                raise UrdfError(f"{which}: link {name!r} has a malformed <inertial> "
+                                f"({exc})") from exc
+            if not all(np.isfinite(list(g.values()))):
+                raise UrdfError(f"{which}: link {name!r} has a non-finite inertia")
             I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
                           [g["ixz"], g["iyz"], g["izz"]]])
             ev = np.linalg.eigvalsh(I)
@@ -266,6 +273,8 @@ def validate_urdf(text: str, which: str = "assembly") -> None:
     import pinocchio as pin
     import yourdfpy
 
+    if which not in SUBSYSTEMS:
+        raise UrdfError(f"unknown subsystem {which!r} (use one of {list(SUBSYSTEMS)})")
     _check_inertias(text, which)
     try:
         robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), build_scene_graph=False,
@@ -324,11 +333,18 @@ def write(params: Params, out_dir: str | Path) -> list[Path]:
 
     Returns:
         The paths written.
+
+    Raises:
+        UrdfError: if the parameters give no valid URDF (nothing is written then).
+        OutputError: if ``out_dir`` cannot be created or written (e.g. it is a file).
     """
     out = Path(out_dir)
     gen = generate(params)  # fails before anything is written
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".tawex_urdf_", dir=out))
+    ensure_dir(out)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=".tawex_urdf_", dir=out))
+    except OSError as exc:
+        raise OutputError(f"cannot write into {out}: {exc.strerror or exc}") from exc
     try:
         for name, text in gen.files.items():
             (tmp / name).write_text(text)
@@ -336,6 +352,8 @@ def write(params: Params, out_dir: str | Path) -> list[Path]:
         for name in gen.files:
             os.replace(tmp / name, out / name)
             paths.append(out / name)
+    except OSError as exc:
+        raise OutputError(f"cannot write into {out}: {exc.strerror or exc}") from exc
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return paths

@@ -31,6 +31,7 @@ import dataclasses
 import json
 import math
 import time
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,7 +40,8 @@ import numpy as np
 import pinocchio as pin
 
 from .dynamics import A_ORDER
-from .exceptions import DependencyError, SimulationError
+from .exceptions import DataError, DependencyError, SimulationError
+from .fileio import atomic_path, ensure_dir
 from .model import TawexModel, placement_from_entry
 from .simulate import (
     Measurement,
@@ -404,21 +406,36 @@ class ValidationResult:
     """Deviations, settings and timing."""
 
     def save_npz(self, path: str | Path) -> Path:
-        """Write the arrays and the summary (JSON text)."""
+        """Write the arrays and the summary (JSON text) to ``path`` (NPZ format, atomically).
+
+        Raises:
+            OutputError: if the file cannot be written.
+        """
         p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
         arrays = {k.name: getattr(self, k.name) for k in dataclasses.fields(self)
                   if k.name != "summary"}
-        np.savez_compressed(p, **arrays, summary=np.array(json.dumps(self.summary,
-                                                                      default=str)))
+        with atomic_path(p) as tmp, tmp.open("wb") as fh:
+            np.savez_compressed(fh, **arrays, summary=np.array(json.dumps(self.summary,
+                                                                           default=str)))
         return p
 
     @classmethod
     def load_npz(cls, path: str | Path) -> ValidationResult:
-        """Read a result written by :meth:`save_npz`."""
-        with np.load(Path(path), allow_pickle=False) as z:
-            kw = {k.name: z[k.name] for k in dataclasses.fields(cls) if k.name != "summary"}
-            return cls(**kw, summary=json.loads(str(z["summary"])))
+        """Read a result written by :meth:`save_npz`.
+
+        Raises:
+            DataError: if the file cannot be read or is not a validation result.
+        """
+        names = [k.name for k in dataclasses.fields(cls)]
+        try:
+            with np.load(Path(path), allow_pickle=False) as z:
+                missing = [k for k in names if k not in z.files]
+                if missing:
+                    raise DataError(f"{path}: not a validation result (missing {missing})")
+                kw = {k: z[k] for k in names if k != "summary"}
+                return cls(**kw, summary=json.loads(str(z["summary"])))
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise DataError(f"{path}: cannot read a validation result: {exc}") from exc
 
 
 def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0,
@@ -444,10 +461,16 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
         initial_offset: Initial ``θ_a - θ_r(0)`` [rad].
         measure_tiny_bodies: Also run Pinocchio with MuJoCo's tiny bodies added and report
             the difference they make.
+
+    Raises:
+        SimulationError: for a bad duration or rate, or when either run diverges.
+        DependencyError: without MuJoCo.
     """
     st = settings or MujocoSettings()
-    h = 1.0 / rate
-    n = round(duration * rate)
+    cfg = SimulationConfig(duration=duration, rate=rate, controller_rate=rate,
+                           hold_forearm=True, progress=False)  # checks duration and rate
+    h = 1.0 / cfg.rate
+    n = cfg.n_steps
     ref = augmentation_reference
     r0, rd0, _ = ref(0.0)
     q0, v0 = initial_state(tm, r0 + np.asarray(initial_offset), rd0, hold_forearm=True)
@@ -456,8 +479,6 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
     t_pre = time.perf_counter()
     u_a.prepare(duration)
     t_pre = time.perf_counter() - t_pre
-    cfg = SimulationConfig(duration=duration, rate=rate, controller_rate=rate,
-                           hold_forearm=True, progress=False)
     t0 = time.perf_counter()
     log = Simulator(tm, cfg).run(q0, v0, u_a=u_a)
     t_pin = time.perf_counter() - t0
@@ -525,14 +546,16 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
 
     (c) shows the norm of the difference of the two engines' ``θ_e`` (the paper's "norm of
     tracking error ||θ_e||" compares the engines too); (a)-(b) show the reference dashed.
+    Written atomically.
+
+    Raises:
+        DependencyError: without matplotlib (``pip install 'tawex-pin[plot]'``).
+        OutputError: if the file cannot be written.
     """
-    import matplotlib
+    from .plots import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()  # matplotlib, or DependencyError with the install command
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
     for i, lab in enumerate(("(a) θ_a,1 (RUD)", "(b) θ_a,2 (FE)")):
         ax[i].plot(res.t, np.degrees(res.reference[:, i]), "k--", lw=1, label="reference")
@@ -553,8 +576,11 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
     s = res.summary
     fig.suptitle(f"Pinocchio vs MuJoCo: max |Δθ_a| = {s['max_theta_a_deviation_rad']:.2e} rad")
     fig.tight_layout()
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
+    try:
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
     return p
 
 
@@ -569,8 +595,7 @@ def validate(tm: TawexModel, out_dir: str | Path | None = None, duration: float 
     res = compare_tracking(tm, duration, rate, settings)
     summary = dict(res.summary)
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = ensure_dir(out_dir)
         files = {"npz": str(res.save_npz(out / "validate.npz")),
                  "png": str(plot_comparison(res, out / "validate.png"))}
         jp = out / "validate.json"

@@ -31,12 +31,12 @@ constants below, close to the real device and an adult hand.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from .params import BODY_NAMES, EXO_JOINT_AXES, Params
+from .rotations import rpy_from_matrix
 
 __all__ = [
     "BAR_SECTION",
@@ -108,14 +108,6 @@ def _v(a: Any) -> str:
     return " ".join(_f(x) for x in np.asarray(a, dtype=float))
 
 
-def _rpy(R: np.ndarray) -> np.ndarray:
-    """URDF roll-pitch-yaw of ``R = Rz(y) Ry(p) Rx(r)``."""
-    p = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    if abs(math.cos(p)) < 1e-12:
-        return np.array([0.0, p, math.atan2(-R[0, 1], R[1, 1])])
-    return np.array([math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])])
-
-
 def _frame_with_z(z: np.ndarray, x_hint: np.ndarray | None = None) -> np.ndarray:
     """Rotation whose z column is ``z`` and whose x column is ``x_hint`` made orthogonal."""
     z = z / np.linalg.norm(z)
@@ -132,7 +124,7 @@ def _frame_with_z(z: np.ndarray, x_hint: np.ndarray | None = None) -> np.ndarray
 def _item(name: str, shape: str, material: str, xyz: Any, R: np.ndarray | None = None,
           **dims: Any) -> dict[str, str]:
     out = {"name": name, "shape": shape, "xyz": _v(xyz),
-           "rpy": "0 0 0" if R is None else _v(_rpy(np.asarray(R, float))),
+           "rpy": "0 0 0" if R is None else _v(rpy_from_matrix(np.asarray(R, float))),
            "material": f"tawex_{material}", "rgba": _v(MATERIALS[material])}
     for k, val in dims.items():
         out[k] = _v(val) if k == "size" else _f(val)
@@ -170,7 +162,7 @@ def _transform_items(items: list[dict[str, Any]], R: np.ndarray, p: np.ndarray
     for it in items:
         c = R @ np.asarray(it.pop("_c"), float) + p
         rot = R @ np.asarray(it.pop("_R"), float)
-        it["xyz"], it["rpy"] = _v(c), _v(_rpy(rot))
+        it["xyz"], it["rpy"] = _v(c), _v(rpy_from_matrix(rot))
         out.append(it)
     return out
 

@@ -41,7 +41,8 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import ClosureError, DependencyError, TawexError
+from .exceptions import ClosureError, DataError, DependencyError, ParameterError
+from .fileio import atomic_path
 from .kinematics import closure_residual, solve_closure
 from .model import TawexModel, build_model
 from .params import Params
@@ -60,6 +61,7 @@ __all__ = [
     "camera_framing",
     "empty_scene_html",
     "load_log",
+    "outside_range",
     "pose_theta_a",
     "poses_html",
     "scene_bounds",
@@ -146,10 +148,11 @@ def pose_theta_a(name: str) -> np.ndarray:
     """``θ_a`` = [RUD, FE] [rad] of a named pose.
 
     Raises:
-        TawexError: for an unknown name (the message lists the names).
+        ParameterError: for an unknown name (the message lists the names).
     """
     if name not in POSES:
-        raise TawexError(f"unknown pose {name!r} (use one of {', '.join(POSES)} or rud/fe)")
+        raise ParameterError("pose", f"unknown pose {name!r} (use one of {', '.join(POSES)} "
+                                     "or rud/fe)")
     return np.radians(POSES[name])
 
 
@@ -161,15 +164,18 @@ def solve_pose(model: TawexModel, pose: str | Sequence[float] = "default") -> Po
         pose: A name of :data:`POSES` or ``θ_a`` = [RUD, FE] in radians.
 
     Raises:
-        TawexError: unknown pose name.
+        ParameterError: unknown pose name, or not a finite ``[RUD, FE]``.
         ClosureError: the pose is out of reach (or singular) for these parameters.
     """
     if isinstance(pose, str):
         name, theta_a = pose, pose_theta_a(pose)
     else:
-        theta_a = np.asarray(pose, dtype=float).reshape(2)
+        try:
+            theta_a = np.asarray(pose, dtype=float).reshape(2)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError("pose", f"expected [RUD, FE] in rad, got {pose!r}") from exc
         if not np.all(np.isfinite(theta_a)):
-            raise TawexError(f"non-finite wrist pose {theta_a.tolist()}")
+            raise ParameterError("pose", f"non-finite wrist pose {theta_a.tolist()}")
         rud, fe = np.degrees(theta_a)
         name = f"rud={rud:g}deg,fe={fe:g}deg"
     sol = solve_closure(model.params, theta_a)
@@ -180,6 +186,23 @@ def solve_pose(model: TawexModel, pose: str | Sequence[float] = "default") -> Po
                            theta_a=theta_a, residual=res, reason="not_converged")
     q = model.q_from(theta_a, sol.theta_e)
     return Pose(name=name, theta_a=theta_a, theta_e=np.asarray(sol.theta_e), residual=res, q=q)
+
+
+def outside_range(model: TawexModel, theta_a: Sequence[float]) -> str | None:
+    """Why ``θ_a`` = [RUD, FE] [rad] lies outside the wrist's range of motion, or ``None``.
+
+    The range is ``params.wrist.rud_range`` / ``fe_range`` (the examined workspace, RUD -45 to
+    30 degrees, FE -85 to 85 by default). A closed pose outside it can still be drawn, but no
+    wrist goes there.
+    """
+    w = model.params.wrist
+    out = []
+    for name, value, (lo, hi) in (("RUD", theta_a[0], w.rud_range), ("FE", theta_a[1],
+                                                                     w.fe_range)):
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            out.append(f"{name} {math.degrees(value):g} deg outside [{math.degrees(lo):g}, "
+                       f"{math.degrees(hi):g}] deg")
+    return "; ".join(out) or None
 
 
 # --------------------------------------------------------------------------------------------
@@ -462,10 +485,8 @@ def _model(params: Params | TawexModel | None) -> TawexModel:
 
 def _write(path: str | Path, html: str) -> Path:
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_suffix(p.suffix + ".tmp")
-    tmp.write_text(html)
-    tmp.replace(p)
+    with atomic_path(p) as tmp:
+        tmp.write_text(html)
     return p
 
 
@@ -551,51 +572,98 @@ def empty_scene_html(path: str | Path) -> Path:
 # --------------------------------------------------------------------------------------------
 
 
+#: Largest closure error [m and rad] of a replayed configuration (E1 on A1, E2 on A2); the
+#: simulator stops a run at 1e-4.
+LOG_CLOSURE_TOL = 1e-3
+
+
 def load_log(path: str | Path, model: TawexModel) -> tuple[np.ndarray, np.ndarray]:
     """Read ``(t, q)`` from a simulation log (NPZ).
 
     Accepted keys: ``t`` (N) [s] and either ``q`` (N x nq Pinocchio configurations) or
     ``theta_a`` (N x 2) with ``theta_e`` (N x 6) (both bases then at the identity).
+    Every configuration must be closed for the model's parameters (E1 on A1 and E2 on A2
+    within :data:`LOG_CLOSURE_TOL`): a log of another preset, or one that is not a
+    configuration log at all, is refused rather than drawn as a broken assembly.
 
     Raises:
-        TawexError: missing file or keys, wrong shapes, non-finite values.
+        DataError: missing file or keys, non-numeric arrays, wrong shapes, non-finite values,
+            zero quaternions, decreasing time, or configurations that are not closed.
     """
     p = Path(path)
     if not p.is_file():
-        raise TawexError(f"simulation log {p} not found")
+        raise DataError(f"simulation log {p} not found")
     try:
         with np.load(p, allow_pickle=False) as z:
             data = {k: np.asarray(z[k]) for k in z.files}
     except Exception as exc:
-        raise TawexError(f"{p}: not a readable NPZ file ({exc})") from exc
+        raise DataError(f"{p}: not a readable NPZ file ({exc})") from exc
     if "t" not in data:
-        raise TawexError(f"{p}: no 't' array (keys: {sorted(data)}); a simulation log needs "
-                         "'t' and 'q' (or 'theta_a' and 'theta_e')")
-    t = np.asarray(data["t"], float).reshape(-1)
+        raise DataError(f"{p}: no 't' array (keys: {sorted(data)}); a simulation log needs "
+                        "'t' and 'q' (or 'theta_a' and 'theta_e')")
+
+    def numeric(key: str) -> np.ndarray:
+        try:
+            return np.asarray(data[key], dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise DataError(f"{p}: '{key}' is not numeric ({data[key].dtype})") from exc
+
+    t = numeric("t").reshape(-1)
     nq = model.model.nq
     if "q" in data:
-        q = np.asarray(data["q"], float)
+        q = numeric("q")
         if q.ndim != 2 or q.shape[1] != nq:
-            raise TawexError(f"{p}: 'q' has shape {q.shape}, expected (N, {nq})")
+            raise DataError(f"{p}: 'q' has shape {q.shape}, expected (N, {nq})")
     elif "theta_a" in data and "theta_e" in data:
-        ta = np.asarray(data["theta_a"], float)
-        te = np.asarray(data["theta_e"], float)
+        ta = numeric("theta_a")
+        te = numeric("theta_e")
         if ta.ndim != 2 or ta.shape[1] != 2 or te.shape != (ta.shape[0], 6):
-            raise TawexError(f"{p}: 'theta_a' {ta.shape} / 'theta_e' {te.shape} must be "
-                             "(N, 2) / (N, 6)")
-        q = np.stack([model.q_from(a, e) for a, e in zip(ta, te, strict=True)])
+            raise DataError(f"{p}: 'theta_a' {ta.shape} / 'theta_e' {te.shape} must be "
+                            "(N, 2) / (N, 6)")
+        q = np.stack([model.q_from(a, e) for a, e in zip(ta, te, strict=True)]) if len(ta) \
+            else np.zeros((0, nq))
     else:
-        raise TawexError(f"{p}: no 'q' array (keys: {sorted(data)}); a simulation log needs "
-                         "'t' and 'q' (or 'theta_a' and 'theta_e')")
+        raise DataError(f"{p}: no 'q' array (keys: {sorted(data)}); a simulation log needs "
+                        "'t' and 'q' (or 'theta_a' and 'theta_e')")
     if q.shape[0] != t.shape[0]:
-        raise TawexError(f"{p}: 't' has {t.shape[0]} samples but 'q' has {q.shape[0]}")
+        raise DataError(f"{p}: 't' has {t.shape[0]} samples but 'q' has {q.shape[0]}")
     if t.shape[0] < 1:
-        raise TawexError(f"{p}: the log is empty")
+        raise DataError(f"{p}: the log is empty")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
-        raise TawexError(f"{p}: the log has non-finite values")
+        raise DataError(f"{p}: the log has non-finite values")
     if np.any(np.diff(t) < 0):
-        raise TawexError(f"{p}: 't' is not increasing")
+        raise DataError(f"{p}: 't' is not increasing")
+    for sl in (model.q_forearm, model.q_exo_base):
+        norms = np.linalg.norm(q[:, sl.start + 3:sl.start + 7], axis=1)
+        k = int(np.argmin(norms))
+        if norms[k] < 0.5:
+            raise DataError(f"{p}: sample {k}: a base quaternion has norm {norms[k]:.3g} "
+                            "(not a rotation)")
+    k, err = _worst_closure(model, q)
+    if err > LOG_CLOSURE_TOL:
+        raise DataError(f"{p}: sample {k} (t = {t[k]:.6g} s) is not a closed configuration of "
+                        f"these parameters (closure error {err:.3g} m/rad > "
+                        f"{LOG_CLOSURE_TOL:g}); a log of another preset, or not a "
+                        "configuration log?")
     return t, q
+
+
+def _worst_closure(model: TawexModel, q: np.ndarray) -> tuple[int, float]:
+    """Sample index and value of the largest fixture error (E1-A1, E2-A2) of ``q`` (N x nq)."""
+    import pinocchio as pin
+
+    data = model.model.createData()
+    ids = model.frame_ids
+    worst, k_worst = -1.0, 0
+    for k, qk in enumerate(q):
+        pin.framesForwardKinematics(model.model, data, _normalised(model, qk))
+        for a, b in (("E1", "A1"), ("E2", "A2")):
+            M = data.oMf[ids[a]].actInv(data.oMf[ids[b]])
+            err = max(float(np.linalg.norm(M.translation)),
+                      float(np.linalg.norm(pin.log3(M.rotation))))
+            if err > worst:
+                worst, k_worst = err, k
+    return k_worst, worst
 
 
 def _normalised(model: TawexModel, q: np.ndarray) -> np.ndarray:

@@ -17,12 +17,15 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .exceptions import DataError, ParameterError
+from .fileio import atomic_path
 from .kinematics import solve_closure, solve_closure_grid
 from .params import Params
 
@@ -186,19 +189,36 @@ class WorkspaceMap:
         }
 
     def save_npz(self, path: str | Path) -> Path:
-        """Save all arrays (and the label/seconds) to an ``.npz`` file."""
+        """Save all arrays (and the label/seconds) to an ``.npz`` file, atomically.
+
+        The file is written at ``path`` exactly (no ``.npz`` appended).
+
+        Raises:
+            OutputError: if the file cannot be written.
+        """
         p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, Any] = {f.name: np.asarray(getattr(self, f.name))
                                   for f in dataclasses.fields(self)}
-        np.savez_compressed(p, **arrays)
+        with atomic_path(p) as tmp, tmp.open("wb") as fh:
+            np.savez_compressed(fh, **arrays)
         return p
 
     @classmethod
     def load_npz(cls, path: str | Path) -> WorkspaceMap:
-        """Load a map saved by :meth:`save_npz`."""
-        with np.load(path) as z:
-            kw: dict[str, Any] = {k: z[k] for k in z.files}
+        """Load a map saved by :meth:`save_npz`.
+
+        Raises:
+            DataError: if the file cannot be read or misses arrays of a map.
+        """
+        names = [f.name for f in dataclasses.fields(cls)]
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                missing = [k for k in names if k not in z.files]
+                if missing:
+                    raise DataError(f"{path}: not a workspace map (missing {missing})")
+                kw: dict[str, Any] = {k: z[k] for k in names}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise DataError(f"{path}: cannot read a workspace map: {exc}") from exc
         kw["seconds"] = float(kw["seconds"])
         kw["label"] = str(kw["label"])
         return cls(**kw)
@@ -220,12 +240,17 @@ def workspace_map(params: Params, step_deg: float = 1.0,
         fe_range_deg: FE range [deg] (inclusive).
 
     Raises:
+        ParameterError: for a step that is not a positive number, or a range that is not
+            ``(lower, upper)`` with finite ``lower <= upper``.
         ClosureError: if the neutral pose itself cannot be closed.
     """
     if not (step_deg > 0 and math.isfinite(step_deg)):
-        from .exceptions import ParameterError
-
         raise ParameterError("step", f"grid step must be > 0 deg, got {step_deg}")
+    for name, rng in (("rud_range_deg", rud_range_deg), ("fe_range_deg", fe_range_deg)):
+        lo, hi = (float(x) for x in rng)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise ParameterError(name, f"expected finite (lower, upper) with lower <= upper "
+                                       f"[deg], got {tuple(rng)}")
     t0 = time.perf_counter()
     rud = np.radians(_grid(*rud_range_deg, step_deg))
     fe = np.radians(_grid(*fe_range_deg, step_deg))

@@ -83,3 +83,76 @@ def test_help_documents_units():
     sub = subprocess.run([sys.executable, "-m", "tawex_pin", "jacobian", "--help"],
                          capture_output=True, text=True, check=True).stdout
     assert "[deg]" in sub and "SI units" in sub
+
+
+def test_file_system_errors_are_one_line(capsys, tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    code, out, err = run(capsys, "urdf", "-o", str(f))
+    assert code == 2 and out == "" and err.count("\n") == 1 and "a_file" in err
+    assert f.read_text() == "x"
+
+
+def test_multi_line_messages_are_one_line(capsys, tmp_path):
+    p = tmp_path / "broken.yaml"
+    p.write_text(":\n - : [\n")
+    code, _, err = run(capsys, "jacobian", "--rud", "0", "--fe", "0", "--preset", str(p))
+    assert code == 2 and err.count("\n") == 1 and "not valid YAML" in err
+
+
+def test_workspace_step_must_be_positive(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["workspace", "--step", "0"])
+    assert info.value.code == 2 and "must be positive" in capsys.readouterr().err
+
+
+def test_workspace_fig5_too_coarse_writes_nothing(capsys, tmp_path):
+    """Checked before the first file: no stray fig5_*.npz beside a failed figure."""
+    out = tmp_path / "f5"
+    code, _, err = run(capsys, "workspace", "--fig5", "--step", "200", "--png",
+                       str(out / "fig.png"))
+    assert code == 2 and "too coarse" in err and err.count("\n") == 1
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_workspace_fig5_png_path_in_json(capsys, tmp_path):
+    """fig5.json names the PNG where it really is (no move after writing)."""
+    png = tmp_path / "my_fig.png"
+    code, _, _ = run(capsys, "workspace", "--fig5", "--step", "10", "--png", str(png))
+    assert code == 0 and png.is_file() and not (tmp_path / "fig5.png").exists()
+    doc = json.loads((tmp_path / "fig5.json").read_text())
+    assert doc["png"] == str(png)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fig5.json", "fig5_a.npz", "fig5_b.npz", "fig5_c.npz", "fig5_d.npz", "my_fig.png"]
+
+
+def test_reproduce_passes_the_parameters_and_says_which_steps_cannot(capsys, tmp_path,
+                                                                     monkeypatch):
+    """Steps whose reproduce() takes ``params`` get the --set parameters; the others are
+    recorded (and announced) as running on the paper preset."""
+    import types
+
+    from tawex_pin import cli
+
+    seen: dict[str, object] = {}
+
+    def with_params(out_dir, quick, params=None):
+        seen["with"] = params.name
+        return {}
+
+    def without(out_dir, quick):
+        seen["without"] = True
+        return {}
+
+    mods = [types.SimpleNamespace(__name__="tawex_pin.cli_a", reproduce=with_params),
+            types.SimpleNamespace(__name__="tawex_pin.cli_b", reproduce=without)]
+    monkeypatch.setattr(cli, "_extensions", lambda: mods)
+    monkeypatch.setattr(cli, "fig5_reproduce", lambda *a, **k: {})
+    code, _, err = run(capsys, "reproduce", "--out", str(tmp_path), "--quick",
+                       "--set", "exo.d_y5=0.02")
+    assert code == 0 and seen == {"with": "paper+exo.d_y5=0.02", "without": True}
+    assert "b run on the paper preset" in err
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["steps"]["a"]["preset"] == "paper+exo.d_y5=0.02"
+    assert doc["steps"]["b"]["preset"] == "paper"
+    assert doc["steps"]["urdf"]["preset"] == "paper+exo.d_y5=0.02"

@@ -11,6 +11,7 @@ from tawex_pin import dynamics as dy
 from tawex_pin.exceptions import DynamicsError
 from tawex_pin.kinematics import exo_jacobian, solve_closure, solve_closure_grid
 from tawex_pin.model import TawexModel
+from tawex_pin.rotations import quat_conjugate, quat_multiply
 from tawex_pin.wrist import wrist_jacobian
 
 TOL = 1e-8
@@ -248,3 +249,95 @@ def test_bad_arguments(paper_model: TawexModel, coupled_model: TawexModel) -> No
         dy.generalized_forces(paper_model, u_a=np.zeros(3))
     with pytest.raises(DynamicsError, match="Baumgarte"):
         dy.constraint_terms(paper_model, q, baumgarte=-1.0)
+
+
+def test_non_finite_or_misshaped_states_raise(paper_model: TawexModel,
+                                              rng: np.random.Generator) -> None:
+    """No silent NaN: every public function checks its state (and inputs, results)."""
+    tm = paper_model
+    q, v = random_closed_state(tm, rng, True)
+    q_nan = q.copy()
+    q_nan[tm.q_exo.start] = np.nan
+    calls = {
+        "coupled_dynamics": lambda qq, vv: dy.coupled_dynamics(tm, qq, vv),
+        "constraint_terms": lambda qq, vv: dy.constraint_terms(tm, qq, vv),
+        "subsystem_dynamics": lambda qq, vv: dy.subsystem_dynamics(tm, qq, vv),
+        "energy": lambda qq, vv: dy.energy(tm, qq, vv),
+        "project_velocity": lambda qq, vv: dy.project_velocity(tm, qq, vv),
+        "wrist_error_system": lambda qq, vv: dy.wrist_error_system(tm, qq, vv),
+    }
+    for f in calls.values():
+        for qq, vv, what in ((q_nan, v, "q"), (q, v * np.nan, "v"), (q[:5], v, "q")):
+            with pytest.raises(DynamicsError, match=rf"{what} must be"):
+                f(qq, vv)
+    with pytest.raises(DynamicsError, match="qdd_a"):
+        dy.inverse_dynamics(tm, q, v, np.full(8, np.nan), hold_forearm=True)
+    with pytest.raises(DynamicsError, match="qdd_a"):
+        dy.inverse_dynamics(tm, q, v, np.zeros(3), hold_forearm=True)
+    with pytest.raises(DynamicsError, match="qdd_a"):
+        dy.inverse_dynamics(tm, q, v, np.zeros(2), hold_forearm=False)
+    # 2 entries (θ̈_a) and 8 entries give the same input with the forearm held
+    u2 = dy.inverse_dynamics(tm, q, v, np.array([0.3, -0.2]), hold_forearm=True)
+    u8 = dy.inverse_dynamics(tm, q, v, np.r_[0.3, -0.2, np.ones(6)], hold_forearm=True)
+    assert np.array_equal(u2, u8)
+    ref = dy.MuscleReference(theta=np.array([np.nan, 0.0]), theta_dot=np.zeros(2),
+                             theta_ddot=np.zeros(2))
+    with pytest.raises(DynamicsError, match=r"ref\.theta"):
+        dy.muscle_input(tm, q, v, ref, hold_forearm=True)
+
+
+def test_output_jacobian_and_rate_against_finite_differences(rng: np.random.Generator
+                                                             ) -> None:
+    """Eq. 17-19: ẏ = J_h q̇ and ÿ = J̇_h q̇ on a constant-body-velocity motion
+    ``M(t) = M0 exp6(t ν)`` (so δ̈_a = 0 and θ̈_a = 0), by central differences."""
+    M0 = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+    nu = rng.normal(size=6)
+    thd = rng.normal(size=2)
+    quat_r = pin.Quaternion(pin.exp3(rng.normal(size=3) * 0.3)).coeffs().copy()
+
+    def y(t: float) -> np.ndarray:
+        M = M0 * pin.exp6(pin.Motion(t * nu))
+        quat = pin.Quaternion(M.rotation).coeffs()
+        e = quat_multiply(quat, quat_conjugate(quat_r))
+        if e[3] < 0:  # the same hemisphere as at t = 0
+            e = -e
+        return np.r_[t * thd, M.translation, e[:3]]
+
+    quat0 = pin.Quaternion(M0.rotation).coeffs()
+    if quat_multiply(quat0, quat_conjugate(quat_r))[3] < 0:
+        quat0 = -quat0
+    qd_a = np.r_[thd, nu]
+    J_h = dy.output_jacobian(M0.rotation, quat0, quat_r)
+    h = 1e-4
+    yd_fd = (y(h) - y(-h)) / (2 * h)
+    ydd_fd = (y(h) - 2 * y(0.0) + y(-h)) / h**2
+    np.testing.assert_allclose(J_h @ qd_a, yd_fd, atol=1e-7)
+    np.testing.assert_allclose(dy.output_jacobian_rate(M0.rotation, quat0, quat_r, qd_a),
+                               ydd_fd, atol=1e-5)
+
+
+def test_muscle_input_linearises_every_output(coupled_model: TawexModel,
+                                              rng: np.random.Generator) -> None:
+    """Eq. 21-23 (floating forearm, u_e = w = 0, H_0 = 0): the outputs follow
+    ÿ_a = r̈_h + Ψ_a on all eight rows, the forearm's included."""
+    tm = coupled_model
+    q, v = random_closed_state(tm, rng, False)
+    ref = dy.MuscleReference(theta=np.array([0.1, -0.2]), theta_dot=np.array([0.3, 0.1]),
+                             theta_ddot=np.array([-1.0, 2.0]),
+                             rho=q[tm.q_forearm][:3] + 0.01,
+                             quat=pin.Quaternion(pin.exp3(rng.normal(size=3) * 0.2))
+                             .coeffs().copy())
+    u_a = dy.muscle_input(tm, q, v, ref)
+    cd = dy.coupled_dynamics(tm, q, v, u_a=u_a)
+    base = pin.XYZQUATToSE3(q[tm.q_forearm])
+    quat = q[tm.q_forearm][3:]
+    qd_a = dy.reduced_velocity(tm, v)[dy.A_ORDER]
+    J_h = dy.output_jacobian(base.rotation, quat, ref.quat)
+    ydd = J_h @ cd.qdd_a + dy.output_jacobian_rate(base.rotation, quat, ref.quat, qd_a)
+    theta = np.linalg.pinv(tm.S) @ q[tm.q_wrist]
+    e = quat_multiply(quat, quat_conjugate(ref.quat))
+    eps_p = np.r_[theta - ref.theta, base.translation - ref.rho, e[:3]]
+    eps_d = J_h @ qd_a - np.r_[ref.theta_dot, np.zeros(6)]
+    K, B = tm.params.dynamics.human_stiffness, tm.params.dynamics.human_damping
+    target = np.r_[ref.theta_ddot, np.zeros(6)] - K * eps_p - B * eps_d
+    assert np.max(np.abs(ydd - target)) < 1e-8

@@ -128,13 +128,12 @@ def test_singular_closure_is_reported(paper_params):
     assert info.value.reason == "singular"
     # a wrist whose neutral pose is exactly that exo pose: the closure is singular
     R, p = exo_fk(paper_params.exo, theta_e)
-    from tawex_pin.rotations import matrix_from_euler_zyx  # noqa: F401  (doc: frames)
-
     wrist = paper_params.with_overrides({"wrist.d_S1": p.tolist(), "wrist.R_S1": R.tolist(),
                                          "wrist.d_S2": [0, 0, 0], "wrist.d_S3": [0, 0, 0]})
     with pytest.raises(ClosureError) as info:
         solve_closure(wrist, np.zeros(2), theta_e0=theta_e)
     assert info.value.reason == "singular"
+    assert "theta_a = [0.0, 0.0] deg" in str(info.value)
 
 
 def test_grid_marks_unreachable_points_instead_of_failing(paper_params):
@@ -150,3 +149,34 @@ def test_grid_marks_unreachable_points_instead_of_failing(paper_params):
 def test_bad_theta_a_rejected(paper_params):
     with pytest.raises(ClosureError, match="finite"):
         solve_closure(paper_params, np.array([math.nan, 0.0]))
+
+
+def test_bad_grid_and_guess_rejected(paper_params):
+    from tawex_pin.exceptions import ParameterError
+
+    ok = np.radians([-10.0, 0.0, 10.0])
+    for bad in (np.array([]), np.radians([10.0, 0.0, -10.0]), np.array([0.0, np.nan]),
+                np.zeros((2, 2))):
+        with pytest.raises(ParameterError, match="strictly increasing"):
+            solve_closure_grid(paper_params, bad, ok)
+        with pytest.raises(ParameterError, match="strictly increasing"):
+            solve_closure_grid(paper_params, ok, bad)
+    with pytest.raises(ClosureError, match="theta_e0"):
+        solve_closure(paper_params, np.zeros(2), theta_e0=np.zeros(3))
+
+
+def test_non_finite_wrist_jacobian_raises(paper_params):
+    """An estimated J_w with NaN (e.g. a failed identification) must not give NaN J_eps_u."""
+    from tawex_pin.kinematics import InputJacobianSolver
+
+    sol = solve_closure(paper_params, np.radians([5.0, 10.0]))
+    J_w = sol.J_w.copy()
+    J_w[3, 1] = np.nan
+    for call in (lambda: input_jacobian(paper_params.exo, sol.theta_e, J_w),
+                 lambda: InputJacobianSolver()(sol.J_e, J_w),
+                 lambda: input_jacobian(paper_params.exo, sol.theta_e[None], J_w[None])):
+        with pytest.raises(ClosureError, match="not finite"):
+            call()
+    # and the fast single-pose path still equals the batched one on good input
+    np.testing.assert_allclose(InputJacobianSolver()(sol.J_e, sol.J_w), sol.J_eps_u,
+                               atol=1e-14)

@@ -85,3 +85,47 @@ def test_closure_side_file_round_trip(tmp_path, paper_params):
     spec["couplings"][0]["matrix"] = [[1, 0], [0, 0], [0, 0], [0, 0]]
     with pytest.raises(ModelError, match="rank 2"):
         build_model(paper_params, closures=spec)
+
+
+def test_closure_file_errors_are_model_errors(tmp_path, paper_params):
+    from tawex_pin import urdf
+
+    bad = tmp_path / "broken.yaml"
+    bad.write_text("format: tawex-closures/1\nclosures: [\n")
+    with pytest.raises(ModelError, match="cannot read"):
+        load_closure_file(bad)
+    urdf.write(paper_params, tmp_path)
+    good = load_closure_file(tmp_path / "tawex_assembly.closures.yaml")
+    import copy
+
+    spec = copy.deepcopy(good)
+    del spec["closures"][1]["frame2"]
+    with pytest.raises(ModelError, match=r"closures\[1\] misses \['frame2'\]"):
+        build_model(paper_params, closures=spec)
+    spec = copy.deepcopy(good)
+    spec["couplings"] = []
+    with pytest.raises(ModelError, match="exactly one coupling named 'wrist'"):
+        build_model(paper_params, closures=spec)
+
+
+def test_closure_file_must_match_the_parameters(tmp_path, paper_params):
+    """A side file of another c_a or damping would silently disagree with the kinematics,
+    the solver choice and the damping, which all read the parameters."""
+    import copy
+
+    from tawex_pin import urdf
+
+    urdf.write(paper_params.with_overrides({"wrist.c_a": 0.5}), tmp_path)
+    spec = load_closure_file(tmp_path / "tawex_assembly.closures.yaml")
+    with pytest.raises(ModelError, match="does not match"):
+        build_model(paper_params, closures=spec)  # the file says c_a = 0.5, params 0
+    m = build_model(paper_params.with_overrides({"wrist.c_a": 0.5}), closures=spec)
+    np.testing.assert_allclose(m.S, [[0.5, 0], [0, 0.5], [0.5, 0], [0, 0.5]])
+    damped = copy.deepcopy(spec)
+    damped["couplings"][0]["coordinate_damping"] = [0.3, 0.3]
+    with pytest.raises(ModelError, match="coordinate_damping"):
+        build_model(m.params, closures=damped)
+    damped = copy.deepcopy(spec)
+    damped["base_damping"] = 1.0
+    with pytest.raises(ModelError, match="base_damping"):
+        build_model(m.params, closures=damped)

@@ -74,6 +74,15 @@ def test_arrays_are_read_only(paper_params):
         ({"exo.torque_limit": 0}, "exo.torque_limit"),
         ({"exo.nonsense": 1}, "exo.nonsense"),
         ({"wrist.fe_range": [1.0, -1.0]}, "wrist.fe_range"),
+        # YAML reads yes/on/true as booleans: never a silent 1.0
+        ({"wrist.c_a": "yes"}, "wrist.c_a"),
+        ({"dynamics.gravity": "true"}, "dynamics.gravity"),
+        ({"exo.d_1": "[true, 0, 0]"}, "exo.d_1"),
+        ({"wrist.rud_range": "[-0.5, on]"}, "wrist.rud_range"),
+        # malformed values get ParameterError too (not a bare ValueError)
+        ({"inertia.hand.inertia": "x"}, "inertia.hand.inertia"),
+        ({"exo.R_1": "{axis_angle_deg: x}"}, "exo.R_1"),
+        ({"exo.joint_upper": "x"}, "exo.joint_upper"),
     ],
 )
 def test_invalid_values_name_the_field(paper_params, overrides, field):
@@ -123,3 +132,30 @@ def test_dict_round_trip(paper_params):
                                           np.asarray(getattr(b, f.name)))
     for n, body in paper_params.inertia.bodies.items():
         np.testing.assert_array_equal(q.inertia[n].inertia, body.inertia)
+
+
+@pytest.mark.parametrize(("text", "field"), [
+    ("exo: 3\n", "exo"),
+    ("inertia: 3\n", "inertia"),
+    ("inertia:\n  hand: 3\n", "inertia.hand"),
+    ("inertia:\n  hand: {com: [0, 0, 0]}\n", "inertia.hand"),
+    ("inertia:\n  hand: {mass: 1, com_mm: [0, 0, 0], i_per_mass: [1, 2]}\n",
+     "inertia.hand.i_per_mass"),
+    ("bogus: 1\n", "bogus"),
+])
+def test_malformed_preset_file_names_the_field(tmp_path, text, field):
+    p = tmp_path / "bad.yaml"
+    p.write_text(text)
+    with pytest.raises(ParameterError) as info:
+        load_preset(p)
+    assert info.value.field == field
+
+
+def test_unreadable_preset_file(tmp_path):
+    p = tmp_path / "binary.yaml"
+    p.write_bytes(b"\xff\xfe\x00\x81")
+    with pytest.raises(PresetError, match=r"binary\.yaml"):
+        load_preset(p)
+    p.write_text(":\n - : [\n")
+    with pytest.raises(PresetError, match="not valid YAML"):
+        load_preset(p)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
 from dynamics_fixtures import singular_model
 
 from tawex_pin.exceptions import SimulationError
-from tawex_pin.model import TawexModel
+from tawex_pin.model import TawexModel, build_model
 from tawex_pin.scenarios.dynamics_runs import PASSIVE_START, hanging_pose
 from tawex_pin.simulate import (
     Measurement,
@@ -147,6 +149,39 @@ def test_log_save_load_and_plot(paper_model: TawexModel, tmp_path) -> None:
     assert len(c.read_text().splitlines()) == log.t.size + 1
     png = log.plot(tmp_path / "run.png")
     assert png.stat().st_size > 10_000
+    # the path is used as given (numpy alone would append .npz) and only it is written
+    assert log.save_npz(tmp_path / "plain") == tmp_path / "plain"
+    assert SimulationLog.load_npz(tmp_path / "plain").t.size == log.t.size
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plain", "run.csv", "run.npz",
+                                                           "run.png"]
+
+
+def test_log_files_are_atomic(paper_model: TawexModel, tmp_path, monkeypatch) -> None:
+    """A writer failing half-way leaves the previous file and no temporary behind."""
+    from tawex_pin.exceptions import DataError, OutputError
+
+    log = _passive(paper_model, 0.02, 1000.0)
+    p = log.save_npz(tmp_path / "run.npz")
+    before = p.read_bytes()
+
+    def broken(fh, **arrays):
+        fh.write(b"PK half a zip")
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(np, "savez_compressed", broken)
+    with pytest.raises(RuntimeError, match="disk full"):
+        log.save_npz(p)
+    monkeypatch.undo()
+    assert p.read_bytes() == before
+    assert [x.name for x in tmp_path.iterdir()] == ["run.npz"]
+    blocker = tmp_path / "blocker"
+    blocker.write_text("")
+    for write in (log.save_npz, log.save_csv, log.plot):
+        with pytest.raises(OutputError, match="blocker"):
+            write(blocker / "x")
+    (tmp_path / "junk.npz").write_bytes(b"garbage")
+    with pytest.raises(DataError, match="simulation log"):
+        SimulationLog.load_npz(tmp_path / "junk.npz")
 
 
 def test_non_closing_initial_state(paper_model: TawexModel) -> None:
@@ -200,6 +235,52 @@ def test_bad_configs() -> None:
         SimulationConfig(integrator="euler")
     with pytest.raises(SimulationError, match="positive"):
         SimulationConfig(duration=float("nan"))
+    # a run shorter than one step would "succeed" with zero steps
+    with pytest.raises(SimulationError, match="shorter than one step"):
+        SimulationConfig(duration=1e-9, rate=1000.0)
+    # NaN tolerances would switch their checks off (every comparison with NaN is False)
+    for name in ("initial_tolerance", "max_residual", "max_speed"):
+        for bad in (float("nan"), -1.0, 0.0, "1e-8", True):
+            with pytest.raises(SimulationError, match=name):
+                SimulationConfig(**{name: bad})
+    for bad in (float("nan"), -0.1, 1.0):
+        with pytest.raises(SimulationError, match="singular_rcond"):
+            SimulationConfig(singular_rcond=bad)
+    for bad in (0, 1.5, True, "2"):
+        with pytest.raises(SimulationError, match="log_every"):
+            SimulationConfig(log_every=bad)
+    with pytest.raises(SimulationError, match="duration"):
+        SimulationConfig(duration="x")
+
+
+def test_energy_drift_only_for_conservative_runs(paper_model: TawexModel) -> None:
+    """The drift is a conservation check: reported for the undamped, input-free run only;
+    damped or driven runs report the net energy change instead."""
+    base = hanging_pose()
+    q0, v0 = initial_state(paper_model, *PASSIVE_START, base=base)
+    cfg = SimulationConfig(duration=0.05, rate=1000.0, damping=False, hold_pose=base,
+                           progress=False)
+    s = simulate(paper_model, q0, v0, cfg).summary()
+    assert s["conservative"] is True and s["energy_drift_relative"] < 1e-6
+    assert "energy_change_J" not in s
+    runs = {
+        "damped": simulate(paper_model, q0, v0, dataclasses.replace(cfg, damping=True)),
+        "driven": simulate(paper_model, q0, v0, cfg, u_a=lambda t, m: np.array([0.05, 0.0])),
+        "zero controller": simulate(paper_model, q0, v0, cfg,
+                                    controller=lambda t, m: np.zeros(2)),
+    }
+    for name, log in runs.items():
+        s = log.summary()
+        assert s["conservative"] is False, name
+        assert "energy_drift_relative" not in s and "energy_drift_J" not in s, name
+        assert s["energy_change_J"] == pytest.approx(log.energy[-1] - log.energy[0]), name
+    assert runs["damped"].summary()["energy_change_J"] < 0.0
+    assert runs["driven"].meta["inputs"] == ["u_a"]
+    # a parameter set without damping is conservative even with damping=True
+    undamped = build_model(paper_model.params.with_overrides(
+        {"dynamics.damping_wrist": 0, "dynamics.damping_exo": 0, "dynamics.damping_base": 0}))
+    s = simulate(undamped, q0, v0, dataclasses.replace(cfg, damping=True)).summary()
+    assert s["conservative"] is True and s["energy_drift_relative"] < 1e-6
 
 
 def test_tracking_input_follows_reference(paper_model: TawexModel) -> None:
@@ -223,3 +304,16 @@ def test_hold_pose_is_respected(paper_model: TawexModel) -> None:
     log = _passive(paper_model, 0.2, 1000.0)
     M0 = pin.XYZQUATToSE3(log.q[-1][paper_model.q_forearm])
     assert np.allclose(M0.homogeneous, hanging_pose().homogeneous, atol=1e-9)
+
+
+def test_plot_without_matplotlib_gives_install_hint(paper_model: TawexModel, tmp_path,
+                                                    monkeypatch) -> None:
+    import sys
+
+    from tawex_pin.exceptions import DependencyError
+
+    log = _passive(paper_model, 0.01, 1000.0)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    with pytest.raises(DependencyError, match=r"tawex-pin\[plot\]"):
+        log.plot(tmp_path / "x.png")
+    assert not (tmp_path / "x.png").exists()

@@ -141,3 +141,41 @@ def test_hypothesis_round_trip(c_a, d5, d6, d7, ds1, ds3, r1, rs1, rs2, seed):
         "wrist.R_S2": {"rpy_deg": rs2}})
     rng = np.random.default_rng(seed)
     _fk_check(params, rng.uniform(-1.5, 1.5, 2), rng.uniform(-np.pi, np.pi, 6))
+
+
+def test_write_into_a_file_path_raises_output_error(tmp_path, paper_params):
+    from tawex_pin.exceptions import OutputError
+
+    f = tmp_path / "not_a_dir"
+    f.write_text("keep")
+    with pytest.raises(OutputError, match="not_a_dir"):
+        urdf.write(paper_params, f)
+    assert f.read_text() == "keep"
+    with pytest.raises(OutputError):
+        urdf.write(paper_params, f / "sub")
+
+
+def test_render_does_not_change_the_working_directory(tmp_path, monkeypatch, paper_params):
+    """xacro is given the absolute template path: no os.chdir (process-wide state)."""
+    import os
+
+    ref = urdf.render(paper_params, "assembly")
+    monkeypatch.chdir(tmp_path)
+
+    def no_chdir(_path):
+        raise AssertionError("render must not change the working directory")
+
+    monkeypatch.setattr(os, "chdir", no_chdir)
+    assert urdf.render(paper_params, "assembly") == ref
+    assert os.getcwd() == str(tmp_path)
+
+
+def test_validation_errors_are_urdf_errors(paper_params):
+    with pytest.raises(UrdfError, match="well-formed"):
+        urdf.validate_urdf("<robot", "exo")
+    with pytest.raises(UrdfError, match="unknown subsystem"):
+        urdf.validate_urdf(urdf.render(paper_params, "exo"), "arm")
+    text = urdf.render(paper_params, "exo")
+    bad = text.replace('<mass value="', '<mass value="x', 1)
+    with pytest.raises(UrdfError, match="malformed"):
+        urdf.validate_urdf(bad, "exo")

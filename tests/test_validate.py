@@ -86,3 +86,15 @@ def test_missing_mujoco_gives_install_hint(monkeypatch: pytest.MonkeyPatch) -> N
 def test_settings_description() -> None:
     d = MujocoSettings().as_dict(5e-4)
     assert d["solref"] == [1e-3, 1.0] and d["timestep"] == 5e-4 and d["solver"] == "NEWTON"
+
+
+def test_bad_arguments_and_files(paper_model: TawexModel, tmp_path) -> None:
+    """A bad rate is refused before MuJoCo is built; a bad file is a DataError."""
+    from tawex_pin.exceptions import DataError, SimulationError
+
+    for rate in (0.0, float("nan")):
+        with pytest.raises(SimulationError, match="rate"):
+            compare_tracking(paper_model, duration=0.1, rate=rate)
+    (tmp_path / "junk.npz").write_text("nope")
+    with pytest.raises(DataError, match="validation result"):
+        ValidationResult.load_npz(tmp_path / "junk.npz")

@@ -162,3 +162,16 @@ def test_no_link_passes_through_forearm_or_hand(preset):
              for k, cp in enumerate(gm.collisionPairs)]
         dmin = min(d)
         assert dmin[0] > 0.001, f"{preset} {name}: {dmin}"
+
+
+def test_rpy_of_the_visuals_reproduces_the_rotation():
+    """The URDF roll-pitch-yaw (one helper, tawex_pin.rotations.rpy_from_matrix) gives back R,
+    at gimbal lock too."""
+    from tawex_pin.rotations import exp3, matrix_from_euler_zyx, rpy_from_matrix
+
+    rng = np.random.default_rng(5)
+    mats = [exp3(rng.normal(size=3)) for _ in range(50)]
+    mats += [matrix_from_euler_zyx(np.array([0.3, s * np.pi / 2, -0.7])) for s in (1, -1)]
+    for R in mats:
+        r, p, y = rpy_from_matrix(R)
+        np.testing.assert_allclose(matrix_from_euler_zyx(np.array([r, p, y])), R, atol=1e-12)

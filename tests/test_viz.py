@@ -12,7 +12,7 @@ import umsgpack
 
 from tawex_pin import viz
 from tawex_pin.cli import main
-from tawex_pin.exceptions import ClosureError, TawexError
+from tawex_pin.exceptions import ClosureError, DataError, TawexError
 from tawex_pin.kinematics import closure_residual, solve_closure
 from tawex_pin.model import build_model
 from tawex_pin.wrist import wrist_transform
@@ -163,14 +163,56 @@ def test_load_log_accepts_theta_arrays(tmp_path, paper_model):
     ({"t": np.arange(3.0), "q": np.zeros((3, 7))}, r"expected \(N, 24\)"),
     ({"t": np.arange(4.0), "q": np.zeros((3, 24))}, "samples"),
     ({"t": np.array([0.0, 1.0, np.nan]), "q": np.zeros((3, 24))}, "non-finite"),
+    ({"t": np.array(["a", "b"]), "q": np.zeros((2, 24))}, "'t' is not numeric"),
+    ({"t": np.arange(3.0), "q": np.zeros((3, 24))}, "quaternion has norm 0"),
+    ({"t": np.arange(3.0), "theta_a": np.full((3, 2), 0.1), "theta_e": np.zeros((3, 6))},
+     r"sample 0 \(t = 0 s\) is not a closed configuration"),
 ])
 def test_load_log_errors(tmp_path, paper_model, arrays, match):
+    """Bad logs are DataErrors (a string array was a ValueError traceback; zero or unclosed
+    configurations used to be drawn as a broken assembly without a word)."""
     p = tmp_path / "bad.npz"
     np.savez(p, **arrays)
-    with pytest.raises(TawexError, match=match):
+    with pytest.raises(DataError, match=match):
         viz.load_log(p, paper_model)
-    with pytest.raises(TawexError, match="not found"):
+    with pytest.raises(DataError, match="not found"):
         viz.load_log(tmp_path / "missing.npz", paper_model)
+
+
+def test_log_of_another_preset_is_refused(tmp_path, paper_model):
+    path, *_ = _log(paper_model, tmp_path, n=4)
+    other = build_model(paper_model.params.with_overrides({"exo.d_y3": 0.13}))
+    with pytest.raises(DataError, match="not a closed configuration of these parameters"):
+        viz.load_log(path, other)
+    viz.load_log(path, paper_model)  # its own model: fine
+
+
+def test_view_notes_poses_beyond_the_range_of_motion(tmp_path, capsys):
+    out = tmp_path / "v.html"
+    assert main(["view", "--rud", "90", "--fe", "0", "--html", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "beyond the wrist's range of motion (RUD 90 deg outside [-45, 30] deg)" in err
+    assert main(["view", "--rud", "-20", "--fe", "40", "--html", str(out)]) == 0
+    assert "range of motion" not in capsys.readouterr().err
+    # a bad --size fails at once, before anything is drawn or written
+    code = main(["view", "--size", "10x10", "--html", str(tmp_path / "n.html"), "--png",
+                 str(tmp_path / "n.png")])
+    assert code == 2 and not (tmp_path / "n.html").exists()
+    assert "--size" in capsys.readouterr().err
+
+
+def test_failed_screenshot_leaves_the_previous_png(tmp_path):
+    """Chromium failing (here /bin/false) leaves no partial PNG and keeps an older one."""
+    from tawex_pin.browser import screenshot
+
+    page = tmp_path / "p.html"
+    page.write_text("<html></html>")
+    png = tmp_path / "shot.png"
+    png.write_bytes(b"old")
+    with pytest.raises(TawexError, match="Chromium failed"):
+        screenshot(page, png, exe="/bin/false")
+    assert png.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.html", "shot.png"]
 
 
 def test_view_command_writes_html(tmp_path, capsys, paper_model):

@@ -75,3 +75,35 @@ def test_map_save_load(tmp_path, paper_params):
 def test_bad_step(paper_params):
     with pytest.raises(ParameterError, match="step"):
         workspace_map(paper_params, step_deg=0.0)
+
+
+def test_bad_ranges(paper_params):
+    for rud in ((30.0, -45.0), (float("nan"), 30.0)):
+        with pytest.raises(ParameterError, match="rud_range_deg"):
+            workspace_map(paper_params, 5.0, rud_range_deg=rud)
+    with pytest.raises(ParameterError, match="fe_range_deg"):
+        workspace_map(paper_params, 5.0, fe_range_deg=(0.0, float("inf")))
+
+
+def test_save_npz_writes_the_given_path_and_load_checks(tmp_path, paper_params):
+    from tawex_pin.exceptions import DataError
+
+    m = workspace_map(paper_params, step_deg=25.0)
+    p = m.save_npz(tmp_path / "map")  # no suffix: numpy alone would write map.npz
+    assert p == tmp_path / "map" and p.is_file()
+    assert [x.name for x in tmp_path.iterdir()] == ["map"]
+    np.testing.assert_array_equal(WorkspaceMap.load_npz(p).gamma, m.gamma)
+    (tmp_path / "junk.npz").write_text("not a zip")
+    with pytest.raises(DataError, match=r"junk\.npz"):
+        WorkspaceMap.load_npz(tmp_path / "junk.npz")
+    np.savez(tmp_path / "other.npz", x=np.zeros(2))
+    with pytest.raises(DataError, match="missing"):
+        WorkspaceMap.load_npz(tmp_path / "other.npz")
+
+
+def test_fig5_findings_without_numbers_are_unknown(paper_params):
+    """A grid too coarse to put points in the envelope: findings None, not a crash."""
+    maps = fig5_maps(paper_params, step_deg=80.0)
+    findings = fig5_findings({k: m.summary() for k, m in maps.items()})
+    assert findings["b_satisfying_in_envelope"] is None
+    assert findings["a_poor_region_reaches_into_envelope"] is None

@@ -189,12 +189,29 @@ class JacobianProvider(Protocol):
 # --------------------------------------------------------------------------------------------
 
 
+def _pair(value: Any, what: str) -> np.ndarray:
+    """``value`` as a finite 2-vector, or a :class:`ControlError` naming ``what``."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ControlError(f"{what} must be 2 numbers, got {value!r}") from exc
+    if a.shape != (2,):
+        raise ControlError(f"{what} must have shape (2,), got {a.shape}")
+    if not (math.isfinite(a[0]) and math.isfinite(a[1])):
+        raise ControlError(f"{what} is not finite: {a.tolist()}")
+    return a
+
+
 class ConstantReference:
     """A constant reference (e.g. the default pose held in the tremor runs)."""
 
     def __init__(self, theta_r: Any = (0.0, 0.0)) -> None:
-        """Args: theta_r: the held wrist configuration [rad]."""
-        self._r = np.array(theta_r, dtype=float).reshape(2)
+        """Args: theta_r: the held wrist configuration [RUD, FE] [rad].
+
+        Raises:
+            ControlError: ``theta_r`` is not a finite 2-vector.
+        """
+        self._r = _pair(theta_r, "ConstantReference.theta_r")
         self._zero = np.zeros(2)
 
     def reset(self) -> None:
@@ -206,20 +223,33 @@ class ConstantReference:
 
 
 class FunctionReference:
-    """A reference given as a function of time ``fn(t) -> (r, dr)`` (arrays of shape (2,))."""
+    """A reference given as a function of time ``fn(t) -> (r, ṙ, ...)``.
 
-    def __init__(self, fn: Callable[[float], tuple[np.ndarray, np.ndarray]]) -> None:
-        """Args: fn: returns the reference [rad] and its rate [rad/s] at ``t`` [s]."""
+    ``fn`` returns the reference [rad] and its rate [rad/s], each of shape (2,); further
+    items are ignored, so :func:`~tawex_pin.references.augmentation_reference` (which also
+    returns ``r̈``) can be passed as it is.
+    """
+
+    def __init__(self, fn: Callable[[float], tuple[np.ndarray, ...]]) -> None:
+        """Args: fn: returns ``(r, ṙ, ...)`` at ``t`` [s]."""
         self._fn = fn
 
     def reset(self) -> None:
         """Stateless."""
 
     def __call__(self, t: float, estimate: WristEstimate) -> tuple[np.ndarray, np.ndarray]:
-        """``fn(t)``."""
-        return self._fn(t)
+        """The first two items of ``fn(t)``: ``(θ_r, θ̇_r)`` [rad, rad/s].
 
-
+        Raises:
+            ControlError: ``fn`` returned fewer than two items, or not finite 2-vectors.
+        """
+        out = self._fn(t)
+        try:
+            r, dr = out[0], out[1]
+        except (TypeError, IndexError, KeyError) as exc:
+            raise ControlError(f"FunctionReference: fn(t) must return (r, dr, ...), got "
+                               f"{out!r}") from exc
+        return _pair(r, "reference r(t)"), _pair(dr, "reference rate dr(t)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -468,6 +498,27 @@ def generalized_to_actuator(J_eps_u: np.ndarray, tau: np.ndarray,
     Raises:
         ControlError: if ``J_eps_u`` is non-finite or too badly conditioned.
     """
+    return _inverse_transpose_times(_checked_jacobian(J_eps_u, min_ratio), tau)
+
+
+def _inverse_transpose_times(J: tuple[float, float, float, float, float], tau: np.ndarray
+                             ) -> np.ndarray:
+    """``J^{-T} τ`` from the entries and determinant of :func:`_checked_jacobian` (Cramer)."""
+    a, b, c, d, det = J
+    t0, t1 = float(tau[0]), float(tau[1])
+    return np.array([(d * t0 - c * t1) / det, (a * t1 - b * t0) / det])
+
+
+def _checked_jacobian(J_eps_u: np.ndarray, min_ratio: float
+                      ) -> tuple[float, float, float, float, float]:
+    """Entries ``a, b, c, d`` and determinant of a usable 2x2 input Jacobian.
+
+    Raises:
+        ControlError: if ``J_eps_u`` is not 2x2, non-finite or has
+            ``σ_min/σ_max < min_ratio``.
+    """
+    if np.shape(J_eps_u) != (2, 2):
+        raise ControlError(f"input Jacobian must be 2x2, got shape {np.shape(J_eps_u)}")
     a, b = float(J_eps_u[0, 0]), float(J_eps_u[0, 1])
     c, d = float(J_eps_u[1, 0]), float(J_eps_u[1, 1])
     if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)):
@@ -481,9 +532,7 @@ def generalized_to_actuator(J_eps_u: np.ndarray, tau: np.ndarray,
     if not s_max > 0 or s_min < min_ratio * s_max:
         raise ControlError(f"input Jacobian too badly conditioned (sigma_min/sigma_max = "
                            f"{s_min / s_max if s_max > 0 else 0.0:.3g} < {min_ratio})")
-    # u = J^{-T} tau: solve [[a, c], [b, d]] u = tau (Cramer)
-    t0, t1 = float(tau[0]), float(tau[1])
-    return np.array([(d * t0 - c * t1) / det, (a * t1 - b * t0) / det])
+    return a, b, c, d, det
 
 
 @dataclass
@@ -515,10 +564,12 @@ class WristController:
         min_jacobian_ratio: Conditioning guard of :func:`generalized_to_actuator`.
 
         Raises:
-            ControlError: for a non-positive rate.
+            ControlError: for a non-positive rate or a ``min_jacobian_ratio`` outside (0, 1).
         """
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise ControlError(f"rate_hz must be > 0, got {rate_hz}")
+        if not 0.0 < min_jacobian_ratio < 1.0:
+            raise ControlError(f"min_jacobian_ratio must lie in (0, 1), got {min_jacobian_ratio}")
         self.jacobian = jacobian
         self.reference = reference
         self.rate_hz = float(rate_hz)
@@ -560,10 +611,15 @@ class WristController:
     def update(self, t: float, measurement: Any) -> np.ndarray:
         """One control step (call at ``rate_hz``): returns ``u_e`` (2,) [N m].
 
+        Everything that can fail (the estimate, the reference, the input Jacobian and its
+        conditioning) is checked before the integrator and the adaptive parameters move, so a
+        refused step leaves the controller state as it was.
+
         Raises:
-            ControlError: for a malformed measurement or an unusable input Jacobian (wrap the
-                controller in :class:`~tawex_pin.control.safety.SafetyLimiter` to turn these into
-                a latched zero-torque fault).
+            ControlError: for a malformed or non-finite measurement/estimate/reference or an
+                unusable input Jacobian (wrap the controller in
+                :class:`~tawex_pin.control.safety.SafetyLimiter` to turn these into a latched
+                zero-torque fault).
         """
         if self.estimator is not None:
             est = self.estimator.update(t, measurement)
@@ -572,9 +628,14 @@ class WristController:
         r, dr = self.reference(t, est)
         e_p = est.theta_a - r
         e_d = est.dtheta_a - dr
+        if not math.isfinite(float(e_p @ e_p + e_d @ e_d)) or (
+                est.Theta is not None and not math.isfinite(float(est.Theta @ est.Theta))):
+            raise ControlError(f"non-finite wrist error or estimate at t = {t}: e_p = "
+                               f"{e_p.tolist()}, e_d = {e_d.tolist()}")
         J = np.asarray(self.jacobian(est), dtype=float)
+        checked = _checked_jacobian(J, self.min_jacobian_ratio)
         tau = self.generalized_torque(t, est, e_p, e_d)
-        u = generalized_to_actuator(J, tau, self.min_jacobian_ratio)
+        u = _inverse_transpose_times(checked, tau)  # u_e = J^{-T} τ (Eq. 30)
         self.last = _Log(e_p=e_p, e_d=e_d, tau=tau, J=J)
         return u
 

@@ -48,7 +48,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..exceptions import ControlError
-from ..rotations import hat
+from ..rotations import hat, zyx_matrix
 from .base import ReferenceProvider, StateEstimator, WristEstimate
 from .pid import PIDController, PIDGains
 from .stability import check_gains
@@ -148,10 +148,7 @@ class GravityRegressor:
         cx, sx = math.cos(tx), math.sin(tx)
         cy, sy = math.cos(ty), math.sin(ty)
         cz, sz = math.cos(tz), math.sin(tz)
-        # R = R_z R_y R_x, written out
-        R = np.array([[cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
-                      [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
-                      [-sy, cy * sx, cy * cx]])
+        R = np.array(zyx_matrix(cx, sx, cy, sy, cz, sz)).reshape(3, 3)  # R_z R_y R_x (Eq. 4)
         # A1-frame angular velocity per Euler rate: ω = θ̇_x R_z R_y e_x + θ̇_y R_z e_y + θ̇_z e_z
         ex = R[:, 0]
         ey = np.array([-sz, cz, 0.0])
@@ -170,8 +167,10 @@ class AdaptiveTerm:
     """The model ``X``."""
     gain: Any = 1.0
     """``Γ^{-1}``: scalar, diagonal (n,) or matrix (n, n) [per unit of ``X^T s``]."""
-    bound: float = math.inf
-    """Box bound of each parameter (projection) [N m]."""
+    bound: float = 1.5
+    """Box bound of each parameter (projection) [N m]; must be finite (the adaptive parameters
+    of a controller that drives hardware are always bounded). Default: the actuator torque
+    limit, 1.5 N m."""
     leakage: float = 0.0
     """σ of the σ-modification [1/s]."""
     name: str = "adaptive"
@@ -192,8 +191,10 @@ class AdaptiveTerm:
                 raise ControlError(f"{self.name}: adaptation gain must be symmetric positive "
                                    "definite")
         self.gain = g
-        if not (self.bound > 0):
-            raise ControlError(f"{self.name}: bound must be > 0")
+        if not (self.bound > 0 and math.isfinite(self.bound)):
+            raise ControlError(f"{self.name}: bound must be finite and > 0 (bounded adaptive "
+                               f"parameters), got {self.bound}")
+        self.bound = float(self.bound)
         if not (math.isfinite(self.leakage) and self.leakage >= 0):
             raise ControlError(f"{self.name}: leakage must be >= 0")
 
@@ -260,8 +261,7 @@ class MRACController(PIDController):
                 f = f - tm.leakage * p
             f_prev = self._f_prev[j]
             p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * f_prev)
-            if math.isfinite(tm.bound):
-                np.clip(p, -tm.bound, tm.bound, out=p)
+            np.clip(p, -tm.bound, tm.bound, out=p)
             self._p[j] = p
             self._f_prev[j] = f
             tau = tau - X @ p

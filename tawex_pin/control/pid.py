@@ -78,9 +78,14 @@ class PIDController(WristController):
         integral_limit: Optional bound on each component of ``|ε_i|`` [rad s].
 
         Raises:
-            ControlError: for gains violating Eq. 48-49 (with ``on_violation="raise"``).
+            ControlError: for gains violating Eq. 48-49 (with ``on_violation="raise"``), or a
+                non-positive ``integral_limit``.
         """
         super().__init__(jacobian, reference, rate_hz, estimator)
+        if integral_limit is not None and not (integral_limit > 0 and
+                                               math.isfinite(integral_limit)):
+            raise ControlError(f"integral_limit must be finite and > 0 [rad s], got "
+                               f"{integral_limit}")
         self.gains = gains
         self.integral_limit = integral_limit
         self.stability: StabilityReport | None = None

@@ -4,11 +4,15 @@
 
 * each actuator command is within ``±torque_limit`` (1.5 N m, the XL-430 peak torque; lower it
   to limit the load on the user, as Sec. 2 suggests);
-* each command changes by at most ``rate_limit · Δt`` from the previous output;
-* a non-finite measurement, a stale or out-of-order time stamp, a non-finite inner command or
-  an exception of the inner controller (e.g. a singular input Jacobian) latches a fault: the
-  output is zero torque until :meth:`SafetyLimiter.reset`. (Zero is applied at once, not
-  rate-limited: on this device zero torque is the safe state.)
+* each command changes by at most ``rate_limit · Δt`` from the previous output, ``Δt`` the
+  time since the previous call but at most one nominal period ``1/rate_hz`` (after a stalled
+  loop the held command must not jump: the slew is per sample, never more than at the
+  nominal rate);
+* a non-finite measurement (nested mappings, sequences and objects included), a stale,
+  future or out-of-order time stamp, a non-finite inner command or any exception of the inner
+  controller (e.g. a singular input Jacobian, or a bug) latches a fault: the output is zero
+  torque until :meth:`SafetyLimiter.reset`. (Zero is applied at once, not rate-limited: on
+  this device zero torque is the safe state.)
 
 Inside the limits the inner command passes through bit-for-bit unchanged.
 """
@@ -22,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ControlError, TawexError
+from ..exceptions import ControlError
 from .base import Controller, WristEstimate
 
 __all__ = ["Fault", "SafetyLimiter", "SafetyLimits", "rate_limit", "saturate"]
@@ -56,8 +60,8 @@ class SafetyLimits:
     def __post_init__(self) -> None:
         for name in ("torque_limit", "rate_limit", "max_age"):
             v = float(getattr(self, name))
-            if not (v > 0) or math.isnan(v):
-                raise ControlError(f"SafetyLimits.{name} must be > 0, got {v}")
+            if not (v > 0 and math.isfinite(v)):  # an infinite limit is no limit
+                raise ControlError(f"SafetyLimits.{name} must be finite and > 0, got {v}")
             object.__setattr__(self, name, v)
 
 
@@ -74,24 +78,34 @@ class Fault:
     """Human-readable detail (the exception message, the age...)."""
 
 
-def _numeric_fields(measurement: Any) -> list[Any]:
-    if isinstance(measurement, WristEstimate):
-        return [measurement.theta_a, measurement.dtheta_a, measurement.Theta, measurement.d_w,
-                measurement.theta_e]
-    if isinstance(measurement, Mapping):
-        return list(measurement.values())
-    if isinstance(measurement, (np.ndarray, list, tuple, float, int)):
-        return [measurement]
-    d = getattr(measurement, "__dict__", None)
+_MAX_DEPTH = 4  # nesting levels of a measurement that are inspected
+
+
+def _children(v: Any) -> list[Any] | None:
+    """The members of a container measurement field (``None`` for a leaf)."""
+    if isinstance(v, WristEstimate):
+        return [v.theta_a, v.dtheta_a, v.Theta, v.d_w, v.theta_e]
+    if isinstance(v, Mapping):
+        return list(v.values())
+    if isinstance(v, (list, tuple)):
+        return list(v)
+    if isinstance(v, (np.ndarray, np.generic, str, bytes, bool, int, float)) or v is None:
+        return None
+    d = getattr(v, "__dict__", None)
     if d is not None:
         return list(d.values())
-    slots = getattr(type(measurement), "__dataclass_fields__", None)
+    slots = getattr(type(v), "__dataclass_fields__", None)
     if slots:
-        return [getattr(measurement, k) for k in slots]
-    return []
+        return [getattr(v, k) for k in slots]
+    return None
 
 
-def _all_finite(values: list[Any]) -> bool:
+def _numeric_fields(measurement: Any) -> list[Any]:
+    kids = _children(measurement)
+    return [measurement] if kids is None else kids
+
+
+def _all_finite(values: list[Any], depth: int = 0) -> bool:
     for v in values:
         if v is None or isinstance(v, (str, bytes, bool)):
             continue
@@ -103,6 +117,11 @@ def _all_finite(values: list[Any]) -> bool:
             continue
         if isinstance(v, float):
             if not math.isfinite(v):
+                return False
+            continue
+        kids = _children(v)
+        if kids is not None:
+            if depth < _MAX_DEPTH and not _all_finite(kids, depth + 1):
                 return False
             continue
         try:
@@ -166,28 +185,40 @@ class SafetyLimiter:
         if self.fault is not None:
             return np.zeros(2)
         lim = self.limits
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            return self._latch(math.nan, "time_not_increasing", f"t = {t!r} is not a number")
         if not math.isfinite(t):
             return self._latch(t, "time_not_increasing", f"t = {t}")
         if self._t_prev is not None and t <= self._t_prev:
             return self._latch(t, "time_not_increasing", f"t = {t} after {self._t_prev}")
         if not _all_finite(_numeric_fields(measurement)):
             return self._latch(t, "non_finite_measurement")
-        stamp = _stamp(measurement)
+        try:
+            stamp = _stamp(measurement)
+        except (TypeError, ValueError):
+            return self._latch(t, "non_finite_measurement", "time stamp is not a number")
         if stamp is not None and not math.isfinite(stamp):
             return self._latch(t, "non_finite_measurement", f"time stamp {stamp}")
         if stamp is None:
             if lim.require_timestamp:
                 return self._latch(t, "stale_measurement", "no time stamp")
-        elif t - stamp > lim.max_age or stamp > t + 1e-9:
-            return self._latch(t, "stale_measurement", f"age {t - stamp:.4g} s")
+        elif stamp > t + 1e-9:
+            return self._latch(t, "stale_measurement",
+                               f"time stamp {stamp:.6g} s is {stamp - t:.4g} s in the future")
+        elif t - stamp > lim.max_age:
+            return self._latch(t, "stale_measurement", f"age {t - stamp:.4g} s > max_age "
+                                                       f"{lim.max_age:g} s")
         try:
             u = np.asarray(self.controller.update(t, measurement), dtype=float)
-        except (TawexError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
+        except Exception as exc:  # any failure of the inner loop: zero torque, latched
             return self._latch(t, "controller_error", f"{type(exc).__name__}: {exc}")
         if u.shape != (2,) or not np.all(np.isfinite(u)):
             return self._latch(t, "non_finite_command", f"u = {u!r}")
         self.raw = u
-        dt = 1.0 / self.rate_hz if self._t_prev is None else t - self._t_prev
+        period = 1.0 / self.rate_hz
+        dt = period if self._t_prev is None else min(t - self._t_prev, period)
         # per component, scalar math (same results as saturate() and rate_limit())
         L = lim.torque_limit
         step = lim.rate_limit * dt

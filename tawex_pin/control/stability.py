@@ -17,7 +17,7 @@ matrices, or a callable ``θ_a -> M_ε`` with the configurations to visit.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -194,8 +194,3 @@ def check_gains(k_i: float, k_p: float, k_d: float, kappas: Any, c_V: float | No
                           stacklevel=3)
     return rep
 
-
-def workspace_kappas(M_eps_fn: Callable[[np.ndarray], np.ndarray],
-                     theta_a: Iterable[Any]) -> np.ndarray:
-    """Convenience: :func:`kappa_m` of a callable over configurations."""
-    return kappa_m(M_eps_fn, theta_a)

@@ -141,11 +141,18 @@ class BMFLC:
         """Adapt on the sample ``x`` (n_channels,) at time ``t`` [s]; return the tremor.
 
         Raises:
-            EstimationError: for a non-finite sample.
+            EstimationError: for a non-finite time, or a sample that is not a finite
+                ``(n_channels,)`` vector.
         """
-        x = np.asarray(x, dtype=float).reshape(self.n_channels)
+        try:
+            x = np.asarray(x, dtype=float).reshape(self.n_channels)
+        except (TypeError, ValueError) as exc:
+            raise EstimationError(f"BMFLC: a sample must be {self.n_channels} numbers, got "
+                                  f"{x!r}") from exc
         if not np.all(np.isfinite(x)):
-            raise EstimationError("BMFLC: non-finite sample")
+            raise EstimationError(f"BMFLC: non-finite sample {x.tolist()}")
+        if not math.isfinite(t):
+            raise EstimationError(f"BMFLC: non-finite time t = {t}")
         n = self.omega.size
         arg = self.omega * t
         s, c = np.sin(arg), np.cos(arg)
@@ -237,7 +244,15 @@ class BMFLCReference:
         self._t = None
 
     def __call__(self, t: float, estimate: WristEstimate) -> tuple[np.ndarray, np.ndarray]:
-        """Voluntary reference and its rate [rad], [rad/s]."""
+        """Voluntary reference and its rate [rad], [rad/s].
+
+        Raises:
+            EstimationError: a time before the previous call's, or a non-finite estimate.
+        """
+        if self._t is not None and not t >= self._t:
+            raise EstimationError(f"BMFLCReference: time went backwards ({self._t} -> {t})")
+        if not np.all(np.isfinite(estimate.dtheta_a)):
+            raise EstimationError(f"BMFLCReference: non-finite rate {estimate.dtheta_a}")
         y = self.bmflc.update(t, estimate.theta_a)
         v = estimate.theta_a - y
         if self.lowpass_hz is None:

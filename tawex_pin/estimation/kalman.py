@@ -40,7 +40,14 @@ from ..control.base import WristEstimate
 from ..exceptions import EstimationError
 from ..kinematics import exo_fk, exo_jacobian, solve_closure
 from ..params import ExoParams, Params
-from ..rotations import euler_zyx_from_matrix, log3, right_jacobian_inv
+from ..rotations import (
+    euler_zyx_from_matrix,
+    log3,
+    matrix_from_euler_zyx,
+    right_jacobian_inv,
+    zyx_angles,
+    zyx_rate_matrix,
+)
 from ..wrist import wrist_transform
 
 if TYPE_CHECKING:
@@ -56,6 +63,7 @@ __all__ = [
     "exo_ik",
     "sensor_readings",
     "simulate_readings",
+    "wna_transition",
 ]
 
 
@@ -134,14 +142,21 @@ def encoder_pose(kin: _Kinematics, theta_e: np.ndarray, var_e: float
                  ) -> tuple[np.ndarray, np.ndarray]:
     """Converted encoder measurement ``z = [Θ, d]`` (6) and its covariance ``G Σ_e G^T``."""
     R, p, J = kin.pose_jacobian(theta_e)
-    tx = math.atan2(R[2, 1], R[2, 2])
-    ty = math.asin(min(max(-R[2, 0], -1.0), 1.0))
-    tz = math.atan2(R[1, 0], R[0, 0])
-    Theta = np.array([tx, ty, tz])
-    cx, sx, cy, sy = math.cos(tx), math.sin(tx), math.cos(ty), math.sin(ty)
-    E = np.array([[1.0, 0.0, -sy], [0.0, cx, sx * cy], [0.0, -sx, cx * cy]])
+    Theta, E = euler_and_rate_matrix(R)
     G = np.vstack([np.linalg.solve(E, J[3:]), R @ J[:3]])
     return np.concatenate([Theta, p]), var_e * (G @ G.T)
+
+
+def euler_and_rate_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``Θ = [θx, θy, θz]`` [rad] of one rotation and its rate matrix ``E(Θ)`` (3x3).
+
+    One pose on floats (:func:`tawex_pin.rotations.zyx_angles` and
+    :func:`~tawex_pin.rotations.zyx_rate_matrix`): what the IMU view and the converted encoder
+    measurement both need.
+    """
+    tx, ty, tz = zyx_angles(R[0, 0], R[1, 0], R[2, 0], R[2, 1], R[2, 2])
+    E = zyx_rate_matrix(math.cos(tx), math.sin(tx), math.cos(ty), math.sin(ty))
+    return np.array([tx, ty, tz]), np.array(E).reshape(3, 3)
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -160,7 +175,7 @@ class PoseKalmanFilter:
     def __init__(self, model: TawexModel | ExoParams | Params, rate_hz: float = 200.0,
                  noise: SensorNoise | None = None, accel_psd: tuple[float, float] = (200.0, 0.5),
                  R_scale: float = 1.0, x0: np.ndarray | None = None,
-                 P0: np.ndarray | None = None) -> None:
+                 P0: np.ndarray | None = None, max_coast: float = 0.05) -> None:
         """Args:
         model: Model object (Pinocchio kinematics, fast) or parameters (numpy kinematics).
         rate_hz: Nominal update rate [Hz] (predictions use the actual time stamps).
@@ -170,18 +185,32 @@ class PoseKalmanFilter:
         R_scale: Factor on every measurement covariance the filter assumes (1 = tuned; the
             consistency test uses 0.1 for a mistuned filter).
         x0: Initial state (12); default: initialised from the first measurement.
-        P0: Initial covariance (12x12).
+        P0: Initial covariance (12x12, symmetric positive definite).
+        max_coast: Longest time [s] the filter predicts without any sensor data before
+            :meth:`update` raises (a dead sensor must not look like a still wrist; 10 periods
+            at 200 Hz by default).
 
         Raises:
-            EstimationError: for invalid rates, PSDs or covariances.
+            EstimationError: for invalid rates, PSDs, initial state or covariances.
         """
         if not (rate_hz > 0 and math.isfinite(rate_hz)):
             raise EstimationError(f"rate_hz must be > 0, got {rate_hz}")
         q_r, q_p = (float(v) for v in accel_psd)
-        if not (q_r > 0 and q_p > 0):
-            raise EstimationError(f"accel_psd must be > 0, got {accel_psd}")
-        if not (R_scale > 0):
-            raise EstimationError(f"R_scale must be > 0, got {R_scale}")
+        if not (q_r > 0 and q_p > 0 and math.isfinite(q_r) and math.isfinite(q_p)):
+            raise EstimationError(f"accel_psd must be finite and > 0, got {accel_psd}")
+        if not (R_scale > 0 and math.isfinite(R_scale)):
+            raise EstimationError(f"R_scale must be finite and > 0, got {R_scale}")
+        if not (max_coast > 0):
+            raise EstimationError(f"max_coast must be > 0, got {max_coast}")
+        if x0 is not None and not np.all(np.isfinite(np.asarray(x0, dtype=float))):
+            raise EstimationError("x0 must be finite")
+        if P0 is not None:
+            P0a = np.asarray(P0, dtype=float).reshape(12, 12)
+            if not (np.all(np.isfinite(P0a)) and np.allclose(P0a, P0a.T)
+                    and np.linalg.eigvalsh(P0a)[0] > 0):
+                raise EstimationError("P0 must be a finite symmetric positive definite 12x12 "
+                                      "matrix")
+        self.max_coast = float(max_coast)
         self.kin = _Kinematics(model)
         self.rate_hz = float(rate_hz)
         self.dt = 1.0 / self.rate_hz
@@ -195,6 +224,8 @@ class PoseKalmanFilter:
         self.x = np.zeros(12)
         self.P = np.eye(12)
         self.t: float | None = None
+        self.t_measured: float | None = None
+        """Time of the last measurement fused [s] (``None`` before the first)."""
         self.initialized = False
         self.nis: float = float("nan")
         """NIS of the last update (``ν^T S^{-1} ν``)."""
@@ -206,6 +237,7 @@ class PoseKalmanFilter:
     def reset(self) -> None:
         """Back to the initial state (or uninitialised)."""
         self.t = None
+        self.t_measured = None
         self.nis = float("nan")
         self.nis_dim = 0
         if self._x0 is not None:
@@ -222,14 +254,7 @@ class PoseKalmanFilter:
 
     def transition(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """``F`` and ``Q`` of the white-noise-acceleration model over ``dt`` [s]."""
-        F = np.eye(12)
-        F[:6, 6:] = dt * np.eye(6)
-        q = self.q
-        Q = np.zeros((12, 12))
-        Q[:6, :6] = np.diag(q * dt**3 / 3)
-        Q[:6, 6:] = Q[6:, :6] = np.diag(q * dt**2 / 2)
-        Q[6:, 6:] = np.diag(q * dt)
-        return F, Q
+        return wna_transition(dt, self.q)
 
     def predict(self, dt: float) -> None:
         """Propagate the state and covariance by ``dt`` [s]."""
@@ -240,16 +265,26 @@ class PoseKalmanFilter:
         self.P = F @ self.P @ F.T + Q
 
     def _measurements(self, reading: Any) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """The converted measurements of a reading, validated before any state changes.
+
+        Raises:
+            EstimationError: a field of the wrong shape or not finite (named), or an IMU
+                orientation without its position (or the reverse).
+        """
         get = reading.get if isinstance(reading, dict) else (
             lambda k: getattr(reading, k, None))
         zs: list[np.ndarray] = []
         Rs: list[np.ndarray] = []
-        Th, d, th_e = get("Theta"), get("d_w"), get("theta_e")
+        Th, d, th_e = (_reading_field(get, k, n) for k, n in (("Theta", 3), ("d_w", 3),
+                                                             ("theta_e", 6)))
+        if (Th is None) != (d is None):
+            raise EstimationError("measurement: the IMU pose needs both Theta and d_w, got "
+                                  + ("Theta" if d is None else "d_w") + " only")
         if Th is not None and d is not None:
-            zs.append(np.concatenate([np.asarray(Th, float), np.asarray(d, float)]))
+            zs.append(np.concatenate([Th, d]))
             Rs.append(self.R_imu)
         if th_e is not None:
-            z, R = encoder_pose(self.kin, np.asarray(th_e, float), self.var_e)
+            z, R = encoder_pose(self.kin, th_e, self.var_e)  # finite for finite angles
             zs.append(z)
             Rs.append(R)
         return zs, Rs
@@ -284,7 +319,7 @@ class PoseKalmanFilter:
         self.nis = float(w[:, 0] @ w[:, 0])
         self.nis_dim = n
         K = np.linalg.solve(L.T, w[:, 1:]).T  # P H^T S^{-1}  (12, n)
-        self.x = x + K @ nu
+        x_new = x + K @ nu
         KH = np.zeros((12, 12))
         for i in range(m):
             KH[:, :6] += K[:, 6 * i:6 * i + 6]
@@ -293,36 +328,69 @@ class PoseKalmanFilter:
         for i in range(m):
             Ki = K[:, 6 * i:6 * i + 6]
             KRK += Ki @ Rs[i] @ Ki.T
-        self.P = IKH @ P @ IKH.T + KRK  # Joseph form
-        if not np.all(np.isfinite(self.x)):
-            raise EstimationError("Kalman state became non-finite")
+        P_new = IKH @ P @ IKH.T + KRK  # Joseph form
+        if not (math.isfinite(float(x_new @ x_new)) and np.isfinite(P_new).all()):
+            raise EstimationError("Kalman state became non-finite (the filter diverged); "
+                                  "state kept at the last good update")
+        self.x, self.P = x_new, P_new
 
     def _initialize(self, zs: list[np.ndarray], Rs: list[np.ndarray]) -> None:
         if not zs:
             raise EstimationError("cannot initialise the Kalman filter without a measurement")
-        info = sum(np.linalg.inv(R) for R in Rs)
-        Pp = np.linalg.inv(info)
-        self.x = np.zeros(12)
-        self.x[:6] = Pp @ sum(np.linalg.solve(R, z) for R, z in zip(Rs, zs, strict=True))
-        self.P = np.zeros((12, 12))
-        self.P[:6, :6] = Pp
-        self.P[6:, 6:] = np.diag([1.0] * 3 + [0.1] * 3)
+        try:
+            info = sum(np.linalg.inv(R) for R in Rs)
+            Pp = np.linalg.inv(info)
+        except np.linalg.LinAlgError as exc:
+            raise EstimationError("cannot initialise the Kalman filter: singular measurement "
+                                  "covariance (singular exoskeleton pose?)") from exc
+        x = np.zeros(12)
+        x[:6] = Pp @ sum(np.linalg.solve(R, z) for R, z in zip(Rs, zs, strict=True))
+        P = np.zeros((12, 12))
+        P[:6, :6] = Pp
+        P[6:, 6:] = np.diag([1.0] * 3 + [0.1] * 3)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
+            raise EstimationError("cannot initialise the Kalman filter: non-finite initial "
+                                  "state")
+        self.x, self.P = x, P
         self.initialized = True
 
     def update(self, t: float, measurement: Any) -> WristEstimate:
-        """Predict to ``t`` [s], fuse ``measurement`` and return the wrist estimate."""
+        """Predict to ``t`` [s], fuse ``measurement`` and return the wrist estimate.
+
+        The measurement is validated first; when any check fails the filter state is left as
+        it was (a failed update can be retried or the filter reset).
+
+        Raises:
+            EstimationError: a non-finite or decreasing ``t``, a malformed or non-finite
+                measurement field (named), no sensor data for more than ``max_coast``, or a
+                diverged (non-finite) state.
+        """
+        t = float(t)
+        if not math.isfinite(t):
+            raise EstimationError(f"time stamp t = {t} is not finite")
+        if self.t is not None and t < self.t:
+            raise EstimationError(f"time went backwards ({self.t} -> {t})")
         zs, Rs = self._measurements(measurement)
         if not self.initialized:
             self._initialize(zs, Rs)
             self.nis, self.nis_dim = float("nan"), 0
         else:
+            last = self.t_measured if self.t_measured is not None else self.t
+            if not zs and last is not None and t - last > self.max_coast:
+                raise EstimationError(f"no sensor data for {t - last:.4g} s (more than "
+                                      f"max_coast = {self.max_coast:g} s)")
             dt = self.dt if self.t is None else t - self.t
-            if dt < 0:
-                raise EstimationError(f"time went backwards ({self.t} -> {t})")
-            if dt > 0:
-                self.predict(dt)
-            self.correct(zs, Rs)
+            x, P, FQ = self.x, self.P, self._FQ
+            try:
+                if dt > 0:
+                    self.predict(dt)
+                self.correct(zs, Rs)
+            except EstimationError:
+                self.x, self.P, self._FQ = x, P, FQ
+                raise
         self.t = t
+        if zs:
+            self.t_measured = t
         th_e = measurement.get("theta_e") if isinstance(measurement, dict) else getattr(
             measurement, "theta_e", None)
         return self.estimate(t, None if th_e is None else np.asarray(th_e, float))
@@ -343,6 +411,43 @@ class PoseKalmanFilter:
 # --------------------------------------------------------------------------------------------
 # Synthetic data and consistency
 # --------------------------------------------------------------------------------------------
+
+
+def wna_transition(dt: float, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``F`` and the exact discrete ``Q`` of the white-noise-acceleration model (12 states).
+
+    State ``[pose (6), rate (6)]``; ``q`` (6) the acceleration PSD of each pose component.
+
+    Args:
+        dt: Time step [s].
+        q: PSDs [(unit/s²)²/Hz].
+    """
+    F = np.eye(12)
+    F[:6, 6:] = dt * np.eye(6)
+    Q = np.zeros((12, 12))
+    Q[:6, :6] = np.diag(q * dt**3 / 3)
+    Q[:6, 6:] = Q[6:, :6] = np.diag(q * dt**2 / 2)
+    Q[6:, 6:] = np.diag(q * dt)
+    return F, Q
+
+
+def _reading_field(get: Any, name: str, n: int) -> np.ndarray | None:
+    """Field ``name`` of a reading as a finite ``(n,)`` array, or ``None`` when absent."""
+    v = get(name)
+    if v is None:
+        return None
+    if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (n,) and \
+            all(map(math.isfinite, v.tolist())):  # the common case, cheaply
+        return v
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise EstimationError(f"measurement.{name} is not numeric: {exc}") from exc
+    if a.shape != (n,):
+        raise EstimationError(f"measurement.{name} must have shape ({n},), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise EstimationError(f"measurement.{name} is not finite: {a.tolist()}")
+    return a
 
 
 def exo_ik(exo: ExoParams, R_t: np.ndarray, p_t: np.ndarray, theta_e0: np.ndarray,
@@ -397,13 +502,7 @@ def simulate_readings(params: Params, n_runs: int, n_steps: int, rng: np.random.
     dt = 1.0 / rate_hz
     R0, p0 = wrist_transform(params.wrist, np.zeros(2))
     th0 = solve_closure(params, np.zeros(2)).theta_e
-    q = np.array([accel_psd[0]] * 3 + [accel_psd[1]] * 3)
-    F = np.eye(12)
-    F[:6, 6:] = dt * np.eye(6)
-    Q = np.zeros((12, 12))
-    Q[:6, :6] = np.diag(q * dt**3 / 3)
-    Q[:6, 6:] = Q[6:, :6] = np.diag(q * dt**2 / 2)
-    Q[6:, 6:] = np.diag(q * dt)
+    F, Q = wna_transition(dt, np.array([accel_psd[0]] * 3 + [accel_psd[1]] * 3))
     Lq = np.linalg.cholesky(Q)
     X = np.zeros((n_runs, n_steps, 12))
     x = np.zeros((n_runs, 12))
@@ -413,8 +512,6 @@ def simulate_readings(params: Params, n_runs: int, n_steps: int, rng: np.random.
         if k:
             x = x @ F.T + rng.standard_normal((n_runs, 12)) @ Lq.T
         X[:, k] = x
-    from ..rotations import matrix_from_euler_zyx
-
     TH = np.zeros((n_runs, n_steps, 6))
     th = np.broadcast_to(th0, (n_runs, 6)).copy()
     for k in range(n_steps):
@@ -445,8 +542,6 @@ def sensor_readings(params: Params, Theta: np.ndarray, d_w: np.ndarray, rng: np.
     Returns:
         ``(Z_imu (n, 6), theta_e_read (n, 6), theta_e_true (n, 6))``.
     """
-    from ..rotations import matrix_from_euler_zyx
-
     noise = SensorNoise() if noise is None else noise
     Theta = np.asarray(Theta, float)
     d_w = np.asarray(d_w, float)

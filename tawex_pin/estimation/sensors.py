@@ -13,14 +13,13 @@ Measurements are :class:`tawex_pin.simulate.Measurement` objects (``q``, ``v``, 
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
 from ..control.base import WristEstimate
-from .kalman import PoseKalmanFilter, SensorNoise, SensorReading
+from .kalman import PoseKalmanFilter, SensorNoise, SensorReading, euler_and_rate_matrix
 
 if TYPE_CHECKING:
     from ..model import TawexModel
@@ -53,12 +52,8 @@ class ImuView:
         w1 = pin.getFrameVelocity(m, data, self._f1, pin.LOCAL).angular
         w2 = pin.getFrameVelocity(m, data, self._f2, pin.LOCAL).angular
         w_rel = w2 - R.T @ w1
-        tx = math.atan2(R[2, 1], R[2, 2])
-        ty = math.asin(min(max(-R[2, 0], -1.0), 1.0))
-        tz = math.atan2(R[1, 0], R[0, 0])
-        cx, sx, cy, sy = math.cos(tx), math.sin(tx), math.cos(ty), math.sin(ty)
-        E = np.array([[1.0, 0.0, -sy], [0.0, cx, sx * cy], [0.0, -sx, cx * cy]])
-        return np.array([tx, ty, tz]), d, np.linalg.solve(E, w_rel), w_rel
+        Th, E = euler_and_rate_matrix(R)
+        return Th, d, np.linalg.solve(E, w_rel), w_rel
 
     def update(self, t: float, measurement: Any) -> WristEstimate:
         """The estimate (``θ_a = [θ_z, θ_x]``) of a :class:`~tawex_pin.simulate.Measurement`."""

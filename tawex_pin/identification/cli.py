@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,7 @@ from ..cli_common import (
     positive_int,
     unit_interval,
 )
-from ..exceptions import DataError
+from ..exceptions import DataError, IdentificationError, ParameterError
 from .data import load_recording, save_recording
 from .fit import FittedWristModel, fit_wrist, load_model, save_model
 from .models import PAPER_C_D, PAPER_C_THETA, ConstraintModel, TranslationModel
@@ -39,12 +40,6 @@ from .study import StudyConfig, evaluate_velocities, run_study
 
 __all__ = ["add_parsers", "add_subparser", "evaluate_recording", "reproduce",
            "run_study_for_reproduce"]
-
-
-
-
-
-
 
 
 # --------------------------------------------------------------------------------------------
@@ -105,18 +100,32 @@ def evaluate_recording(model: FittedWristModel, rec_path: str | Path,
         jacobian_poses: Poses for the ``Ĵ_eps_u`` comparison (0 skips it).
 
     Raises:
+        ParameterError: a negative ``jacobian_poses``.
         DataError: unreadable recording or no velocity columns.
+        IdentificationError: the model gives no finite velocity estimate on the recording
+            (its fitted constraint does not determine θy at some samples).
     """
     from ..params import load_preset
     from .jacobian import compare_input_jacobian, theta_a_star_from_euler
 
+    if int(jacobian_poses) != jacobian_poses or jacobian_poses < 0:
+        raise ParameterError("jacobian_poses", f"must be an integer >= 0, got {jacobian_poses}")
     rec = load_recording(rec_path)
     if not rec.has_velocities:
         raise DataError(f"{rec.source}: no velocity columns (theta_*_dot, d_*_dot); evaluate "
                         "compares the estimated velocities with them")
     out: dict[str, Any] = {"recording": str(rec_path), "n_samples": rec.n_samples,
                            "model_verdict": model.verdict, "model_success": model.success}
-    out.update(evaluate_velocities(model, [rec]))
+    rmse = evaluate_velocities(model, [rec])
+    bad = [k for k, v in rmse.items() if not math.isfinite(v)]
+    if bad:
+        assert rec.theta_dot is not None
+        n_bad = int(np.sum(~np.isfinite(model.predict_theta_y_dot(rec.theta, rec.theta_dot))))
+        raise IdentificationError(
+            f"{rec.source}: the model gives no finite {', '.join(bad)} ({n_bad} of "
+            f"{rec.n_samples} samples where the fitted constraint does not determine theta_y); "
+            "the recording leaves the region the model was identified on")
+    out.update(rmse)
     out.update({"rmse_J_eps_u": None, "max_abs_error_J_eps_u": None, "n_jacobian_poses": 0})
     wrist = rec.wrist()
     if wrist is not None and jacobian_poses > 0:

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import DataError, ParameterError
+from ..fileio import atomic_path
 from ..params import WristParams
 
 __all__ = [
@@ -391,10 +392,12 @@ def _file_meta(rec: Recording) -> dict[str, Any]:
 def save_recording(rec: Recording, path: str | Path) -> Path:
     """Write a recording as CSV (``.csv``) or NPZ (``.npz``), chosen by the suffix.
 
-    Values are written with 17 significant digits, so a CSV round trip is exact.
+    Values are written with 17 significant digits, so a CSV round trip is exact. The file is
+    written atomically: a failed write leaves no partial file (and any previous file intact).
 
     Raises:
         DataError: for another suffix.
+        OutputError: the path cannot be written.
     """
     p = Path(path)
     cols = rec.columns()
@@ -402,20 +405,20 @@ def save_recording(rec: Recording, path: str | Path) -> Path:
     suffix = p.suffix.lower()
     if suffix not in (".csv", ".npz"):
         raise DataError(f"{p}: unknown recording format {p.suffix!r}; use .csv or .npz")
-    p.parent.mkdir(parents=True, exist_ok=True)
-    if suffix == ".csv":
-        units = "; ".join(f"{c} [{UNITS[c]}]" for c in cols)
-        buf = io.StringIO()
-        buf.write(f"# {FORMAT_NAME} v{FORMAT_VERSION}: wrist pose of A2 (hand IMU) in A1 "
-                  "(forearm IMU), Euler angles intrinsic z-y-x\n")
-        buf.write(f"# units: {units}\n")
-        buf.write("# meta: " + json.dumps(meta, separators=(",", ":")) + "\n")
-        buf.write(",".join(cols) + "\n")
-        np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", fmt="%.17g")
-        p.write_text(buf.getvalue())
-    else:
-        arrays: dict[str, Any] = {**cols, "meta_json": np.array(json.dumps(meta))}
-        np.savez(p, **arrays)
+    with atomic_path(p) as tmp:
+        if suffix == ".csv":
+            units = "; ".join(f"{c} [{UNITS[c]}]" for c in cols)
+            buf = io.StringIO()
+            buf.write(f"# {FORMAT_NAME} v{FORMAT_VERSION}: wrist pose of A2 (hand IMU) in A1 "
+                      "(forearm IMU), Euler angles intrinsic z-y-x\n")
+            buf.write(f"# units: {units}\n")
+            buf.write("# meta: " + json.dumps(meta, separators=(",", ":")) + "\n")
+            buf.write(",".join(cols) + "\n")
+            np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", fmt="%.17g")
+            tmp.write_text(buf.getvalue())
+        else:
+            arrays: dict[str, Any] = {**cols, "meta_json": np.array(json.dumps(meta))}
+            np.savez(tmp, **arrays)
     return p
 
 

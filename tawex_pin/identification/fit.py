@@ -43,6 +43,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..exceptions import DataError, IdentificationError, ParameterError
+from ..fileio import atomic_path
 from ..rotations import matrix_from_euler_zyx
 from .data import Recording
 from .models import ConstraintModel, TranslationModel
@@ -168,7 +169,14 @@ class FitReport:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> FitReport:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            KeyError: a missing entry.
+            ValueError: an unknown verdict or a non-numeric value.
+        """
+        if d["verdict"] not in _VERDICT_RANK:
+            raise ValueError(f"unknown verdict {d['verdict']!r} (one of {sorted(_VERDICT_RANK)})")
         return cls(
             name=str(d["name"]), param_names=tuple(d["param_names"]),
             params=np.array(d["params"], dtype=float),
@@ -537,27 +545,54 @@ class FittedWristModel:
             raise DataError(f"{source}: not a {MODEL_FORMAT!r} file")
         if d.get("version") != MODEL_VERSION:
             raise DataError(f"{source}: model version {d.get('version')!r} is not supported")
-        try:
-            tm = TranslationModel.from_dict(d["translation"]["model"])
-            cm = ConstraintModel.from_dict(d["constraint"]["model"])
-            rd = FitReport.from_dict(d["translation"]["fit"])
-            rt = FitReport.from_dict(d["constraint"]["fit"])
-        except (KeyError, TypeError, ValueError, ParameterError) as exc:
-            raise DataError(f"{source}: malformed model file: {exc!r}") from exc
-        for rep, mod in ((rd, tm), (rt, cm)):
-            if rep.params.shape != (mod.n_params,) or not np.all(np.isfinite(rep.params)):
-                raise DataError(f"{source}: {rep.name} needs {mod.n_params} finite parameters, "
-                                f"got {rep.params.shape[0]}")
+        parts = []
+        for key, name, model_cls in (("translation", "F_d", TranslationModel),
+                                     ("constraint", "F_Theta", ConstraintModel)):
+            where = f"{source}: {key}"
+            try:
+                mod = model_cls.from_dict(d[key]["model"])
+                rep = FitReport.from_dict(d[key]["fit"])
+            except KeyError as exc:
+                raise DataError(f"{where}: missing entry {exc}") from exc
+            except (TypeError, ValueError, ParameterError) as exc:
+                raise DataError(f"{where}: malformed model file: {exc}") from exc
+            n = mod.n_params
+            if rep.name != name:
+                raise DataError(f"{where}.fit.name: expected {name!r}, got {rep.name!r}")
+            for field_name, arr in (("params", rep.params), ("std_errors", rep.std_errors)):
+                if arr.shape != (n,):
+                    raise DataError(f"{where}.fit.{field_name}: {name} with this structure has "
+                                    f"{n} parameters, got shape {arr.shape}")
+            if len(rep.param_names) != n:
+                raise DataError(f"{where}.fit.param_names: expected {n} names, got "
+                                f"{len(rep.param_names)}")
+            bad = np.flatnonzero(~np.isfinite(rep.params))
+            if bad.size:
+                raise DataError(f"{where}.fit.params: {name} parameter "
+                                f"{rep.param_names[bad[0]]!r} is not finite "
+                                f"({rep.params[bad[0]]})")
+            parts.append((mod, rep))
+        (tm, rd), (cm, rt) = parts
+        assert isinstance(tm, TranslationModel) and isinstance(cm, ConstraintModel)
+        meta = d.get("meta", {})
+        if not isinstance(meta, Mapping):
+            raise DataError(f"{source}: meta must be an object, got {type(meta).__name__}")
         return cls(translation=tm, constraint=cm, report_d=rd, report_theta=rt,
-                   meta=dict(d.get("meta", {})))
+                   meta=dict(meta))
 
 
 def save_model(model: FittedWristModel, path: str | Path) -> Path:
     """Write a fitted model as JSON (parameters with full precision, so the round trip is exact).
+
+    The file is written atomically (no partial file is ever left behind).
+
+    Raises:
+        OutputError: the path cannot be written.
     """
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(model.to_dict(), indent=2) + "\n")
+    text = json.dumps(model.to_dict(), indent=2) + "\n"
+    with atomic_path(p) as tmp:
+        tmp.write_text(text)
     return p
 
 

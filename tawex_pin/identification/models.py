@@ -54,12 +54,16 @@ import numpy as np
 
 from ..exceptions import IdentificationError, ParameterError
 from ..rotations import (
+    Mat3,
     euler_zyx_from_matrix,
     euler_zyx_rate_matrix,
     exp3,
     hat,
     matrix_from_euler_zyx,
     right_jacobian,
+    zyx_angles,
+    zyx_matrix,
+    zyx_rate_matrix,
 )
 
 __all__ = [
@@ -69,6 +73,8 @@ __all__ = [
     "ConstraintPose",
     "TranslationModel",
     "TranslationPose",
+    "zyx_matrix",
+    "zyx_rate_matrix",
 ]
 
 #: Eq. 57: scaling constants ``[c_d,2, c_d,3]`` of the translational model. The paper prints
@@ -89,6 +95,15 @@ def _check_weight(name: str, value: Any) -> float:
     return c
 
 
+def _check_type(d: Any, expected: str) -> None:
+    """A model description (``to_dict``) must be a mapping of type ``expected``."""
+    if not isinstance(d, dict):
+        raise ParameterError(f"{expected}.model", f"expected an object, got {type(d).__name__}")
+    if d.get("type", expected) != expected:
+        raise ParameterError(f"{expected}.model.type",
+                             f"expected {expected!r}, got {d.get('type')!r}")
+
+
 def _theta_array(theta: np.ndarray) -> np.ndarray:
     th = np.asarray(theta, dtype=float)
     if th.shape[-1:] != (3,):
@@ -106,42 +121,13 @@ def _params_array(p: np.ndarray, n: int, name: str) -> np.ndarray:
 #: ``|∂F_Θ/∂θy| <= DEGENERATE_RTOL |∇F_Θ|``: the fitted constraint does not determine θy there.
 DEGENERATE_RTOL = 1e-10
 
-#: Row-major entries of a 3×3 matrix as floats (the single-pose path works on Python floats: for
-#: one pose each numpy call costs more than the arithmetic it does).
-Mat3 = tuple[float, float, float, float, float, float, float, float, float]
-
-
 # --------------------------------------------------------------------------------------------
-# Scalar SO(3) helpers of the single-pose path (twins of tawex_pin.rotations for one pose,
-# pinned to it by tests/identification/test_jacobian.py)
+# Scalar SO(3) helpers of the single-pose path: the twins of the batched functions live in
+# tawex_pin.rotations (``zyx_matrix``, ``zyx_rate_matrix``, ``zyx_angles``; pinned to them by
+# tests/identification/test_jacobian.py); the products below are this module's own.
 # --------------------------------------------------------------------------------------------
 
-
-def zyx_matrix(cx: float, sx: float, cy: float, sy: float, cz: float, sz: float) -> Mat3:
-    """``R_Θ = R_z(θz) R_y(θy) R_x(θx)`` from the cosines and sines of ``Θ`` (one pose).
-
-    The scalar twin of :func:`tawex_pin.rotations.matrix_from_euler_zyx`.
-    """
-    return (cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx,
-            sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx,
-            -sy, cy * sx, cy * cx)
-
-
-def zyx_rate_matrix(cx: float, sx: float, cy: float, sy: float) -> Mat3:
-    """``E(Θ)`` (body rates ``ω = E(Θ) Θ̇``) from the cosines and sines of θx, θy (one pose).
-
-    The scalar twin of :func:`tawex_pin.rotations.euler_zyx_rate_matrix`.
-    """
-    return (1.0, 0.0, -sy, 0.0, cx, sx * cy, 0.0, -sx, cx * cy)
-
-
-def _zyx_angles(r00: float, r10: float, r20: float, r21: float, r22: float
-                ) -> tuple[float, float, float]:
-    """``[θx, θy, θz]`` from the five entries of ``R`` the z-y-x angles use (one pose).
-
-    The scalar twin of :func:`tawex_pin.rotations.euler_zyx_from_matrix`.
-    """
-    return (math.atan2(r21, r22), math.asin(min(max(-r20, -1.0), 1.0)), math.atan2(r10, r00))
+_zyx_angles = zyx_angles
 
 
 def _matmul3(A: Mat3, B: Mat3) -> Mat3:
@@ -326,7 +312,12 @@ class TranslationModel:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TranslationModel:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ParameterError: a description of another model type, or invalid weights.
+        """
+        _check_type(d, "F_d")
         return cls(c_d2=d.get("c_d2", 0.0), c_d3=d.get("c_d3", 0.0))
 
 
@@ -730,7 +721,12 @@ class ConstraintModel:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> ConstraintModel:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ParameterError: a description of another model type, or invalid weights/bounds.
+        """
+        _check_type(d, "F_Theta")
         return cls(c_theta=tuple(d.get("c_theta", PAPER_C_THETA)), c_q=d.get("c_q", 0.0),
                    bound_rotation=d.get("bound_rotation", 1.0),
                    bound_coefficient=d.get("bound_coefficient", 0.05))

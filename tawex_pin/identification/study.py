@@ -36,6 +36,7 @@ from typing import Any, cast
 import numpy as np
 
 from ..exceptions import ClosureError, DependencyError, IdentificationError, ParameterError
+from ..fileio import atomic_path, ensure_dir
 from ..params import WristParams, load_preset
 from .data import Recording, wrist_from_dict, wrist_to_dict
 from .fit import FittedWristModel, LMSettings, fit_wrist
@@ -95,6 +96,8 @@ class StudyConfig:
             raise ParameterError("study", "n_retrain and jacobian_poses must be >= 0")
         if self.workers is not None and self.workers < 1:
             raise ParameterError("study.workers", "must be at least 1")
+        if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
+            raise ParameterError("study.seed", f"must be an integer >= 0, got {self.seed!r}")
 
     @classmethod
     def quick(cls, **kw: Any) -> StudyConfig:
@@ -360,10 +363,10 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path | None = None,
     if out_dir is not None:
         from ..cli_common import write_json
 
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = ensure_dir(out_dir)
         traces = _fig8_traces(rows[worst], cfg, root)
-        np.savez(out / "fig8_traces.npz", **cast(dict[str, Any], traces))
+        with atomic_path(out / "fig8_traces.npz") as tmp:
+            np.savez(tmp, **cast(dict[str, Any], traces))
         files = {"json": "study.json", "fig8_traces": "fig8_traces.npz"}
         if plots:
             files.update({"fig7": "fig7.png", "fig8": "fig8.png", "fig9": "fig9.png"})
@@ -408,7 +411,8 @@ def _rmse_panels(rows: Sequence[Mapping[str, Any]], path: Path, title: str, xlab
     axes[0].set_title(title)
     axes[0].legend(loc="best", fontsize=8)
     axes[1].set_xlabel(xlabel)
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
 
 
 def plot_fig7(result: Mapping[str, Any], path: str | Path) -> Path:
@@ -458,7 +462,8 @@ def plot_fig8(traces: Mapping[str, np.ndarray], path: str | Path, title: str = "
         a.legend(fontsize=7, loc="upper right")
     if title:
         fig.suptitle(title)
-    fig.savefig(p, dpi=110)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=110)
     return p
 
 

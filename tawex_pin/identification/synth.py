@@ -50,6 +50,10 @@ __all__ = [
 
 #: The 41 frequencies of the training trajectories [Hz] (0.25 to 1 Hz).
 SINE_FREQUENCIES_HZ = 2.0 ** np.linspace(-2.0, 0.0, 41)
+#: The sampling rate must give at least this many samples per period of the fastest sine.
+MIN_SAMPLES_PER_PERIOD = 10
+#: Largest number of samples a synthetic trajectory may have (about 10 minutes at 20 kHz).
+MAX_SAMPLES = 10_000_000
 #: Data variants of Sec. 6.1, in the order of Fig. 7.
 VARIANTS = ("noise_free", "noisy", "filtered")
 _VARIANT_ALIASES = {"none": "noise_free", "noise_free": "noise_free", "noise-free": "noise_free",
@@ -133,13 +137,24 @@ def random_trajectory(rng: np.random.Generator, duration: float = 10.0, rate: fl
         limits: Anatomical half-ranges ``(RUD, FE)`` [rad].
 
     Raises:
-        ParameterError: for a non-positive duration, rate or limit.
+        ParameterError: for a non-positive duration, rate or limit, a rate below
+            :data:`MIN_SAMPLES_PER_PERIOD` samples per period of the fastest sine (the sampled
+            trajectory would not show its motion), or more than :data:`MAX_SAMPLES` samples.
     """
     if not (duration > 0 and rate > 0 and min(limits) > 0):
         raise ParameterError("trajectory", "duration, rate and limits must be positive")
-    n = round(duration * rate)
-    t = np.arange(n) / rate
     f = np.asarray(frequencies, dtype=float)
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f) & (f > 0)):
+        raise ParameterError("trajectory.frequencies", "must be positive finite numbers [Hz]")
+    f_max = float(f.max())
+    if rate < MIN_SAMPLES_PER_PERIOD * f_max:
+        raise ParameterError("trajectory.rate", f"{rate:g} Hz is too slow for sines up to "
+                             f"{f_max:g} Hz; use at least {MIN_SAMPLES_PER_PERIOD * f_max:g} Hz")
+    n = round(duration * rate)
+    if n > MAX_SAMPLES:
+        raise ParameterError("trajectory", f"{duration:g} s at {rate:g} Hz is {n} samples; at "
+                             f"most {MAX_SAMPLES} are generated")
+    t = np.arange(n) / rate
     th = np.empty((n, 2))
     thd = np.empty((n, 2))
     for k in range(2):
@@ -239,14 +254,22 @@ def synth_recording(seed: int | np.random.Generator = 0, wrist: WristParams | No
     """One synthetic recording (random wrist unless given, random trajectory, one variant).
 
     Args:
-        seed: Seed or generator; the same seed gives the same recording.
+        seed: Seed (an integer >= 0) or generator; the same seed gives the same recording.
         wrist: Wrist to render; ``None`` draws :func:`random_wrist`.
         noise: ``none`` (noise-free), ``noisy`` or ``filtered``.
         c_a: With ``wrist=None``, fix the random wrist's ``c_a``.
         duration: Length [s].
         rate: Sampling rate [Hz].
+
+    Raises:
+        ParameterError: a negative or non-integer seed, an unknown variant, or a trajectory
+            :func:`random_trajectory` refuses.
     """
     variant = normalise_variant(noise)
+    if not isinstance(seed, np.random.Generator) and (
+            isinstance(seed, bool) or int(seed) != seed or seed < 0):
+        raise ParameterError("seed", f"must be an integer >= 0 or a numpy Generator, got "
+                                     f"{seed!r}")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     w = wrist if wrist is not None else random_wrist(rng, c_a=c_a)
     traj = random_trajectory(rng, duration=duration, rate=rate)

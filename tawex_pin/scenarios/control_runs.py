@@ -64,6 +64,7 @@ from ..estimation import (
     SimulatedSensors,
 )
 from ..exceptions import SimulationError
+from ..fileio import atomic_path, ensure_dir
 from ..model import TawexModel, build_model
 from ..params import Params, load_preset
 
@@ -254,10 +255,10 @@ def _write(out_dir: Path | None, name: str, summary: dict[str, Any], traces: dic
         return summary
     from ..cli_common import write_json
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_dir(out_dir)
     npz = out / f"{name}.npz"
-    np.savez_compressed(npz, **traces)
+    with atomic_path(npz) as tmp:
+        np.savez_compressed(tmp, **traces)
     files: dict[str, str | None] = {"npz": str(npz), "json": str(out / f"{name}.json")}
     try:
         files["png"] = str(plot(traces, out / f"{name}.png"))
@@ -545,7 +546,8 @@ def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
         a.grid(True, alpha=0.3)
     fig.tight_layout()
     p = Path(path)
-    fig.savefig(p, dpi=110)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return p
 
@@ -578,6 +580,7 @@ def plot_fig13(traces: Mapping[str, Any], path: str | Path) -> Path:
     ax[1].set_xlabel("t [s]")
     fig.tight_layout()
     p = Path(path)
-    fig.savefig(p, dpi=110)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return p

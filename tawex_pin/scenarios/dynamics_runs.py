@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..cli_common import write_json
+from ..fileio import ensure_dir
 from ..model import TawexModel
 from ..simulate import (
     MuscleTracking,
@@ -47,9 +48,11 @@ def write_outputs(log: SimulationLog, summary: dict[str, Any], out_dir: str | Pa
 
     Returns:
         The paths written, by kind.
+
+    Raises:
+        OutputError: if a file cannot be written (each file is written atomically).
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_dir(out_dir)
     files = {"npz": str(log.save_npz(out / f"{name}.npz")),
              "csv": str(log.save_csv(out / f"{name}.csv")),
              "png": str(log.plot(out / f"{name}.png", title=name))}
@@ -73,7 +76,8 @@ def passive(model: TawexModel, duration: float = 10.0, rate: float = 1000.0,
 
     Returns:
         The log summary: ``max_closure_residual`` [m], ``energy_drift_relative`` (largest
-        ``|E - E(0)|`` over the peak kinetic energy), ``simulated_seconds``, ``seconds``...
+        ``|E - E(0)|`` over the peak kinetic energy: the run is conservative),
+        ``simulated_seconds``, ``seconds``...
     """
     base = hanging_pose()
     th, thd = PASSIVE_START
@@ -107,7 +111,8 @@ def tracking(model: TawexModel, duration: float = 5.0, rate: float = 2000.0,
         progress: Progress bar (default: automatic).
 
     Returns:
-        The log summary plus ``max_tracking_error_rad`` and ``final_tracking_error_rad``.
+        The log summary (damped and driven: ``energy_change_J``, no drift measure) plus
+        ``max_tracking_error_rad`` and ``final_tracking_error_rad``.
     """
     ref = augmentation_reference
     r0, rd0, _ = ref(0.0)

@@ -150,3 +150,11 @@ def test_gravity_mrac_removes_steady_error():
     _, th_mr, _ = run(mr, d, 8.0)
     assert np.linalg.norm(th_pd[-1]) > 0.2
     assert np.linalg.norm(th_mr[-1]) < 0.2 * np.linalg.norm(th_pd[-1])
+
+
+def test_adaptive_parameters_must_be_bounded():
+    """Hardware rule: no unbounded adaptive parameters (the default used to be +inf)."""
+    assert AdaptiveTerm(TremorRegressor()).bound == 1.5
+    for b in (np.inf, np.nan, 0.0):
+        with pytest.raises(ControlError, match="bound must be finite and > 0"):
+            AdaptiveTerm(TremorRegressor(), bound=b)

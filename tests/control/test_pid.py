@@ -67,6 +67,10 @@ def test_integral_limit_clamps():
     for k in range(100):
         ctrl.update(k * 0.005, est([1.0, -1.0], [0, 0]))
     np.testing.assert_allclose(ctrl.integral, [0.01, -0.01])
+    for bad in (-0.01, 0.0, float("nan")):
+        with pytest.raises(ControlError, match="integral_limit"):
+            PIDController(PIDGains(), ConstantJacobian(np.eye(2)), ConstantReference(),
+                          integral_limit=bad)
 
 
 def test_gains_validation_and_scaling():
@@ -148,3 +152,41 @@ def test_as_estimate_and_wrappers():
     sw = SwitchOn(inner, 5.0)
     np.testing.assert_array_equal(sw.update(4.0, e), 0.0)
     assert np.any(sw.update(5.005, e) != 0.0)
+
+
+def test_function_reference_takes_augmentation_reference_as_documented():
+    """docs/control.md passes augmentation_reference (which returns r, dr, ddr) directly."""
+    ref = FunctionReference(augmentation_reference)
+    r, dr = ref(0.7, est([0, 0], [0, 0]))
+    want = augmentation_reference(0.7)
+    np.testing.assert_array_equal(r, want[0])
+    np.testing.assert_array_equal(dr, want[1])
+    ctrl = PIDController(PIDGains(), ConstantJacobian(J0), ref)
+    assert np.all(np.isfinite(ctrl.update(0.7, est([0.1, 0.0], [0, 0]))))
+    with pytest.raises(ControlError, match="must return"):
+        FunctionReference(lambda t: 1.0)(0.0, est([0, 0], [0, 0]))
+    with pytest.raises(ControlError, match="not finite"):
+        FunctionReference(lambda t: ([np.nan, 0.0], [0.0, 0.0]))(0.0, est([0, 0], [0, 0]))
+    with pytest.raises(ControlError, match="shape"):
+        ConstantReference([0.1, 0.2, 0.3])
+
+
+def test_refused_step_leaves_integrator_untouched():
+    """A bad Jacobian or a NaN estimate is refused before ε_i moves (it used to integrate the
+    error, then raise)."""
+    good, bad = ConstantJacobian(J0), ConstantJacobian([[1.0, 1.0], [1.0, 1.0 + 1e-9]])
+    ctrl = PIDController(PIDGains(1.0, 1.0, 1.0), good, ConstantReference())
+    ctrl.update(0.0, est([0.2, 0.1], [0, 0]))
+    ctrl.update(0.005, est([0.2, 0.1], [0, 0]))
+    before = ctrl.integral
+    assert np.all(before != 0)
+    ctrl.jacobian = bad
+    with pytest.raises(ControlError, match="conditioned"):
+        ctrl.update(0.010, est([0.2, 0.1], [0, 0]))
+    np.testing.assert_array_equal(ctrl.integral, before)
+    ctrl.jacobian = good
+    with pytest.raises(ControlError, match="non-finite"):
+        ctrl.update(0.010, est([np.nan, 0.1], [0, 0]))
+    with pytest.raises(ControlError, match="non-finite"):
+        ctrl.update(0.010, est([0.2, 0.1], [0, 0], Theta=np.array([0.1, np.inf, 0.2])))
+    np.testing.assert_array_equal(ctrl.integral, before)

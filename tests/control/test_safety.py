@@ -126,3 +126,57 @@ def test_controller_errors_and_bad_commands_latch():
     assert lim3.fault is not None and lim3.fault.reason == "time_not_increasing"
     with pytest.raises(ControlError):
         SafetyLimits(torque_limit=0.0)
+    for field in ("torque_limit", "rate_limit", "max_age"):  # an infinite limit is no limit
+        with pytest.raises(ControlError, match=f"{field} must be finite"):
+            SafetyLimits(**{field: float("inf")})
+
+
+@pytest.mark.parametrize("exc", [ZeroDivisionError("x"), TypeError("y"), IndexError("z"),
+                                 KeyError("k"), RuntimeError("r")])
+def test_any_inner_exception_latches_zero_torque(exc):
+    """On hardware an exception escaping the loop leaves the last command applied: every
+    exception of the inner controller (a bug included) must latch zero torque instead."""
+    lim = SafetyLimiter(Scripted([[0.4, -0.3], exc]))
+    assert np.any(lim.update(0.0, meas(0.0)) != 0)
+    np.testing.assert_array_equal(lim.update(0.005, meas(0.005)), 0.0)
+    assert lim.fault is not None and lim.fault.reason == "controller_error"
+    assert type(exc).__name__ in lim.fault.detail
+
+
+def test_nested_non_finite_measurement_latches():
+    lim = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    out = lim.update(0.0, {"t": 0.0, "imu": {"Theta": [np.nan, 0.0, 0.0]}, "enc": (1.0, 2.0)})
+    np.testing.assert_array_equal(out, 0.0)
+    assert lim.fault is not None and lim.fault.reason == "non_finite_measurement"
+    ok = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    np.testing.assert_array_equal(ok.update(0.0, {"t": 0.0, "imu": {"Theta": [0.1, 0, 0]}}),
+                                  [0.1, 0.1])
+
+
+def test_rate_limit_holds_after_a_stalled_loop():
+    """After a 1 s stall the slew is still at most rate_limit / rate_hz per call (it used to
+    allow a full -1.5 -> +1.5 N m jump)."""
+    lim = SafetyLimiter(Scripted([[1.5, -1.5]] * 20 + [[-1.5, 1.5]]),
+                        SafetyLimits(rate_limit=200.0))
+    for k in range(20):
+        u = lim.update(k * 0.005, meas(k * 0.005))
+    np.testing.assert_allclose(u, [1.5, -1.5])
+    u = lim.update(1.1, meas(1.1))
+    np.testing.assert_allclose(u, [0.5, -0.5])  # 200 N m/s x 5 ms from the held command
+    assert lim.rate_limited
+
+
+def test_non_numeric_times_latch_instead_of_raising():
+    lim = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    np.testing.assert_array_equal(lim.update(None, meas(0.0)), 0.0)
+    assert lim.fault is not None and lim.fault.reason == "time_not_increasing"
+    lim2 = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    np.testing.assert_array_equal(lim2.update(0.0, {"t": "soon", "theta_a": [0, 0]}), 0.0)
+    assert lim2.fault is not None and lim2.fault.reason == "non_finite_measurement"
+
+
+def test_future_time_stamp_is_named():
+    lim = SafetyLimiter(Scripted([[0.1, 0.1]]))
+    np.testing.assert_array_equal(lim.update(1.0, meas(1.5)), 0.0)
+    assert lim.fault is not None and lim.fault.reason == "stale_measurement"
+    assert "in the future" in lim.fault.detail

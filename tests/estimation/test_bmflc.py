@@ -53,9 +53,13 @@ def test_settling_and_reset():
 
 
 def test_lms_variant_and_validation():
-    t, _, _, x = _signal(6.0, T=6.0)
+    t, _, trem, x = _signal(6.0, T=6.0)
     tr, _ = BMFLC(method="lms", mu=0.005).filter(t, x)
-    assert np.all(np.isfinite(tr))
+    late = t > 4.0
+    # an on-grid tone: amplitude within 15 % (measured 4 %), waveform within 30 % (15 %)
+    amp = np.sqrt(2 * np.mean(tr[late] ** 2, axis=0))
+    np.testing.assert_allclose(amp, [A, A / 2], rtol=0.15)
+    assert np.sqrt(np.mean((tr[late, 0] - trem[late, 0]) ** 2)) < 0.3 * A
     with pytest.raises(EstimationError):
         BMFLC(f_lo=8.0, f_hi=4.0)
     with pytest.raises(EstimationError):
@@ -90,3 +94,21 @@ def test_reference_provider_splits_voluntary_and_tremor():
         assert band_rms(t, r, 5.0, 10.0) < 0.1 * band_rms(t, x, 5.0, 10.0)
     with pytest.raises(EstimationError):
         BMFLCReference(lowpass_hz=5.0)
+
+
+def test_non_finite_time_and_time_reversal_are_refused():
+    """A NaN time used to make every weight NaN silently; going back in time integrated the
+    low-pass backwards."""
+    b = BMFLC()
+    with pytest.raises(EstimationError, match="non-finite time"):
+        b.update(float("nan"), [0.1, 0.0])
+    np.testing.assert_array_equal(b.w, 0.0)
+    with pytest.raises(EstimationError, match="2 numbers"):
+        b.update(0.0, [0.1, 0.0, 0.3])
+    ref = BMFLCReference()
+    e = WristEstimate(0.0, np.array([0.1, 0.0]), np.zeros(2))
+    ref(0.01, e)
+    with pytest.raises(EstimationError, match="backwards"):
+        ref(0.005, e)
+    with pytest.raises(EstimationError, match="non-finite rate"):
+        ref(0.015, WristEstimate(0.015, np.array([0.1, 0.0]), np.array([np.nan, 0.0])))

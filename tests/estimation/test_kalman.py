@@ -107,3 +107,64 @@ def test_filter_configuration_errors(paper_model):
     kf.update(0.0, SensorReading(0.0, np.zeros(3), np.array([0.0, 0.1, 0.0])))
     with pytest.raises(EstimationError):
         kf.update(-1.0, SensorReading(-1.0, np.zeros(3), np.array([0.0, 0.1, 0.0])))
+
+
+def _reading(t, th_e, theta=(0.0, 0.0, 0.0), d=(0.0, 0.1, 0.0)):
+    return SensorReading(t, np.asarray(theta, float), np.asarray(d, float), th_e)
+
+
+@pytest.mark.parametrize("bad, pattern", [
+    ({"Theta": np.array([np.nan, 0.0, 0.0])}, r"measurement.Theta is not finite"),
+    ({"d_w": np.array([0.0, np.inf, 0.0])}, r"measurement.d_w is not finite"),
+    ({"theta_e": np.full(6, np.nan)}, r"measurement.theta_e is not finite"),
+    ({"Theta": np.zeros(2)}, r"measurement.Theta must have shape \(3,\), got \(2,\)"),
+    ({"d_w": None}, r"needs both Theta and d_w, got Theta only"),
+    ({"t": float("nan")}, r"time stamp t = nan is not finite"),
+])
+def test_bad_readings_raise_and_leave_the_state_alone(paper_model, bad, pattern) -> None:
+    """No silent NaN: a bad reading is refused before it touches the state, at start-up too
+    (the first reading used to initialise a NaN state without a word)."""
+    th_e = solve_closure(paper_model.params, np.zeros(2)).theta_e
+    fresh = PoseKalmanFilter(paper_model)
+    kw = {"t": 0.0, "Theta": np.zeros(3), "d_w": np.array([0.0, 0.1, 0.0]), "theta_e": th_e,
+          **bad}
+    with pytest.raises(EstimationError, match=pattern):
+        fresh.update(kw["t"], kw)
+    assert not fresh.initialized
+    kf = PoseKalmanFilter(paper_model)
+    kf.update(0.0, _reading(0.0, th_e))
+    x, P = kf.x.copy(), kf.P.copy()
+    kw["t"] = bad.get("t", 0.005)
+    with pytest.raises(EstimationError, match=pattern):
+        kf.update(kw["t"], kw)
+    np.testing.assert_array_equal(kf.x, x)
+    np.testing.assert_array_equal(kf.P, P)
+    e = kf.update(0.005, _reading(0.005, th_e))  # and it carries on with good data
+    assert np.all(np.isfinite(e.theta_a)) and kf.t_measured == 0.005
+
+
+def test_coasting_without_data_is_refused(paper_model) -> None:
+    """A dead sensor must not look like a wrist at rest: predicting beyond max_coast raises."""
+    th_e = solve_closure(paper_model.params, np.zeros(2)).theta_e
+    kf = PoseKalmanFilter(paper_model, max_coast=0.02)
+    kf.update(0.0, _reading(0.0, th_e))
+    for k in range(1, 5):  # 20 ms without data: still predicting
+        kf.update(k * 0.005, SensorReading(k * 0.005))
+    with pytest.raises(EstimationError, match=r"no sensor data for 0\.025 s"):
+        kf.update(0.025, SensorReading(0.025))
+    kf.update(0.03, _reading(0.03, th_e))  # data again: fine
+    with pytest.raises(EstimationError):
+        PoseKalmanFilter(paper_model, accel_psd=(np.inf, 1.0))
+    with pytest.raises(EstimationError, match="P0"):
+        PoseKalmanFilter(paper_model, x0=np.zeros(12), P0=-np.eye(12))
+
+
+def test_diverged_state_is_reported_not_returned(paper_model) -> None:
+    th_e = solve_closure(paper_model.params, np.zeros(2)).theta_e
+    kf = PoseKalmanFilter(paper_model)
+    kf.update(0.0, _reading(0.0, th_e))
+    kf.P = kf.P * 1e308  # a covariance that overflows at the next update
+    P = kf.P.copy()
+    with pytest.raises(EstimationError, match=r"not finite|diverged|positive definite"):
+        kf.update(0.005, _reading(0.005, th_e))
+    np.testing.assert_array_equal(kf.P, P)

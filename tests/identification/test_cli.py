@@ -80,3 +80,33 @@ def test_registered_in_the_main_cli(tmp_path: Path, capsys) -> None:
     assert "wrote" in capsys.readouterr().out
     code = main(["identify", "fit", str(tmp_path / "none.csv"), "-o", str(tmp_path / "m.json")])
     assert code != 0 and capsys.readouterr().err.startswith("tawex: error:")
+
+
+def test_evaluate_refuses_nan_results_and_bad_arguments(tmp_path: Path, capsys,
+                                                        monkeypatch) -> None:
+    """No silent NaN: a model without finite estimates on the recording is an error."""
+    import numpy as np
+
+    from tawex_pin.identification.fit import FittedWristModel
+
+    train, model = tmp_path / "train.npz", tmp_path / "m.json"
+    assert run(capsys, "synth", "-o", str(train), "--seed", "5", "--duration", "4")[0] == 0
+    assert run(capsys, "fit", str(train), "-o", str(model))[0] == 0
+    code, _, err = run(capsys, "evaluate", str(model), str(train), "--jacobian-poses", "-3")
+    assert code == 2 and "jacobian_poses: must be an integer >= 0, got -3" in err
+    # the fitted constraint degenerate at some samples: J_F,Θ is NaN there
+    real = FittedWristModel.J_F_theta
+
+    def degenerate(self, theta):
+        J = np.array(real(self, theta))
+        J[..., :7, :] = np.nan
+        return J
+
+    monkeypatch.setattr(FittedWristModel, "J_F_theta", degenerate)
+    code, out, err = run(capsys, "evaluate", str(model), str(train), "--json")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "no finite rmse_theta_y_dot (7 of 800 samples" in err
+    # an output path that is a directory: one line, exit 2, nothing written
+    monkeypatch.undo()
+    code, _, err = run(capsys, "fit", str(train), "-o", str(tmp_path))
+    assert code == 2 and "is a directory" in err and err.count("\n") == 1

@@ -172,3 +172,28 @@ def test_bad_wrist_metadata_is_named(rec: Recording) -> None:
 def test_arrays_are_read_only(rec: Recording) -> None:
     with pytest.raises(ValueError):
         rec.theta[0, 0] = 1.0
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz"])
+def test_save_recording_is_atomic(rec: Recording, tmp_path: Path, monkeypatch,
+                                  suffix: str) -> None:
+    """A write that fails half-way leaves the previous file intact and no partial file."""
+    from tawex_pin.exceptions import OutputError
+
+    path = save_recording(rec, tmp_path / f"r{suffix}")
+    before = path.read_bytes()
+
+    def fail(*a: Any, **kw: Any) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", lambda self, *a, **kw: (
+        self.write_bytes(b"partial"), fail()))
+    monkeypatch.setattr(np, "savez", lambda f, **kw: (Path(f).write_bytes(b"PK"), fail()))
+    with pytest.raises(OutputError, match="No space left"):
+        save_recording(rec, path)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+    monkeypatch.undo()
+    (tmp_path / f"dir{suffix}").mkdir()
+    with pytest.raises(OutputError, match="directory"):
+        save_recording(rec, tmp_path / f"dir{suffix}")

@@ -10,9 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tawex_pin.exceptions import DataError, IdentificationError
+from tawex_pin.exceptions import DataError, IdentificationError, OutputError
 from tawex_pin.identification import (
-    ConstraintModel,
     FittedWristModel,
     LMSettings,
     Recording,
@@ -28,7 +27,6 @@ from tawex_pin.identification import (
     synth_recording,
 )
 from tawex_pin.identification.synth import Trajectory, add_noise
-from tawex_pin.params import WristParams
 
 TOL = 1e-6
 
@@ -208,14 +206,64 @@ def test_bad_model_files(random_case, tmp_path: Path) -> None:
         load_model(tmp_path / "v.json")
     d["constraint"]["fit"]["params"] = d["constraint"]["fit"]["params"][:-1]
     (tmp_path / "p.json").write_text(json.dumps(d))
-    with pytest.raises(DataError, match="F_Theta needs 9 finite parameters, got 8"):
+    with pytest.raises(DataError, match=r"constraint.fit.params: F_Theta with this structure "
+                                        r"has 9 parameters, got shape \(8,\)"):
         load_model(tmp_path / "p.json")
 
 
+@pytest.mark.parametrize("edit, pattern", [
+    (lambda d: d["constraint"]["fit"].__setitem__("params", None), r"got shape \(\)"),
+    (lambda d: d["constraint"]["fit"]["params"].__setitem__(0, "nan"),
+     r"parameter 'p_Theta1\[0\]' is not finite"),
+    (lambda d: d["constraint"]["fit"].__setitem__("param_names", ["x"]),
+     r"param_names: expected 9 names, got 1"),
+    (lambda d: d["constraint"]["fit"].__setitem__("std_errors", [1.0]),
+     r"std_errors: .* got shape \(1,\)"),
+    (lambda d: d["translation"].__setitem__("model", {"type": "F_Theta"}),
+     r"F_d.model.type: expected 'F_d', got 'F_Theta'"),
+    (lambda d: d["constraint"]["model"].__setitem__("c_q", 0.1),
+     r"has 10 parameters, got shape \(9,\)"),
+    (lambda d: d["translation"]["fit"].__setitem__("verdict", "great"), r"unknown verdict"),
+    (lambda d: d["translation"].pop("fit"), r"translation: missing entry 'fit'"),
+    (lambda d: d.__setitem__("constraint", [1, 2]), r"constraint: malformed model file"),
+])
+def test_inconsistent_model_files_are_named(random_case, tmp_path: Path, edit,
+                                            pattern: str) -> None:
+    """Every field of a hand-edited model file is checked: a DataError, never a traceback."""
+    d = random_case["fits"]["noisy"].to_dict()
+    edit(d)
+    (tmp_path / "e.json").write_text(json.dumps(d))
+    with pytest.raises(DataError, match=pattern):
+        load_model(tmp_path / "e.json")
+
+
+def test_save_model_is_atomic(random_case, tmp_path: Path, monkeypatch) -> None:
+    m = random_case["fits"]["noisy"]
+    path = save_model(m, tmp_path / "m.json")
+    before = path.read_text()
+    with pytest.raises(OutputError, match="directory"):
+        save_model(m, tmp_path)
+    # a write that fails half-way (disk full) leaves the previous file and no temporary file
+    real = Path.write_text
+
+    def half_then_fail(self: Path, text: str, *a, **kw) -> int:
+        real(self, text[: len(text) // 2])
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", half_then_fail)
+    with pytest.raises(OutputError, match="No space left"):
+        save_model(m, path)
+    monkeypatch.undo()
+    assert path.read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]
+
+
 def test_extension_on_rud_fe_data_duplicates_eq_44(ideal_fits) -> None:
-    """On c_a = 0 data ξxξz/ξw equals sin(φx/2)sin(φz/2): the verdict names the pair."""
+    """On c_a = 0 data ξxξz/ξw equals sin(φx/2)sin(φz/2): the pair is undetermined."""
     m = ideal_fits[(0.0, "extended")]
     assert m.report_theta.verdict == "unidentifiable"
     assert m.report_theta.scaled_condition_number > 1e10
-    assert isinstance(ConstraintModel(c_q=0.1), ConstraintModel)
-    assert WristParams().d_S2.tolist() == [0.0, 0.0, 0.0]  # why F_d,1 is exact here
+    se = dict(zip(m.report_theta.param_names, m.report_theta.std_errors, strict=True))
+    # the duplicated pair (and the z-symmetry of the RUD-FE wrist) have no standard error
+    assert {k for k, v in se.items() if not np.isfinite(v)} == {"p_Theta1[2]", "p_Theta2[0]",
+                                                               "p_q[0]"}

@@ -203,3 +203,13 @@ def test_single_pose_errors_match_the_batched_ones(random_case) -> None:
     with pytest.raises(IdentificationError, match="shape"):
         one(np.zeros((1, 3)))
     assert one.model is m
+
+
+def test_scalar_twins_live_in_rotations() -> None:
+    """One implementation: the single-pose kernels of models.py are those of rotations.py."""
+    from tawex_pin import rotations
+    from tawex_pin.identification import models
+
+    assert models.zyx_matrix is rotations.zyx_matrix
+    assert models.zyx_rate_matrix is rotations.zyx_rate_matrix
+    assert models._zyx_angles is rotations.zyx_angles

@@ -120,3 +120,16 @@ def test_variant_names_and_filter_errors(rng: np.random.Generator) -> None:
         lowpass(synth_recording(1, duration=2.0), cutoff=150.0)
     noisy = add_noise(rec, rng, angle_noise=0.0, displacement_noise=0.0)
     np.testing.assert_array_equal(noisy.theta, rec.theta)
+
+
+@pytest.mark.parametrize("kw, pattern", [
+    ({"seed": -1}, r"seed: must be an integer >= 0"),
+    ({"seed": 1.5}, r"seed: must be an integer >= 0"),
+    ({"rate": 1.0}, r"trajectory.rate: 1 Hz is too slow for sines up to 1 Hz"),
+    ({"rate": 1e9, "duration": 1e3}, r"at most 10000000 are generated"),
+])
+def test_bad_synthesis_settings_are_parameter_errors(kw, pattern) -> None:
+    """A negative seed used to escape as numpy's ValueError, 1 Hz sampling as an aliasing
+    'units disagree' error, and a huge run as a MemoryError."""
+    with pytest.raises(ParameterError, match=pattern):
+        synth_recording(**kw)

@@ -84,8 +84,14 @@ def test_tremor_disturbance_and_band_rms():
     assert d.frequencies_hz.size == 17 and d.frequencies_hz[0] == 4.0
     assert d.frequencies_hz[-1] == 8.0
     t = np.arange(0, 4, 0.0005)
-    w = np.array([d(x) for x in t[::20]])
-    assert np.all(np.abs(w) <= 0.2 * 17)
+    # w(t) = 0.2 Σ a_i sin(2π f_i t + φ_i) per axis (authors' tremor), checked term by term
+    for x in (0.0, 0.37, 2.5):
+        want = [0.2 * sum(d.amplitudes[k, i] * np.sin(2 * np.pi * d.frequencies_hz[i] * x
+                                                      + d.phases[k, i]) for i in range(17))
+                for k in range(2)]
+        np.testing.assert_allclose(d(x), want, rtol=1e-12, atol=1e-15)
+    assert np.all((d.amplitudes >= 0) & (d.amplitudes <= 1))
+    assert np.all(np.abs(d.phases) <= np.pi) and np.ptp(d.phases) > 3.0
     # a 6 Hz sine of amplitude A has band RMS A/√2; a 1 Hz one is rejected
     x = np.stack([0.1 * np.sin(2 * np.pi * 6 * t), 0.3 * np.sin(2 * np.pi * 1 * t)], 1)
     assert band_rms(t, x, 1.0, 3.0) == pytest.approx(0.1 / np.sqrt(2), rel=0.03)

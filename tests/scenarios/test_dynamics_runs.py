@@ -34,6 +34,9 @@ def test_tracking_scenario(paper_model: TawexModel) -> None:
 
     s = tracking(paper_model, duration=0.5)
     assert s["max_tracking_error_rad"] < 0.1 and s["max_closure_residual"] < 1e-9
+    # damped and driven: no conservation measure, the net energy change instead
+    assert "energy_drift_relative" not in s and s["conservative"] is False
+    assert "energy_change_J" in s
     s = tracking(paper_model, duration=0.3, feedforward="state")
     e0 = math.hypot(*(math.radians(x) for x in (2.0, -2.0)))
     assert s["max_tracking_error_rad"] <= e0 + 1e-6
@@ -60,6 +63,42 @@ def test_cli_validate_json(capsys: pytest.CaptureFixture[str], tmp_path) -> None
     assert doc["max_theta_a_deviation_rad"] < 1e-3
     assert {"integrator", "solver", "solref", "solimp", "timestep"} <= set(doc["mujoco"])
     assert (tmp_path / "validate.png").is_file() and (tmp_path / "validate.json").is_file()
+
+
+def test_cli_validate_writes_nothing_by_default(capsys: pytest.CaptureFixture[str], tmp_path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--json`` prints; files only with --out (a custom --set must not overwrite results/)."""
+    pytest.importorskip("mujoco")
+    monkeypatch.chdir(tmp_path)
+    assert main(["validate", "--json", "--duration", "0.05", "--set", "wrist.c_a=0.5"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["c_a"] == 0.5 and "files" not in doc
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_options_a_scenario_does_not_take_are_refused(monkeypatch: pytest.MonkeyPatch
+                                                      ) -> None:
+    from tawex_pin.cli_dynamics import _run_scenario
+    from tawex_pin.exceptions import TawexError
+
+    monkeypatch.setitem(SCENARIOS, "fixed_rate", lambda model, duration=1.0, out_dir=None: {
+        "duration": duration})
+    assert _run_scenario("fixed_rate", None, 2.0, None, None) == {"duration": 2.0}
+    with pytest.raises(TawexError, match="no --rate"):
+        _run_scenario("fixed_rate", None, 2.0, 500.0, None)
+
+
+def test_reproduce_uses_the_given_parameters(tmp_path, monkeypatch: pytest.MonkeyPatch,
+                                             paper_params) -> None:
+    from tawex_pin import cli_dynamics, validate
+
+    seen = []
+    monkeypatch.setattr(cli_dynamics, "_run_scenario",
+                        lambda name, model, *a: seen.append((name, model.params.name)) or {})
+    monkeypatch.setattr(validate, "validate", lambda model, *a, **k: {"c_a": 0.0})
+    custom = paper_params.with_overrides({"dynamics.damping_exo": 0.1})
+    cli_dynamics.reproduce(tmp_path, quick=True, params=custom)
+    assert seen == [("passive", custom.name), ("tracking", custom.name)]
 
 
 def test_reproduce_step(tmp_path) -> None:
