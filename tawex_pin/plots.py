@@ -13,9 +13,10 @@ from typing import Any
 import numpy as np
 
 from .exceptions import DependencyError
+from .fileio import atomic_path
 from .workspace import GAMMA_POOR, KAPPA1_POOR, WorkspaceMap
 
-__all__ = ["plot_fig5", "plot_workspace", "pyplot"]
+__all__ = ["plot_fig5", "plot_workspace", "pyplot", "save_figure"]
 
 FIG5_TITLES = {
     "a": "(a) RUD-FE, $d_{y,5}$=0, $d_{x,6}$=0",
@@ -40,6 +41,21 @@ def pyplot() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 110) -> Path:
+    """Write a matplotlib figure atomically (temp file, then rename) and close it.
+
+    Raises:
+        OutputError: if the file cannot be written.
+    """
+    p = Path(path)
+    try:
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        pyplot().close(fig)
+    return p
 
 
 def _envelope_curve() -> tuple[np.ndarray, np.ndarray]:
@@ -74,11 +90,7 @@ def plot_workspace(m: WorkspaceMap, path: str | Path, title: str | None = None) 
     fig, ax = plt.subplots(figsize=(5, 6), constrained_layout=True)
     mesh = _draw(ax, m, title or m.label)
     fig.colorbar(mesh, ax=ax, label="$\\gamma = |\\kappa_1|/|\\kappa_2|$")
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path, dpi=120)
 
 
 def plot_fig5(maps: Mapping[str, WorkspaceMap], path: str | Path) -> Path:
@@ -93,8 +105,4 @@ def plot_fig5(maps: Mapping[str, WorkspaceMap], path: str | Path) -> Path:
     fig.colorbar(mesh, ax=list(axes), label="$\\gamma$", shrink=0.8)
     fig.suptitle("Fig. 5: $\\gamma$ of $J_{\\epsilon,u}$ (solid: $\\gamma$=0.5, dashed/hatched: "
                  "$|\\kappa_1|$<0.25, red dots: circumduction envelope)", fontsize=10)
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path, dpi=110)

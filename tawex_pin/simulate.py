@@ -323,7 +323,7 @@ class SimulationLog:
             DependencyError: without matplotlib (``pip install 'tawex-pin[plot]'``).
             OutputError: if the file cannot be written.
         """
-        from .plots import pyplot
+        from .plots import pyplot, save_figure
 
         plt = pyplot()  # matplotlib, or DependencyError with the install command
         p = Path(path)
@@ -347,12 +347,7 @@ class SimulationLog:
         if title:
             fig.suptitle(title)
         fig.tight_layout()
-        try:
-            with atomic_path(p) as tmp:
-                fig.savefig(tmp, dpi=110)
-        finally:
-            plt.close(fig)
-        return p
+        return save_figure(fig, p)
 
 
 def initial_state(tm: TawexModel, theta_a: np.ndarray, theta_a_dot: np.ndarray | None = None,

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import io
-import math
 import os
 import shutil
 import tempfile
@@ -33,6 +32,7 @@ from . import __version__
 from .exceptions import OutputError, UrdfError
 from .fileio import ensure_dir
 from .params import BODY_NAMES, EXO_JOINT_AXES, Params
+from .rotations import rpy_from_matrix
 from .visual_geometry import visual_items
 from .wrist import WRIST_JOINT_AXES
 
@@ -81,18 +81,11 @@ def _vec(v: Any) -> str:
 
 
 def _rpy(R: np.ndarray) -> str:
-    """URDF roll-pitch-yaw of ``R = Rz(y) Ry(p) Rx(r)``."""
+    """URDF roll-pitch-yaw of ``R = Rz(y) Ry(p) Rx(r)`` as text (exact zeros for identity)."""
     R = np.asarray(R, dtype=float)
-    if np.allclose(R, np.eye(3), atol=0, rtol=0):
+    if np.array_equal(R, np.eye(3)):
         return "0 0 0"
-    p = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    if abs(math.cos(p)) < 1e-12:
-        r = 0.0
-        y = math.atan2(-R[0, 1], R[1, 1])
-    else:
-        r = math.atan2(R[2, 1], R[2, 2])
-        y = math.atan2(R[1, 0], R[0, 0])
-    return _vec([r, p, y])
+    return _vec(rpy_from_matrix(R))
 
 
 def _placement(R: np.ndarray, d: np.ndarray) -> dict[str, str]:

@@ -552,7 +552,7 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
         DependencyError: without matplotlib (``pip install 'tawex-pin[plot]'``).
         OutputError: if the file cannot be written.
     """
-    from .plots import pyplot
+    from .plots import pyplot, save_figure
 
     plt = pyplot()  # matplotlib, or DependencyError with the install command
     p = Path(path)
@@ -576,12 +576,7 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
     s = res.summary
     fig.suptitle(f"Pinocchio vs MuJoCo: max |Δθ_a| = {s['max_theta_a_deviation_rad']:.2e} rad")
     fig.tight_layout()
-    try:
-        with atomic_path(p) as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
-    return p
+    return save_figure(fig, p)
 
 
 def validate(tm: TawexModel, out_dir: str | Path | None = None, duration: float = 5.0,

@@ -38,6 +38,7 @@ import numpy as np
 from ..exceptions import ClosureError, DependencyError, IdentificationError, ParameterError
 from ..fileio import atomic_path, ensure_dir
 from ..params import WristParams, load_preset
+from ..plots import save_figure
 from .data import Recording, wrist_from_dict, wrist_to_dict
 from .fit import FittedWristModel, LMSettings, fit_wrist
 from .models import ConstraintModel, TranslationModel
@@ -411,8 +412,7 @@ def _rmse_panels(rows: Sequence[Mapping[str, Any]], path: Path, title: str, xlab
     axes[0].set_title(title)
     axes[0].legend(loc="best", fontsize=8)
     axes[1].set_xlabel(xlabel)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+    save_figure(fig, path, dpi=120)
 
 
 def plot_fig7(result: Mapping[str, Any], path: str | Path) -> Path:
@@ -462,9 +462,7 @@ def plot_fig8(traces: Mapping[str, np.ndarray], path: str | Path, title: str = "
         a.legend(fontsize=7, loc="upper right")
     if title:
         fig.suptitle(title)
-    with atomic_path(p) as tmp:
-        fig.savefig(tmp, dpi=110)
-    return p
+    return save_figure(fig, p)
 
 
 def plot_study(out_dir: str | Path) -> list[Path]:

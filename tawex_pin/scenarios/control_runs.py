@@ -520,7 +520,7 @@ def _names(traces: Mapping[str, Any]) -> list[str]:
 
 def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
     """Fig. 12: ``θ_a`` against the reference for each controller, and ``||ε_p||``."""
-    from ..plots import pyplot
+    from ..plots import pyplot, save_figure
 
     plt = pyplot()
     t = np.asarray(traces["t"])
@@ -545,16 +545,12 @@ def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
     for a in ax:
         a.grid(True, alpha=0.3)
     fig.tight_layout()
-    p = Path(path)
-    with atomic_path(p) as tmp:
-        fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path)
 
 
 def plot_fig13(traces: Mapping[str, Any], path: str | Path) -> Path:
     """Fig. 13: ``||ε_p||`` and ``||u_e||`` of the tremor controllers."""
-    from ..plots import pyplot
+    from ..plots import pyplot, save_figure
 
     plt = pyplot()
     t = np.asarray(traces["t"])
@@ -579,8 +575,4 @@ def plot_fig13(traces: Mapping[str, Any], path: str | Path) -> Path:
     ax[1].set_ylim(0, 1.6)
     ax[1].set_xlabel("t [s]")
     fig.tight_layout()
-    p = Path(path)
-    with atomic_path(p) as tmp:
-        fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path)
