@@ -472,8 +472,10 @@ class DynamicsParams:
 
 
 def preset_dir() -> Path:
-    """Directory holding the preset YAML files (``urdf/presets`` of the source tree)."""
-    return Path(__file__).resolve().parent.parent / "urdf" / "presets"
+    """Directory holding the preset YAML files (``urdf/presets``, see :mod:`.resources`)."""
+    from .resources import urdf_root
+
+    return urdf_root() / "presets"
 
 
 def available_presets() -> list[str]:

@@ -32,6 +32,7 @@ from . import __version__
 from .exceptions import OutputError, UrdfError
 from .fileio import ensure_dir
 from .params import BODY_NAMES, EXO_JOINT_AXES, Params
+from .resources import urdf_root
 from .rotations import rpy_from_matrix
 from .visual_geometry import visual_items
 from .wrist import WRIST_JOINT_AXES
@@ -60,13 +61,13 @@ _AXIS = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
 
 
 def template_dir() -> Path:
-    """``urdf/xacro`` of the source tree."""
-    return Path(__file__).resolve().parent.parent / "urdf" / "xacro"
+    """``urdf/xacro``: the xacro templates (see :mod:`.resources`)."""
+    return urdf_root() / "xacro"
 
 
 def generated_dir() -> Path:
-    """``urdf/generated`` of the source tree (the committed URDFs of the ``paper`` preset)."""
-    return Path(__file__).resolve().parent.parent / "urdf" / "generated"
+    """``urdf/generated``: the committed URDFs of the ``paper`` preset (see :mod:`.resources`)."""
+    return urdf_root() / "generated"
 
 
 def _num(x: float) -> str:
