@@ -824,7 +824,7 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
         _vector(name, x, n)
     v_r = reduced_velocity(tm, v)
     qd_a = v_r[A_ORDER]
-    theta = np.linalg.pinv(tm.S) @ q[tm.q_wrist]
+    theta = tm.theta_a_of(q)
     cd = coupled_dynamics(tm, q, v, None, None, None, hold_forearm, baumgarte, True, hold_pose)
     H0 = np.zeros(8) if H_0 is None else np.asarray(H_0, float)
     if hold_forearm:

@@ -179,6 +179,8 @@ class TawexModel:
     """22x20 map from reduced to full velocities (``v = P v_r``)."""
     damping_reduced: np.ndarray = field(repr=False)
     """Viscous damping per reduced coordinate (20) [SI]."""
+    S_pinv: np.ndarray = field(repr=False)
+    """2x4 pseudo-inverse of ``S``: ``θ_a = S⁺ q_w`` (exact on coupled configurations)."""
     q_forearm: slice = field(repr=False)
     """Configuration indices of the forearm free-flyer (7: xyz, quaternion x,y,z,w)."""
     v_forearm: slice = field(repr=False)
@@ -242,8 +244,8 @@ class TawexModel:
         return q
 
     def theta_a_of(self, q: np.ndarray) -> np.ndarray:
-        """Wrist coordinates ``θ_a`` recovered from the four wrist joints (least squares)."""
-        return np.linalg.lstsq(self.S, np.asarray(q)[self.q_wrist], rcond=None)[0]
+        """Wrist coordinates ``θ_a = S⁺ q_w`` from the four wrist joints (least squares)."""
+        return self.S_pinv @ np.asarray(q, float)[self.q_wrist]
 
     def frame_placement(self, q: np.ndarray, name: str) -> pin.SE3:
         """World placement of a named frame at ``q`` (uses the scratch data)."""
@@ -348,7 +350,7 @@ def build_model(params: Params | str | None = None, closures: dict[str, Any] | N
     model.damping[:] = 0.0  # damping is applied on reduced coordinates by the dynamics
     return TawexModel(params=params, model=model, data=model.createData(), urdf=text,
                       closures=spec, constraint_models=cmodels, frame_ids=frame_ids, S=S, P=P,
-                      damping_reduced=damping,
+                      damping_reduced=damping, S_pinv=np.linalg.pinv(S),
                       q_forearm=sl["forearm"][0], v_forearm=sl["forearm"][1],
                       q_wrist=sl["wrist"][0], v_wrist=sl["wrist"][1],
                       q_exo_base=sl["exo_base"][0], v_exo_base=sl["exo_base"][1],

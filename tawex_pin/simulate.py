@@ -493,7 +493,7 @@ class Simulator:
         cfg = self.config
         self.dynamics = ConstrainedDynamics(tm, cfg.hold_forearm, cfg.baumgarte, cfg.method,
                                             cfg.hold_pose)
-        self._S_pinv = np.linalg.pinv(tm.S)
+        self._S_pinv = tm.S_pinv
         self._damp = tm.damping_reduced.copy() if cfg.damping else np.zeros(20)
         self._P_pinv = self.dynamics.P_pinv
         self._ff = [tm.v_forearm, tm.v_exo_base]

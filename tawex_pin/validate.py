@@ -485,7 +485,7 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
     asm = build_mujoco(tm, h, st, hold_forearm=True)
     mj = import_mujoco()
     asm.set_state(q0, v0)
-    S_pinv = np.linalg.pinv(tm.S)
+    S_pinv = tm.S_pinv
     th_mj = np.zeros((n + 1, 2))
     te_mj = np.zeros((n + 1, 6))
     ua_mj = np.zeros((n + 1, 2))
