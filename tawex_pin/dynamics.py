@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from .checks import finite_vector
 from .exceptions import DynamicsError, ModelError
 from .model import R_EXO, R_EXO_BASE, R_FOREARM, R_WRIST, TawexModel
 from .rotations import hat, quat_conjugate, quat_multiply
@@ -104,15 +105,7 @@ configuration counts as singular."""
 
 def _vector(name: str, x: object, n: int) -> np.ndarray:
     """``x`` as ``n`` finite floats, or :class:`DynamicsError` naming it."""
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise DynamicsError(f"{name} must be {n} finite numbers, got {x!r}") from exc
-    if a.shape != (n,):
-        raise DynamicsError(f"{name} must be {n} finite numbers, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise DynamicsError(f"{name} must be {n} finite numbers, got non-finite entries")
-    return a
+    return finite_vector(name, x, n, DynamicsError)
 
 
 def _state(tm: TawexModel, q: object, v: object | None) -> tuple[np.ndarray, np.ndarray]:

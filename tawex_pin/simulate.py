@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .checks import finite_vector
 from .dynamics import (
     A_ORDER,
     ConstrainedDynamics,
@@ -467,16 +468,7 @@ class MuscleTracking:
 
 
 def _check_input(name: str, x: Any, sizes: tuple[int, ...], t: float) -> np.ndarray:
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise SimulationError(f"{name} at t = {t:.6g} s is not numeric: {x!r}") from exc
-    if a.ndim != 1 or a.size not in sizes:
-        raise SimulationError(f"{name} at t = {t:.6g} s must have {' or '.join(map(str, sizes))}"
-                              f" entries, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise SimulationError(f"{name} at t = {t:.6g} s is not finite: {a.tolist()}")
-    return a
+    return finite_vector(f"{name} at t = {t:.6g} s", x, sizes, SimulationError)
 
 
 class Simulator:

@@ -268,7 +268,7 @@ def test_non_finite_or_misshaped_states_raise(paper_model: TawexModel,
     }
     for f in calls.values():
         for qq, vv, what in ((q_nan, v, "q"), (q, v * np.nan, "v"), (q[:5], v, "q")):
-            with pytest.raises(DynamicsError, match=rf"{what} must be"):
+            with pytest.raises(DynamicsError, match=rf"^{what} (is not finite|must have shape)"):
                 f(qq, vv)
     with pytest.raises(DynamicsError, match="qdd_a"):
         dy.inverse_dynamics(tm, q, v, np.full(8, np.nan), hold_forearm=True)

@@ -36,6 +36,7 @@ import numpy as np
 import pinocchio as pin
 from scipy import stats
 
+from ..checks import finite_vector
 from ..control.base import WristEstimate
 from ..exceptions import EstimationError
 from ..kinematics import exo_fk, exo_jacobian, solve_closure
@@ -436,18 +437,7 @@ def _reading_field(get: Any, name: str, n: int) -> np.ndarray | None:
     v = get(name)
     if v is None:
         return None
-    if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (n,) and \
-            all(map(math.isfinite, v.tolist())):  # the common case, cheaply
-        return v
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise EstimationError(f"measurement.{name} is not numeric: {exc}") from exc
-    if a.shape != (n,):
-        raise EstimationError(f"measurement.{name} must have shape ({n},), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise EstimationError(f"measurement.{name} is not finite: {a.tolist()}")
-    return a
+    return finite_vector(f"measurement.{name}", v, n, EstimationError)
 
 
 def exo_ik(exo: ExoParams, R_t: np.ndarray, p_t: np.ndarray, theta_e0: np.ndarray,
