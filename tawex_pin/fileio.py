@@ -8,15 +8,20 @@ errors become :class:`~tawex_pin.exceptions.OutputError` naming the target.
 
 from __future__ import annotations
 
+import json
 import os
 import uuid
-from collections.abc import Iterator
+import zipfile
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
-from .exceptions import OutputError
+import numpy as np
 
-__all__ = ["atomic_path", "ensure_dir"]
+from .exceptions import DataError, OutputError
+
+__all__ = ["atomic_path", "ensure_dir", "load_npz", "save_npz"]
 
 
 def ensure_dir(path: str | Path) -> Path:
@@ -57,3 +62,45 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         raise OutputError(f"cannot write {p}: {exc.strerror or exc}") from exc
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def save_npz(path: str | Path, arrays: Mapping[str, Any],
+             json_fields: Mapping[str, Any] | None = None) -> Path:
+    """Write ``arrays`` (and each ``json_fields`` value as JSON text) to ``path``, atomically.
+
+    The file is written at ``path`` exactly (no ``.npz`` appended).
+
+    Raises:
+        OutputError: if the file cannot be written.
+    """
+    p = Path(path)
+    data: dict[str, Any] = {k: np.asarray(v) for k, v in arrays.items()}
+    data.update({k: np.array(json.dumps(v, default=str)) for k, v in (json_fields or {}).items()})
+    with atomic_path(p) as tmp, tmp.open("wb") as fh:
+        np.savez_compressed(fh, **data)
+    return p
+
+
+def load_npz(path: str | Path, what: str, arrays: Sequence[str],
+             json_fields: Sequence[str] = ()) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read a file written by :func:`save_npz`: the named arrays and JSON fields.
+
+    Args:
+        path: The file.
+        what: What the file should be (``"workspace map"``), for the error messages.
+        arrays: Names of the arrays to read.
+        json_fields: Names of the JSON fields to read.
+
+    Raises:
+        DataError: if the file cannot be read or misses one of the names.
+    """
+    try:
+        with np.load(Path(path), allow_pickle=False) as z:
+            missing = [k for k in (*arrays, *json_fields) if k not in z.files]
+            if missing:
+                raise DataError(f"{path}: not a {what} (missing {missing})")
+            out = {k: z[k] for k in arrays}
+            js = {k: json.loads(str(z[k])) for k in json_fields}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise DataError(f"{path}: cannot read a {what}: {exc}") from exc
+    return out, js

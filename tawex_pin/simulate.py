@@ -25,7 +25,6 @@ from __future__ import annotations
 import csv
 import math
 import time
-import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,8 +46,8 @@ from .dynamics import (
     muscle_input,
     project_velocity,
 )
-from .exceptions import DataError, DynamicsError, SimulationError
-from .fileio import atomic_path
+from .exceptions import DynamicsError, SimulationError
+from .fileio import atomic_path, load_npz, save_npz
 from .kinematics import solve_closure
 from .model import R_EXO, R_WRIST, TawexModel
 from .references import augmentation_reference
@@ -257,13 +256,7 @@ class SimulationLog:
         Raises:
             OutputError: if the file cannot be written.
         """
-        import json
-
-        p = Path(path)
-        with atomic_path(p) as tmp, tmp.open("wb") as fh:
-            np.savez_compressed(fh, **{k: getattr(self, k) for k in self.ARRAYS},
-                                meta=np.array(json.dumps(self.meta, default=str)))
-        return p
+        return save_npz(path, {k: getattr(self, k) for k in self.ARRAYS}, {"meta": self.meta})
 
     @classmethod
     def load_npz(cls, path: str | Path) -> SimulationLog:
@@ -272,18 +265,8 @@ class SimulationLog:
         Raises:
             DataError: if the file cannot be read or is not a simulation log.
         """
-        import json
-
-        try:
-            with np.load(Path(path), allow_pickle=False) as z:
-                missing = [k for k in (*cls.ARRAYS, "meta") if k not in z.files]
-                if missing:
-                    raise DataError(f"{path}: not a simulation log (missing {missing})")
-                arrays = {k: z[k] for k in cls.ARRAYS}
-                meta = json.loads(str(z["meta"]))
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise DataError(f"{path}: cannot read a simulation log: {exc}") from exc
-        return cls(**arrays, meta=meta)
+        arrays, js = load_npz(path, "simulation log", cls.ARRAYS, ["meta"])
+        return cls(**arrays, meta=js["meta"])
 
     def save_csv(self, path: str | Path, full: bool = False) -> Path:
         """Write a flat CSV (one column per scalar; headers name units).

@@ -28,10 +28,8 @@ says ``pip install tawex-pin[validate]``.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,8 +38,8 @@ import numpy as np
 import pinocchio as pin
 
 from .dynamics import A_ORDER
-from .exceptions import DataError, DependencyError, SimulationError
-from .fileio import atomic_path, ensure_dir
+from .exceptions import DependencyError, SimulationError
+from .fileio import ensure_dir, load_npz, save_npz
 from .model import TawexModel, placement_from_entry
 from .simulate import (
     Measurement,
@@ -411,13 +409,9 @@ class ValidationResult:
         Raises:
             OutputError: if the file cannot be written.
         """
-        p = Path(path)
         arrays = {k.name: getattr(self, k.name) for k in dataclasses.fields(self)
                   if k.name != "summary"}
-        with atomic_path(p) as tmp, tmp.open("wb") as fh:
-            np.savez_compressed(fh, **arrays, summary=np.array(json.dumps(self.summary,
-                                                                           default=str)))
-        return p
+        return save_npz(path, arrays, {"summary": self.summary})
 
     @classmethod
     def load_npz(cls, path: str | Path) -> ValidationResult:
@@ -426,16 +420,9 @@ class ValidationResult:
         Raises:
             DataError: if the file cannot be read or is not a validation result.
         """
-        names = [k.name for k in dataclasses.fields(cls)]
-        try:
-            with np.load(Path(path), allow_pickle=False) as z:
-                missing = [k for k in names if k not in z.files]
-                if missing:
-                    raise DataError(f"{path}: not a validation result (missing {missing})")
-                kw = {k: z[k] for k in names if k != "summary"}
-                return cls(**kw, summary=json.loads(str(z["summary"])))
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise DataError(f"{path}: cannot read a validation result: {exc}") from exc
+        names = [k.name for k in dataclasses.fields(cls) if k.name != "summary"]
+        arrays, js = load_npz(path, "validation result", names, ["summary"])
+        return cls(**arrays, summary=js["summary"])
 
 
 def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0,

@@ -17,15 +17,14 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .exceptions import DataError, ParameterError
-from .fileio import atomic_path
+from .exceptions import ParameterError
+from .fileio import load_npz, save_npz
 from .kinematics import solve_closure, solve_closure_grid
 from .params import Params
 
@@ -196,12 +195,7 @@ class WorkspaceMap:
         Raises:
             OutputError: if the file cannot be written.
         """
-        p = Path(path)
-        arrays: dict[str, Any] = {f.name: np.asarray(getattr(self, f.name))
-                                  for f in dataclasses.fields(self)}
-        with atomic_path(p) as tmp, tmp.open("wb") as fh:
-            np.savez_compressed(fh, **arrays)
-        return p
+        return save_npz(path, {f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
 
     @classmethod
     def load_npz(cls, path: str | Path) -> WorkspaceMap:
@@ -210,15 +204,8 @@ class WorkspaceMap:
         Raises:
             DataError: if the file cannot be read or misses arrays of a map.
         """
-        names = [f.name for f in dataclasses.fields(cls)]
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                missing = [k for k in names if k not in z.files]
-                if missing:
-                    raise DataError(f"{path}: not a workspace map (missing {missing})")
-                kw: dict[str, Any] = {k: z[k] for k in names}
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise DataError(f"{path}: cannot read a workspace map: {exc}") from exc
+        arrays, _ = load_npz(path, "workspace map", [f.name for f in dataclasses.fields(cls)])
+        kw: dict[str, Any] = dict(arrays)
         kw["seconds"] = float(kw["seconds"])
         kw["label"] = str(kw["label"])
         return cls(**kw)

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
-from tawex_pin.exceptions import OutputError, TawexError
-from tawex_pin.fileio import atomic_path, ensure_dir
+from tawex_pin.exceptions import DataError, OutputError, TawexError
+from tawex_pin.fileio import atomic_path, ensure_dir, load_npz, save_npz
 
 
 def test_atomic_path_writes_and_keeps_nothing_else(tmp_path):
@@ -40,3 +41,15 @@ def test_unwritable_targets_raise_output_error(tmp_path):
     d.mkdir()
     with pytest.raises(OutputError, match="is a directory"), atomic_path(d) as tmp:
         tmp.write_text("never")
+
+
+def test_npz_round_trip_and_errors(tmp_path):
+    p = save_npz(tmp_path / "a.npz", {"x": np.arange(3.0)}, {"meta": {"k": 1}})
+    arrays, js = load_npz(p, "thing", ["x"], ["meta"])
+    np.testing.assert_array_equal(arrays["x"], [0.0, 1.0, 2.0])
+    assert js == {"meta": {"k": 1}}
+    with pytest.raises(DataError, match=r"not a thing \(missing \['y'\]\)"):
+        load_npz(p, "thing", ["x", "y"])
+    (tmp_path / "bad.npz").write_text("no zip")
+    with pytest.raises(DataError, match="cannot read a thing"):
+        load_npz(tmp_path / "bad.npz", "thing", ["x"])
