@@ -6,8 +6,8 @@ Alleviation", J. Biomech. Eng. (2020), on Pinocchio.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
+from ._version import __version__
+from .description.params import Params, load_preset
 from .exceptions import (
     ClosureError,
     ControlError,
@@ -24,7 +24,6 @@ from .exceptions import (
     TawexError,
     UrdfError,
 )
-from .params import Params, load_preset
 
 __all__ = [
     "ClosureError",

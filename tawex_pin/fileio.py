@@ -9,6 +9,7 @@ errors become :class:`~tawex_pin.exceptions.OutputError` naming the target.
 from __future__ import annotations
 
 import json
+import math
 import os
 import uuid
 import zipfile
@@ -21,7 +22,7 @@ import numpy as np
 
 from .exceptions import DataError, OutputError
 
-__all__ = ["atomic_path", "ensure_dir", "load_npz", "save_npz"]
+__all__ = ["atomic_path", "ensure_dir", "jsonable", "load_npz", "save_npz", "write_json"]
 
 
 def ensure_dir(path: str | Path) -> Path:
@@ -104,3 +105,36 @@ def load_npz(path: str | Path, what: str, arrays: Sequence[str],
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise DataError(f"{path}: cannot read a {what}: {exc}") from exc
     return out, js
+
+
+def jsonable(obj: Any) -> Any:
+    """Convert numpy arrays/scalars (recursively) to JSON types; non-finite floats to None."""
+    if isinstance(obj, Mapping):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        x = float(obj)
+        return x if math.isfinite(x) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def write_json(path: str | Path, obj: Any) -> Path:
+    """Write ``obj`` as indented JSON (atomically: temp file then rename).
+
+    Raises:
+        OutputError: if the file cannot be written.
+    """
+    p = Path(path)
+    text = json.dumps(jsonable(obj), indent=2) + "\n"
+    with atomic_path(p) as tmp:
+        tmp.write_text(text)
+    return p

@@ -38,9 +38,15 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
+from .description.params import Params, load_preset
+from .description.urdf import (
+    CLOSURE_FORMAT,
+    EXO_JOINT_NAMES,
+    WRIST_JOINT_NAMES,
+    closure_spec,
+    render,
+)
 from .exceptions import ModelError
-from .params import Params, load_preset
-from .urdf import CLOSURE_FORMAT, EXO_JOINT_NAMES, WRIST_JOINT_NAMES, closure_spec, render
 
 __all__ = [
     "FRAME_NAMES",

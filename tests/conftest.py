@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tawex_pin.description.params import Params, load_preset
 from tawex_pin.model import TawexModel, build_model
-from tawex_pin.params import Params, load_preset
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from reference_kinematics import eq31, table1_chain
+from helpers.reference_kinematics import eq31, table1_chain
 
 from tawex_pin.exceptions import ModelError
 from tawex_pin.model import FRAME_NAMES, build_model, load_closure_file
@@ -72,7 +72,7 @@ def test_constraint_set_copies_and_baumgarte(paper_model):
 
 
 def test_closure_side_file_round_trip(tmp_path, paper_params):
-    from tawex_pin import urdf
+    from tawex_pin.description import urdf
 
     urdf.write(paper_params, tmp_path)
     spec = load_closure_file(tmp_path / "tawex_assembly.closures.yaml")
@@ -88,7 +88,7 @@ def test_closure_side_file_round_trip(tmp_path, paper_params):
 
 
 def test_closure_file_errors_are_model_errors(tmp_path, paper_params):
-    from tawex_pin import urdf
+    from tawex_pin.description import urdf
 
     bad = tmp_path / "broken.yaml"
     bad.write_text("format: tawex-closures/1\nclosures: [\n")
@@ -113,7 +113,7 @@ def test_closure_file_must_match_the_parameters(tmp_path, paper_params):
     the solver choice and the damping, which all read the parameters."""
     import copy
 
-    from tawex_pin import urdf
+    from tawex_pin.description import urdf
 
     urdf.write(paper_params.with_overrides({"wrist.c_a": 0.5}), tmp_path)
     spec = load_closure_file(tmp_path / "tawex_assembly.closures.yaml")

@@ -26,26 +26,22 @@ from typing import Any
 
 import numpy as np
 
-from tawex_pin.control import (
-    PAPER_GAINS,
-    ConstantReference,
-    FunctionReference,
-    IdentifiedJacobian,
-    ModelJacobian,
-    PIDController,
-    SafetyLimiter,
-    TabulatedJacobian,
-    WristEstimate,
-    augmentation_reference,
-    gravity_mrac,
-    tremor_mrac,
-)
-from tawex_pin.estimation import BMFLC, PoseKalmanFilter, SensorReading
-from tawex_pin.identification import estimated_input_jacobian, fit_wrist, synth_recording
-from tawex_pin.kinematics import solve_closure
+from tawex_pin.control.jacobians import IdentifiedJacobian, ModelJacobian, TabulatedJacobian
+from tawex_pin.control.mrac import gravity_mrac, tremor_mrac
+from tawex_pin.control.pid import PAPER_GAINS, PIDController
+from tawex_pin.control.references import ConstantReference, FunctionReference
+from tawex_pin.control.safety import SafetyLimiter
+from tawex_pin.estimation.bmflc import BMFLC
+from tawex_pin.estimation.kalman import PoseKalmanFilter
+from tawex_pin.identification.fit import fit_wrist
+from tawex_pin.identification.jacobian import estimated_input_jacobian
+from tawex_pin.identification.synth import synth_recording
+from tawex_pin.kinematics.closure import solve_closure
+from tawex_pin.kinematics.wrist import wrist_transform
 from tawex_pin.model import build_model
+from tawex_pin.references import augmentation_reference
 from tawex_pin.rotations import euler_zyx_from_matrix
-from tawex_pin.wrist import wrist_transform
+from tawex_pin.signals import SensorReading, WristEstimate
 
 
 def _time(fn: Callable[[int], Any], n: int) -> dict[str, float]:
@@ -95,7 +91,7 @@ def main() -> int:
     ref_aug = FunctionReference(lambda t: augmentation_reference(t)[:2])
 
     def at(k: int) -> WristEstimate:
-        return WristEstimate(k * 0.005, est.theta_a, est.dtheta_a, est.Theta, est.d_w,
+        return WristEstimate(k * 0.005, est.theta_a, est.theta_a_dot, est.Theta, est.d_w,
                              est.theta_e)
 
     out: dict[str, Any] = {"controller_update": {}, "jacobian_only": {}}

@@ -39,11 +39,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=20.0, help="length of the real-time run")
     args = ap.parse_args(argv)
 
-    from tawex_pin.dynamics import ConstrainedDynamics
+    from tawex_pin.description.params import load_preset
+    from tawex_pin.dynamics.engine import ConstrainedDynamics
+    from tawex_pin.dynamics.reduction import initial_state
     from tawex_pin.model import build_model
-    from tawex_pin.params import load_preset
     from tawex_pin.scenarios.dynamics_runs import PASSIVE_START, hanging_pose
-    from tawex_pin.simulate import SimulationConfig, Simulator, initial_state
+    from tawex_pin.simulation.simulator import SimulationConfig, Simulator
 
     res: dict[str, float | str] = {}
     tm = build_model(load_preset("paper"))
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         import mujoco
 
-        from tawex_pin.validate import build_mujoco
+        from tawex_pin.simulation.mujoco_twin import build_mujoco
 
         asm = build_mujoco(tm, h)
         asm.set_state(q0, v0)

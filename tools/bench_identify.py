@@ -20,8 +20,9 @@ import time
 
 import numpy as np
 
-from tawex_pin.identification import StudyConfig, fit_wrist, random_wrist, run_study
-from tawex_pin.identification.synth import training_variants
+from tawex_pin.identification.fit import fit_wrist
+from tawex_pin.identification.study import StudyConfig, run_study
+from tawex_pin.identification.synth import random_wrist, training_variants
 
 FIT_TARGET_S = 0.5
 STUDY_TARGET_S = 180.0

@@ -13,9 +13,9 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from tawex_pin.description.params import load_preset
+from tawex_pin.kinematics.workspace import FIG5_CASES, workspace_map
 from tawex_pin.model import build_model
-from tawex_pin.params import load_preset
-from tawex_pin.workspace import FIG5_CASES, workspace_map
 
 
 def median_time(fn, repeats: int, inner: int = 1) -> float:

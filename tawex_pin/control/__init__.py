@@ -1,6 +1,10 @@
 """Wrist controllers of the TAWEx (paper Sec. 5, Fig. 6): PID, MRAC, design checks, safety.
 
-* :mod:`.base` - controller interface, estimate, reference and input-Jacobian providers;
+* :mod:`.interfaces` - the estimator, reference and Jacobian protocols (the controller protocol
+  and the loop types are :mod:`tawex_pin.signals`);
+* :mod:`.references` - voluntary-motion reference providers;
+* :mod:`.jacobians` - input-Jacobian providers and the torque map ``u_e = J^{-T} τ`` (Eq. 30);
+* :mod:`.controller` - the wrist-controller base, zero and switched controllers;
 * :mod:`.pid` - PID / PD (Eq. 46-47);
 * :mod:`.stability` - Routh-Hurwitz (Eq. 48-49) and Lyapunov (Eq. 55) checks;
 * :mod:`.mrac` - gravity (Eq. 50) and tremor (Eq. 51) MRAC with the update law of Eq. 53;
@@ -9,23 +13,15 @@
 
 from __future__ import annotations
 
-from .base import (
+from ..references import augmentation_reference
+from ..signals import Controller, WristEstimate, as_estimate
+from .controller import SwitchOn, WristController, ZeroController
+from .interfaces import JacobianProvider, ReferenceProvider, StateEstimator
+from .jacobians import (
     ConstantJacobian,
-    ConstantReference,
-    Controller,
-    FunctionReference,
     IdentifiedJacobian,
-    JacobianProvider,
     ModelJacobian,
-    ReferenceProvider,
-    StateEstimator,
-    SwitchOn,
     TabulatedJacobian,
-    WristController,
-    WristEstimate,
-    ZeroController,
-    as_estimate,
-    augmentation_reference,
     generalized_to_actuator,
 )
 from .mrac import (
@@ -39,6 +35,7 @@ from .mrac import (
     tremor_mrac,
 )
 from .pid import PAPER_GAINS, PIDController, PIDGains
+from .references import ConstantReference, FunctionReference
 from .safety import Fault, SafetyLimiter, SafetyLimits, rate_limit, saturate
 from .stability import (
     StabilityReport,

@@ -49,7 +49,8 @@ import numpy as np
 
 from ..exceptions import ControlError
 from ..rotations import hat, zyx_matrix
-from .base import ReferenceProvider, StateEstimator, WristEstimate
+from ..signals import WristEstimate
+from .interfaces import ReferenceProvider, StateEstimator
 from .pid import PIDController, PIDGains
 from .stability import check_gains
 

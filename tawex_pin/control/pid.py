@@ -21,7 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import ControlError
-from .base import ReferenceProvider, StateEstimator, WristController, WristEstimate
+from ..signals import WristEstimate
+from .controller import WristController
+from .interfaces import ReferenceProvider, StateEstimator
 from .stability import StabilityReport, check_gains
 
 __all__ = ["PAPER_GAINS", "PIDController", "PIDGains"]

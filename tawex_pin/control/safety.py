@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ControlError
-from .base import Controller, WristEstimate
+from ..signals import Controller, WristEstimate
 
 __all__ = ["Fault", "SafetyLimiter", "SafetyLimits", "rate_limit", "saturate"]
 
@@ -84,7 +84,7 @@ _MAX_DEPTH = 4  # nesting levels of a measurement that are inspected
 def _children(v: Any) -> list[Any] | None:
     """The members of a container measurement field (``None`` for a leaf)."""
     if isinstance(v, WristEstimate):
-        return [v.theta_a, v.dtheta_a, v.Theta, v.d_w, v.theta_e]
+        return [v.theta_a, v.theta_a_dot, v.Theta, v.d_w, v.theta_e]
     if isinstance(v, Mapping):
         return list(v.values())
     if isinstance(v, (list, tuple)):

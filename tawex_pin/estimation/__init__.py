@@ -7,15 +7,15 @@
 
 from __future__ import annotations
 
+from ..kinematics.exo import exo_ik
+from ..signals import SensorReading
 from .bmflc import BMFLC, BMFLCReference
 from .kalman import (
     ConsistencyReport,
     PoseKalmanFilter,
     SensorNoise,
-    SensorReading,
     consistency_check,
     encoder_pose,
-    exo_ik,
     sensor_readings,
     simulate_readings,
 )

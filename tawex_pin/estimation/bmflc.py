@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
-from ..control.base import WristEstimate
 from ..exceptions import EstimationError
+from ..signals import WristEstimate
 
 __all__ = ["BMFLC", "BMFLCReference"]
 
@@ -251,15 +251,15 @@ class BMFLCReference:
         """
         if self._t is not None and not t >= self._t:
             raise EstimationError(f"BMFLCReference: time went backwards ({self._t} -> {t})")
-        if not np.all(np.isfinite(estimate.dtheta_a)):
-            raise EstimationError(f"BMFLCReference: non-finite rate {estimate.dtheta_a}")
+        if not np.all(np.isfinite(estimate.theta_a_dot)):
+            raise EstimationError(f"BMFLCReference: non-finite rate {estimate.theta_a_dot}")
         y = self.bmflc.update(t, estimate.theta_a)
         v = estimate.theta_a - y
         if self.lowpass_hz is None:
-            return v, estimate.dtheta_a - self.bmflc.tremor_rate
+            return v, estimate.theta_a_dot - self.bmflc.tremor_rate
         if self._x is None or self._t is None:
             self._x = v.copy()
-            self._xd = estimate.dtheta_a - self.bmflc.tremor_rate
+            self._xd = estimate.theta_a_dot - self.bmflc.tremor_rate
         else:
             h = t - self._t
             w = 2 * np.pi * self.lowpass_hz

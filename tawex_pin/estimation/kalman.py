@@ -37,19 +37,18 @@ import pinocchio as pin
 from scipy import stats
 
 from ..checks import finite_vector
-from ..control.base import WristEstimate
+from ..description.params import ExoParams, Params
 from ..exceptions import EstimationError
-from ..kinematics import exo_fk, exo_jacobian, solve_closure
-from ..params import ExoParams, Params
+from ..kinematics.closure import solve_closure
+from ..kinematics.exo import exo_fk, exo_ik, exo_jacobian
+from ..kinematics.wrist import wrist_transform
 from ..rotations import (
     euler_zyx_from_matrix,
-    log3,
     matrix_from_euler_zyx,
-    right_jacobian_inv,
     zyx_angles,
     zyx_rate_matrix,
 )
-from ..wrist import wrist_transform
+from ..signals import SensorReading, WristEstimate
 
 if TYPE_CHECKING:
     from ..model import TawexModel
@@ -92,20 +91,6 @@ class SensorNoise:
     def encoder_variance(self) -> float:
         """Variance of one encoder angle [rad²] (quantisation: ``q²/12``)."""
         return self.encoder_resolution**2 / 12
-
-
-@dataclass(frozen=True)
-class SensorReading:
-    """One sample of the sensors; any part may be missing (``None``)."""
-
-    t: float
-    """Time stamp [s]."""
-    Theta: np.ndarray | None = None
-    """IMU relative Euler angles ``[θ_x, θ_y, θ_z]`` of A2 in A1 [rad]."""
-    d_w: np.ndarray | None = None
-    """IMU relative position of A2 in A1 [m]."""
-    theta_e: np.ndarray | None = None
-    """Encoder angles of exo joints 1..6 [rad]."""
 
 
 class _Kinematics:
@@ -400,7 +385,7 @@ class PoseKalmanFilter:
         """The current state as a :class:`~tawex_pin.control.base.WristEstimate`."""
         x = self.x
         return WristEstimate(t=t, theta_a=np.array([x[2], x[0]]),
-                             dtheta_a=np.array([x[8], x[6]]), Theta=x[:3].copy(),
+                             theta_a_dot=np.array([x[8], x[6]]), Theta=x[:3].copy(),
                              d_w=x[3:6].copy(), theta_e=theta_e)
 
     @property
@@ -438,39 +423,6 @@ def _reading_field(get: Any, name: str, n: int) -> np.ndarray | None:
     if v is None:
         return None
     return finite_vector(f"measurement.{name}", v, n, EstimationError)
-
-
-def exo_ik(exo: ExoParams, R_t: np.ndarray, p_t: np.ndarray, theta_e0: np.ndarray,
-           iters: int = 12, tol: float = 1e-12) -> np.ndarray:
-    """Batched Newton inverse kinematics of the exoskeleton: ``T_E1,E2(θ_e) = (R_t, p_t)``.
-
-    Args:
-        exo: Exoskeleton parameters.
-        R_t: ``(..., 3, 3)`` target rotations.
-        p_t: ``(..., 3)`` target positions [m].
-        theta_e0: ``(..., 6)`` initial guesses [rad] (e.g. the previous sample).
-        iters: Newton iterations.
-        tol: Stop when every residual norm is below this.
-
-    Raises:
-        EstimationError: when Newton does not converge (residual above 1e-9).
-    """
-    th = np.array(theta_e0, dtype=float, copy=True)
-    res = np.inf
-    for _ in range(iters):
-        R, p = exo_fk(exo, th)
-        phi = log3(np.swapaxes(R_t, -1, -2) @ R)
-        e = np.concatenate([p - p_t, phi], axis=-1)
-        res = float(np.max(np.linalg.norm(e, axis=-1)))
-        if res < tol:
-            break
-        J = exo_jacobian(exo, th)
-        A = np.concatenate([R @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
-                           axis=-2)
-        th = th - np.linalg.solve(A, e[..., None])[..., 0]
-    if res > 1e-9:
-        raise EstimationError(f"exoskeleton IK did not converge (residual {res:.3g})")
-    return th
 
 
 def simulate_readings(params: Params, n_runs: int, n_steps: int, rng: np.random.Generator,

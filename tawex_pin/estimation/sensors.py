@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..control.base import WristEstimate
-from .kalman import PoseKalmanFilter, SensorNoise, SensorReading, euler_and_rate_matrix
+from ..signals import SensorReading, WristEstimate
+from .kalman import PoseKalmanFilter, SensorNoise, euler_and_rate_matrix
 
 if TYPE_CHECKING:
     from ..model import TawexModel
@@ -60,7 +60,7 @@ class ImuView:
         Th, d, dTh, _ = self.pose(measurement.q, measurement.v)
         return WristEstimate(t=float(getattr(measurement, "t", t)),
                              theta_a=np.array([Th[2], Th[0]]),
-                             dtheta_a=np.array([dTh[2], dTh[0]]), Theta=Th, d_w=d,
+                             theta_a_dot=np.array([dTh[2], dTh[0]]), Theta=Th, d_w=d,
                              theta_e=np.asarray(measurement.theta_e, float))
 
 

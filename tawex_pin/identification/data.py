@@ -31,9 +31,9 @@ from typing import Any
 
 import numpy as np
 
+from ..description.params import WristParams
 from ..exceptions import DataError, ParameterError
 from ..fileio import atomic_path
-from ..params import WristParams
 
 __all__ = [
     "ANGLE_COLUMNS",

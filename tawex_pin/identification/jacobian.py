@@ -37,12 +37,19 @@ from typing import Any
 
 import numpy as np
 
+from ..description.params import ExoParams, Params, WristParams
 from ..exceptions import ClosureError, IdentificationError
-from ..params import ExoParams, Params, WristParams
-from ..rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix, log3, matrix_from_euler_zyx
-from ..wrist import wrist_jacobian, wrist_transform
+from ..kinematics.wrist import wrist_jacobian, wrist_transform
+from ..rotations import (
+    euler_zyx_from_matrix,
+    euler_zyx_rate_matrix,
+    log3,
+    matrix_from_euler_zyx,
+    zyx_matrix,
+    zyx_rate_matrix,
+)
 from .fit import FittedWristModel
-from .models import _tmatmul3, zyx_matrix, zyx_rate_matrix
+from .models import _tmatmul3
 
 __all__ = [
     "InputJacobianComparison",
@@ -60,7 +67,7 @@ __all__ = [
 
 def _kinematics() -> Any:
     try:
-        from .. import kinematics
+        from ..kinematics import closure as kinematics
     except ImportError as exc:  # pragma: no cover - the module is part of the package
         raise IdentificationError(f"tawex_pin.kinematics is not available: {exc}") from exc
     return kinematics

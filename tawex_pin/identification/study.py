@@ -35,10 +35,10 @@ from typing import Any, cast
 
 import numpy as np
 
+from ..description.params import WristParams, load_preset
 from ..exceptions import ClosureError, DependencyError, IdentificationError, ParameterError
 from ..fileio import atomic_path, ensure_dir
-from ..params import WristParams, load_preset
-from ..plots import save_figure
+from ..plotting import save_figure
 from .data import Recording, wrist_from_dict, wrist_to_dict
 from .fit import FittedWristModel, LMSettings, fit_wrist
 from .models import ConstraintModel, TranslationModel
@@ -52,6 +52,7 @@ __all__ = [
     "plot_fig9",
     "plot_study",
     "run_study",
+    "study_summary",
 ]
 
 QUANTITIES = ("rmse_d_w_dot", "rmse_theta_y_dot")
@@ -362,7 +363,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path | None = None,
                         "median_fit_time_s": float(np.median(
                             [r["fit_time_s"][v] for r in rows for v in VARIANTS]))}
     if out_dir is not None:
-        from ..cli_common import write_json
+        from ..fileio import write_json
 
         out = ensure_dir(out_dir)
         traces = _fig8_traces(rows[worst], cfg, root)
@@ -487,3 +488,9 @@ def plot_study(out_dir: str | Path) -> list[Path]:
                       f"Fig. 8: wrist no. {w['index'] + 1} (c_a = {w['c_a']:.2f})"),
             plot_fig9(result, out / "fig9.png")]
 
+
+def study_summary(result: dict[str, Any]) -> dict[str, Any]:
+    """The headline part of a :func:`run_study` result (summary, findings, worst wrist,
+    timing, files)."""
+    return {k: result[k] for k in ("summary", "findings", "worst_wrist", "timing")
+            if k in result} | {"files": result.get("files", {})}

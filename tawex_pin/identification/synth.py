@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
+from ..description.params import WristParams
 from ..exceptions import DataError, ParameterError
-from ..params import WristParams
+from ..kinematics.wrist import wrist_jacobian, wrist_transform
 from ..rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix
-from ..wrist import wrist_jacobian, wrist_transform
 from .data import Recording, wrist_to_dict
 
 __all__ = [

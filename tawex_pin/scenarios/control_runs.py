@@ -39,34 +39,21 @@ from typing import Any
 
 import numpy as np
 
-from ..control import (
-    PAPER_GAINS,
-    ConstantReference,
-    FunctionReference,
-    IdentifiedJacobian,
-    ModelJacobian,
-    PIDController,
-    SafetyLimiter,
-    SafetyLimits,
-    SwitchOn,
-    ZeroController,
-    augmentation_reference,
-    gravity_mrac,
-    kappa_m,
-    tremor_mrac,
-)
-from ..control.base import Controller
-from ..estimation import (
-    BMFLCReference,
-    ImuView,
-    KalmanEstimator,
-    PoseKalmanFilter,
-    SimulatedSensors,
-)
+from ..control.controller import Controller, SwitchOn, ZeroController
+from ..control.jacobians import IdentifiedJacobian, ModelJacobian
+from ..control.mrac import gravity_mrac, tremor_mrac
+from ..control.pid import PAPER_GAINS, PIDController
+from ..control.references import ConstantReference, FunctionReference
+from ..control.safety import SafetyLimiter, SafetyLimits
+from ..control.stability import kappa_m
+from ..description.params import Params, load_preset
+from ..estimation.bmflc import BMFLCReference
+from ..estimation.kalman import PoseKalmanFilter
+from ..estimation.sensors import ImuView, KalmanEstimator, SimulatedSensors
 from ..exceptions import SimulationError
 from ..fileio import atomic_path, ensure_dir
 from ..model import TawexModel, build_model
-from ..params import Params, load_preset
+from ..references import augmentation_reference
 
 __all__ = [
     "AUGMENTATION_CONTROLLERS",
@@ -189,7 +176,8 @@ def _model(model: TawexModel | Params | str | None, c_a: float | None) -> TawexM
 
 def fit_wrist_model(params: Params, seed: int = 0) -> Any:
     """Fit the wrist of ``params`` on a noisy 10 s synthetic recording (Sec. 4.2, 6.1)."""
-    from ..identification import fit_wrist, synth_recording
+    from ..identification.fit import fit_wrist
+    from ..identification.synth import synth_recording
 
     rec = synth_recording(seed, wrist=params.wrist, noise="noisy")
     return fit_wrist(rec)
@@ -198,8 +186,8 @@ def fit_wrist_model(params: Params, seed: int = 0) -> Any:
 def workspace_kappas(tm: TawexModel, hold_forearm: bool,
                      points_deg: Sequence[tuple[float, float]] | None = None) -> np.ndarray:
     """Eigenvalues of ``M_ε^{-1}`` (Eq. 27) at a few wrist poses (Eq. 48-49, 55 checks)."""
-    from ..dynamics import wrist_error_system
-    from ..kinematics import solve_closure
+    from ..dynamics.error_system import wrist_error_system
+    from ..kinematics.closure import solve_closure
 
     pts = points_deg or [(r, f) for r in (-30.0, 0.0, 20.0) for f in (-50.0, 0.0, 50.0)]
     mats = []
@@ -253,7 +241,7 @@ def _write(out_dir: Path | None, name: str, summary: dict[str, Any], traces: dic
            plot: Callable[[Mapping[str, Any], Path], Path]) -> dict[str, Any]:
     if out_dir is None:
         return summary
-    from ..cli_common import write_json
+    from ..fileio import write_json
 
     out = ensure_dir(out_dir)
     npz = out / f"{name}.npz"
@@ -296,7 +284,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
         ``final_error_rad`` (RMS of ``||ε_p||`` over the last 20%), peak/RMS torque, time
         saturated; ``findings``.
     """
-    from ..simulate import SimulationConfig, Simulator, initial_state
+    from ..dynamics.reduction import initial_state
+    from ..simulation.simulator import SimulationConfig, Simulator
 
     T = 10.0 if quick and duration == 30.0 else float(duration)
     tm = _model(model, 0.0)
@@ -407,7 +396,9 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         ``switch_on_reduction_percent`` (after against before, same run), peak/RMS torque after
         switch-on, time saturated; ``findings``.
     """
-    from ..simulate import MuscleTracking, SimulationConfig, Simulator, initial_state
+    from ..dynamics.reduction import initial_state
+    from ..human import MuscleTracking
+    from ..simulation.simulator import SimulationConfig, Simulator
 
     T = 11.0 if quick and duration == 20.0 else float(duration)
     if t_on is None:
@@ -520,7 +511,7 @@ def _names(traces: Mapping[str, Any]) -> list[str]:
 
 def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
     """Fig. 12: ``θ_a`` against the reference for each controller, and ``||ε_p||``."""
-    from ..plots import pyplot, save_figure
+    from ..plotting import pyplot, save_figure
 
     plt = pyplot()
     t = np.asarray(traces["t"])
@@ -550,7 +541,7 @@ def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
 
 def plot_fig13(traces: Mapping[str, Any], path: str | Path) -> Path:
     """Fig. 13: ``||ε_p||`` and ``||u_e||`` of the tremor controllers."""
-    from ..plots import pyplot, save_figure
+    from ..plotting import pyplot, save_figure
 
     plt = pyplot()
     t = np.asarray(traces["t"])

@@ -19,17 +19,12 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..cli_common import write_json
-from ..fileio import ensure_dir
+from ..dynamics.reduction import initial_state
+from ..fileio import ensure_dir, write_json
+from ..human import MuscleTracking
 from ..model import TawexModel
-from ..simulate import (
-    MuscleTracking,
-    SimulationConfig,
-    SimulationLog,
-    Simulator,
-    augmentation_reference,
-    initial_state,
-)
+from ..references import augmentation_reference
+from ..simulation.simulator import SimulationConfig, SimulationLog, Simulator
 
 __all__ = ["PASSIVE_START", "hanging_pose", "passive", "tracking", "write_outputs"]
 

@@ -6,33 +6,26 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tawex_pin.control import (
-    ConstantJacobian,
-    ConstantReference,
-    IdentifiedJacobian,
-    PIDController,
-    PIDGains,
-    WristEstimate,
-)
+from tawex_pin.control.jacobians import ConstantJacobian, IdentifiedJacobian
+from tawex_pin.control.pid import PIDController, PIDGains
+from tawex_pin.control.references import ConstantReference
+from tawex_pin.description.params import Params
 from tawex_pin.exceptions import ClosureError, ControlError
-from tawex_pin.identification import (
-    ConstraintModel,
-    FittedWristModel,
-    estimated_input_jacobian,
-    fit_wrist,
-    synth_recording,
-)
-from tawex_pin.kinematics import (
-    SINGULAR_SIGMA,
+from tawex_pin.identification.fit import FittedWristModel, fit_wrist
+from tawex_pin.identification.jacobian import estimated_input_jacobian
+from tawex_pin.identification.models import ConstraintModel
+from tawex_pin.identification.synth import synth_recording
+from tawex_pin.kinematics.closure import (
+    SINGULAR_RATIO,
     InputJacobianSolver,
-    exo_jacobian,
     input_jacobian,
     solve_closure,
 )
+from tawex_pin.kinematics.exo import exo_jacobian
+from tawex_pin.kinematics.wrist import wrist_transform
 from tawex_pin.model import TawexModel
-from tawex_pin.params import Params
 from tawex_pin.rotations import euler_zyx_from_matrix
-from tawex_pin.wrist import wrist_transform
+from tawex_pin.signals import WristEstimate
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +111,7 @@ def test_single_pose_solve_has_the_svd_verdict_and_the_batched_numbers() -> None
         J_e = _with_ratio(rng, r)
         J_w = rng.normal(size=(6, 2))
         s = np.linalg.svd(J_e, compute_uv=False)
-        if s[-1] < SINGULAR_SIGMA * s[0]:
+        if s[-1] < SINGULAR_RATIO * s[0]:
             n_singular += 1
             with pytest.raises(ClosureError) as info:
                 solve(J_e, J_w, "here")

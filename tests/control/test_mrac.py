@@ -4,25 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers.plant import J_EPS_U, run
 
-from tawex_pin.control import (
+from tawex_pin.control.jacobians import ConstantJacobian
+from tawex_pin.control.mrac import (
     AdaptiveTerm,
-    ConstantJacobian,
-    ConstantReference,
     GravityRegressor,
     MRACController,
-    PIDController,
-    PIDGains,
     TremorRegressor,
-    WristEstimate,
     gravity_mrac,
     tremor_frequencies,
     tremor_mrac,
 )
+from tawex_pin.control.pid import PIDController, PIDGains
+from tawex_pin.control.references import ConstantReference
 from tawex_pin.exceptions import ControlError
 from tawex_pin.rotations import euler_zyx_rate_matrix, hat, matrix_from_euler_zyx
-
-from .plant import J_EPS_U, run
+from tawex_pin.signals import WristEstimate
 
 J0 = ConstantJacobian(J_EPS_U)
 

@@ -8,23 +8,19 @@ import warnings
 import numpy as np
 import pytest
 
-from tawex_pin.control import (
+from tawex_pin.control.controller import SwitchOn, ZeroController
+from tawex_pin.control.jacobians import (
     ConstantJacobian,
-    ConstantReference,
-    FunctionReference,
     ModelJacobian,
-    PIDController,
-    PIDGains,
-    SwitchOn,
     TabulatedJacobian,
-    WristEstimate,
-    ZeroController,
-    as_estimate,
-    augmentation_reference,
     generalized_to_actuator,
 )
+from tawex_pin.control.pid import PIDController, PIDGains
+from tawex_pin.control.references import ConstantReference, FunctionReference
 from tawex_pin.exceptions import ControlError
-from tawex_pin.kinematics import solve_closure
+from tawex_pin.kinematics.closure import solve_closure
+from tawex_pin.references import augmentation_reference
+from tawex_pin.signals import WristEstimate, as_estimate
 
 J0 = np.array([[0.51, -0.13], [0.15, 0.68]])
 
@@ -141,7 +137,7 @@ def test_augmentation_reference_rate_is_its_derivative():
 
 
 def test_as_estimate_and_wrappers():
-    e = as_estimate({"t": 1.0, "theta_a": [0.1, 0.2], "dtheta_a": [0.0, 0.0]})
+    e = as_estimate({"t": 1.0, "theta_a": [0.1, 0.2], "theta_a_dot": [0.0, 0.0]})
     assert e.t == 1.0 and e.Theta is None
     with pytest.raises(ControlError):
         as_estimate({"theta_a": [0.1]})

@@ -7,18 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tawex_pin.control import (
-    ConstantJacobian,
-    ConstantReference,
-    PIDController,
-    PIDGains,
-    SafetyLimiter,
-    SafetyLimits,
-    WristEstimate,
-    rate_limit,
-    saturate,
-)
+from tawex_pin.control.jacobians import ConstantJacobian
+from tawex_pin.control.pid import PIDController, PIDGains
+from tawex_pin.control.references import ConstantReference
+from tawex_pin.control.safety import SafetyLimiter, SafetyLimits, rate_limit, saturate
 from tawex_pin.exceptions import ControlError
+from tawex_pin.signals import WristEstimate
 
 
 class Scripted:
@@ -103,7 +97,7 @@ def test_nan_measurement_latches_until_reset():
     ("measurement", "reason"),
     [
         (WristEstimate(0.0, np.zeros(2), np.zeros(2)), "stale_measurement"),  # 0.5 s old
-        ({"t": 0.5, "theta_a": [0.0, np.inf], "dtheta_a": [0, 0]}, "non_finite_measurement"),
+        ({"t": 0.5, "theta_a": [0.0, np.inf], "theta_a_dot": [0, 0]}, "non_finite_measurement"),
     ],
 )
 def test_stale_or_non_finite(measurement, reason):

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tawex_pin.control import WristEstimate
 from tawex_pin.estimation.bmflc import BMFLC, BMFLCReference
 from tawex_pin.exceptions import EstimationError
+from tawex_pin.signals import WristEstimate
 
 FS = 200.0
 A = 0.05  # tremor amplitude [rad] (about 3 degrees)

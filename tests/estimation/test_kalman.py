@@ -7,20 +7,20 @@ import math
 import numpy as np
 import pytest
 
-from tawex_pin.estimation import (
+from tawex_pin.estimation.kalman import (
     PoseKalmanFilter,
     SensorNoise,
-    SensorReading,
+    _Kinematics,
     consistency_check,
     encoder_pose,
-    exo_ik,
     sensor_readings,
 )
-from tawex_pin.estimation.kalman import _Kinematics
 from tawex_pin.exceptions import EstimationError
-from tawex_pin.kinematics import exo_fk, solve_closure
+from tawex_pin.kinematics.closure import solve_closure
+from tawex_pin.kinematics.exo import exo_fk, exo_ik
+from tawex_pin.kinematics.wrist import wrist_transform
 from tawex_pin.rotations import euler_zyx_from_matrix
-from tawex_pin.wrist import wrist_transform
+from tawex_pin.signals import SensorReading
 
 
 def test_consistent_filter_passes_and_mistuned_fails(paper_model):

@@ -7,18 +7,17 @@ import dataclasses
 import numpy as np
 import pytest
 
-from tawex_pin.identification import (
-    ConstraintModel,
-    FittedWristModel,
-    Recording,
-    fit_wrist,
+from tawex_pin.description.params import Params, WristParams, load_preset
+from tawex_pin.identification.data import Recording
+from tawex_pin.identification.fit import FittedWristModel, fit_wrist
+from tawex_pin.identification.models import ConstraintModel
+from tawex_pin.identification.synth import (
     random_trajectory,
     random_wrist,
     render_recording,
     synth_recording,
     training_variants,
 )
-from tawex_pin.params import Params, WristParams, load_preset
 
 #: The extension term that makes the FE-RUD wrist exactly representable (see models.py).
 EXTENDED = ConstraintModel(c_q=0.1)

@@ -11,22 +11,25 @@ import numpy as np
 import pytest
 
 from tawex_pin.exceptions import DataError, IdentificationError, OutputError
-from tawex_pin.identification import (
+from tawex_pin.identification.data import Recording
+from tawex_pin.identification.fit import (
     FittedWristModel,
     LMSettings,
-    Recording,
-    TranslationModel,
     fit_constraint,
     fit_translation,
     fit_wrist,
     load_model,
+    save_model,
+)
+from tawex_pin.identification.models import TranslationModel
+from tawex_pin.identification.synth import (
+    Trajectory,
+    add_noise,
     random_trajectory,
     random_wrist,
     render_recording,
-    save_model,
     synth_recording,
 )
-from tawex_pin.identification.synth import Trajectory, add_noise
 
 TOL = 1e-6
 

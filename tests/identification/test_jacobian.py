@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from tawex_pin.description.params import WristParams
 from tawex_pin.exceptions import IdentificationError
-from tawex_pin.identification import (
-    ConstraintModel,
-    FittedWristModel,
-    TranslationModel,
+from tawex_pin.identification.fit import FittedWristModel
+from tawex_pin.identification.jacobian import (
+    SinglePoseWristJacobian,
     compare_input_jacobian,
     estimated_input_jacobian,
     estimated_wrist_jacobian,
@@ -22,12 +22,16 @@ from tawex_pin.identification import (
     true_input_jacobian_euler,
     true_wrist_jacobian_euler,
 )
-from tawex_pin.identification.jacobian import SinglePoseWristJacobian
-from tawex_pin.identification.models import _zyx_angles, zyx_matrix, zyx_rate_matrix
-from tawex_pin.kinematics import solve_closure
-from tawex_pin.params import WristParams
-from tawex_pin.rotations import euler_zyx_from_matrix, euler_zyx_rate_matrix, matrix_from_euler_zyx
-from tawex_pin.wrist import wrist_transform
+from tawex_pin.identification.models import ConstraintModel, TranslationModel, _zyx_angles
+from tawex_pin.kinematics.closure import solve_closure
+from tawex_pin.kinematics.wrist import wrist_transform
+from tawex_pin.rotations import (
+    euler_zyx_from_matrix,
+    euler_zyx_rate_matrix,
+    matrix_from_euler_zyx,
+    zyx_matrix,
+    zyx_rate_matrix,
+)
 
 POSES = np.arange(0, 2000, 100)  # 20 poses of the test trajectory
 

@@ -10,11 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tawex_pin.exceptions import ParameterError
-from tawex_pin.identification.models import (
-    PAPER_C_THETA,
-    ConstraintModel,
-    TranslationModel,
-)
+from tawex_pin.identification.models import PAPER_C_THETA, ConstraintModel, TranslationModel
 from tawex_pin.rotations import euler_zyx_from_matrix, matrix_from_euler_zyx, rot_x, rot_z
 
 H = 1e-6

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from tawex_pin.description.params import WristParams
 from tawex_pin.exceptions import ParameterError
 from tawex_pin.identification.synth import (
     SINE_FREQUENCIES_HZ,
@@ -19,7 +20,6 @@ from tawex_pin.identification.synth import (
     synth_recording,
     training_variants,
 )
-from tawex_pin.params import WristParams
 from tawex_pin.rotations import log3
 
 

@@ -95,27 +95,3 @@ def test_tremor_disturbance_and_band_rms():
     # a 6 Hz sine of amplitude A has band RMS A/√2; a 1 Hz one is rejected
     x = np.stack([0.1 * np.sin(2 * np.pi * 6 * t), 0.3 * np.sin(2 * np.pi * 1 * t)], 1)
     assert band_rms(t, x, 1.0, 3.0) == pytest.approx(0.1 / np.sqrt(2), rel=0.03)
-
-
-def test_reproduce_step_collects_both_scenarios(monkeypatch, tmp_path):
-    import tawex_pin.scenarios.control_runs as cr
-    from tawex_pin import cli_control
-
-    calls = {}
-
-    def fake(name, keys):
-        def run(**kw):
-            calls[name] = kw
-            return {"controllers": {"c": dict.fromkeys(keys, 1.0)}, "findings": {"ok": True},
-                    "files": {}, "duration_s": 1.0}
-        return run
-
-    monkeypatch.setattr(cr, "augmentation", fake("aug", ["tracking_rmse_rad"]))
-    monkeypatch.setattr(cr, "tremor", fake("trem", ["tremor_rms_reduction_percent",
-                                                    "peak_torque_nm"]))
-    out = cli_control.reproduce(tmp_path, quick=True)
-    assert calls["aug"] == {"quick": True, "out_dir": tmp_path}
-    assert calls["trem"] == {"quick": True, "out_dir": tmp_path}
-    assert out["augmentation"]["controllers"]["c"]["tracking_rmse_rad"] == 1.0
-    assert out["tremor"]["controllers"]["c"]["tremor_rms_reduction_percent"] == 1.0
-    assert out["tremor"]["controllers"]["c"]["peak_torque_nm"] == 1.0

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from tawex_pin.cli import main
+from tawex_pin.cli.main import main
 from tawex_pin.model import TawexModel
 from tawex_pin.scenarios import SCENARIOS
 from tawex_pin.scenarios.dynamics_runs import passive, tracking
@@ -78,7 +78,7 @@ def test_cli_validate_writes_nothing_by_default(capsys: pytest.CaptureFixture[st
 
 def test_options_a_scenario_does_not_take_are_refused(monkeypatch: pytest.MonkeyPatch
                                                       ) -> None:
-    from tawex_pin.cli_dynamics import _run_scenario
+    from tawex_pin.cli.simulate import _run_scenario
     from tawex_pin.exceptions import TawexError
 
     monkeypatch.setitem(SCENARIOS, "fixed_rate", lambda model, duration=1.0, out_dir=None: {
@@ -86,27 +86,3 @@ def test_options_a_scenario_does_not_take_are_refused(monkeypatch: pytest.Monkey
     assert _run_scenario("fixed_rate", None, 2.0, None, None) == {"duration": 2.0}
     with pytest.raises(TawexError, match="no --rate"):
         _run_scenario("fixed_rate", None, 2.0, 500.0, None)
-
-
-def test_reproduce_uses_the_given_parameters(tmp_path, monkeypatch: pytest.MonkeyPatch,
-                                             paper_params) -> None:
-    from tawex_pin import cli_dynamics, validate
-
-    seen = []
-    monkeypatch.setattr(cli_dynamics, "_run_scenario",
-                        lambda name, model, *a: seen.append((name, model.params.name)) or {})
-    monkeypatch.setattr(validate, "validate", lambda model, *a, **k: {"c_a": 0.0})
-    custom = paper_params.with_overrides({"dynamics.damping_exo": 0.1})
-    cli_dynamics.reproduce(tmp_path, quick=True, params=custom)
-    assert seen == [("passive", custom.name), ("tracking", custom.name)]
-
-
-def test_reproduce_step(tmp_path) -> None:
-    from tawex_pin.cli_dynamics import reproduce
-
-    doc = reproduce(tmp_path, quick=True)
-    assert doc["passive"]["max_closure_residual"] < 1e-9
-    assert (tmp_path / "dynamics" / "dynamics.json").is_file()
-    assert (tmp_path / "dynamics" / "tracking.png").is_file()
-    if "skipped" not in doc["validate"]:
-        assert doc["validate"]["max_theta_a_deviation_rad"] < 1e-3

@@ -1,0 +1,238 @@
+"""``tawex identify``: fit, evaluate, synthesise recordings and run the Sec. 6.1 study.
+
+A thin layer over the Python API (angles on the command line in degrees, lengths in metres,
+JSON output in SI units). Errors are raised as :class:`~tawex_pin.exceptions.TawexError`
+subclasses; the ``tawex`` main prints them as one line and exits non-zero.
+
+Sub-commands::
+
+    tawex identify fit DATA -o MODEL.json [--force] [--c-d C2 C3] [--c-theta C2 C3 C4] [--c-q C]
+    tawex identify evaluate MODEL.json DATA [--json] [--jacobian-poses N]
+    tawex identify synth -o DATA [--seed N] [--noise none|noisy|filtered] [--c-a X]
+                         [--wrist-from DATA]
+    tawex identify study [--quick] [--out DIR] [--json] [--seed N] [--workers N] [--no-plots]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import DataError
+from ..identification.data import load_recording, save_recording
+from ..identification.evaluate import evaluate_recording
+from ..identification.fit import FittedWristModel, fit_wrist, load_model, save_model
+from ..identification.models import PAPER_C_D, PAPER_C_THETA, ConstraintModel, TranslationModel
+from ..identification.study import StudyConfig, run_study, study_summary
+from .common import (
+    common_parser,
+    dump_json,
+    params_from_args,
+    positive_float,
+    positive_int,
+    unit_interval,
+)
+
+__all__ = ["add_parsers", "add_subparser"]
+
+
+# --------------------------------------------------------------------------------------------
+# Commands
+# --------------------------------------------------------------------------------------------
+
+
+def _fit_summary(model: FittedWristModel) -> dict[str, Any]:
+    return {
+        "success": model.success, "verdict": model.verdict, "problems": model.problems(),
+        "F_d": {"rms_residual_m": model.report_d.rms_residual, "verdict": model.report_d.verdict,
+                "n_params": len(model.p_d), "nfev": model.report_d.nfev,
+                "scaled_condition_number": model.report_d.scaled_condition_number},
+        "F_Theta": {"rms_residual": model.report_theta.rms_residual,
+                    "verdict": model.report_theta.verdict, "n_params": len(model.p_theta),
+                    "nfev": model.report_theta.nfev,
+                    "scaled_condition_number": model.report_theta.scaled_condition_number},
+    }
+
+
+def _cmd_fit(args: argparse.Namespace) -> int:
+    rec = load_recording(args.data)
+    tm = TranslationModel(*args.c_d)
+    cm = ConstraintModel(c_theta=tuple(args.c_theta), c_q=args.c_q)
+    model = fit_wrist(rec, tm, cm, strict=not args.force)
+    path = save_model(model, args.out)
+    summary = {"model": str(path), **_fit_summary(model)}
+    if args.json:
+        dump_json(summary)
+    else:
+        print(f"wrote {path}: F_d rms {model.report_d.rms_residual:.3g} m "
+              f"({model.report_d.verdict}), F_Theta rms {model.report_theta.rms_residual:.3g} "
+              f"({model.report_theta.verdict})")
+    if not model.success:
+        print("tawex: warning: fit is not a success (--force): " + "; ".join(model.problems()),
+              file=sys.stderr)
+    elif model.problems():
+        print(f"tawex: note: verdict {model.verdict}: " + "; ".join(model.problems()),
+              file=sys.stderr)
+    return 0
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    model = load_model(args.model)
+    params = params_from_args(args)
+    out = evaluate_recording(model, args.data, params, args.jacobian_poses)
+    if args.json:
+        dump_json(out)
+        return 0
+    print(f"RMSE of d_w_dot:     {out['rmse_d_w_dot']:.4g} m/s")
+    print(f"RMSE of theta_y_dot: {out['rmse_theta_y_dot']:.4g} rad/s")
+    if out["rmse_J_eps_u"] is not None:
+        print(f"RMSE of J_eps_u:     {out['rmse_J_eps_u']:.4g} (max |error| "
+              f"{out['max_abs_error_J_eps_u']:.4g}, {out['n_jacobian_poses']} poses)")
+    else:
+        print("J_eps_u: not compared (the recording names no wrist parameters)")
+    return 0
+
+
+def _cmd_synth(args: argparse.Namespace) -> int:
+    from ..identification.synth import synth_recording
+
+    wrist = None
+    if args.wrist_from is not None:
+        wrist = load_recording(args.wrist_from).wrist()
+        if wrist is None:
+            raise DataError(f"{args.wrist_from}: names no wrist parameters (meta.wrist)")
+        if args.c_a is not None:
+            wrist = dataclasses.replace(wrist, c_a=args.c_a)
+    rec = synth_recording(args.seed, wrist=wrist, noise=args.noise, c_a=args.c_a,
+                          duration=args.duration, rate=args.rate)
+    rec = dataclasses.replace(rec, meta={**rec.meta, "seed": args.seed})
+    path = save_recording(rec, args.out)
+    print(f"wrote {path}: {rec.n_samples} samples, variant {rec.meta['variant']}, "
+          f"c_a = {rec.meta['wrist']['c_a']:.3f}")
+    return 0
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
+    kw: dict[str, Any] = {"seed": args.seed, "workers": args.workers}
+    cfg = StudyConfig.quick(**kw) if args.quick else StudyConfig(**kw)
+    result = run_study(cfg, args.out, plots=not args.no_plots)
+    summary = {"out_dir": str(args.out), **study_summary(result)}
+    if args.json:
+        dump_json(summary)
+        return 0
+    print(f"Sec. 6.1 study: {cfg.n_wrists} wrists x 3 variants, {cfg.n_test} test trajectories "
+          f"each; {result['timing']['total_s']:.1f} s on {result['timing']['workers']} workers")
+    print(f"{'variant':<12}{'median/worst RMSE d_w_dot [m/s]':>34}"
+          f"{'median/worst RMSE theta_y_dot [rad/s]':>40}")
+    for v, s in result["summary"].items():
+        d, t = s["rmse_d_w_dot"], s["rmse_theta_y_dot"]
+        print(f"{v:<12}{d['median']:>17.3g} /{d['worst']:>10.3g}"
+              f"{t['median']:>23.3g} /{t['worst']:>10.3g}")
+    for note in result["findings"]["notes"]:
+        print("-", note)
+    print(f"results in {args.out}")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# Registration
+# --------------------------------------------------------------------------------------------
+
+
+def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
+                  ) -> argparse.ArgumentParser:
+    """Register ``identify`` and its sub-commands on an ``add_subparsers()`` object.
+
+    Each leaf parser sets ``func`` (``func(args) -> int``).
+
+    Args:
+        subparsers: The object returned by ``ArgumentParser.add_subparsers``.
+        common: Parent parser with ``--preset``/``--set`` (default:
+            :func:`tawex_pin.cli_common.common_parser`).
+    """
+    common = common or common_parser()
+    p = subparsers.add_parser(
+        "identify", help="wrist kinematic identification (Sec. 4.2, 6.1)",
+        description="Identify the wrist kinematics from recordings (F_d and F_Theta of Eq. "
+                    "35-45, Levenberg-Marquardt), evaluate fitted models, synthesise "
+                    "recordings and run the Sec. 6.1 study. Lengths in metres, angles in "
+                    "degrees on the command line; files and JSON are SI.")
+    sub = p.add_subparsers(dest="identify_command", required=True, metavar="SUBCOMMAND")
+
+    f = sub.add_parser("fit", help="fit the wrist model to a recording",
+                       description="Fit F_d and F_Theta (Eq. 57 defaults) to a CSV/NPZ "
+                                   "recording and write the model as JSON. A fit that does not "
+                                   "converge or is unidentifiable is an error unless --force.")
+    f.add_argument("data", help="recording (.csv or .npz, see docs/identification.md)")
+    f.add_argument("-o", "--out", required=True, metavar="MODEL.json", help="model file")
+    f.add_argument("--force", action="store_true",
+                   help="write the model even if the fit is not a success (warns on stderr)")
+    f.add_argument("--c-d", nargs=2, type=unit_interval, default=list(PAPER_C_D),
+                   metavar=("C2", "C3"), help="weights of F_d,2 and F_d,3 in [0, 1] "
+                                              "(default Eq. 57: 0 0)")
+    f.add_argument("--c-theta", nargs=3, type=unit_interval, default=list(PAPER_C_THETA),
+                   metavar=("C2", "C3", "C4"),
+                   help="weights of F_Theta,2..4 in [0, 1] (default Eq. 57: 0.1 0.01 0.01)")
+    f.add_argument("--c-q", type=unit_interval, default=0.0,
+                   help="weight of the quaternion term (project extension, not in the paper; "
+                        "default 0)")
+    f.add_argument("--json", action="store_true", help="print the fit summary as JSON")
+    f.set_defaults(func=_cmd_fit)
+
+    e = sub.add_parser("evaluate", parents=[common], help="evaluate a fitted model",
+                       description="RMSE of the velocity estimates (d_w_dot from Theta_dot, "
+                                   "theta_y_dot from [theta_z_dot, theta_x_dot]) against the "
+                                   "recording's velocity columns, and of J_eps_u against the "
+                                   "true one when the recording names its wrist parameters "
+                                   "(exoskeleton from --preset/--set).")
+    e.add_argument("model", help="model JSON written by 'identify fit'")
+    e.add_argument("data", help="recording with velocity columns")
+    e.add_argument("--jacobian-poses", type=int, default=50,
+                   help="poses for the J_eps_u comparison (0 skips; default 50)")
+    e.add_argument("--json", action="store_true",
+                   help="print JSON (rmse_d_w_dot [m/s], rmse_theta_y_dot [rad/s], "
+                        "rmse_J_eps_u [-])")
+    e.set_defaults(func=_cmd_evaluate)
+
+    s = sub.add_parser("synth", help="write a synthetic recording (Sec. 6.1)",
+                       description="A random wrist (+-1 cm on d_S, up to 10 deg on R_S) and a "
+                                   "random 41-sine trajectory within +-20 deg RUD / +-30 deg "
+                                   "FE, rendered through Eq. 31-33 with exact velocities.")
+    s.add_argument("-o", "--out", required=True, metavar="DATA",
+                   help="output file (.csv or .npz)")
+    s.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    s.add_argument("--noise", choices=("none", "noisy", "filtered"), default="none",
+                   help="data variant: none, noisy (+-1 deg, +-0.25 cm uniform) or filtered "
+                        "(noisy, 2 Hz zero-phase low-pass, 20 samples cut per end)")
+    s.add_argument("--c-a", type=unit_interval, default=None,
+                   help="coupling constant c_a in [0, 1] (default: uniform random)")
+    s.add_argument("--wrist-from", default=None, metavar="DATA",
+                   help="reuse the wrist parameters named in another recording (e.g. to make "
+                        "test data for the wrist of a training recording)")
+    s.add_argument("--duration", type=positive_float, default=10.0, help="length [s] (default 10)")
+    s.add_argument("--rate", type=positive_float, default=200.0,
+                   help="sampling rate [Hz] (default 200)")
+    s.set_defaults(func=_cmd_synth)
+
+    st = sub.add_parser("study", help="the Sec. 6.1 regression study (Fig. 7-9)",
+                        description="50 random wrists x 3 data variants, each fit evaluated on "
+                                    "20 new trajectories; the worst wrist re-trained on 50 new "
+                                    "sets. Writes study.json, fig7/8/9.png.")
+    st.add_argument("--quick", action="store_true", help="6 wrists, 5 tests, 6 re-trainings")
+    st.add_argument("--out", default="results/identification", type=Path,
+                    help="output directory (default results/identification)")
+    st.add_argument("--json", action="store_true", help="print the summary as JSON")
+    st.add_argument("--seed", type=int, default=2020, help="root seed (default 2020)")
+    st.add_argument("--workers", type=positive_int, default=None,
+                    help="worker processes (default: all cores)")
+    st.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    st.set_defaults(func=_cmd_study)
+    return p
+
+
+def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
+    """Register ``tawex identify ...`` (called by :func:`tawex_pin.cli.main.build_parser`)."""
+    add_subparser(subparsers, common)

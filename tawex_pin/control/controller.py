@@ -1,0 +1,181 @@
+"""The wrist-controller base and the trivial controllers (paper Sec. 5, Fig. 6, Eq. 24, 30).
+
+:class:`WristController` is the common loop of every wrist controller: estimate -> error
+(Eq. 24) -> generalised torque ``τ`` -> actuator torques ``u_e = J_ε,u^{-T} τ`` (Eq. 30) through
+a :mod:`~tawex_pin.control.jacobians` provider. :class:`ZeroController` outputs nothing and
+:class:`SwitchOn` switches a controller on at a given time (the Fig. 13 set-up).
+
+Units: rad, rad/s, N m, s. No module-level mutable state: every buffer lives on an instance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ControlError
+from ..signals import Controller, WristEstimate, as_estimate
+from .interfaces import ReferenceProvider, StateEstimator
+from .jacobians import MIN_JACOBIAN_RATIO, _checked_jacobian, _inverse_transpose_times
+
+__all__ = ["SwitchOn", "WristController", "ZeroController"]
+
+
+@dataclass
+class _Log:
+    """The last step's internals, for logging and tests (overwritten each update)."""
+
+    e_p: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    e_d: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    tau: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    J: np.ndarray = field(default_factory=lambda: np.eye(2))
+
+
+class WristController:
+    """Base of the wrist controllers: estimate -> error -> ``τ`` -> ``u_e = J^{-T} τ``.
+
+    Subclasses implement :meth:`generalized_torque`. The error is Eq. 24:
+    ``ε_p = θ_a - θ_r,a``, ``ε_d = θ̇_a - θ̇_r,a``.
+    """
+
+    def __init__(self, jacobian: Callable[[WristEstimate], np.ndarray],
+                 reference: ReferenceProvider, rate_hz: float = 200.0,
+                 estimator: StateEstimator | None = None,
+                 min_jacobian_ratio: float = MIN_JACOBIAN_RATIO) -> None:
+        """Args:
+        jacobian: Input-Jacobian provider (true or identified).
+        reference: Reference provider.
+        rate_hz: Control rate [Hz] (200 Hz in the paper's simulations).
+        estimator: Optional state estimator run on each measurement first.
+        min_jacobian_ratio: Conditioning guard of :func:`generalized_to_actuator`.
+
+        Raises:
+            ControlError: for a non-positive rate or a ``min_jacobian_ratio`` outside (0, 1).
+        """
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise ControlError(f"rate_hz must be > 0, got {rate_hz}")
+        if not 0.0 < min_jacobian_ratio < 1.0:
+            raise ControlError(f"min_jacobian_ratio must lie in (0, 1), got {min_jacobian_ratio}")
+        self.jacobian = jacobian
+        self.reference = reference
+        self.rate_hz = float(rate_hz)
+        self.dt = 1.0 / self.rate_hz
+        self.estimator = estimator
+        self.min_jacobian_ratio = min_jacobian_ratio
+        self.last = _Log()
+
+    def reset(self) -> None:
+        """Reset the estimator, the reference, the Jacobian warm start and the subclass state."""
+        if self.estimator is not None:
+            self.estimator.reset()
+        self.reference.reset()
+        reset = getattr(self.jacobian, "reset", None)
+        if callable(reset):
+            reset()
+        self.last = _Log()
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        """Subclass state (integrators, adaptive parameters)."""
+
+    def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
+                           e_d: np.ndarray) -> np.ndarray:
+        """Generalised torque ``τ`` on ``θ_a`` [N m]; implemented by subclasses."""
+        raise NotImplementedError
+
+    def observe(self, t: float, measurement: Any) -> WristEstimate:
+        """Run the estimator and the reference on a measurement without controlling.
+
+        Lets filters (Kalman, BMFLC) converge while the controller is switched off
+        (:class:`SwitchOn`); integrators and adaptive parameters do not move.
+        """
+        est = self.estimator.update(t, measurement) if self.estimator is not None else \
+            as_estimate(measurement, t)
+        self.reference(t, est)
+        return est
+
+    def update(self, t: float, measurement: Any) -> np.ndarray:
+        """One control step (call at ``rate_hz``): returns ``u_e`` (2,) [N m].
+
+        Everything that can fail (the estimate, the reference, the input Jacobian and its
+        conditioning) is checked before the integrator and the adaptive parameters move, so a
+        refused step leaves the controller state as it was.
+
+        Raises:
+            ControlError: for a malformed or non-finite measurement/estimate/reference or an
+                unusable input Jacobian (wrap the controller in
+                :class:`~tawex_pin.control.safety.SafetyLimiter` to turn these into a latched
+                zero-torque fault).
+        """
+        if self.estimator is not None:
+            est = self.estimator.update(t, measurement)
+        else:
+            est = as_estimate(measurement, t)
+        r, dr = self.reference(t, est)
+        e_p = est.theta_a - r
+        e_d = est.theta_a_dot - dr
+        if not math.isfinite(float(e_p @ e_p + e_d @ e_d)) or (
+                est.Theta is not None and not math.isfinite(float(est.Theta @ est.Theta))):
+            raise ControlError(f"non-finite wrist error or estimate at t = {t}: e_p = "
+                               f"{e_p.tolist()}, e_d = {e_d.tolist()}")
+        J = np.asarray(self.jacobian(est), dtype=float)
+        checked = _checked_jacobian(J, self.min_jacobian_ratio)
+        tau = self.generalized_torque(t, est, e_p, e_d)
+        u = _inverse_transpose_times(checked, tau)  # u_e = J^{-T} τ (Eq. 30)
+        self.last = _Log(e_p=e_p, e_d=e_d, tau=tau, J=J)
+        return u
+
+    __call__ = update
+
+
+class ZeroController:
+    """No control: always zero torque (the "no control" runs)."""
+
+    def __init__(self, rate_hz: float = 200.0) -> None:
+        """Args: rate_hz: nominal rate [Hz]."""
+        self.rate_hz = float(rate_hz)
+        self._zero = np.zeros(2)
+
+    def reset(self) -> None:
+        """Stateless."""
+
+    def update(self, t: float, measurement: Any) -> np.ndarray:
+        """``[0, 0]``."""
+        return self._zero.copy()
+
+    __call__ = update
+
+
+class SwitchOn:
+    """Zero torque before ``t_on``, the wrapped controller afterwards (Fig. 13: on at t > 5 s).
+
+    The inner controller is not updated before ``t_on``, so its integrators and adaptive
+    parameters start at switch-on, as in the authors' runs; if it has an ``observe`` method
+    (:meth:`WristController.observe`) that is called instead, so its estimator and reference
+    filters run from the start.
+    """
+
+    def __init__(self, controller: Controller, t_on: float) -> None:
+        """Args: controller: the wrapped controller; t_on: switch-on time [s]."""
+        self.controller = controller
+        self.t_on = float(t_on)
+        self.rate_hz = controller.rate_hz
+
+    def reset(self) -> None:
+        """Reset the inner controller."""
+        self.controller.reset()
+
+    def update(self, t: float, measurement: Any) -> np.ndarray:
+        """``u_e`` [N m]."""
+        if t <= self.t_on:
+            observe = getattr(self.controller, "observe", None)
+            if callable(observe):
+                observe(t, measurement)
+            return np.zeros(2)
+        return self.controller.update(t, measurement)
+
+    __call__ = update

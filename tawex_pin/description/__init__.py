@@ -1,0 +1,31 @@
+"""Description of the hardware and the wrist (paper Sec. 2, Table 1, Eq. 31-33).
+
+* :mod:`.params`: validated, frozen parameter dataclasses and the presets.
+* :mod:`.urdf`: xacro rendering, validation and writing of the URDFs and the closure file.
+* :mod:`.geometry`: visual (and collision) primitives sized from the parameters.
+* :mod:`.resources`: where the ``urdf/`` data tree is found.
+"""
+
+from .params import (
+    EXO_JOINT_AXES,
+    WRIST_JOINT_AXES,
+    DynamicsParams,
+    ExoParams,
+    InertiaParams,
+    Params,
+    WristParams,
+    available_presets,
+    load_preset,
+)
+
+__all__ = [
+    "EXO_JOINT_AXES",
+    "WRIST_JOINT_AXES",
+    "DynamicsParams",
+    "ExoParams",
+    "InertiaParams",
+    "Params",
+    "WristParams",
+    "available_presets",
+    "load_preset",
+]

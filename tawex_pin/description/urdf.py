@@ -1,0 +1,365 @@
+"""URDF generation from the xacro templates in ``urdf/xacro``: render, validate, write, check drift.
+
+Pipeline: :class:`~tawex_pin.params.Params` -> *template parameters* (a YAML document of strings
+the templates read with ``xacro.load_yaml``: every transform as ``xyz``/``rpy``, every body's
+inertial block, every joint) -> ``xacro`` (the PyPI package, no ROS) -> URDF text with a
+"generated from ... with ..." header -> validation (physical inertias, parsed by yourdfpy and by
+Pinocchio) -> files. The same template parameters are written beside the URDFs, so
+``xacro urdf/xacro/assembly.urdf.xacro params:=urdf/generated/tawex.params.yaml`` reproduces
+them with the plain xacro command.
+
+The loop closures and the wrist coupling cannot live in a URDF tree; they go to the *closure side
+file* ``tawex_assembly.closures.yaml`` (format ``tawex-closures/1``, see
+:func:`closure_spec` and ``docs/urdf.md``), which :mod:`tawex_pin.model` reads.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import shutil
+import tempfile
+import xml.dom.minidom
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .._version import __version__
+from ..exceptions import OutputError, UrdfError
+from ..fileio import ensure_dir
+from ..rotations import rpy_from_matrix
+from .geometry import visual_items
+from .params import BODY_NAMES, EXO_JOINT_AXES, WRIST_JOINT_AXES, Params
+from .resources import urdf_root
+
+__all__ = [
+    "CLOSURE_FORMAT",
+    "GeneratedUrdfs",
+    "check_drift",
+    "closure_spec",
+    "generate",
+    "generated_dir",
+    "render",
+    "template_dir",
+    "template_parameters",
+    "validate_urdf",
+    "write",
+]
+
+CLOSURE_FORMAT = "tawex-closures/1"
+SUBSYSTEMS = {"exo": "tawex_exo", "forearm": "tawex_forearm", "assembly": "tawex_assembly"}
+EXO_JOINT_NAMES = tuple(f"exo_joint{i}" for i in range(1, 7))
+WRIST_JOINT_NAMES = ("wrist_rz1", "wrist_rx1", "wrist_rz2", "wrist_rx2")
+EXO_BODY_LINKS = ("exo_base", "exo_pan", "exo_link1", "exo_link2", "exo_link3", "exo_link4",
+                  "exo_link_joint")
+_AXIS = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
+
+
+def template_dir() -> Path:
+    """``urdf/xacro``: the xacro templates (see :mod:`.resources`)."""
+    return urdf_root() / "xacro"
+
+
+def generated_dir() -> Path:
+    """``urdf/generated``: the committed URDFs of the ``paper`` preset (see :mod:`.resources`)."""
+    return urdf_root() / "generated"
+
+
+def _num(x: float) -> str:
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    return repr(x)
+
+
+def _vec(v: Any) -> str:
+    return " ".join(_num(x) for x in np.asarray(v, dtype=float))
+
+
+def _rpy(R: np.ndarray) -> str:
+    """URDF roll-pitch-yaw of ``R = Rz(y) Ry(p) Rx(r)`` as text (exact zeros for identity)."""
+    R = np.asarray(R, dtype=float)
+    if np.array_equal(R, np.eye(3)):
+        return "0 0 0"
+    return _vec(rpy_from_matrix(R))
+
+
+def _placement(R: np.ndarray, d: np.ndarray) -> dict[str, str]:
+    return {"xyz": _vec(d), "rpy": _rpy(R)}
+
+
+def template_parameters(params: Params) -> dict[str, Any]:
+    """The document the xacro templates consume (all strings, SI units).
+
+    Raises:
+        UrdfError: if ``params`` has no inertial data (a URDF needs it).
+    """
+    if params.inertia is None:
+        raise UrdfError("params.inertia is missing: a URDF needs the mass properties")
+    bodies = {}
+    for name in BODY_NAMES:
+        b = params.inertia[name]
+        I = b.inertia
+        bodies[name] = {
+            "mass": _num(b.mass), "com": _vec(b.com),
+            "ixx": _num(I[0, 0]), "ixy": _num(I[0, 1]), "ixz": _num(I[0, 2]),
+            "iyy": _num(I[1, 1]), "iyz": _num(I[1, 2]), "izz": _num(I[2, 2]),
+        }
+    exo = params.exo
+    joints = []
+    for i in range(6):
+        joints.append({
+            "name": EXO_JOINT_NAMES[i],
+            **_placement(exo.rotations[i], exo.translations[i]),
+            "axis": _AXIS[EXO_JOINT_AXES[i]],
+            "lower": _num(exo.joint_lower[i]), "upper": _num(exo.joint_upper[i]),
+            "effort": _num(exo.torque_limit if i < 2 else 0.0),
+            "velocity": _num(exo.velocity_limit),
+            "damping": _num(params.dynamics.damping_exo),
+        })
+    w = params.wrist
+    ranges = {"z": w.rud_range, "x": w.fe_range}
+    wrist_placements = [(w.R_S1, w.d_S1), (np.eye(3), np.zeros(3)), (w.R_S2, w.d_S2),
+                        (np.eye(3), np.zeros(3))]
+    wjoints = []
+    for k in range(4):
+        lo, hi = ranges[WRIST_JOINT_AXES[k]]
+        wjoints.append({
+            "name": WRIST_JOINT_NAMES[k],
+            **_placement(*wrist_placements[k]),
+            "axis": _AXIS[WRIST_JOINT_AXES[k]],
+            "lower": _num(lo), "upper": _num(hi),
+            "effort": "0", "velocity": _num(10.0),
+            # damping acts on theta_a (closure side file), not on the four joints
+            "damping": "0",
+        })
+    return {
+        "format": "tawex-template-params/1",
+        "preset": params.name,
+        "identity": {"xyz": "0 0 0", "rpy": "0 0 0"},
+        "bodies": bodies,
+        "exo": {"joints": joints, "T_7": _placement(exo.R_7, exo.d_7)},
+        "wrist": {"joints": wjoints, "T_S3": _placement(w.R_S3, w.d_S3)},
+        "base": {"forearm": {"xyz": "0 0 0", "rpy": "0 0 0"},
+                 "exo": {"xyz": "0 0 0", "rpy": "0 0 0"}},
+        "visuals": visual_items(params),
+    }
+
+
+def closure_spec(params: Params) -> dict[str, Any]:
+    """The closure side file (format ``tawex-closures/1``).
+
+    ``closures``: 6D welds between two frames (names of URDF links), with
+    ``placement1``/``placement2`` of the constraint frame in each (identity here), and
+    ``active_by_default`` (the forearm hold is optional: ``world``-``A1``).
+    ``couplings``: linear joint couplings ``q_joint = coefficient * coordinate`` that realise
+    Eq. 33 (coordinates ``theta_rud``, ``theta_fe``; the wrist damping acts on them).
+    """
+    S = params.wrist.coupling
+    ident = {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    coords = ["theta_rud", "theta_fe"]
+    return {
+        "format": CLOSURE_FORMAT,
+        "preset": params.name,
+        "closures": [
+            {"name": "fixture_base", "type": "weld6d", "frame1": "A1", "frame2": "E1",
+             "placement1": ident, "placement2": ident, "active_by_default": True,
+             "note": "Eq. 3/10: E1 = A1 (exo base IMU fixed to the forearm pad)"},
+            {"name": "fixture_end", "type": "weld6d", "frame1": "A2", "frame2": "E2",
+             "placement1": ident, "placement2": ident, "active_by_default": True,
+             "note": "Eq. 3/10: E2 = A2 (exo end fixed to the hand pad)"},
+            {"name": "forearm_hold", "type": "weld6d", "frame1": "world", "frame2": "A1",
+             "placement1": ident, "placement2": ident, "active_by_default": False,
+             "note": "third constraint of the authors' simulations: forearm held in place"},
+        ],
+        "couplings": [
+            {"name": "wrist", "type": "linear", "coordinates": coords,
+             "joints": list(WRIST_JOINT_NAMES),
+             "matrix": [[float(x) for x in row] for row in S],
+             "coordinate_damping": [params.dynamics.damping_wrist] * 2,
+             "note": "Eq. 33: q_joints = matrix @ [theta_rud, theta_fe], c_a = "
+                     f"{params.wrist.c_a!r}"},
+        ],
+        "base_damping": params.dynamics.damping_base,
+    }
+
+
+def _digest(doc: Any) -> str:
+    return hashlib.sha256(yaml.safe_dump(doc, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def render(params: Params, which: str = "assembly") -> str:
+    """Render one URDF (``exo``, ``forearm`` or ``assembly``) with xacro, in memory.
+
+    Raises:
+        UrdfError: unknown subsystem or a xacro failure.
+    """
+    if which not in SUBSYSTEMS:
+        raise UrdfError(f"unknown subsystem {which!r} (use one of {list(SUBSYSTEMS)})")
+    import xacro
+
+    tparams = template_parameters(params)
+    template = template_dir() / f"{which}.urdf.xacro"
+    with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
+        ppath = Path(tmp) / "params.yaml"
+        ppath.write_text(yaml.safe_dump(tparams, sort_keys=False))
+        try:
+            # xacro resolves includes relative to the file on its stack: an absolute template
+            # path needs no change of the working directory (process-wide state)
+            xacro.init_stacks(str(template))
+            doc = xacro.parse(None, str(template))
+            xacro.process_doc(doc, mappings={"params": str(ppath)})
+        except Exception as exc:  # xacro raises plain exceptions
+            raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
+    header = (
+        f" generated from urdf/xacro/{template.name} with tawex_pin {__version__} (xacro), "
+        f"preset {params.name!r}, template parameters sha256:{_digest(tparams)}. "
+        "Do not edit: run `tawex urdf -o DIR` "
+    )
+    doc.insertBefore(xml.dom.minidom.Comment(header), doc.firstChild)
+    return doc.toprettyxml(indent="  ")
+
+
+# --------------------------------------------------------------------------------------------
+# validation
+# --------------------------------------------------------------------------------------------
+
+
+def _check_inertias(text: str, which: str) -> None:
+    try:
+        root = xml.dom.minidom.parseString(text)
+    except Exception as exc:  # expat raises its own ExpatError
+        raise UrdfError(f"{which}: not well-formed XML: {exc}") from exc
+    for link in root.getElementsByTagName("link"):
+        name = link.getAttribute("name")
+        for inertial in link.getElementsByTagName("inertial"):
+            try:
+                m = float(inertial.getElementsByTagName("mass")[0].getAttribute("value"))
+                el = inertial.getElementsByTagName("inertia")[0]
+                g = {k: float(el.getAttribute(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz",
+                                                            "izz")}
+            except (IndexError, ValueError) as exc:
+                raise UrdfError(f"{which}: link {name!r} has a malformed <inertial> "
+                                f"({exc})") from exc
+            if not all(np.isfinite(list(g.values()))):
+                raise UrdfError(f"{which}: link {name!r} has a non-finite inertia")
+            I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
+                          [g["ixz"], g["iyz"], g["izz"]]])
+            ev = np.linalg.eigvalsh(I)
+            if not (m > 0 and np.isfinite(m)):
+                raise UrdfError(f"{which}: link {name!r} has non-physical mass {m}")
+            if ev[0] <= 0 or ev[0] + ev[1] < ev[2] * (1 - 1e-9):
+                raise UrdfError(f"{which}: link {name!r} has a non-physical inertia "
+                                f"(principal moments {ev.tolist()})")
+
+
+def validate_urdf(text: str, which: str = "assembly") -> None:
+    """Validate a rendered URDF: physical inertias, yourdfpy parse, Pinocchio parse.
+
+    Raises:
+        UrdfError: naming the failing check.
+    """
+    import pinocchio as pin
+    import yourdfpy
+
+    if which not in SUBSYSTEMS:
+        raise UrdfError(f"unknown subsystem {which!r} (use one of {list(SUBSYSTEMS)})")
+    _check_inertias(text, which)
+    try:
+        robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), build_scene_graph=False,
+                                   load_meshes=False)
+    except Exception as exc:
+        raise UrdfError(f"{which}: yourdfpy cannot parse the URDF: {exc}") from exc
+    if not robot.validate():
+        raise UrdfError(f"{which}: yourdfpy validation failed")
+    try:
+        if which == "assembly":
+            model = pin.buildModelFromXML(text)
+        else:
+            model = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
+    except Exception as exc:
+        raise UrdfError(f"{which}: Pinocchio cannot parse the URDF: {exc}") from exc
+    expected = {"assembly": (7 + 4 + 7 + 6), "exo": 7 + 6, "forearm": 7 + 4}[which]
+    if model.nq != expected:
+        raise UrdfError(f"{which}: Pinocchio model has nq={model.nq}, expected {expected}")
+
+
+# --------------------------------------------------------------------------------------------
+# files
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GeneratedUrdfs:
+    """The text of every generated file, keyed by file name."""
+
+    files: dict[str, str]
+
+    def __getitem__(self, name: str) -> str:
+        return self.files[name]
+
+
+def generate(params: Params) -> GeneratedUrdfs:
+    """Render and validate the three URDFs, the closure side file and the template parameters."""
+    files: dict[str, str] = {}
+    for which, stem in SUBSYSTEMS.items():
+        text = render(params, which)
+        validate_urdf(text, which)
+        files[f"{stem}.urdf"] = text
+    header = (f"# generated with tawex_pin {__version__} from preset {params.name!r}; "
+              "format tawex-closures/1 (docs/urdf.md). Do not edit.\n")
+    files["tawex_assembly.closures.yaml"] = header + yaml.safe_dump(
+        closure_spec(params), sort_keys=False)
+    files["tawex.params.yaml"] = (
+        f"# template parameters consumed by urdf/xacro/*.urdf.xacro, generated with tawex_pin "
+        f"{__version__} from preset {params.name!r} (SI units). Do not edit.\n"
+        + yaml.safe_dump(template_parameters(params), sort_keys=False))
+    return GeneratedUrdfs(files)
+
+
+def write(params: Params, out_dir: str | Path) -> list[Path]:
+    """Generate and write all files into ``out_dir`` atomically (all or nothing).
+
+    Returns:
+        The paths written.
+
+    Raises:
+        UrdfError: if the parameters give no valid URDF (nothing is written then).
+        OutputError: if ``out_dir`` cannot be created or written (e.g. it is a file).
+    """
+    out = Path(out_dir)
+    gen = generate(params)  # fails before anything is written
+    ensure_dir(out)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=".tawex_urdf_", dir=out))
+    except OSError as exc:
+        raise OutputError(f"cannot write into {out}: {exc.strerror or exc}") from exc
+    try:
+        for name, text in gen.files.items():
+            (tmp / name).write_text(text)
+        paths = []
+        for name in gen.files:
+            os.replace(tmp / name, out / name)
+            paths.append(out / name)
+    except OSError as exc:
+        raise OutputError(f"cannot write into {out}: {exc.strerror or exc}") from exc
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return paths
+
+
+def check_drift(params: Params, out_dir: str | Path) -> list[str]:
+    """Names of files in ``out_dir`` that differ from a fresh generation (empty: no drift)."""
+    out = Path(out_dir)
+    gen = generate(params)
+    drifted = []
+    for name, text in gen.files.items():
+        p = out / name
+        if not p.is_file() or p.read_text() != text:
+            drifted.append(name)
+    return drifted
+

@@ -1,0 +1,185 @@
+"""Pinocchio's constrained forward dynamics of the closed assembly: the simulator's engine.
+
+* ``method="kkt"``: ``pin.forwardDynamics`` (KKT) on the stacked Jacobian [closures (6D LOCAL);
+  coupling rows ``Nᵀ``] of the wrist coupling ``q_w = S θ_a`` (Eq. 33), any ``c_a``, with the
+  closure drift taken from a closures-only ``pin.constraintDynamics`` call (Pinocchio's own
+  drift and Baumgarte terms, not a hand-written copy).
+* ``method="constraint_dynamics"``: for ``c_a`` ∈ {0, 1} the two unused wrist joints are locked
+  with ``pin.buildReducedModel`` and ``pin.constraintDynamics`` solves the closures directly.
+
+Checked against the paper's reduced Eq. 15-16 (:mod:`tawex_pin.dynamics.reduction`) and against
+MuJoCo (:mod:`tawex_pin.simulation.mujoco_twin`). Pinocchio's solvers are silent at
+singularities, so :meth:`ConstrainedDynamics.acceleration` checks the exo Jacobian with the
+package's one singularity measure (:data:`~tawex_pin.kinematics.exo.SINGULAR_RATIO`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..description.urdf import WRIST_JOINT_NAMES
+from ..exceptions import DynamicsError, ModelError
+from ..kinematics.exo import SINGULAR_RATIO
+from ..model import TawexModel
+from .coordinates import _state, _vector, coupling_null_space
+from .reduction import _alpha
+
+__all__ = ["ConstrainedDynamics"]
+
+
+class ConstrainedDynamics:
+    """Forward dynamics of the closed assembly with Pinocchio's constrained solvers.
+
+    Built once per model and constraint set; ``__call__`` is the hot path of the simulator.
+
+    * ``method="kkt"``: ``pin.computeAllTerms`` + ``pin.forwardDynamics`` (KKT) with the closure
+      rows of the ``RigidConstraintModel`` s and the coupling rows ``Nᵀ`` on the wrist velocity,
+      drift ``γ`` with Baumgarte terms. Any ``c_a``.
+    * ``method="constraint_dynamics"``: ``pin.constraintDynamics`` on the model with the two
+      unused wrist joints locked (``pin.buildReducedModel``); only ``c_a`` ∈ {0, 1}.
+    * ``method="auto"``: the second where it applies.
+
+    Inputs and outputs are on the full model (``q`` 24, ``v`` 22); forces are reduced ``τ_r``
+    (20), mapped to the full joints by ``P (PᵀP)⁻¹`` (any preimage is equivalent under the
+    coupling). Not thread-safe: one object per thread.
+
+    Attributes:
+        method: The method in use.
+        n_closure_rows: 12, or 18 with the forearm held.
+        lambda_c: Closure forces of the last call (Pinocchio rows, ``n_closure_rows``).
+    """
+
+    def __init__(self, tm: TawexModel, hold_forearm: bool = False,
+                 baumgarte: float | None = None, method: str = "auto",
+                 hold_pose: pin.SE3 | None = None) -> None:
+        c_a = tm.params.wrist.c_a
+        ends = c_a in (0.0, 1.0)
+        if method == "auto":
+            method = "constraint_dynamics" if ends else "kkt"
+        if method not in ("kkt", "constraint_dynamics"):
+            raise DynamicsError(f"unknown method {method!r} (kkt, constraint_dynamics, auto)")
+        if method == "constraint_dynamics" and not ends:
+            raise DynamicsError("method 'constraint_dynamics' needs c_a in {0, 1} "
+                                f"(got {c_a}); use 'kkt'")
+        self.tm = tm
+        self.method = method
+        self.hold_forearm = hold_forearm
+        self.alpha = _alpha(tm, baumgarte)
+        P = tm.P
+        self.P_force = P @ np.linalg.inv(P.T @ P)  # 22x20: τ = P (PᵀP)⁻¹ τ_r
+        self.P_pinv = np.linalg.pinv(P)  # 20x22
+        self.n_closure_rows = 18 if hold_forearm else 12
+        self.lambda_c = np.zeros(self.n_closure_rows)
+        model = tm.model
+        self._data_j = model.createData()  # for the singularity measure
+        if method == "kkt":
+            self._model = model
+            self._data = model.createData()
+            self._cms, self._cds = tm.constraint_set(hold_forearm, self.alpha, hold_pose, model)
+            N = coupling_null_space(tm.S)
+            self._C = np.zeros((2, model.nv))
+            self._C[:, tm.v_wrist] = N.T
+            self._Cq = N.T  # on q_wrist
+            self._J = np.zeros((self.n_closure_rows + 2, model.nv))
+            self._J[self.n_closure_rows:] = self._C
+            self._gamma = np.zeros(self.n_closure_rows + 2)
+            self._data_cl = model.createData()
+            pin.initConstraintDynamics(model, self._data_cl, self._cms, self._cds)
+        else:
+            zero_rows = [i for i in range(4) if np.all(tm.S[i] == 0.0)]
+            lock = [model.getJointId(WRIST_JOINT_NAMES[i]) for i in zero_rows]
+            q_ref = pin.neutral(model)
+            rmodel = pin.buildReducedModel(model, lock, q_ref)
+            rmodel.gravity = model.gravity
+            self._model = rmodel
+            self._data = rmodel.createData()
+            self._cms, self._cds = tm.constraint_set(hold_forearm, self.alpha, hold_pose, rmodel)
+            pin.initConstraintDynamics(rmodel, self._data, self._cms, self._cds)
+            iq, iv = [], []
+            for j in range(1, rmodel.njoints):
+                jf = model.joints[model.getJointId(rmodel.names[j])]
+                jr = rmodel.joints[j]
+                if jf.nq != jr.nq:
+                    raise ModelError("reduced model joints do not match the assembly")
+                iq += list(range(jf.idx_q, jf.idx_q + jf.nq))
+                iv += list(range(jf.idx_v, jf.idx_v + jf.nv))
+            self._iq = np.array(iq)
+            self._iv = np.array(iv)
+        self._cd_list = list(self._cds)  # StdVec items are references; a list iterates fast
+
+    @property
+    def model(self) -> pin.Model:
+        """The Pinocchio model actually solved (the assembly, or its locked-joint reduction)."""
+        return self._model
+
+    def __call__(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray) -> np.ndarray:
+        """Full acceleration (22) at ``(q, v)`` under reduced generalised forces ``τ_r`` (20).
+
+        The forces of this call are left in :attr:`lambda_c`. Non-finite results are returned
+        as they are (the caller checks); use :meth:`acceleration` for a checked call.
+        """
+        tau = self.P_force @ tau_r
+        if self.method == "kkt":
+            model, data = self._model, self._data
+            # closures only: Pinocchio's own drift and Baumgarte terms, read off as γ = -J a
+            a_cl = pin.constraintDynamics(model, self._data_cl, q, v, tau, self._cms, self._cds)
+            nc = self.n_closure_rows
+            J, g = self._J, self._gamma
+            J[:nc] = pin.getConstraintsJacobian(model, self._data_cl, self._cms, self._cds)
+            g[:nc] = -(J[:nc] @ a_cl)
+            al = self.alpha
+            g[nc:] = 2.0 * al * (self._C @ v) + al * al * (self._Cq @ q[self.tm.q_wrist])
+            acc = pin.forwardDynamics(model, data, q, v, tau, J, g, 0.0)
+            self.lambda_c = data.lambda_c[:nc]
+            return acc
+        qr, vr = q[self._iq], v[self._iv]
+        ar = pin.constraintDynamics(self._model, self._data, qr, vr, tau[self._iv], self._cms,
+                                    self._cds)
+        out = np.zeros(self.tm.model.nv)
+        out[self._iv] = ar
+        self.lambda_c = self._data.lambda_c
+        return out
+
+    def acceleration(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Checked call: ``(a (22), λ (n_closure_rows))``.
+
+        Pinocchio's solvers return finite numbers even at an exact singularity, so this call
+        checks the exo Jacobian first.
+
+        Raises:
+            DynamicsError: at a singular configuration, or for non-finite inputs or results.
+        """
+        q, v = _state(self.tm, q, v)
+        tau_r = np.zeros(20) if tau_r is None else _vector("tau_r", tau_r, 20)
+        rc = self.exo_jacobian_rcond(q)
+        if rc < SINGULAR_RATIO:
+            raise DynamicsError(f"singular configuration: exo Jacobian sigma_min/sigma_max = "
+                                f"{rc:.3g}")
+        a = np.array(self(q, v, tau_r), copy=True)
+        lam = np.array(self.lambda_c, copy=True)
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(lam))):
+            raise DynamicsError("non-finite accelerations: singular configuration")
+        return a, lam
+
+    def closure_residual(self) -> tuple[float, float]:
+        """Largest translational [m] and rotational [rad] closure error of the last call."""
+        pos = rot = 0.0
+        for cd in self._cd_list:
+            M = cd.c1Mc2
+            t = M.translation
+            w = pin.log3(M.rotation)
+            pos = max(pos, math.sqrt(float(t @ t)))
+            rot = max(rot, math.sqrt(float(w @ w)))
+        return pos, rot
+
+    def exo_jacobian_rcond(self, q: np.ndarray) -> float:
+        """``σ_min/σ_max`` of the LOCAL exo Jacobian at E2 on ``θ_e`` (singularity measure)."""
+        tm = self.tm
+        J = pin.computeFrameJacobian(tm.model, self._data_j, np.asarray(q, float),
+                                     tm.frame_ids["E2"], pin.ReferenceFrame.LOCAL)[:, tm.v_exo]
+        s = np.linalg.svd(J, compute_uv=False)
+        return float(s[-1] / s[0]) if s[0] > 0 else 0.0

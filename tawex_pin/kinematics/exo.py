@@ -1,0 +1,123 @@
+"""Exoskeleton forward kinematics, LOCAL Jacobian and inverse kinematics (paper Table 1, Eq. 11).
+
+Everything here is batched numpy over leading axes: the chain of Table 1 has six revolute
+joints, so its forward kinematics and LOCAL Jacobian are a few small matrix products; doing
+them for a whole grid at once is what makes the workspace maps fast. The Pinocchio model
+(:mod:`tawex_pin.model`) realises the same chain and the tests check one against the other.
+
+The singularity measure of the whole package lives here: ``σ_min/σ_max`` of the 6x6 exo
+Jacobian, singular below :data:`SINGULAR_RATIO` (closure, input Jacobian, constrained dynamics
+and simulator all use it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..description.params import EXO_JOINT_AXES, ExoParams
+from ..exceptions import ClosureError
+from ..rotations import AXIS_ROT, AXIS_VEC, log3, right_jacobian_inv
+
+__all__ = [
+    "SINGULAR_RATIO",
+    "exo_fk",
+    "exo_ik",
+    "exo_jacobian",
+    "exo_joint_frames",
+    "sigma_ratio",
+]
+
+SINGULAR_RATIO = 1e-8
+"""The one singularity threshold: a configuration is singular when ``σ_min/σ_max`` of the 6x6
+exo Jacobian (:func:`sigma_ratio`) is below it. The paper preset's workspace stays above 2e-3,
+so this only catches true singularities, far below any controllable pose."""
+
+
+def exo_joint_frames(exo: ExoParams, theta_e: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Poses in E1 of the frames L1..L6 and E2.
+
+    Args:
+        exo: Exoskeleton parameters (Table 1).
+        theta_e: ``(..., 6)`` joint angles [rad].
+
+    Returns:
+        ``(R_L, p_L, R_E2, p_E2)`` with ``R_L (..., 6, 3, 3)``, ``p_L (..., 6, 3)`` [m].
+    """
+    theta_e = np.asarray(theta_e, dtype=float)
+    shape = theta_e.shape[:-1]
+    R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
+    p = np.zeros((*shape, 3))
+    Rs, ps = [], []
+    for i in range(6):
+        p = p + R @ exo.translations[i]
+        R = (R @ exo.rotations[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
+        Rs.append(R)
+        ps.append(p)
+    p_e2 = p + R @ exo.d_7
+    R_e2 = R @ exo.R_7
+    return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R_e2, p_e2
+
+
+def exo_fk(exo: ExoParams, theta_e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pose ``(R, p)`` of E2 in E1, ``T_E1,E2(θ_e)`` of Table 1."""
+    _, _, R, p = exo_joint_frames(exo, theta_e)
+    return R, p
+
+
+def _exo_jacobian_from_frames(R_L, p_L, R_e2, p_e2) -> np.ndarray:
+    axes = np.stack([R_L[..., i, :, :] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)],
+                    axis=-2)  # (..., 6, 3) in E1
+    v = np.cross(axes, p_e2[..., None, :] - p_L)
+    Rt = np.swapaxes(R_e2, -1, -2)
+    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
+    w_loc = np.einsum("...ij,...kj->...ik", Rt, axes)
+    return np.concatenate([v_loc, w_loc], axis=-2)
+
+
+def exo_jacobian(exo: ExoParams, theta_e: np.ndarray) -> np.ndarray:
+    """LOCAL Jacobian of E2 relative to E1, ``(..., 6, 6)``: ``[v; ω]`` of E2 in E2 per ``θ̇_e``.
+
+    Up to the frame choice this is ``J_λ,e,s`` of Eq. 11 (the E2 = A2 fixture rows).
+    """
+    return _exo_jacobian_from_frames(*exo_joint_frames(exo, theta_e))
+
+
+def sigma_ratio(J_e: np.ndarray) -> np.ndarray:
+    """``σ_min/σ_max`` of (batched) exo Jacobians, 0 for a zero matrix."""
+    s = np.linalg.svd(J_e, compute_uv=False)
+    return s[..., -1] / np.maximum(s[..., 0], 1e-300)
+
+
+def exo_ik(exo: ExoParams, R_t: np.ndarray, p_t: np.ndarray, theta_e0: np.ndarray,
+           iters: int = 12, tol: float = 1e-12) -> np.ndarray:
+    """Batched Newton inverse kinematics of the exoskeleton: ``T_E1,E2(θ_e) = (R_t, p_t)``.
+
+    Args:
+        exo: Exoskeleton parameters.
+        R_t: ``(..., 3, 3)`` target rotations.
+        p_t: ``(..., 3)`` target positions [m].
+        theta_e0: ``(..., 6)`` initial guesses [rad] (e.g. the previous sample).
+        iters: Newton iterations.
+        tol: Stop when every residual norm is below this.
+
+    Raises:
+        ClosureError: when Newton does not converge (residual above 1e-9).
+    """
+    th = np.array(theta_e0, dtype=float, copy=True)
+    res = np.inf
+    for _ in range(iters):
+        R, p = exo_fk(exo, th)
+        phi = log3(np.swapaxes(R_t, -1, -2) @ R)
+        e = np.concatenate([p - p_t, phi], axis=-1)
+        res = float(np.max(np.linalg.norm(e, axis=-1)))
+        if res < tol:
+            break
+        J = exo_jacobian(exo, th)
+        A = np.concatenate([R @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
+                           axis=-2)
+        th = th - np.linalg.solve(A, e[..., None])[..., 0]
+    if res > 1e-9:
+        raise ClosureError(f"exoskeleton IK did not converge (residual {res:.3g})",
+                           residual=res, reason="not_converged")
+    return th

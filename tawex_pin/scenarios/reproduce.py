@@ -1,0 +1,196 @@
+"""``tawex reproduce``: every analysis of the paper into one directory, as an explicit list of
+steps (:data:`STEPS`), each run on the parameters the user gave.
+
+Steps: the URDFs (Sec. 2), Fig. 5 (Sec. 4.1), the dynamics runs and the MuJoCo twin (Sec. 3,
+Fig. 11), the identification study (Sec. 6.1, Fig. 7-9), the control simulations (Sec. 6.2,
+Fig. 12-13) and the five Fig. 2 poses in the 3D view. ``summary.json`` records each step's
+status, wall time, preset and headline numbers; it is written only when every step has run, and
+a stale one is removed first, so an interrupted run never leaves a summary claiming success.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._version import __version__
+from ..description.params import Params
+from ..exceptions import DependencyError, TawexError
+from ..fileio import ensure_dir, write_json
+
+__all__ = ["STEPS", "Step", "reproduce"]
+
+
+def _urdf(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    from ..description import urdf
+
+    return {"files": [str(p) for p in urdf.write(params, out / "urdf")]}
+
+
+def _fig5(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    from .fig5 import fig5_reproduce
+
+    return fig5_reproduce(params, out, 2.0 if quick else 1.0)
+
+
+def _dynamics(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    """Passive run (10 s at 1 kHz; quick: 2 s), tracking run (5 s at 2 kHz; quick: 1 s) and
+    the MuJoCo cross-validation (5 s; quick: 1 s) into ``out/dynamics``."""
+    from ..model import build_model
+    from ..simulation.mujoco_twin import validate
+    from . import SCENARIOS
+
+    d = out / "dynamics"
+    model = build_model(params)
+    doc: dict[str, Any] = {
+        "passive": SCENARIOS["passive"](model, duration=2.0 if quick else 10.0, rate=1000.0,
+                                        out_dir=d),
+        "tracking": SCENARIOS["tracking"](model, duration=1.0 if quick else 5.0, rate=2000.0,
+                                          out_dir=d),
+    }
+    try:
+        doc["validate"] = validate(model, d, duration=1.0 if quick else 5.0)
+    except DependencyError as exc:
+        doc["validate"] = {"skipped": str(exc)}
+    write_json(d / "dynamics.json", doc)
+    return doc
+
+
+def _identification(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    from ..identification.study import StudyConfig, run_study, study_summary
+
+    cfg = StudyConfig.quick() if quick else StudyConfig()
+    d = out / "identification"
+    return {"out_dir": str(d), **study_summary(run_study(cfg, d))}
+
+
+def _compact(summary: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
+    return {
+        "controllers": {name: {k: v.get(k) for k in keys}
+                        for name, v in summary["controllers"].items()},
+        "findings": summary.get("findings", {}),
+        "files": summary.get("files", {}),
+        "duration_s": summary.get("duration_s"),
+    }
+
+
+def _control(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    """The augmentation (Fig. 12) and tremor (Fig. 13) runs (quick: 10 s and 11 s instead of
+    30 s and 20 s)."""
+    from .control_runs import augmentation, tremor
+
+    aug = augmentation(quick=quick, out_dir=out)
+    trem = tremor(quick=quick, out_dir=out)
+    return {
+        "augmentation": _compact(aug, ("tracking_rmse_rad", "final_error_rad",
+                                       "peak_torque_nm", "time_saturated_s")),
+        "tremor": _compact(trem, ("tremor_rms_reduction_percent", "switch_on_reduction_percent",
+                                  "peak_torque_nm", "rms_torque_nm", "time_saturated_s")),
+    }
+
+
+def _poses(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    """``poses.html`` (the Fig. 2 poses) and, with Chromium, ``poses.png``; ``quick`` changes
+    nothing (the page takes a few seconds either way)."""
+    from .. import viewer as viz
+    from ..description.geometry import MATERIALS
+    from ..model import build_model
+    from ..viewer.browser import colour_mask, find_chromium, load_rgb, screenshot
+
+    model = build_model(params)
+    poses = {n: viz.solve_pose(model, n) for n in viz.FIG2_POSES}
+    html = viz.poses_html(out / "poses.html", model)
+    doc: dict[str, Any] = {
+        "html": str(html),
+        "poses": {n: {"theta_a_deg": np.degrees(p.theta_a).tolist(),
+                      "theta_e": p.theta_e.tolist(), "closure_residual": p.residual}
+                  for n, p in poses.items()},
+    }
+    if find_chromium() is None:
+        doc["png"] = None
+        doc["note"] = "screenshot skipped: Chromium not found (apt-get install -y chromium)"
+        return doc
+    shot = screenshot(html, out / "poses.png", 1600, 900)
+    img = load_rgb(shot.path)
+    doc["png"] = str(shot.path)
+    doc["screenshot_seconds"] = shot.seconds
+    doc["pixels"] = {k: int(colour_mask(img, MATERIALS[k][:3]).sum())
+                     for k in ("skin", "exo_bar")}
+    doc["pixels"]["total"] = int(img.shape[0] * img.shape[1])
+    return doc
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of :func:`reproduce`."""
+
+    name: str
+    """Key in ``summary.json``."""
+    run: Callable[[Params, Path, bool], dict[str, Any]]
+    """``run(params, out_dir, quick) -> summary``."""
+    uses_params: bool = True
+    """False for steps that run on their own parameters (said on stderr when they differ)."""
+
+
+STEPS: tuple[Step, ...] = (
+    Step("urdf", _urdf),
+    Step("fig5", _fig5),
+    Step("dynamics", _dynamics),
+    Step("identification", _identification, uses_params=False),
+    Step("control", _control, uses_params=False),
+    Step("viewer", _poses),
+)
+"""The steps, in order."""
+
+
+def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
+              only: tuple[str, ...] | None = None, log: Any = None) -> dict[str, Any]:
+    """Run the steps into ``out_dir``; write ``summary.json`` at the end.
+
+    A step's :class:`TawexError` (or a bug) is recorded as ``failed`` and the others still run.
+
+    Args:
+        params: Parameters of every step that takes them.
+        out_dir: Output directory.
+        quick: Coarser grids and shorter runs.
+        only: Names of the steps to run (default all).
+        log: Where progress lines go (default stderr... stdout of the CLI).
+
+    Returns:
+        The summary document (also in ``out_dir/summary.json``); ``failed`` lists failed steps.
+    """
+    stream = sys.stdout if log is None else log
+    out = ensure_dir(out_dir)
+    summary_path = out / "summary.json"
+    summary_path.unlink(missing_ok=True)  # no stale summary survives an interrupted run
+    steps = [s for s in STEPS if only is None or s.name in only]
+    report: dict[str, Any] = {"version": __version__, "preset": params.name, "quick": quick,
+                              "steps": {}, "failed": []}
+    for step in steps:
+        t0 = time.perf_counter()
+        print(f"[reproduce] {step.name} ...", file=stream, flush=True)
+        try:
+            result = step.run(params, out, quick)
+            status = "ok"
+        except TawexError as exc:
+            result, status = {"error": str(exc)}, "failed"
+        except Exception as exc:  # a bug: report it, keep going, fail at the end
+            result = {"error": f"{type(exc).__name__}: {exc}",
+                      "traceback": traceback.format_exc()}
+            status = "failed"
+        if status == "failed":
+            report["failed"].append(step.name)
+        dt = time.perf_counter() - t0
+        report["steps"][step.name] = {
+            "status": status, "seconds": dt,
+            "preset": params.name if step.uses_params else "paper", "result": result}
+        print(f"[reproduce] {step.name}: {status} in {dt:.1f} s", file=stream, flush=True)
+    write_json(summary_path, report)
+    return report

@@ -1,0 +1,126 @@
+"""The ``tawex`` command line: JSON keys, units, errors, drift check."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tawex_pin.cli.main import build_parser, main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_jacobian_json_keys(capsys):
+    code, out, _ = run(capsys, "jacobian", "--rud", "10", "--fe", "-30", "--json")
+    assert code == 0
+    d = json.loads(out)
+    for key in ("J_eps_u", "eigenvalues_abs", "gamma", "kappa1", "singular_values", "theta_e",
+                "closure_residual"):
+        assert key in d
+    assert np.shape(d["J_eps_u"]) == (2, 2) and len(d["theta_e"]) == 6
+    assert d["closure_residual"] < 1e-10
+    np.testing.assert_allclose(d["theta_a"], np.radians([10, -30]))
+
+
+def test_set_overrides_change_the_result(capsys):
+    _, a, _ = run(capsys, "jacobian", "--rud", "0", "--fe", "40", "--json")
+    _, b, _ = run(capsys, "jacobian", "--rud", "0", "--fe", "40", "--json",
+                  "--set", "wrist.c_a=1", "--set", "exo.d_y5=0.02")
+    assert json.loads(a)["J_eps_u"] != json.loads(b)["J_eps_u"]
+
+
+@pytest.mark.parametrize(("argv", "needle"), [
+    (["jacobian", "--rud", "0", "--fe", "0", "--set", "wrist.c_a=3"], "wrist.c_a"),
+    (["jacobian", "--rud", "0", "--fe", "0", "--set", "wrist.bogus=3"], "wrist.bogus"),
+    (["jacobian", "--rud", "0", "--fe", "0", "--set", "nonsense"], "KEY=VALUE"),
+    (["jacobian", "--rud", "0", "--fe", "0", "--preset", "nope"], "not found"),
+    (["jacobian", "--rud", "-45", "--fe", "0", "--set", "wrist.d_S3=[0.06,0.15,0.028]"],
+     "no closure"),
+])
+def test_errors_are_one_line(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and needle in err and err.startswith("tawex: error:")
+
+
+def test_workspace_json(capsys, tmp_path):
+    png = tmp_path / "w.png"
+    code, out, _ = run(capsys, "workspace", "--step", "5", "--json", "--png", str(png))
+    assert code == 0 and png.stat().st_size > 1000
+    d = json.loads(out)
+    for key in ("min_gamma_in_envelope", "fraction_gamma_below_0.5_in_envelope",
+                "min_kappa1_in_envelope", "min_gamma", "n_points", "seconds"):
+        assert key in d
+
+
+def test_workspace_fig5(capsys, tmp_path):
+    png = tmp_path / "fig5.png"
+    code, out, _ = run(capsys, "workspace", "--fig5", "--step", "5", "--png", str(png),
+                       "--json")
+    assert code == 0 and png.is_file()
+    d = json.loads(out)
+    assert set(d["cases"]) == {"a", "b", "c", "d"}
+
+
+def test_urdf_write_and_check(capsys, tmp_path):
+    assert run(capsys, "urdf", "-o", str(tmp_path))[0] == 0
+    assert run(capsys, "urdf", "-o", str(tmp_path), "--check")[0] == 0
+    assert run(capsys, "urdf", "-o", str(tmp_path), "--check", "--set", "exo.d_y5=0.05")[0] == 1
+    assert run(capsys, "urdf", "--check")[0] == 0  # the committed URDFs
+
+
+def test_help_documents_units():
+    text = build_parser().format_help()
+    assert "degrees" in text and "metres" in text
+    sub = subprocess.run([sys.executable, "-m", "tawex_pin", "jacobian", "--help"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "[deg]" in sub and "SI units" in sub
+
+
+def test_file_system_errors_are_one_line(capsys, tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    code, out, err = run(capsys, "urdf", "-o", str(f))
+    assert code == 2 and out == "" and err.count("\n") == 1 and "a_file" in err
+    assert f.read_text() == "x"
+
+
+def test_multi_line_messages_are_one_line(capsys, tmp_path):
+    p = tmp_path / "broken.yaml"
+    p.write_text(":\n - : [\n")
+    code, _, err = run(capsys, "jacobian", "--rud", "0", "--fe", "0", "--preset", str(p))
+    assert code == 2 and err.count("\n") == 1 and "not valid YAML" in err
+
+
+def test_workspace_step_must_be_positive(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["workspace", "--step", "0"])
+    assert info.value.code == 2 and "must be positive" in capsys.readouterr().err
+
+
+def test_workspace_fig5_too_coarse_writes_nothing(capsys, tmp_path):
+    """Checked before the first file: no stray fig5_*.npz beside a failed figure."""
+    out = tmp_path / "f5"
+    code, _, err = run(capsys, "workspace", "--fig5", "--step", "200", "--png",
+                       str(out / "fig.png"))
+    assert code == 2 and "too coarse" in err and err.count("\n") == 1
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_workspace_fig5_png_path_in_json(capsys, tmp_path):
+    """fig5.json names the PNG where it really is (no move after writing)."""
+    png = tmp_path / "my_fig.png"
+    code, _, _ = run(capsys, "workspace", "--fig5", "--step", "10", "--png", str(png))
+    assert code == 0 and png.is_file() and not (tmp_path / "fig5.png").exists()
+    doc = json.loads((tmp_path / "fig5.json").read_text())
+    assert doc["png"] == str(png)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fig5.json", "fig5_a.npz", "fig5_b.npz", "fig5_c.npz", "fig5_d.npz", "my_fig.png"]

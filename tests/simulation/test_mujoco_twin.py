@@ -1,0 +1,100 @@
+"""MuJoCo cross-validation (Fig. 10-11): same model, same inputs, two engines."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+import pytest
+from helpers.dynamics_fixtures import random_closed_state
+
+from tawex_pin.exceptions import DependencyError
+from tawex_pin.model import TawexModel
+from tawex_pin.simulation.mujoco_twin import (
+    MujocoSettings,
+    ValidationResult,
+    build_mujoco,
+    compare_tracking,
+    import_mujoco,
+    mass_matrix_check,
+    plot_comparison,
+    validate,
+)
+
+mujoco = pytest.importorskip("mujoco")
+
+
+def test_mujoco_twin_matches_model(coupled_model: TawexModel, rng: np.random.Generator) -> None:
+    """Same inertia and gravity forces; the welds and couplings close at a closed state."""
+    tm = coupled_model
+    asm = build_mujoco(tm, 5e-4)
+    assert asm.model.nv == tm.model.nv and asm.model.nq == tm.model.nq
+    assert asm.tiny_bodies == ["wrist_rz1_link", "wrist_rz2_link"]
+    q, v = random_closed_state(tm, rng, True, floating_base=False)
+    chk = mass_matrix_check(asm, q)
+    assert chk["mass_matrix_max_abs"] < 1e-12 and chk["gravity_max_abs"] < 1e-12
+    asm.set_state(q, v)
+    d = asm.data
+    assert np.max(np.abs(d.efc_pos[:d.nefc])) < 1e-10
+    assert np.max(np.abs(d.efc_vel[:d.nefc])) < 1e-10
+    q2, v2 = asm.get_state()
+    assert np.allclose(q2, q, atol=1e-14) and np.allclose(v2, v, atol=1e-14)
+
+
+def test_theta_a_agrees_over_5s(paper_model: TawexModel) -> None:
+    """The issue's check: Pinocchio and MuJoCo θ_a within 1e-3 rad over 5 s (c_a = 0)."""
+    res = compare_tracking(paper_model, duration=5.0, measure_tiny_bodies=False)
+    s = res.summary
+    assert s["max_theta_a_deviation_rad"] < 1e-3
+    assert s["duration_s"] == 5.0 and res.t[-1] == pytest.approx(5.0)
+    assert s["mujoco"]["integrator"] == "RK4" and s["mujoco"]["solref"] == [1e-3, 1.0]
+    assert s["pinocchio"]["max_closure_residual_m"] < 1e-9
+    assert s["max_tracking_error_rad"] < 0.1  # it tracks (2 deg initial offset)
+
+
+def test_coupled_wrist_and_tiny_bodies(paper_params) -> None:
+    """Interior c_a (KKT path, joint-equality coupling in MuJoCo); MuJoCo's tiny bodies change
+    θ_a by far less than the tolerance."""
+    from tawex_pin.model import build_model
+
+    tm = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}))
+    res = compare_tracking(tm, duration=1.0)
+    s = res.summary
+    assert s["pinocchio"]["method"] == "kkt"
+    assert s["max_theta_a_deviation_rad"] < 1e-3
+    assert s["tiny_body_effect_rad"] < 1e-9
+
+
+def test_outputs_and_round_trip(paper_model: TawexModel, tmp_path) -> None:
+    s = validate(paper_model, tmp_path, duration=0.2)
+    for kind in ("json", "npz", "png"):
+        assert (tmp_path / f"validate.{kind}").is_file()
+    doc = json.loads((tmp_path / "validate.json").read_text())
+    assert doc["max_theta_a_deviation_rad"] == pytest.approx(s["max_theta_a_deviation_rad"])
+    back = ValidationResult.load_npz(tmp_path / "validate.npz")
+    assert back.theta_a_mj.shape == (401, 2)
+    assert plot_comparison(back, tmp_path / "again.png").stat().st_size > 10_000
+
+
+def test_missing_mujoco_gives_install_hint(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    with pytest.raises(DependencyError, match=r"pip install tawex-pin\[validate\]"):
+        import_mujoco()
+
+
+def test_settings_description() -> None:
+    d = MujocoSettings().as_dict(5e-4)
+    assert d["solref"] == [1e-3, 1.0] and d["timestep"] == 5e-4 and d["solver"] == "NEWTON"
+
+
+def test_bad_arguments_and_files(paper_model: TawexModel, tmp_path) -> None:
+    """A bad rate is refused before MuJoCo is built; a bad file is a DataError."""
+    from tawex_pin.exceptions import DataError, SimulationError
+
+    for rate in (0.0, float("nan")):
+        with pytest.raises(SimulationError, match="rate"):
+            compare_tracking(paper_model, duration=0.1, rate=rate)
+    (tmp_path / "junk.npz").write_text("nope")
+    with pytest.raises(DataError, match="validation result"):
+        ValidationResult.load_npz(tmp_path / "junk.npz")

@@ -1,0 +1,97 @@
+"""The static pages rendered by a real headless Chromium (WebGL via SwiftShader), offline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tawex_pin import viewer as viz
+from tawex_pin.description.geometry import MATERIALS
+from tawex_pin.scenarios.reproduce import _poses
+from tawex_pin.viewer.browser import (
+    colour_mask,
+    difference_share,
+    find_chromium,
+    load_rgb,
+    screenshot,
+)
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(find_chromium() is None,
+                       reason="headless Chromium not installed "
+                              "(apt-get install -y chromium chromium-driver)"),
+]
+
+W, H = 1600, 900
+SKIN, EXO = MATERIALS["skin"][:3], MATERIALS["exo_bar"][:3]
+
+
+@pytest.fixture(scope="module")
+def shots(tmp_path_factory, paper_model):
+    """``reproduce`` (poses page + screenshot), an empty scene and one pose, all offline."""
+    d = tmp_path_factory.mktemp("browser")
+    doc = _poses(paper_model.params, d, True)
+    empty = screenshot(viz.empty_scene_html(d / "empty.html"), d / "empty.png", W, H)
+    one = screenshot(viz.view_html(d / "default.html", paper_model), d / "default.png", W, H)
+    return {"doc": doc, "poses": load_rgb(d / "poses.png"), "empty": load_rgb(empty.path),
+            "default": load_rgb(one.path), "cmd": empty.command}
+
+
+def test_poses_page_renders_the_assembly(shots):
+    doc, img, empty = shots["doc"], shots["poses"], shots["empty"]
+    assert doc["png"] and img.shape == (H, W, 3)
+    share = difference_share(img, empty)
+    skin, exo = colour_mask(img, SKIN).sum(), colour_mask(img, EXO).sum()
+    # measured: ~14 % of the pixels differ, ~9.6 % skin, ~1.1 % exo bars (1600 x 900)
+    assert share > 0.08, share
+    assert skin > 0.04 * W * H and exo > 0.005 * W * H, (skin, exo)
+    assert colour_mask(empty, SKIN).sum() == 0 and colour_mask(empty, EXO).sum() == 0
+    assert doc["pixels"]["skin"] == skin
+
+
+def test_one_pose_fills_the_view(shots):
+    img, empty = shots["default"], shots["empty"]
+    diff = np.abs(img.astype(int) - empty.astype(int)).max(axis=-1) > 24
+    diff[:40, int(0.75 * W):] = False  # meshcat's "Open Controls" button
+    assert diff.mean() > 0.15, diff.mean()  # measured ~25 %
+    rows, cols = np.nonzero(diff)
+    width = (cols.max() - cols.min()) / W
+    height = (rows.max() - rows.min()) / H
+    assert max(width, height) > 0.75, (width, height)  # not a speck in the default view
+    assert colour_mask(img, SKIN).sum() > 0.05 * W * H
+    assert colour_mask(img, EXO).sum() > 0.01 * W * H
+
+
+def test_rendered_with_the_network_blocked(shots, tmp_path):
+    cmd = shots["cmd"]
+    assert "--host-resolver-rules=MAP * ~NOTFOUND" in cmd
+    assert any(c.startswith("--proxy-server=") for c in cmd)
+    # control: under the same flags a page that needs the network does not get it
+    page = tmp_path / "net.html"
+    page.write_text('<html><body style="margin:0;background:#0f0">'
+                    '<img src="https://example.org/x.png" '
+                    'onerror="document.body.style.background=\'#f00\'"></body></html>')
+    img = load_rgb(screenshot(page, tmp_path / "net.png", 200, 200, budget_ms=3000).path)
+    red = (img[..., 0] > 200) & (img[..., 1] < 60)
+    assert red.mean() > 0.9
+
+
+def test_animation_plays(tmp_path, paper_model):
+    from helpers.logs import closed_log
+
+    path, *_ = closed_log(paper_model, tmp_path)
+    html, _ = viz.animation_html(path, tmp_path / "anim.html", paper_model)
+    a = load_rgb(screenshot(html, tmp_path / "a.png", 800, 450, budget_ms=300).path)
+    b = load_rgb(screenshot(html, tmp_path / "b.png", 800, 450, budget_ms=1100).path)
+    assert colour_mask(a, SKIN).sum() > 0.03 * a.shape[0] * a.shape[1]
+    assert difference_share(a, b) > 0.01  # the replay moved the drawing
+
+
+def test_live_viewer_renders_framed(paper_model, tmp_path):
+    with viz.live_viewer(paper_model, pose="extension") as scene:
+        shot = screenshot(scene.url, tmp_path / "live.png", 800, 450, budget_ms=2500,
+                          block_network=False)
+    img = load_rgb(shot.path)
+    assert colour_mask(img, SKIN).sum() > 0.05 * img.shape[0] * img.shape[1]
+    assert colour_mask(img, EXO).sum() > 0.01 * img.shape[0] * img.shape[1]
