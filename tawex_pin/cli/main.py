@@ -90,9 +90,8 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 
     params = params_from_args(args)
     if args.fig5:
-        if not args.png:
-            raise TawexError("--fig5 needs --png FILE")
-        doc = fig5_reproduce(params, Path(args.png).parent, args.step, png=args.png)
+        out = Path(args.png).parent if args.png else None
+        doc = fig5_reproduce(params, out, args.step, png=args.png)
         if args.json:
             dump_json(doc)
         else:
@@ -101,7 +100,10 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
                       "fraction gamma<0.5 "
                       f"{_fmt(s['fraction_gamma_below_0.5_in_envelope'])}, "
                       f"min |kappa1| {_fmt(s['min_kappa1_in_envelope'])}")
-            print(f"wrote {doc['png']} (and fig5.json, fig5_[abcd].npz beside it)")
+            for k, ok in doc["findings"].items():
+                print(f"finding {k}: {ok}")
+            if doc["png"]:
+                print(f"wrote {doc['png']} (and fig5.json, fig5_[abcd].npz beside it)")
         return 0
     m = workspace_map(params, args.step)
     s = m.summary()

@@ -353,16 +353,36 @@ class WristParams:
 
 @dataclass(frozen=True, eq=False)
 class BodyInertia:
-    """Mass properties of one rigid body, in its own frame."""
+    """Mass properties of one rigid body, given in a data frame ``F`` of the body.
+
+    ``F`` shares the body frame's origin and is rotated by :attr:`frame` in it (identity unless
+    the source gives the data in another frame: the authors' code gives the hand's in
+    ``ArmIMU2Adjust``, the hand-IMU frame rotated by -10 degrees about z). The URDF writes the
+    data as given, with ``frame`` as the ``<inertial>`` origin rotation, so the numbers stay
+    those of the source; :attr:`com_body` and :attr:`inertia_body` are the same data in the body
+    frame.
+    """
 
     mass: float
     """Mass [kg], > 0."""
     com: np.ndarray
-    """Centre of mass in the body frame [m]."""
+    """Centre of mass in the data frame ``F`` [m]."""
     inertia: np.ndarray
-    """3x3 rotational inertia about the COM, axes of the body frame [kg m^2]."""
+    """3x3 rotational inertia about the COM, axes of the data frame ``F`` [kg m^2]."""
     name: str = "body"
     """Body name used in error messages."""
+    frame: np.ndarray = field(default_factory=lambda: _ro(np.eye(3)))
+    """Rotation of the data frame ``F`` in the body frame [-] (default identity)."""
+
+    @property
+    def com_body(self) -> np.ndarray:
+        """Centre of mass in the body frame [m]."""
+        return self.frame @ self.com
+
+    @property
+    def inertia_body(self) -> np.ndarray:
+        """Rotational inertia about the COM, axes of the body frame [kg m^2]."""
+        return self.frame @ self.inertia @ self.frame.T
 
     def __post_init__(self) -> None:
         p = f"inertia.{self.name}"
@@ -397,10 +417,13 @@ class BodyInertia:
                 f"principal moments {ev.tolist()} break the triangle inequality",
             )
         object.__setattr__(self, "inertia", _ro(I))
+        object.__setattr__(self, "frame", rotation_from_spec(f"{p}.frame", self.frame))
 
     @classmethod
-    def from_per_mass(cls, name: str, mass: float, com_mm: Any, i_per_mass: Any) -> BodyInertia:
-        """Build from the facts-sheet form: COM in mm and ``(xx, xy, xz, yy, yz, zz) / m`` [m^2].
+    def from_per_mass(cls, name: str, mass: float, com_mm: Any, i_per_mass: Any,
+                      frame: Any = "identity") -> BodyInertia:
+        """Build from the facts-sheet form: COM in mm and ``(xx, xy, xz, yy, yz, zz) / m`` [m^2],
+        in the data frame ``frame`` (a rotation spec, see :func:`rotation_from_spec`).
 
         Raises:
             ParameterError: naming ``inertia.NAME.*`` for a malformed entry.
@@ -414,7 +437,8 @@ class BodyInertia:
                                  f"expected 6 numbers (xx, xy, xz, yy, yz, zz), got "
                                  f"{i_per_mass!r}") from exc
         I = m * np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-        return cls(mass=m, com=com, inertia=I, name=name)
+        return cls(mass=m, com=com, inertia=I, name=name,
+                   frame=rotation_from_spec(f"inertia.{name}.frame", frame))
 
 
 @dataclass(frozen=True, eq=False)
@@ -631,13 +655,18 @@ class Params:
                 if not isinstance(b, Mapping) or any(k not in b for k in keys):
                     raise ParameterError(f"inertia.{bname}",
                                          f"expected a mapping with {', '.join(keys)}, got {b!r}")
+                bad = set(b) - set(keys) - {"frame"}
+                if bad:
+                    raise ParameterError(f"inertia.{bname}.{sorted(bad)[0]}", "unknown key")
+                frame = b.get("frame", "identity")
                 if "i_per_mass" in b:
                     bodies[bname] = BodyInertia.from_per_mass(
-                        bname, b["mass"], b["com_mm"], b["i_per_mass"]
+                        bname, b["mass"], b["com_mm"], b["i_per_mass"], frame
                     )
                 else:
                     bodies[bname] = BodyInertia(
-                        mass=b["mass"], com=b["com"], inertia=b["inertia"], name=bname
+                        mass=b["mass"], com=b["com"], inertia=b["inertia"], name=bname,
+                        frame=frame,
                     )
             inertia = InertiaParams(bodies)
         return cls(

@@ -105,7 +105,8 @@ def template_parameters(params: Params) -> dict[str, Any]:
         b = params.inertia[name]
         I = b.inertia
         bodies[name] = {
-            "mass": _num(b.mass), "com": _vec(b.com),
+            # the data as the source gives it, in its frame (BodyInertia.frame)
+            "mass": _num(b.mass), "com": _vec(b.com_body), "rpy": _rpy(b.frame),
             "ixx": _num(I[0, 0]), "ixy": _num(I[0, 1]), "ixz": _num(I[0, 2]),
             "iyy": _num(I[1, 1]), "iyz": _num(I[1, 2]), "izz": _num(I[2, 2]),
         }

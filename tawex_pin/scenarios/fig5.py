@@ -17,30 +17,34 @@ from ..fileio import write_json
 __all__ = ["check_plottable", "fig5_findings", "fig5_reproduce"]
 
 
-def fig5_reproduce(params: Any, out_dir: Path, step_deg: float = 1.0,
+def fig5_reproduce(params: Any, out_dir: Path | None, step_deg: float = 1.0,
                    png: str | Path | None = None) -> dict[str, Any]:
-    """Compute the four Fig. 5 maps; write ``fig5_[abcd].npz``, ``fig5.json`` and the PNG.
+    """Compute the four Fig. 5 maps and check the paper's findings; with ``out_dir``, write
+    ``fig5_[abcd].npz``, ``fig5.json`` and the PNG.
 
     Everything is computed before the first file is written, and each file is written
-    atomically.
+    atomically. Without ``out_dir`` nothing is written and matplotlib is not needed.
 
     Args:
         params: Base parameters (the cases override ``c_a``, ``d_y,5``, ``d_x,6``).
-        out_dir: Directory of the NPZ and JSON files.
+        out_dir: Directory of the NPZ and JSON files (None: write nothing).
         step_deg: Grid step [deg].
         png: The figure (default ``out_dir/fig5.png``).
     """
     from ..kinematics.workspace import FIG5_CASES, fig5_maps
-    from ..kinematics.workspace_plots import plot_fig5
 
     maps = fig5_maps(params, step_deg)
-    check_plottable(maps["a"], step_deg)
     summary = {k: {"overrides": FIG5_CASES[k], **m.summary()} for k, m in maps.items()}
-    findings = fig5_findings(summary)
-    png_path = plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png")
+    doc: dict[str, Any] = {"step_deg": step_deg, "cases": summary,
+                           "findings": fig5_findings(summary), "png": None}
+    if out_dir is None:
+        return doc
+    from ..kinematics.workspace_plots import plot_fig5
+
+    check_plottable(maps["a"], step_deg)
+    doc["png"] = str(plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png"))
     for k, m in maps.items():
         m.save_npz(out_dir / f"fig5_{k}.npz")
-    doc = {"step_deg": step_deg, "cases": summary, "findings": findings, "png": str(png_path)}
     write_json(out_dir / "fig5.json", doc)
     return doc
 

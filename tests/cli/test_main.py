@@ -124,3 +124,16 @@ def test_workspace_fig5_png_path_in_json(capsys, tmp_path):
     assert doc["png"] == str(png)
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "fig5.json", "fig5_a.npz", "fig5_b.npz", "fig5_c.npz", "fig5_d.npz", "my_fig.png"]
+
+
+def test_fig5_json_needs_no_png_and_no_matplotlib(capsys, tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import fails like a missing package
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run(capsys, "workspace", "--fig5", "--step", "5", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    assert set(doc["cases"]) == set("abcd") and doc["png"] is None
+    assert doc["findings"]["b_satisfying_in_envelope"] is True
+    assert list(tmp_path.iterdir()) == []

@@ -30,9 +30,9 @@ def test_paper_preset_matches_table1_and_eq32(paper_params):
 def test_authors_code_preset_differs_where_documented(authors_params, paper_params):
     a = authors_params
     np.testing.assert_allclose(a.exo.d_6, [0.01, 0.0, -0.025])
-    np.testing.assert_allclose(a.wrist.R_S3, a.exo.R_7)
-    ang = np.degrees(np.arctan2(a.wrist.R_S3[1, 0], a.wrist.R_S3[0, 0]))
-    assert ang == pytest.approx(-10.0)
+    np.testing.assert_allclose(a.wrist.R_S3, np.eye(3))  # ArmIMU2 has no rotation
+    ang = np.degrees(np.arctan2(a.exo.R_7[1, 0], a.exo.R_7[0, 0]))
+    assert ang == pytest.approx(10.0)  # the end frame is turned by +10 deg about z
     assert not np.allclose(a.inertia["pan"].com, paper_params.inertia["pan"].com)
 
 

@@ -1,5 +1,5 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/forearm.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/forearm.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:77f840926832bed9. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Forearm subsystem alone (root: forearm = A1); load with a free-flyer root joint. -->
 <robot name="tawex_forearm">
   <link name="forearm">

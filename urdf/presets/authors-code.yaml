@@ -2,9 +2,15 @@
 # (VibRoLab-Group/Multibody-Analysis-of-Tremor-Alleviating-Wrist-Exoskeleton,
 # TAWE/ControlFiles/SystemParameters.m and the kinematics files; numbers only).
 # Differences from Table 1: d_z,2 = 21.5 mm placed before the joint-1 rotation (equivalent);
-# joint 6 at (10, 0, -25) mm from joint 5; E2 at (-5, -30, 1) mm from joint 6, rotated like the
-# hand IMU; hand IMU rotated by -10 deg about z in the last wrist frame; d_S1 x = -6.28 mm and
-# d_S3 = -R_z(-10 deg) (11.76, -60.87, -27.98) mm. Inertial data in the coded frames.
+# joint 6 at (10, 0, -25) mm from joint 5; E2 at (-5, -30, 1) mm from joint 6, then rotated by
+# +10 deg about z (R_7): that frame is what the authors' end fixture welds to the hand-IMU frame
+# ArmIMU2, which follows the last wrist rotation with NO rotation (R_S3 = I, Eq. 31), so the
+# closure is T(L6) T(d_7) R_z(+10 deg) = T(A2). d_S1 x = -6.28 mm; d_S3 = -R_z(-10 deg)
+# (11.76, -60.87, -27.98) mm, to the metre digits below (the formula, not the paper's rounding).
+# Inertial data in the coded frames: the hand's is in ArmIMU2Adjust = ArmIMU2 rotated by -10 deg
+# about z (inertia.hand.frame), the frame that only carries the hand's mesh and inertia.
+# Identification inputs of this preset (Theta, d_w) are those of A2 = ArmIMU2 in A1 = ArmIMU1,
+# i.e. the two IMU frames of the authors' code.
 # Units: lengths [m], angles [rad], torque [N m].
 name: authors-code
 exo:
@@ -16,16 +22,16 @@ exo:
   d_6: [0.01, 0.0, -0.025]
   d_7: [-0.005, -0.03, 0.001]
   R_1: identity
-  R_7: {rpy_deg: [0.0, 0.0, -10.0]}
+  R_7: {rpy_deg: [0.0, 0.0, 10.0]}
   torque_limit: 1.5
 wrist:
   c_a: 0.0
   d_S1: [-0.00628, 0.070, -0.041]
   d_S2: [0.0, 0.0, 0.0]
-  d_S3: [-0.0010108, 0.0619869, 0.02798]
+  d_S3: [-0.0010113746008375175, 0.061987350495216205, 0.02798]
   R_S1: identity
   R_S2: identity
-  R_S3: {rpy_deg: [0.0, 0.0, -10.0]}
+  R_S3: identity
 dynamics:
   # Authors' code: gravity [m/s^2] along -z; viscous damping [SI] on wrist, exo joints and bases;
   # constraint stabilisation ("soft constraint factor") [1/s]; human PD of Eq. 29 [N m/rad, N m s/rad].
@@ -43,7 +49,7 @@ inertia:
   # about the COM, axes of the body frame (tensor entries, URDF sign convention).
   forearm:    {mass: 1.760,   com_mm: [-13.61, -95.18, -54.04], i_per_mass: [6.170e-3, 3.523e-4, -2.125e-5, 1.023e-3, 2.841e-4, 6.057e-3]}
   carpal:     {mass: 0.01414, com_mm: [0.0, 0.0, 0.0],          i_per_mass: [9.0e-5, 0.0, 0.0, 9.0e-5, 0.0, 9.0e-5]}
-  hand:       {mass: 0.656,   com_mm: [-15.38, 16.49, -28.05],  i_per_mass: [2.259e-3, -5.823e-4, 1.027e-4, 1.430e-3, 2.206e-4, 3.354e-3]}
+  hand:       {mass: 0.656,   com_mm: [-15.38, 16.49, -28.05],  i_per_mass: [2.259e-3, -5.823e-4, 1.027e-4, 1.430e-3, 2.206e-4, 3.354e-3], frame: {rpy_deg: [0.0, 0.0, -10.0]}}
   exo_base:   {mass: 0.140,   com_mm: [-52.60, -0.37, -22.91],  i_per_mass: [4.786e-4, 2.000e-5, 6.500e-5, 9.714e-4, -1.393e-5, 9.786e-4]}
   pan:        {mass: 0.092,   com_mm: [-3.08, -10.54, -1.87],   i_per_mass: [2.267e-4, -1.115e-5, -3.116e-6, 1.831e-4, -9.881e-6, 2.478e-4]}
   link1:      {mass: 0.028,   com_mm: [20.42, 48.05, 0.0],      i_per_mass: [1.490e-3, -1.936e-4, -2.869e-4, 1.114e-3, -6.778e-4, 5.672e-4]}

@@ -6,7 +6,7 @@
   <xacro:macro name="tawex_body" params="name B V">
     <link name="${name}">
       <inertial>
-        <origin xyz="${B['com']}" rpy="0 0 0"/>
+        <origin xyz="${B['com']}" rpy="${B['rpy']}"/>
         <mass value="${B['mass']}"/>
         <inertia ixx="${B['ixx']}" ixy="${B['ixy']}" ixz="${B['ixz']}"
                  iyy="${B['iyy']}" iyz="${B['iyz']}" izz="${B['izz']}"/>
