@@ -52,6 +52,7 @@ __all__ = [
     "FRAME_NAMES",
     "TawexModel",
     "build_model",
+    "build_model_from_urdf",
     "check_closure_spec",
     "closure_constraint",
     "load_closure_file",
@@ -314,8 +315,51 @@ def build_model(params: Params | str | None = None, closures: dict[str, Any] | N
         params = load_preset(params or "paper")
     if params.inertia is None:
         raise ModelError("params.inertia is missing: the model needs mass properties")
-    text = render(params, "assembly")
-    model = pin.buildModelFromXML(text)
+    return _model_from_urdf_text(params, render(params, "assembly"), closures)
+
+
+def build_model_from_urdf(urdf_path: str | Path, params: Params | str | Path,
+                          closures_path: str | Path | None = None) -> TawexModel:
+    """Build the model object from an assembly URDF file and its closure side file.
+
+    The reverse of :func:`tawex_pin.description.export.export_urdf`: the Pinocchio model is
+    parsed from the file (not re-rendered), the closures come from the side file (default:
+    ``<stem>.closures.yaml`` beside the URDF). The parameters are still needed for what a URDF
+    does not hold (closure kinematics, damping, human model); the side file must agree with them
+    (wrist coupling of Eq. 33, damping).
+
+    Args:
+        urdf_path: ``tawex_assembly.urdf`` (or a copy).
+        params: The parameters it was generated from (a ``Params``, a preset name or path).
+        closures_path: The closure side file (format ``tawex-closures/1``).
+
+    Raises:
+        ModelError: a missing or unreadable file, a URDF of another structure, or a closure
+            file that does not match ``params``.
+    """
+    up = Path(urdf_path)
+    if not up.is_file():
+        raise ModelError(f"URDF {up} not found")
+    try:
+        text = up.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelError(f"{up}: cannot read the URDF: {exc}") from exc
+    cp = Path(closures_path) if closures_path is not None else \
+        up.with_name(f"{up.name.removesuffix('.urdf')}.closures.yaml")
+    spec = load_closure_file(cp)
+    if not isinstance(params, Params):
+        params = load_preset(params)
+    if params.inertia is None:
+        raise ModelError("params.inertia is missing: the model needs mass properties")
+    return _model_from_urdf_text(params, text, spec, str(up))
+
+
+def _model_from_urdf_text(params: Params, text: str, closures: dict[str, Any] | None,
+                          where: str = "assembly URDF") -> TawexModel:
+    try:
+        model = pin.buildModelFromXML(text)
+    except Exception as exc:  # Pinocchio raises plain ValueError/RuntimeError
+        raise ModelError(f"{where}: Pinocchio cannot parse it: {exc}") from exc
     if model.nq != NQ or model.nv != NV:
         raise ModelError(f"assembly model has nq={model.nq}, nv={model.nv}; expected 24, 22")
     sl = {}

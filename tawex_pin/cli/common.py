@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
+from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
-from ..description.params import Params, available_presets, load_preset
+from ..description.params import Params, WristParams, available_presets, load_preset
 from ..exceptions import ParameterError
 from ..fileio import jsonable, write_json
 
@@ -21,6 +24,7 @@ __all__ = [
     "positive_float",
     "positive_int",
     "unit_interval",
+    "wrist_from_file",
     "write_json",
 ]
 
@@ -75,14 +79,64 @@ def common_parser() -> argparse.ArgumentParser:
     g.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter, SI units (lengths m, angles rad), e.g. "
                         "--set wrist.c_a=0.5 --set exo.d_y5=0.03 --set exo.d_6[2]=-0.025")
+    g.add_argument("--wrist", default=None, metavar="FILE",
+                   help="a fitted wrist (JSON of `tawex identify fit`, physical model): replaces "
+                        "the preset's wrist; --set wrist.* then applies to it")
     return p
 
 
+#: ``format`` of the fitted-wrist JSON files (:data:`tawex_pin.identification.fit.MODEL_FORMAT`,
+#: repeated here so that reading a file does not import the identification package).
+WRIST_MODEL_FORMAT = "tawex_pin wrist model"
+
+
+def wrist_from_file(path: str | Path, command: str | None = None) -> WristParams:
+    """The :class:`WristParams` of a fitted wrist file (``identify fit`` output).
+
+    A *physical* model (``"model": "physical"``) holds wrist parameters; a *regression* model
+    (``F_d``/``F_Θ`` of Sec. 4.2, no ``"model"`` key) does not, and is refused with a message
+    saying so.
+
+    Args:
+        path: The JSON file.
+        command: The command that needs the wrist (for the message).
+
+    Raises:
+        DataError: a missing or unreadable file, another format, a regression model, or
+            invalid wrist parameters (the message names the field).
+    """
+    from ..exceptions import DataError
+    from ..identification.data import wrist_from_dict
+
+    p = Path(path)
+    who = f"tawex {command}" if command else "this command"
+    if not p.is_file():
+        raise DataError(f"--wrist {p}: no such file")
+    try:
+        d = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DataError(f"--wrist {p}: not a JSON wrist model: {exc}") from exc
+    if not isinstance(d, Mapping) or d.get("format") != WRIST_MODEL_FORMAT:
+        raise DataError(f"--wrist {p}: not a fitted wrist file (format must be "
+                        f"{WRIST_MODEL_FORMAT!r})")
+    kind = d.get("model", "regression")
+    if kind == "regression" or ("translation" in d and "constraint" in d and "wrist" not in d):
+        raise DataError(f"--wrist {p}: a regression wrist model (F_d, F_Theta of Sec. 4.2) has "
+                        f"no wrist parameters, and {who} needs a WristParams: fit the physical "
+                        "wrist model instead")
+    if kind != "physical" or "wrist" not in d:
+        raise DataError(f"--wrist {p}: unknown wrist model kind {kind!r} (expected 'physical' "
+                        "with a 'wrist' entry)")
+    return wrist_from_dict(d["wrist"], where=f"--wrist {p}: wrist")
+
+
 def params_from_args(args: argparse.Namespace) -> Params:
-    """Load the preset named by ``args.preset`` with the ``--set`` overrides applied.
+    """Load the preset named by ``args.preset``, replace its wrist by the fitted wrist of
+    ``--wrist FILE`` (:func:`wrist_from_file`), then apply the ``--set`` overrides.
 
     Raises:
         ParameterError: a malformed ``--set`` item or an invalid value.
+        DataError: a ``--wrist`` file that gives no wrist parameters.
     """
     overrides: dict[str, str] = {}
     for item in getattr(args, "overrides", []) or []:
@@ -90,7 +144,14 @@ def params_from_args(args: argparse.Namespace) -> Params:
         if not sep or not key.strip():
             raise ParameterError(item, "--set expects KEY=VALUE")
         overrides[key.strip()] = value.strip()
-    return load_preset(getattr(args, "preset", "paper"), overrides)
+    params = load_preset(getattr(args, "preset", "paper"))
+    wrist_file = getattr(args, "wrist", None)
+    if wrist_file:
+        wrist = wrist_from_file(wrist_file, getattr(args, "command", None))
+        params = dataclasses.replace(params, wrist=wrist,
+                                     name=f"{params.name}+wrist={Path(wrist_file).name}")
+    # --set last: a `--set wrist.*` changes the fitted wrist, it is never overwritten by it
+    return params.with_overrides(overrides)
 
 
 def dump_json(obj: Any) -> None:

@@ -80,6 +80,9 @@ def _cmd_fit(args: argparse.Namespace) -> int:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
+    if getattr(args, "wrist", None):  # the recording's meta.wrist is the reference here
+        raise DataError("identify evaluate: --wrist does not apply (the model is compared with "
+                        "the wrist named in the recording)")
     model = load_model(args.model)
     params = params_from_args(args)
     out = evaluate_recording(model, args.data, params, args.jacobian_poses)

@@ -38,6 +38,8 @@ from .resources import urdf_root
 
 __all__ = [
     "CLOSURE_FORMAT",
+    "MUJOCO_BOUND_INERTIA",
+    "MUJOCO_BOUND_MASS",
     "GeneratedUrdfs",
     "check_drift",
     "closure_spec",
@@ -57,6 +59,10 @@ WRIST_JOINT_NAMES = ("wrist_rz1", "wrist_rx1", "wrist_rz2", "wrist_rx2")
 EXO_BODY_LINKS = ("exo_base", "exo_pan", "exo_link1", "exo_link2", "exo_link3", "exo_link4",
                   "exo_link_joint")
 _AXIS = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
+MUJOCO_BOUND_MASS = 1e-9
+"""Mass MuJoCo's URDF importer gives each massless link (``<compiler boundmass>``) [kg]."""
+MUJOCO_BOUND_INERTIA = 1e-12
+"""Principal inertia it gives them (``<compiler boundinertia>``) [kg m²]."""
 
 
 def template_dir() -> Path:
@@ -147,6 +153,8 @@ def template_parameters(params: Params) -> dict[str, Any]:
         "base": {"forearm": {"xyz": "0 0 0", "rpy": "0 0 0"},
                  "exo": {"xyz": "0 0 0", "rpy": "0 0 0"}},
         "visuals": visual_items(params),
+        "mujoco": {"boundmass": _num(MUJOCO_BOUND_MASS),
+                   "boundinertia": _num(MUJOCO_BOUND_INERTIA)},
     }
 
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,10 +53,12 @@ __all__ = [
     "MujocoAssembly",
     "MujocoSettings",
     "ValidationResult",
+    "assembly_from_model",
     "build_mujoco",
     "compare_tracking",
     "import_mujoco",
     "mass_matrix_check",
+    "mujoco_spec",
     "plot_comparison",
     "validate",
     "with_tiny_bodies",
@@ -194,10 +197,30 @@ class MujocoAssembly:
         return out
 
 
-def build_mujoco(tm: TawexModel, timestep: float, settings: MujocoSettings | None = None,
-                 hold_forearm: bool = True, hold_pose: pin.SE3 | None = None,
-                 damping: bool = True) -> MujocoAssembly:
-    """Build the MuJoCo twin of the assembly from ``tm.urdf`` (see the module docstring).
+def _urdf_for_mujoco(urdf: str, discardvisual: bool) -> str:
+    """The assembly URDF with MuJoCo's import options set for the twin.
+
+    The generated URDFs carry a ``<mujoco><compiler .../></mujoco>`` block for MuJoCo's own
+    URDF importer (``boundmass``/``boundinertia`` give *every* massless link a tiny mass, see
+    ``docs/urdf.md``); the twin replaces it by one without bounds (the tiny masses are then set
+    on the two moving massless links only, :class:`MujocoSettings`) and chooses whether the
+    visuals become geoms.
+    """
+    ext = f'<mujoco><compiler discardvisual="{str(discardvisual).lower()}"/></mujoco>'
+    head = '<robot name="tawex_assembly">'
+    if head not in urdf:
+        raise SimulationError("unexpected assembly URDF: no <robot name='tawex_assembly'>")
+    text, n = re.subn(r"<mujoco>.*?</mujoco>", ext, urdf, count=1, flags=re.S)
+    return text if n else urdf.replace(head, head + ext, 1)
+
+
+def mujoco_spec(tm: TawexModel, timestep: float, settings: MujocoSettings | None = None,
+                hold_forearm: bool = True, hold_pose: pin.SE3 | None = None,
+                damping: bool = True, visuals: bool = False) -> tuple[Any, list[str]]:
+    """The ``mujoco.MjSpec`` of the closed assembly (see the module docstring).
+
+    The one builder of the MuJoCo model: :func:`build_mujoco` compiles it for the
+    cross-validation, :func:`tawex_pin.simulation.mjcf.export_mjcf` writes it as MJCF.
 
     Args:
         tm: Model object (its generated URDF and closure spec are used).
@@ -206,17 +229,18 @@ def build_mujoco(tm: TawexModel, timestep: float, settings: MujocoSettings | Non
         hold_forearm: Weld A1 to the world (at ``hold_pose``).
         hold_pose: World pose of A1 (default identity).
         damping: Viscous damping as in the parameters.
+        visuals: Keep the URDF visuals as geoms (group 1, no contacts, no mass).
+
+    Returns:
+        ``(spec, tiny_bodies)``: the spec and the bodies given the tiny mass/inertia.
 
     Raises:
         DependencyError: without MuJoCo.
     """
     mj = import_mujoco()
     st = settings or MujocoSettings()
-    ext = '<mujoco><compiler discardvisual="true"/></mujoco>'
-    head = '<robot name="tawex_assembly">'
-    if head not in tm.urdf:
-        raise SimulationError("unexpected assembly URDF: no <robot name='tawex_assembly'>")
-    spec = mj.MjSpec.from_string(tm.urdf.replace(head, head + ext, 1))
+    spec = mj.MjSpec.from_string(_urdf_for_mujoco(tm.urdf, discardvisual=not visuals))
+    spec.modelname = "tawex_assembly"
     opt = spec.option
     opt.timestep = float(timestep)
     opt.integrator = getattr(mj.mjtIntegrator, f"mjINT_{st.integrator.upper()}")
@@ -312,20 +336,56 @@ def build_mujoco(tm: TawexModel, timestep: float, settings: MujocoSettings | Non
         e.data = data
         e.solref = list(solref)
         e.solimp = list(st.solimp)
-    model = spec.compile()
-    data = mj.MjData(model)
+    return spec, tiny
+
+
+def assembly_from_model(model: Any, tm: TawexModel, settings: MujocoSettings,
+                        tiny_bodies: list[str]) -> MujocoAssembly:
+    """Wrap a compiled MuJoCo model of the assembly with its maps to Pinocchio's coordinates.
+
+    The maps are read from the two models by joint name (any MuJoCo model of the assembly
+    whose joints carry the URDF joint names, e.g. an exported MJCF loaded from file).
+
+    Raises:
+        SimulationError: if a MuJoCo joint has no counterpart in the Pinocchio model.
+    """
+    mj = import_mujoco()
+    pm = tm.model
     q_map: list[tuple[slice, slice, str]] = []
     v_map: list[tuple[slice, slice, str]] = []
     for j in range(model.njnt):
         name = model.joint(j).name
+        if not pm.existJointName(name):
+            raise SimulationError(f"MuJoCo joint {name!r} is not in the Pinocchio model")
         jp = pm.joints[pm.getJointId(name)]
         kind = "free" if model.jnt_type[j] == mj.mjtJoint.mjJNT_FREE else "hinge"
         nq, nv = (7, 6) if kind == "free" else (1, 1)
         qa, va = int(model.jnt_qposadr[j]), int(model.jnt_dofadr[j])
         q_map.append((slice(jp.idx_q, jp.idx_q + nq), slice(qa, qa + nq), kind))
         v_map.append((slice(jp.idx_v, jp.idx_v + nv), slice(va, va + nv), kind))
-    return MujocoAssembly(model=model, data=data, tm=tm, settings=st, tiny_bodies=tiny,
-                          q_map=q_map, v_map=v_map)
+    return MujocoAssembly(model=model, data=mj.MjData(model), tm=tm, settings=settings,
+                          tiny_bodies=list(tiny_bodies), q_map=q_map, v_map=v_map)
+
+
+def build_mujoco(tm: TawexModel, timestep: float, settings: MujocoSettings | None = None,
+                 hold_forearm: bool = True, hold_pose: pin.SE3 | None = None,
+                 damping: bool = True) -> MujocoAssembly:
+    """Build and compile the MuJoCo twin of the assembly (:func:`mujoco_spec`, no visuals).
+
+    Args:
+        tm: Model object (its generated URDF and closure spec are used).
+        timestep: Integration step [s].
+        settings: Solver and tiny-body settings.
+        hold_forearm: Weld A1 to the world (at ``hold_pose``).
+        hold_pose: World pose of A1 (default identity).
+        damping: Viscous damping as in the parameters.
+
+    Raises:
+        DependencyError: without MuJoCo.
+    """
+    st = settings or MujocoSettings()
+    spec, tiny = mujoco_spec(tm, timestep, st, hold_forearm, hold_pose, damping)
+    return assembly_from_model(spec.compile(), tm, st, tiny)
 
 
 def with_tiny_bodies(tm: TawexModel, bodies: list[str], settings: MujocoSettings

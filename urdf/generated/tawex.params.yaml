@@ -498,3 +498,6 @@ visuals:
     material: tawex_axis_z
     rgba: 0.1 0.1 0.9 1.0
     size: 0.002 0.002 0.02
+mujoco:
+  boundmass: 1e-09
+  boundinertia: 1e-12

@@ -1,9 +1,12 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/assembly.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/assembly.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:1f8aace7d188d861. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Forearm-TAWEx assembly of tawex_pin: two floating-base subsystems (paper Sec. 3.1) under
      one world link. The fixtures E1 = A1 and E2 = A2 (Eq. 3) and the optional forearm hold
      (world = A1) are loop closures and live in the closure side file, not in this tree. -->
 <robot name="tawex_assembly">
+  <mujoco>
+    <compiler boundinertia="1e-12" boundmass="1e-09" discardvisual="false"/>
+  </mujoco>
   <link name="world"/>
   <joint name="forearm_base" type="floating">
     <parent link="world"/>

@@ -1,7 +1,10 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/exo.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/exo.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:1f8aace7d188d861. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Exoskeleton subsystem alone (root: exo_base = E1); load with a free-flyer root joint. -->
 <robot name="tawex_exo">
+  <mujoco>
+    <compiler boundinertia="1e-12" boundmass="1e-09" discardvisual="false"/>
+  </mujoco>
   <link name="exo_base">
     <inertial>
       <origin rpy="0 0 0" xyz="-0.0526 -0.00037 -0.02291"/>

@@ -1,7 +1,10 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/forearm.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/forearm.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:1f8aace7d188d861. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Forearm subsystem alone (root: forearm = A1); load with a free-flyer root joint. -->
 <robot name="tawex_forearm">
+  <mujoco>
+    <compiler boundinertia="1e-12" boundmass="1e-09" discardvisual="false"/>
+  </mujoco>
   <link name="forearm">
     <inertial>
       <origin rpy="0 0 0" xyz="-0.01361 -0.09518000000000001 -0.05404"/>

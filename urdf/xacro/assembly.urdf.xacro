@@ -9,6 +9,7 @@
   <xacro:include filename="forearm.xacro"/>
   <xacro:include filename="exo.xacro"/>
   <xacro:property name="P" value="${xacro.load_yaml(params)}"/>
+  <xacro:tawex_mujoco_import M="${P['mujoco']}"/>
   <link name="world"/>
   <joint name="forearm_base" type="floating">
     <parent link="world"/>

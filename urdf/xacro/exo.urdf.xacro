@@ -6,5 +6,6 @@
   <xacro:include filename="macros.xacro"/>
   <xacro:include filename="exo.xacro"/>
   <xacro:property name="P" value="${xacro.load_yaml(params)}"/>
+  <xacro:tawex_mujoco_import M="${P['mujoco']}"/>
   <xacro:tawex_exo P="${P}"/>
 </robot>

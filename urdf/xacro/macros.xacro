@@ -15,6 +15,16 @@
     </link>
   </xacro:macro>
 
+  <!-- Options of MuJoCo's own URDF importer (ignored by urdfdom, Pinocchio, yourdfpy): keep
+       the visuals as geoms, and give massless links (the intermediate wrist links, the frames)
+       the tiny mass/inertia MuJoCo needs on moving bodies (docs/urdf.md, "Loading in MuJoCo"). -->
+  <xacro:macro name="tawex_mujoco_import" params="M">
+    <mujoco>
+      <compiler discardvisual="false" boundmass="${M['boundmass']}"
+                boundinertia="${M['boundinertia']}"/>
+    </mujoco>
+  </xacro:macro>
+
   <!-- A massless link (an intermediate joint frame). -->
   <xacro:macro name="tawex_massless" params="name">
     <link name="${name}"/>
