@@ -4,8 +4,10 @@
 * :mod:`.urdf`: xacro rendering, validation and writing of the URDFs and the closure file.
 * :mod:`.geometry`: visual (and collision) primitives sized from the parameters.
 * :mod:`.resources`: where the ``urdf/`` data tree is found.
+* :mod:`.export`: the patient-specific URDFs and preset YAML for other tools.
 """
 
+from .export import export_preset, export_urdf
 from .params import (
     EXO_JOINT_AXES,
     WRIST_JOINT_AXES,
@@ -27,5 +29,7 @@ __all__ = [
     "Params",
     "WristParams",
     "available_presets",
+    "export_preset",
+    "export_urdf",
     "load_preset",
 ]
