@@ -31,10 +31,12 @@ from ..fileio import atomic_path
 
 __all__ = [
     "CHROMIUM_CANDIDATES",
+    "PageDump",
     "Screenshot",
     "chromium_command",
     "colour_mask",
     "difference_share",
+    "dump_dom",
     "find_chromium",
     "load_rgb",
     "screenshot",
@@ -58,17 +60,20 @@ def find_chromium() -> str | None:
     return None
 
 
-def chromium_command(exe: str, url: str, png: Path, user_data_dir: Path, width: int = 1600,
-                     height: int = 900, budget_ms: int = 4000,
+def chromium_command(exe: str, url: str, png: Path | None, user_data_dir: Path,
+                     width: int = 1600, height: int = 900, budget_ms: int = 4000,
                      block_network: bool = True) -> list[str]:
-    """The Chromium command line that screenshots ``url`` into ``png``."""
+    """The Chromium command line that screenshots ``url`` into ``png`` (``None``: print the
+    DOM after the page ran instead, with the console logged on stderr)."""
+    action = [f"--screenshot={png}"] if png is not None else [
+        "--dump-dom", "--enable-logging=stderr", "--v=0"]
     cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
            "--disable-background-networking", "--disable-component-update", "--disable-sync",
            "--disable-quic", "--disable-extensions", "--disable-default-apps",
            "--hide-scrollbars", "--mute-audio",
            "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
            f"--user-data-dir={user_data_dir}", f"--window-size={int(width)},{int(height)}",
-           f"--virtual-time-budget={int(budget_ms)}", f"--screenshot={png}"]
+           f"--virtual-time-budget={int(budget_ms)}", *action]
     if block_network:
         cmd += ["--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=127.0.0.1:9",
                 "--proxy-bypass-list=<-loopback>"]
@@ -138,6 +143,67 @@ def screenshot(page: str | Path, png: str | Path, width: int = 1600, height: int
             raise TawexError(f"Chromium failed (exit {proc.returncode}) on {url}: "
                              + " | ".join(tail))
     return Screenshot(path=out, seconds=dt, command=cmd)
+
+
+@dataclass(frozen=True)
+class PageDump:
+    """Result of :func:`dump_dom`."""
+
+    dom: str
+    """The serialised DOM after the page's scripts ran."""
+    console: list[str]
+    """Every console message Chromium logged (its stderr ``CONSOLE`` lines)."""
+    console_errors: list[str]
+    """The uncaught exceptions among them (Chromium logs ``console.error`` at the same level
+    as ``console.log``; a page that must report those hooks ``console.error`` itself, as the
+    patient report does)."""
+    command: list[str]
+    """The command line used."""
+
+
+def dump_dom(page: str | Path, budget_ms: int = 5000, block_network: bool = True,
+             width: int = 1600, height: int = 900, timeout: float = 90.0,
+             exe: str | None = None) -> PageDump:
+    """Open a local HTML file in headless Chromium; return its DOM and its console errors.
+
+    Args:
+        page: The HTML file.
+        budget_ms: Virtual time the page gets to run [ms].
+        block_network: Run with DNS and connections blocked.
+        width, height: Window size [px] (layout-dependent scripts see it).
+        timeout: Kill Chromium after this many seconds.
+        exe: Chromium executable (default: :func:`find_chromium`).
+
+    Raises:
+        DependencyError: no Chromium found.
+        TawexError: no such page, Chromium failed or timed out.
+    """
+    exe = exe or find_chromium()
+    if exe is None:
+        raise DependencyError(f"headless Chromium not found: {INSTALL_HINT}")
+    path = Path(page).resolve()
+    if not path.is_file():
+        raise TawexError(f"no such page: {path}")
+    with tempfile.TemporaryDirectory(prefix="tawex_chromium_") as tmp:
+        cmd = chromium_command(exe, path.as_uri(), None, Path(tmp) / "profile", width, height,
+                               budget_ms, block_network)
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                start_new_session=True, cwd=tmp)
+        try:
+            out, err = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired as exc:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+            raise TawexError(f"Chromium timed out after {timeout:g} s on {path}") from exc
+    text = err.decode(errors="replace")
+    if proc.returncode != 0 or not out:
+        raise TawexError(f"Chromium failed (exit {proc.returncode}) on {path}: "
+                         + " | ".join(text.strip().splitlines()[-5:]))
+    # Chromium logs console messages as ``...:CONSOLE:line] "message", source: ...``
+    console = [ln for ln in text.splitlines() if ":CONSOLE" in ln]
+    errors = [ln for ln in console if ":ERROR:" in ln or "Uncaught" in ln]
+    return PageDump(dom=out.decode(errors="replace"), console=console, console_errors=errors,
+                    command=cmd)
 
 
 # --------------------------------------------------------------------------------------------
