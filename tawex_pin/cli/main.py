@@ -18,7 +18,7 @@ import numpy as np
 from .._version import __version__
 from ..exceptions import TawexError
 from ..scenarios.fig5 import check_plottable, fig5_reproduce
-from . import export, identify, simulate, view
+from . import export, identify, patient, simulate, view
 from .common import (
     common_parser,
     dump_json,
@@ -189,7 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="coarser grids and shorter runs")
     p.set_defaults(func=_cmd_reproduce)
 
-    for mod in (simulate, identify, view, export):
+    for mod in (simulate, identify, view, export, patient):
         mod.add_parsers(sub, common)
     return parser
 
