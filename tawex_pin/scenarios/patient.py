@@ -56,6 +56,7 @@ __all__ = [
     "device_metrics",
     "patient_envelope",
     "run_patient",
+    "synthetic_patient",
 ]
 
 #: Smallest peak-to-peak range of each wrist axis [deg] for an identifiable recording.
@@ -343,6 +344,65 @@ def tremor_disturbance(analysis: Any, params: Params, seed: int) -> Any:
     rms_unit = np.sqrt(0.5 * np.sum(base.amplitudes ** 2, axis=1))
     amps = base.amplitudes * (target / rms_unit)[:, None]
     return TremorDisturbance(base.frequencies_hz, amps, base.phases, 1.0)
+
+
+# --------------------------------------------------------------------------------------------
+# a synthetic patient (tawex reproduce, the tests)
+# --------------------------------------------------------------------------------------------
+
+
+def _rom_trajectory(rng: np.random.Generator, duration: float, rate: float) -> Any:
+    """A range-of-motion exercise: circumduction loops growing to 90 % of the population
+    envelope (Sec. 4.1) plus the Sec. 6.1 multisine for excitation [RUD, FE]."""
+    from ..identification.synth import Trajectory, random_trajectory
+
+    base = random_trajectory(rng, duration, rate)
+    t = base.t
+    w = 2 * math.pi / 6.0  # one loop every 6 s
+    grow = 0.5 + 0.4 * np.clip(t / (0.6 * duration), 0.0, 1.0)
+    fe = grow * math.radians(60.0) * np.cos(w * t)
+    s = np.sin(w * t)
+    rud = grow * np.where(s >= 0, math.radians(22.0), math.radians(36.0)) * s
+    ta = np.stack([rud, fe], 1) + 0.3 * base.theta_a
+    return Trajectory(t=t, theta_a=ta, theta_a_dot=np.gradient(ta, t, axis=0))
+
+
+def synthetic_patient(out_dir: str | Path, seed: int = 0, duration: float = 40.0,
+                      tremor_hz: float = 6.0, tremor_deg: float = 1.5) -> dict[str, Any]:
+    """Write a synthetic patient's recordings: a random Sec. 6.1 wrist with a drifting cuff
+    (the hand IMU slides 3 mm and turns 4 degrees between 40 % and 90 % of the exercise) doing a
+    range-of-motion exercise, with the paper's noise (``rom.npz``), and a 20 s recording of slow
+    motion with a ``tremor_hz`` tremor of ``tremor_deg`` amplitude on both axes
+    (``tremor.npz``).
+
+    Returns:
+        Paths and the true wrist (at the start of the recording) as a dict.
+    """
+    from ..identification.data import save_recording, wrist_to_dict
+    from ..identification.drift import DriftSpec, render_drift
+    from ..identification.synth import Trajectory, add_noise, random_wrist, render_recording
+
+    out = Path(out_dir)
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 14]))
+    wrist = random_wrist(rng)
+    rate = 200.0
+    spec = DriftSpec(t_start=0.4 * duration, t_end=0.9 * duration,
+                     delta_d_S3=(0.0, 0.003, 0.0), delta_phi_S3=(0.0, 0.0, math.radians(4.0)),
+                     delta_c_a=0.0)
+    rom = add_noise(render_drift(wrist, _rom_trajectory(rng, duration, rate), spec), rng)
+    t = np.arange(round(20.0 * rate)) / rate
+    a = math.radians(tremor_deg)
+    ph = rng.uniform(0, 2 * math.pi, 2)
+    ta = np.stack([math.radians(8.0) * np.sin(0.4 * t) + a * np.sin(2 * math.pi * tremor_hz * t
+                                                                     + ph[0]),
+                   math.radians(15.0) * np.sin(0.3 * t) + a * np.sin(2 * math.pi * tremor_hz * t
+                                                                      + ph[1])], 1)
+    trem = render_recording(wrist, Trajectory(t=t, theta_a=ta,
+                                              theta_a_dot=np.gradient(ta, t, axis=0)))
+    paths = {"recording": str(save_recording(rom, out / "rom.npz")),
+             "tremor": str(save_recording(trem, out / "tremor.npz"))}
+    return {**paths, "wrist": wrist_to_dict(wrist), "drift": spec.to_dict(),
+            "tremor_hz": tremor_hz, "tremor_deg": tremor_deg, "seed": seed}
 
 
 # --------------------------------------------------------------------------------------------
