@@ -54,6 +54,7 @@ __all__ = [
     "PatientEnvelope",
     "check_recording",
     "device_metrics",
+    "load_fitted_wrist",
     "patient_envelope",
     "run_patient",
     "synthetic_patient",
@@ -136,6 +137,21 @@ def check_recording(rec: Any) -> dict[str, Any]:
                             "(frozen axis?)")
     return {"n_samples": int(t.size), "duration_s": float(t[-1] - t[0]),
             "rate_hz": 1.0 / period, "range_deg": ranges, "source": str(rec.source)}
+
+
+def load_fitted_wrist(path: str | Path) -> WristParams:
+    """The :class:`WristParams` of a physical wrist file written by the workflow.
+
+    Raises:
+        DataError: a missing file or a regression model (it has no wrist parameters).
+    """
+    from ..identification.choice import load_any_model
+    from ..identification.physical import PhysicalWristModel
+
+    m = load_any_model(path)
+    if not isinstance(m, PhysicalWristModel):
+        raise DataError(f"{path}: a regression model has no wrist parameters")
+    return m.wrist
 
 
 # --------------------------------------------------------------------------------------------
