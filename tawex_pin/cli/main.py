@@ -85,13 +85,16 @@ def _fmt(x: Any, spec: str = ".3f") -> str:
 
 
 def _cmd_workspace(args: argparse.Namespace) -> int:
-    from ..kinematics.workspace import workspace_map
+    from ..kinematics.closure import resolve_closure_method
+    from ..kinematics.workspace import FIG5_CASES, workspace_map
     from ..kinematics.workspace_plots import plot_workspace
 
     params = params_from_args(args)
+    for ov in ([FIG5_CASES[k] for k in sorted(FIG5_CASES)] if args.fig5 else [{}]):
+        resolve_closure_method(params.with_overrides(ov), args.method)  # before any work
     if args.fig5:
         out = Path(args.png).parent if args.png else None
-        doc = fig5_reproduce(params, out, args.step, png=args.png)
+        doc = fig5_reproduce(params, out, args.step, png=args.png, method=args.method)
         if args.json:
             dump_json(doc)
         else:
@@ -105,7 +108,7 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
             if doc["png"]:
                 print(f"wrote {doc['png']} (and fig5.json, fig5_[abcd].npz beside it)")
         return 0
-    m = workspace_map(params, args.step)
+    m = workspace_map(params, args.step, method=args.method)
     s = m.summary()
     if args.png:
         check_plottable(m, args.step)
@@ -181,6 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "fig5_[abcd].npz in the same directory)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--fig5", action="store_true", help="the four cases of Fig. 5")
+    p.add_argument("--method", choices=("auto", "closed_form", "newton"), default="auto",
+                   help="closure method: closed form (auto: when R_2..R_6 = I) or Newton "
+                        "continuation (default: auto)")
     p.set_defaults(func=_cmd_workspace)
 
     p = sub.add_parser("reproduce", parents=[common],

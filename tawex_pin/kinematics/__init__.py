@@ -4,17 +4,29 @@
 * :mod:`.exo`: the exoskeleton chain of Table 1 (FK, LOCAL Jacobian, IK) and the package's one
   singularity measure.
 * :mod:`.closure`: the loop closure E2 = A2 (Eq. 3) and the input Jacobian ``J_eps_u``.
+* :mod:`.closed_form`: the closed-form closure when ``R_2..R_6 = I`` (``docs/closure.md``),
+  batched over grids and parameter populations.
 * :mod:`.workspace`: Eq. 34 measures and workspace maps (Fig. 5); figures in
   :mod:`.workspace_plots`.
 """
 
+from .closed_form import (
+    StackedExo,
+    StackedWrist,
+    closed_form_closure,
+    closed_form_unsupported,
+    closure_batch,
+    has_closed_form,
+)
 from .closure import (
+    CLOSURE_METHODS,
     ELBOW_RAISED_GUESS,
     ClosureGrid,
     ClosureSolution,
     InputJacobianSolver,
     closure_residual,
     input_jacobian,
+    resolve_closure_method,
     solve_closure,
     solve_closure_grid,
     wrap_angles,
@@ -28,11 +40,14 @@ from .workspace import (
     fig5_maps,
     jacobian_metrics,
     point_analysis,
+    singular_values_2x2,
     workspace_map,
+    workspace_maps,
 )
 from .wrist import WRIST_JOINT_AXES, wrist_jacobian, wrist_joint_angles, wrist_transform
 
 __all__ = [
+    "CLOSURE_METHODS",
     "ELBOW_RAISED_GUESS",
     "FIG5_CASES",
     "SINGULAR_RATIO",
@@ -41,7 +56,12 @@ __all__ = [
     "ClosureSolution",
     "InputJacobianSolver",
     "PointAnalysis",
+    "StackedExo",
+    "StackedWrist",
     "WorkspaceMap",
+    "closed_form_closure",
+    "closed_form_unsupported",
+    "closure_batch",
     "closure_residual",
     "envelope_radius",
     "exo_fk",
@@ -49,13 +69,17 @@ __all__ = [
     "exo_jacobian",
     "exo_joint_frames",
     "fig5_maps",
+    "has_closed_form",
     "input_jacobian",
     "jacobian_metrics",
     "point_analysis",
+    "resolve_closure_method",
     "sigma_ratio",
+    "singular_values_2x2",
     "solve_closure",
     "solve_closure_grid",
     "workspace_map",
+    "workspace_maps",
     "wrap_angles",
     "wrist_jacobian",
     "wrist_joint_angles",

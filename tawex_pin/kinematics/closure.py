@@ -20,6 +20,7 @@ import numpy as np
 from ..description.params import ExoParams, Params
 from ..exceptions import ClosureError, ParameterError
 from ..rotations import log3, right_jacobian_inv
+from . import closed_form as _cf
 from .exo import (
     SINGULAR_RATIO,
     _exo_jacobian_from_frames,
@@ -30,12 +31,14 @@ from .exo import (
 from .wrist import wrist_jacobian, wrist_transform
 
 __all__ = [
+    "CLOSURE_METHODS",
     "ELBOW_RAISED_GUESS",
     "ClosureGrid",
     "ClosureSolution",
     "InputJacobianSolver",
     "closure_residual",
     "input_jacobian",
+    "resolve_closure_method",
     "solve_closure",
     "solve_closure_grid",
     "wrap_angles",
@@ -46,6 +49,8 @@ ELBOW_RAISED_GUESS = np.radians([0.0, 45.0, -90.0, 45.0, 0.0, 0.0])
 
 RESIDUAL_TOL = 1e-12
 """Newton stops when the closure residual is below this (target of the issue: 1e-10)."""
+CLOSURE_METHODS = ("auto", "closed_form", "newton")
+"""Grid closure methods of :func:`solve_closure_grid`."""
 
 
 def input_jacobian(exo: ExoParams, theta_e: np.ndarray, J_w: np.ndarray) -> np.ndarray:
@@ -69,7 +74,16 @@ def input_jacobian(exo: ExoParams, theta_e: np.ndarray, J_w: np.ndarray) -> np.n
     J_w = np.asarray(J_w, dtype=float)
     if J_e.ndim == 2 and J_w.ndim == 2:  # one pose: the same test without the SVD
         return InputJacobianSolver(J_e.shape[0])(J_e, J_w, theta_e)
-    return _solve_rows(J_e, J_w, theta_e)[..., :2, :]
+    if J_w.shape[-2:] != (6, 2) or J_e.shape[:-2] != np.broadcast_shapes(J_e.shape[:-2],
+                                                                          J_w.shape[:-2]):
+        return _solve_rows(J_e, J_w, theta_e)[..., :2, :]  # (numpy's broadcasting errors)
+    # a batch: the SVD test decided by the Frobenius bracket (closed_form.input_jacobian_batch),
+    # the checked path (which raises with the SVD's numbers) only when some pose fails it
+    X, regular = _cf.input_jacobian_batch(J_e, np.broadcast_to(J_w, (*J_e.shape[:-2], 6, 2)),
+                                          SINGULAR_RATIO, rows=2)
+    if not np.all(regular):
+        return _solve_rows(J_e, J_w, theta_e)[..., :2, :]
+    return X
 
 
 def _check_not_singular(J_e: np.ndarray, where: object, residual: float = float("nan")
@@ -386,29 +400,78 @@ def _nearest(values: np.ndarray, x: float) -> int:
     return int(np.argmin(np.abs(values - x)))
 
 
-def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
-                       max_step: float = math.radians(2.0)) -> ClosureGrid:
-    """Solve the closure over a grid by continuation (vectorised).
+def resolve_closure_method(params: Params, method: str) -> str:
+    """The grid closure method that runs for ``method`` (``"closed_form"`` or ``"newton"``).
 
-    Seeds at the neutral pose, follows the FE line through the grid column nearest RUD = 0
-    (one point at a time), then sweeps that column outwards over RUD with all FE rows solved at
-    once. Each step uses a first-order predictor (the 6x2 ``∂θ_e/∂θ_a``) and Newton. Points that
-    fail (out of reach, singular) are marked invalid and the sweep continues from the last
-    valid neighbour, so one bad point does not end the map.
+    ``"auto"`` is the closed form (:mod:`.closed_form`) when the exoskeleton has its structure
+    (``R_2 .. R_6 = I`` and links 3, 4 with a y-z length), else Newton continuation.
+
+    Raises:
+        ParameterError: for an unknown method, or ``"closed_form"`` for parameters outside the
+            structure (the message says why).
+    """
+    if method not in CLOSURE_METHODS:
+        raise ParameterError("method", f"unknown closure method {method!r} (valid: "
+                                       f"{', '.join(CLOSURE_METHODS)})")
+    why = _cf.closed_form_unsupported(params.exo)
+    if method == "closed_form" and why is not None:
+        raise ParameterError("method", f"closed_form does not apply: {why} (use 'newton' or "
+                                       "'auto')")
+    if method == "auto":
+        return "newton" if why is not None else "closed_form"
+    return method
+
+
+def _closed_form_grid(params: Params, rud: np.ndarray, fe: np.ndarray) -> ClosureGrid:
+    TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
+    b = _cf.closure_batch(_cf.StackedExo.from_params([params.exo]),
+                          _cf.StackedWrist.from_params([params.wrist]), TA.reshape(-1, 2))
+    shape = TA.shape[:2]
+    return ClosureGrid(rud=rud, fe=fe, theta_e=b.theta_e[0].reshape(*shape, 6),
+                       residual=b.residual[0].reshape(shape), valid=b.valid[0].reshape(shape),
+                       J_eps_u=b.J_eps_u[0].reshape(*shape, 2, 2))
+
+
+def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
+                       max_step: float = math.radians(2.0), method: str = "auto"
+                       ) -> ClosureGrid:
+    """Solve the closure over a grid, in closed form or by continuation (vectorised).
+
+    ``method="closed_form"`` (and ``"auto"`` when the structure holds, see
+    :func:`resolve_closure_method`): :func:`.closed_form.closure_batch`, every point at once on
+    the explicit elbow-raised branch, no continuation; points out of reach have an infinite
+    residual. ``method="newton"`` (and ``"auto"`` for an exoskeleton with some
+    ``R_2 .. R_6 != I`` or a degenerate link 3 or 4): the continuation below. Both give the same
+    branch and agree to 1e-10 (tests).
+
+    Newton continuation: seeds at the neutral pose, follows the FE line through the grid column
+    nearest RUD = 0 (one point at a time), then sweeps that column outwards over RUD with all FE
+    rows solved at once. Each step uses a first-order predictor (the 6x2 ``∂θ_e/∂θ_a``) and
+    Newton. Points that fail (out of reach, singular) are marked invalid and the sweep
+    continues from the last valid neighbour, so one bad point does not end the map.
 
     Args:
         params: Parameters.
         rud: 1-D increasing RUD values [rad].
         fe: 1-D increasing FE values [rad].
-        max_step: Largest continuation step [rad]; larger grid steps are subdivided.
+        max_step: Largest continuation step [rad]; larger grid steps are subdivided (Newton).
+        method: ``"auto"``, ``"closed_form"`` or ``"newton"``.
 
     Raises:
         ParameterError: if ``rud`` or ``fe`` is not a non-empty, finite, strictly increasing
-            1-D array.
-        ClosureError: if the grid point nearest the neutral pose cannot be closed.
+            1-D array, or for a method that is unknown or does not apply.
+        ClosureError: if the grid point nearest the neutral pose cannot be closed (Newton), or
+            no grid point closes (closed form).
     """
     rud = _grid_axis("rud", rud)
     fe = _grid_axis("fe", fe)
+    if resolve_closure_method(params, method) == "closed_form":
+        g = _closed_form_grid(params, rud, fe)
+        if not np.any(g.valid):
+            raise ClosureError("no point of the grid closes (closed form): the exoskeleton "
+                               "cannot reach the hand IMU with these parameters",
+                               residual=float(np.min(g.residual)), reason="unreachable")
+        return g
     n_fe, n_rud = fe.size, rud.size
     TH = np.full((n_fe, n_rud, 6), np.nan)
     RES = np.full((n_fe, n_rud), np.inf)

@@ -17,16 +17,18 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..description.params import Params
+from ..description.params import Params, WristParams
 from ..exceptions import ParameterError
 from ..fileio import load_npz, save_npz
-from .closure import solve_closure, solve_closure_grid
+from . import closed_form as _cf
+from .closure import resolve_closure_method, solve_closure, solve_closure_grid
 
 __all__ = [
     "FIG5_CASES",
@@ -38,7 +40,9 @@ __all__ = [
     "fig5_maps",
     "jacobian_metrics",
     "point_analysis",
+    "singular_values_2x2",
     "workspace_map",
+    "workspace_maps",
 ]
 
 GAMMA_POOR = 0.5
@@ -74,7 +78,7 @@ def jacobian_metrics(J: np.ndarray) -> dict[str, np.ndarray]:
     lam_abs = np.abs(lam)
     with np.errstate(divide="ignore", invalid="ignore"):
         gamma = np.where(lam_abs[..., 1] > 0, lam_abs[..., 0] / lam_abs[..., 1], 0.0)
-    s = np.linalg.svd(J, compute_uv=False)
+    s = singular_values_2x2(J)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(s[..., 0] > 0, s[..., 1] / s[..., 0], 0.0)
     return {
@@ -86,6 +90,20 @@ def jacobian_metrics(J: np.ndarray) -> dict[str, np.ndarray]:
         "singular_values": s,
         "sigma_ratio": ratio,
     }
+
+
+def singular_values_2x2(J: np.ndarray) -> np.ndarray:
+    """Singular values ``(σ_max, σ_min)`` of ``(..., 2, 2)`` matrices in closed form.
+
+    ``σ_max = (hypot(a+d, c-b) + hypot(a-d, b+c)) / 2`` and ``σ_min = |det| / σ_max`` (no
+    cancellation for ill-conditioned matrices); 0 for a zero matrix.
+    """
+    J = np.asarray(J, dtype=float)
+    a, b, c, d = J[..., 0, 0], J[..., 0, 1], J[..., 1, 0], J[..., 1, 1]
+    smax = 0.5 * (np.hypot(a + d, c - b) + np.hypot(a - d, b + c))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        smin = np.where(smax > 0, np.abs(a * d - b * c) / smax, 0.0)
+    return np.stack([smax, smin], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -240,22 +258,8 @@ def _max_or_none(a: np.ndarray) -> float | None:
     return float(np.max(a)) if a.size else None
 
 
-def workspace_map(params: Params, step_deg: float = 1.0,
-                  rud_range_deg: tuple[float, float] = (-45.0, 30.0),
-                  fe_range_deg: tuple[float, float] = (-85.0, 85.0)) -> WorkspaceMap:
-    """Closure, ``J_eps_u`` and its measures over a grid (default: Sec. 4.1 at 1 degree).
-
-    Args:
-        params: Parameters.
-        step_deg: Grid step [deg].
-        rud_range_deg: RUD range [deg] (inclusive).
-        fe_range_deg: FE range [deg] (inclusive).
-
-    Raises:
-        ParameterError: for a step that is not a positive number, or a range that is not
-            ``(lower, upper)`` with finite ``lower <= upper``.
-        ClosureError: if the neutral pose itself cannot be closed.
-    """
+def _check_grid_args(step_deg: float, rud_range_deg: tuple[float, float],
+                     fe_range_deg: tuple[float, float]) -> None:
     if not (step_deg > 0 and math.isfinite(step_deg)):
         raise ParameterError("step", f"grid step must be > 0 deg, got {step_deg}")
     for name, rng in (("rud_range_deg", rud_range_deg), ("fe_range_deg", fe_range_deg)):
@@ -263,18 +267,141 @@ def workspace_map(params: Params, step_deg: float = 1.0,
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ParameterError(name, f"expected finite (lower, upper) with lower <= upper "
                                        f"[deg], got {tuple(rng)}")
+
+
+def _measures(J_eps_u: np.ndarray, valid: np.ndarray) -> dict[str, np.ndarray]:
+    """``gamma, kappa1, sigma_ratio, sigma_min`` of a (batch of) map(s), NaN where invalid."""
+    m = jacobian_metrics(np.where(valid[..., None, None], J_eps_u, np.eye(2)))
+    nan = np.where(valid, 1.0, np.nan)
+    return {"gamma": m["gamma"] * nan, "kappa1": m["kappa1"] * nan,
+            "sigma_ratio": m["sigma_ratio"] * nan,
+            "sigma_min": m["singular_values"][..., 1] * nan}
+
+
+def _map_from_arrays(rud: np.ndarray, fe: np.ndarray, J_eps_u: np.ndarray,
+                     theta_e: np.ndarray, residual: np.ndarray, valid: np.ndarray,
+                     seconds: float, label: str,
+                     measures: dict[str, np.ndarray] | None = None) -> WorkspaceMap:
+    m = _measures(J_eps_u, valid) if measures is None else measures
+    return WorkspaceMap(
+        rud=rud, fe=fe, gamma=m["gamma"], kappa1=m["kappa1"], sigma_ratio=m["sigma_ratio"],
+        sigma_min=m["sigma_min"], J_eps_u=J_eps_u, theta_e=theta_e, residual=residual,
+        valid=valid, seconds=seconds, label=label)
+
+
+def workspace_map(params: Params, step_deg: float = 1.0,
+                  rud_range_deg: tuple[float, float] = (-45.0, 30.0),
+                  fe_range_deg: tuple[float, float] = (-85.0, 85.0),
+                  method: str = "auto") -> WorkspaceMap:
+    """Closure, ``J_eps_u`` and its measures over a grid (default: Sec. 4.1 at 1 degree).
+
+    Args:
+        params: Parameters.
+        step_deg: Grid step [deg].
+        rud_range_deg: RUD range [deg] (inclusive).
+        fe_range_deg: FE range [deg] (inclusive).
+        method: Closure method of :func:`~tawex_pin.kinematics.solve_closure_grid`:
+            ``"auto"`` (closed form when ``R_2 .. R_6 = I``, else Newton continuation),
+            ``"closed_form"`` or ``"newton"``.
+
+    Raises:
+        ParameterError: for a step that is not a positive number, a range that is not
+            ``(lower, upper)`` with finite ``lower <= upper``, or a method that is unknown or
+            does not apply.
+        ClosureError: if the neutral pose itself cannot be closed (Newton) or no point closes.
+    """
+    _check_grid_args(step_deg, rud_range_deg, fe_range_deg)
+    resolve_closure_method(params, method)
     t0 = time.perf_counter()
     rud = np.radians(_grid(*rud_range_deg, step_deg))
     fe = np.radians(_grid(*fe_range_deg, step_deg))
-    g = solve_closure_grid(params, rud, fe)
-    m = jacobian_metrics(np.where(g.valid[..., None, None], g.J_eps_u, np.eye(2)))
-    nan = np.where(g.valid, 1.0, np.nan)
+    g = solve_closure_grid(params, rud, fe, method=method)
     seconds = time.perf_counter() - t0
-    return WorkspaceMap(
-        rud=rud, fe=fe, gamma=m["gamma"] * nan, kappa1=m["kappa1"] * nan,
-        sigma_ratio=m["sigma_ratio"] * nan, sigma_min=m["singular_values"][..., 1] * nan,
-        J_eps_u=g.J_eps_u, theta_e=g.theta_e, residual=g.residual, valid=g.valid,
-        seconds=seconds, label=params.name)
+    return _map_from_arrays(rud, fe, g.J_eps_u, g.theta_e, g.residual, g.valid,
+                            seconds, params.name)
+
+
+def workspace_maps(params: Params, wrists: Sequence[WristParams | Params],
+                   step_deg: float = 1.0,
+                   rud_range_deg: tuple[float, float] = (-45.0, 30.0),
+                   fe_range_deg: tuple[float, float] = (-85.0, 85.0),
+                   method: str = "auto") -> list[WorkspaceMap]:
+    """Workspace maps of a whole population of wrists (or designs) in one batched call.
+
+    Every member is evaluated on the same grid as :func:`workspace_map`, and gives the same
+    map (tests), but all members whose exoskeleton has the closed-form structure are solved
+    together by :func:`tawex_pin.closed_form.closure_batch` (no loop over members or points),
+    so a population costs the same per point as one map, on a coarse grid as on a fine one.
+    Members outside the structure (``method="auto"``) or all members (``method="newton"``)
+    run :func:`workspace_map` with Newton continuation, one by one.
+
+    Args:
+        params: The base parameter set; its exoskeleton is used with :class:`WristParams`
+            members.
+        wrists: The population: :class:`WristParams` (paired with ``params.exo``) or full
+            :class:`Params` (own exoskeleton and wrist, e.g. Fig. 5 offsets), mixed freely.
+        step_deg: Grid step [deg].
+        rud_range_deg: RUD range [deg] (inclusive).
+        fe_range_deg: FE range [deg] (inclusive).
+        method: ``"auto"``, ``"closed_form"`` or ``"newton"`` (as :func:`workspace_map`).
+
+    Returns:
+        One :class:`WorkspaceMap` per member, in order; ``seconds`` is the member's share of
+        the batched time (the total divided by the batch size), ``label`` the preset name and
+        the member index (``paper[3]``), or the member's own name for a :class:`Params`.
+        Each map's :meth:`WorkspaceMap.summary` gives the summary statistics. A member none of
+        whose points closes gets an all-invalid map (:func:`workspace_map` raises instead).
+
+    Raises:
+        ParameterError: for an empty population, a member that is neither
+            :class:`WristParams` nor :class:`Params`, bad grid arguments, or a method that is
+            unknown or (``"closed_form"``) does not apply to some member.
+    """
+    _check_grid_args(step_deg, rud_range_deg, fe_range_deg)
+    members: list[Params] = []
+    labels: list[str] = []
+    for k, w in enumerate(wrists):
+        if isinstance(w, WristParams):
+            members.append(dataclasses.replace(params, wrist=w))
+            labels.append(f"{params.name}[{k}]")
+        elif isinstance(w, Params):
+            members.append(w)
+            labels.append(w.name)
+        else:
+            raise ParameterError(f"wrists[{k}]", f"expected WristParams or Params, got "
+                                                 f"{type(w).__name__}")
+    if not members:
+        raise ParameterError("wrists", "the population is empty (give at least one wrist)")
+    how = [resolve_closure_method(p, method) for p in members]
+    maps: list[WorkspaceMap | None] = [None] * len(members)
+    fast = [k for k, h in enumerate(how) if h == "closed_form"]
+    if fast:
+        t0 = time.perf_counter()
+        rud = np.radians(_grid(*rud_range_deg, step_deg))
+        fe = np.radians(_grid(*fe_range_deg, step_deg))
+        TA = np.stack(np.meshgrid(rud, fe), axis=-1)
+        exos = [members[k].exo for k in fast]
+        shared = all(e is exos[0] for e in exos)
+        b = _cf.closure_batch(_cf.StackedExo.from_params(exos[:1] if shared else exos),
+                              _cf.StackedWrist.from_params([members[k].wrist for k in fast]),
+                              TA.reshape(-1, 2))
+        shape = TA.shape[:2]
+        W = len(fast)
+        meas = _measures(b.J_eps_u, b.valid)
+        J = b.J_eps_u.reshape(W, *shape, 2, 2)
+        TH = b.theta_e.reshape(W, *shape, 6)
+        RES = b.residual.reshape(W, *shape)
+        OK = b.valid.reshape(W, *shape)
+        meas = {k: v.reshape(W, *shape) for k, v in meas.items()}
+        share = (time.perf_counter() - t0) / W
+        for i, k in enumerate(fast):
+            maps[k] = _map_from_arrays(rud, fe, J[i], TH[i], RES[i], OK[i], share, labels[k],
+                                       {nm: v[i] for nm, v in meas.items()})
+    for k, h in enumerate(how):
+        if h == "newton":
+            m = workspace_map(members[k], step_deg, rud_range_deg, fe_range_deg, "newton")
+            maps[k] = dataclasses.replace(m, label=labels[k])
+    return [m for m in maps if m is not None]
 
 
 def _grid(lo: float, hi: float, step: float) -> np.ndarray:
@@ -282,7 +409,11 @@ def _grid(lo: float, hi: float, step: float) -> np.ndarray:
     return lo + step * np.arange(n + 1)
 
 
-def fig5_maps(params: Params, step_deg: float = 1.0) -> dict[str, WorkspaceMap]:
-    """The four maps of Fig. 5 (cases a-d of :data:`FIG5_CASES`) from a base parameter set."""
-    return {k: workspace_map(params.with_overrides(ov), step_deg) for k, ov in
-            FIG5_CASES.items()}
+def fig5_maps(params: Params, step_deg: float = 1.0, method: str = "auto"
+              ) -> dict[str, WorkspaceMap]:
+    """The four maps of Fig. 5 (cases a-d of :data:`FIG5_CASES`) from a base parameter set,
+    in one :func:`workspace_maps` call (``method`` as there)."""
+    cases = list(FIG5_CASES)
+    maps = workspace_maps(params, [params.with_overrides(FIG5_CASES[k]) for k in cases],
+                          step_deg, method=method)
+    return dict(zip(cases, maps, strict=True))

@@ -18,7 +18,7 @@ __all__ = ["check_plottable", "fig5_findings", "fig5_reproduce"]
 
 
 def fig5_reproduce(params: Any, out_dir: Path | None, step_deg: float = 1.0,
-                   png: str | Path | None = None) -> dict[str, Any]:
+                   png: str | Path | None = None, method: str = "auto") -> dict[str, Any]:
     """Compute the four Fig. 5 maps and check the paper's findings; with ``out_dir``, write
     ``fig5_[abcd].npz``, ``fig5.json`` and the PNG.
 
@@ -30,10 +30,12 @@ def fig5_reproduce(params: Any, out_dir: Path | None, step_deg: float = 1.0,
         out_dir: Directory of the NPZ and JSON files (None: write nothing).
         step_deg: Grid step [deg].
         png: The figure (default ``out_dir/fig5.png``).
+        method: Closure method (``auto``, ``closed_form``, ``newton``; see
+            :func:`~tawex_pin.kinematics.closure.solve_closure_grid`).
     """
     from ..kinematics.workspace import FIG5_CASES, fig5_maps
 
-    maps = fig5_maps(params, step_deg)
+    maps = fig5_maps(params, step_deg, method=method)
     summary = {k: {"overrides": FIG5_CASES[k], **m.summary()} for k, m in maps.items()}
     doc: dict[str, Any] = {"step_deg": step_deg, "cases": summary,
                            "findings": fig5_findings(summary), "png": None}

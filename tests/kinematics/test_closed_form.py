@@ -1,0 +1,272 @@
+"""Closed-form closure (issue 11): equal to the Newton continuation, populations equal single maps,
+Newton fallback outside the structure."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from tawex_pin.description.params import load_preset
+from tawex_pin.exceptions import ParameterError
+from tawex_pin.identification.synth import random_rotation, random_wrist
+from tawex_pin.kinematics import closed_form as cf
+from tawex_pin.kinematics.closure import (
+    closure_residual,
+    resolve_closure_method,
+    solve_closure_grid,
+)
+from tawex_pin.kinematics.exo import exo_fk, exo_jacobian, exo_joint_frames
+from tawex_pin.kinematics.workspace import FIG5_CASES, workspace_map, workspace_maps
+from tawex_pin.kinematics.wrist import wrist_jacobian, wrist_transform
+
+RUD_1 = np.radians(np.arange(-45.0, 30.0 + 1e-9, 1.0))
+FE_1 = np.radians(np.arange(-85.0, 85.0 + 1e-9, 1.0))
+
+
+def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
+def _assert_same_closures(g_cf, g_nt, tol: float = 1e-10, params=None) -> int:
+    """Equal where Newton closed; returns the number of points only the closed form closed
+    (each checked by the kinematics.py chain when ``params`` is given, else none allowed)."""
+    extra = g_cf.valid & ~g_nt.valid
+    assert not (g_nt.valid & ~g_cf.valid).any()
+    if params is None:
+        assert not extra.any()
+    elif extra.any():
+        TA = np.stack(np.meshgrid(g_cf.rud, g_cf.fe), axis=-1)
+        assert float(np.max(closure_residual(params, TA[extra], g_cf.theta_e[extra]))) < 1e-10
+    v = g_nt.valid
+    assert v.any()
+    assert float(np.max(_angle_diff(g_cf.theta_e[v], g_nt.theta_e[v]))) <= tol
+    assert float(np.max(g_cf.residual[v])) <= 1e-10
+    np.testing.assert_allclose(g_cf.J_eps_u[v], g_nt.J_eps_u[v], rtol=1e-8, atol=1e-9)
+    assert np.isnan(g_cf.theta_e[~g_cf.valid]).all() and np.isnan(g_cf.J_eps_u[~g_cf.valid]).all()
+    return int(extra.sum())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset", ["paper", "authors-code"])
+@pytest.mark.parametrize("c_a", [0.0, 0.37, 1.0])
+def test_closed_form_equals_newton_on_the_default_grid(preset, c_a):
+    params = load_preset(preset, {"wrist.c_a": c_a})
+    assert resolve_closure_method(params, "auto") == "closed_form"
+    g_cf = solve_closure_grid(params, RUD_1, FE_1, method="closed_form")
+    g_nt = solve_closure_grid(params, RUD_1, FE_1, method="newton")
+    assert g_cf.valid.all()
+    _assert_same_closures(g_cf, g_nt)
+    # the residual of the closed form, recomputed by the Table-1 chain of kinematics.py
+    TA = np.stack(np.meshgrid(RUD_1, FE_1), axis=-1)
+    assert float(np.max(closure_residual(params, TA, g_cf.theta_e))) < 1e-10
+
+
+def _random_population(n: int = 50) -> list:
+    """50 random Sec. 6.1 wrists, each with random Fig. 5 offsets (d_y5, d_x6 in the ranges
+    spanned by FIG5_CASES), on the paper preset."""
+    rng = np.random.default_rng(61)
+    base = load_preset("paper")
+    lo = {k: min(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
+    hi = {k: max(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
+    out = []
+    for _ in range(n):
+        offs = {k: float(rng.uniform(lo[k], hi[k])) for k in lo}
+        out.append(dataclasses.replace(base.with_overrides(offs), wrist=random_wrist(rng)))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("part", range(5))  # 5 x 10 of the 50 wrists (spread over workers)
+def test_closed_form_equals_newton_for_random_wrists_and_fig5_offsets(part):
+    rud = np.radians(np.arange(-45.0, 30.0 + 1e-9, 5.0))
+    fe = np.radians(np.arange(-85.0, 85.0 + 1e-9, 5.0))
+    n_valid = n_extra = 0
+    members = _random_population()[10 * part:10 * part + 10]
+    for params in members:
+        g_cf = solve_closure_grid(params, rud, fe, method="closed_form")
+        g_nt = solve_closure_grid(params, rud, fe, method="newton")
+        n_extra += _assert_same_closures(g_cf, g_nt, params=params)
+        n_valid += int(g_cf.valid.sum())
+    assert n_valid > 0.9 * len(members) * rud.size * fe.size
+    # the continuation gives up at a few corner points near the wrist singularity
+    # (θ5 ~ 88 deg) that the pointwise closed form closes (checked above): 2 of the 28000
+    assert n_extra <= 3
+
+
+def test_closed_form_recovers_joint_angles_from_their_forward_kinematics(rng):
+    """A route without Newton: θ_e on the branch -> FK -> closed form gives θ_e back."""
+    for preset in ("paper", "authors-code"):
+        exo = load_preset(preset).exo
+        th = np.radians([0.0, 45.0, -90.0, 45.0, 0.0, 0.0]) + rng.uniform(
+            -0.5, 0.5, size=(400, 6))
+        R, p = exo_fk(exo, th)
+        out = cf.closed_form_closure(cf.StackedExo.from_params([exo]), R[None], p[None])[0]
+        assert float(np.max(_angle_diff(out, th))) < 1e-10
+
+
+def test_branch_signs_are_the_elbow_raised_branch(paper_params):
+    g = solve_closure_grid(paper_params, RUD_1[::10], FE_1[::10], method="closed_form")
+    _, p_L, _, _ = exo_joint_frames(paper_params.exo, g.theta_e)
+    assert (p_L[..., 2, 2] > 0).all()  # origin of L3 above E1 (dorsal), as the Newton seed
+    assert (np.cos(g.theta_e[..., 4]) > 0).all()
+
+
+def test_stacked_kinematics_equal_the_single_chains(rng):
+    """Generic chain with every R_i != I, and random wrists: the same poses and Jacobians."""
+    rots = {f"R_{i}": random_rotation(rng, 0.4) for i in range(1, 8)}
+    exo = dataclasses.replace(load_preset("authors-code").exo, **rots)
+    wrists = [random_wrist(rng) for _ in range(3)]
+    th = rng.uniform(-1, 1, size=(3, 50, 6))
+    ta = rng.uniform(-0.8, 0.8, size=(50, 2))
+    R, p, J = cf.exo_pose_jacobian(cf.StackedExo.from_params([exo]), th)
+    R0, p0 = exo_fk(exo, th)
+    np.testing.assert_allclose(R, R0, atol=1e-14)
+    np.testing.assert_allclose(p, p0, atol=1e-15)
+    J0 = exo_jacobian(exo, th)
+    blk = np.zeros((3, 50, 6, 6))
+    blk[..., :3, :3] = R0
+    blk[..., 3:, 3:] = R0
+    np.testing.assert_allclose(J, blk @ J0, atol=1e-14)
+    Rw, pw, Jw = cf.wrist_pose_jacobian(cf.StackedWrist.from_params(wrists), ta[None])
+    for k, w in enumerate(wrists):
+        R1, p1 = wrist_transform(w, ta)
+        np.testing.assert_allclose(Rw[k], R1, atol=1e-14)
+        np.testing.assert_allclose(pw[k], p1, atol=1e-15)
+        blk = np.zeros((50, 6, 6))
+        blk[..., :3, :3] = R1
+        blk[..., 3:, 3:] = R1
+        np.testing.assert_allclose(Jw[k], blk @ wrist_jacobian(w, ta), atol=1e-14)
+
+
+def test_input_jacobian_batch_verdict_is_the_svd_test(rng):
+    A = rng.normal(size=(300, 6, 6))
+    # make some nearly singular (around the threshold) and one exactly singular
+    U, s, Vt = np.linalg.svd(A)
+    s[:100, -1] = s[:100, 0] * np.logspace(-11, -5, 100)
+    A = U @ (s[..., None] * Vt)
+    A[0] = 0.0
+    A[1, :, 0] = A[1, :, 1]
+    B = rng.normal(size=(300, 6, 2))
+    X, regular = cf.input_jacobian_batch(A, B)
+    sv = np.linalg.svd(A, compute_uv=False)
+    expect = sv[:, -1] >= cf.SINGULAR_RATIO * np.maximum(sv[:, 0], 1e-300)
+    np.testing.assert_array_equal(regular, expect)
+    assert 0 < expect.sum() < 300
+    np.testing.assert_allclose(X[regular], np.linalg.solve(A[regular], B[regular]),
+                               rtol=1e-6, atol=1e-9)
+    assert np.isnan(X[~regular]).all()
+
+
+def test_population_maps_equal_single_maps(paper_params):
+    rng = np.random.default_rng(7)
+    members = [random_wrist(rng) for _ in range(4)]
+    members.append(paper_params.with_overrides(FIG5_CASES["d"]))  # own exo and wrist
+    maps = workspace_maps(paper_params, members, step_deg=5.0)
+    assert len(maps) == len(members)
+    fields = ("gamma", "kappa1", "sigma_ratio", "sigma_min", "J_eps_u", "theta_e",
+              "residual", "valid")
+    for k, (mem, m) in enumerate(zip(members, maps, strict=True)):
+        p = mem if not isinstance(mem, type(paper_params.wrist)) else dataclasses.replace(
+            paper_params, wrist=mem)
+        single = workspace_map(p, step_deg=5.0)
+        for f in fields:
+            np.testing.assert_allclose(getattr(m, f), getattr(single, f), rtol=1e-12,
+                                       atol=1e-14, equal_nan=True, err_msg=f)
+        s1, s2 = m.summary(), single.summary()
+        for key in s1:
+            if key not in ("seconds", "label"):
+                assert s1[key] == pytest.approx(s2[key], rel=1e-12, abs=1e-14), key
+        assert m.label == (p.name if k == 4 else f"{paper_params.name}[{k}]")
+    # coarse and fine grids from the same call shape
+    fine = workspace_maps(paper_params, members[:2], step_deg=2.5)
+    assert fine[0].valid.shape == (69, 31)
+
+
+def test_fallback_to_newton_outside_the_structure(paper_params):
+    tilted = paper_params.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]}})
+    assert "exo.R_3" in (cf.closed_form_unsupported(tilted.exo) or "")
+    assert resolve_closure_method(tilted, "auto") == "newton"
+    with pytest.raises(ParameterError, match="R_3"):
+        solve_closure_grid(tilted, RUD_1[::10], FE_1[::10], method="closed_form")
+    g = solve_closure_grid(tilted, RUD_1[::10], FE_1[::10])  # auto -> Newton
+    g_nt = solve_closure_grid(tilted, RUD_1[::10], FE_1[::10], method="newton")
+    np.testing.assert_array_equal(g.theta_e, g_nt.theta_e)
+    assert g.valid.any() and float(np.max(g.residual[g.valid])) < 1e-10
+    # the closed form of the untilted exo does not close the tilted chain: Newton was needed
+    TA = np.stack(np.meshgrid(RUD_1[::10], FE_1[::10]), axis=-1)
+    g_wrong = solve_closure_grid(paper_params.with_overrides({}), RUD_1[::10], FE_1[::10])
+    assert float(np.min(closure_residual(tilted, TA, g_wrong.theta_e))) > 1e-6
+    # populations: the tilted member runs Newton, the others the closed form
+    maps = workspace_maps(paper_params, [paper_params.wrist, tilted], step_deg=10.0)
+    ref = workspace_map(tilted, step_deg=10.0, method="newton")
+    np.testing.assert_array_equal(maps[1].theta_e, ref.theta_e)
+    with pytest.raises(ParameterError, match="closed_form does not apply"):
+        workspace_maps(paper_params, [tilted], step_deg=10.0, method="closed_form")
+
+
+def test_unreachable_points_are_marked_alike(paper_params):
+    far = paper_params.with_overrides({"wrist.d_S3": [0.06, 0.15, 0.028]})
+    rud = np.radians(np.arange(-45.0, 31.0, 5.0))
+    fe = np.radians(np.arange(-85.0, 86.0, 5.0))
+    g_cf = solve_closure_grid(far, rud, fe, method="closed_form")
+    assert g_cf.valid.any() and not g_cf.valid.all()
+    assert np.isinf(g_cf.residual[~g_cf.valid]).any()
+    g_nt = solve_closure_grid(far, rud, fe, method="newton")
+    both = g_cf.valid & g_nt.valid
+    assert both.any()
+    assert float(np.max(_angle_diff(g_cf.theta_e[both], g_nt.theta_e[both]))) < 1e-10
+    # Newton's continuation cannot find points the closed form misses
+    assert not (g_nt.valid & ~g_cf.valid).any()
+
+
+def test_bad_population_input(paper_params):
+    with pytest.raises(ParameterError, match="empty"):
+        workspace_maps(paper_params, [])
+    with pytest.raises(ParameterError, match=r"wrists\[1\]"):
+        workspace_maps(paper_params, [paper_params.wrist, "wrist"])  # type: ignore[list-item]
+    with pytest.raises(ParameterError, match="unknown closure method"):
+        workspace_maps(paper_params, [paper_params.wrist], method="fast")
+    with pytest.raises(ParameterError, match="step"):
+        workspace_maps(paper_params, [paper_params.wrist], step_deg=-1.0)
+    with pytest.raises(ParameterError, match="unknown closure method"):
+        workspace_map(paper_params, 10.0, method="fast")
+
+
+def test_batched_input_jacobian_equals_the_solve(paper_params):
+    from tawex_pin.kinematics.closure import input_jacobian
+
+    g = solve_closure_grid(paper_params, RUD_1[::5], FE_1[::5])
+    TA = np.stack(np.meshgrid(RUD_1[::5], FE_1[::5]), axis=-1)
+    J_w = wrist_jacobian(paper_params.wrist, TA)
+    J = input_jacobian(paper_params.exo, g.theta_e, J_w)
+    ref = np.linalg.solve(exo_jacobian(paper_params.exo, g.theta_e), J_w)[..., :2, :]
+    np.testing.assert_allclose(J, ref, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(J, g.J_eps_u, rtol=1e-8, atol=1e-10)
+
+
+def test_cli_workspace_method(capsys):
+    import json
+
+    from tawex_pin.cli.main import main
+
+    outs = {}
+    for method in ("closed_form", "newton"):
+        assert main(["workspace", "--step", "10", "--json", "--method", method]) == 0
+        outs[method] = json.loads(capsys.readouterr().out)
+    for key in ("n_valid", "min_gamma", "min_sigma_ratio", "min_kappa1"):
+        assert outs["closed_form"][key] == pytest.approx(outs["newton"][key], rel=1e-9), key
+    assert main(["workspace", "--step", "10", "--method", "closed_form",
+                 "--set", "exo.R_3={rpy_deg: [0, 2, 0]}"]) == 2
+    assert "closed_form does not apply" in capsys.readouterr().err
+
+
+def test_closure_batch_rejects_bad_input(paper_params):
+    ex = cf.StackedExo.from_params([paper_params.exo] * 2)
+    wr = cf.StackedWrist.from_params([paper_params.wrist] * 3)
+    with pytest.raises(ParameterError, match="2 exoskeletons for 3 wrists"):
+        cf.closure_batch(ex, wr, np.zeros((4, 2)))
+    with pytest.raises(ParameterError, match="theta_a"):
+        cf.closure_batch(ex.take(slice(0, 1)), wr, np.array([[0.0, np.nan]]))
