@@ -9,8 +9,8 @@ closed form (derivation: ``docs/closure.md``):
    and ``P = R_1^T (p_t - d_1) - Q d_7`` the origin of ``L6``, both in the frame after ``R_1``;
 2. with ``M = R_z(-θ1) Q``, ``sin θ5 = M[0, 2]``, and the x-component of the position in
    joint 1's frame is a scalar equation in ``θ1`` alone,
-   ``g(θ1) = A cos θ1 + B sin θ1 - D - d_x6 cos θ5(θ1) = 0``, solved by a fixed point on
-   ``θ1 = ψ - σ_1 acos((D + d_x6 cos θ5)/R)`` and Newton steps, all vectorised;
+   ``g(θ1) = A cos θ1 + B sin θ1 - D - d_x6 cos θ5(θ1) = 0``; with ``θ1 = ψ - σ_1 α`` and
+   ``a = cos α`` it is algebraic in ``a``, solved by six vectorised Newton steps;
 3. ``θ5, θ6`` and ``φ = θ2 + θ3 + θ4`` from ``M``; ``θ2, θ3`` from the planar 2R problem of the
    links ``d_3, d_4`` in the y-z plane of joint 1's frame; ``θ4 = φ - θ2 - θ3``.
 
@@ -65,8 +65,7 @@ SHOULDER_SIGN = 1.0
 """``σ_1``: sign of ``sin(ψ - θ1)``, i.e. of the y of the L6 origin in joint 1's frame (forward)."""
 ELBOW_SIGN = -1.0
 """``σ_e``: sign of ``δ = θ3 + α_4 - α_3`` (elbow raised, as the zero pose's θ3 = -90 deg)."""
-_THETA1_FIXED_POINT = 3
-_THETA1_NEWTON = 4
+_THETA1_NEWTON = 6
 
 
 def closed_form_unsupported(exo: ExoParams) -> str | None:
@@ -433,36 +432,41 @@ def _closed_form_soa(ex: StackedExo, Rt: Mat, pt: Vec) -> np.ndarray:
     D = d[..., 1, 0] + d[..., 2, 0] + d[..., 3, 0] + d[..., 4, 0]
     dx6 = d6[..., 0]
     Rn = np.hypot(A, B)
-    psi = np.arctan2(B, A)
     q02, q12 = q[0][2], q[1][2]
     with np.errstate(divide="ignore", invalid="ignore"):
-        # θ1: fixed point on θ1 = ψ - σ1 acos((D + d_x6 cos θ5(θ1)) / R) from cos θ5 = 1 ...
-        c5: Any = 1.0
-        th1 = psi
-        for _ in range(_THETA1_FIXED_POINT):
-            th1 = psi - SHOULDER_SIGN * np.arccos(np.clip((D + dx6 * c5) / Rn, -1.0, 1.0))
-            s5 = np.cos(th1) * q02 + np.sin(th1) * q12
-            c5 = np.sqrt(np.maximum(1.0 - s5 * s5, 0.0))
-        # ... then Newton on g(θ1) = A c1 + B s1 - D - d_x6 c5(θ1)
+        # θ1 = ψ - σ1 α with a = cos α, sin α = sqrt(1 - a²) >= 0 (the chosen root): then
+        # cos θ1, sin θ1 are algebraic in a and g(θ1) = 0 reads h(a) = R a - D - d_x6 cos θ5 = 0;
+        # Newton on a from cos θ5 = 1, every point at once, no trigonometry in the loop
+        cps, sps = A / Rn, B / Rn
+        sg = SHOULDER_SIGN
+        a = np.clip((D + dx6) / Rn, -1.0, 1.0)
         for _ in range(_THETA1_NEWTON):
-            c1, s1 = np.cos(th1), np.sin(th1)
+            sa = np.sqrt(1.0 - a * a)
+            c1 = cps * a + sg * sps * sa
+            s1 = sps * a - sg * cps * sa
             s5 = c1 * q02 + s1 * q12
             c5 = np.sqrt(np.maximum(1.0 - s5 * s5, 0.0))
-            g = A * c1 + B * s1 - D - dx6 * c5
-            dg = -A * s1 + B * c1 + dx6 * s5 * (c1 * q12 - s1 * q02) / c5
-            th1 = th1 - g / dg
-        c1, s1 = np.cos(th1), np.sin(th1)
+            dsa = -a / sa
+            ds5 = q02 * (cps + sg * sps * dsa) + q12 * (sps - sg * cps * dsa)
+            h = Rn * a - D - dx6 * c5
+            a = np.clip(a - h / (Rn + dx6 * s5 * ds5 / c5), -1.0, 1.0)
+        sa = np.sqrt(1.0 - a * a)
+        c1 = cps * a + sg * sps * sa
+        s1 = sps * a - sg * cps * sa
         s5 = c1 * q02 + s1 * q12
         c5 = np.sqrt(np.maximum(1.0 - s5 * s5, 0.0))
         g = A * c1 + B * s1 - D - dx6 * c5
         reach = np.abs(g) <= 1e-12 * np.maximum(Rn, 1.0)
         reach &= (B * c1 - A * s1) * SHOULDER_SIGN > 0.0  # R sin(ψ - θ1): the chosen root
+        th1 = np.arctan2(s1, c1)
         # wrist: M = R_z(-θ1) Q = R_x(φ) R_y(θ5) R_z(θ6)
         th5 = np.arctan2(s5, c5)
         th6 = np.arctan2(-(c1 * q[0][1] + s1 * q[1][1]), c1 * q[0][0] + s1 * q[1][0])
-        phi = np.arctan2(s1 * q[0][2] - c1 * q[1][2], q[2][2])
+        m12, m22 = c1 * q[1][2] - s1 * q[0][2], q[2][2]  # -sin φ cos θ5, cos φ cos θ5
+        phi = np.arctan2(-m12, m22)
         # planar 2R in the y-z plane of joint 1's frame
-        cp, sp = np.cos(phi), np.sin(phi)
+        cm = np.hypot(m12, m22)
+        cp, sp = m22 / cm, -m12 / cm
         wy = d[..., 4, 1] + d6[..., 1]  # y, z of w = d_5 + R_y(θ5) d_6
         wz = d[..., 4, 2] - s5 * d6[..., 0] + c5 * d6[..., 2]
         qy = -s1 * P[0] + c1 * P[1] - d[..., 1, 1] - (cp * wy - sp * wz)
@@ -473,8 +477,10 @@ def _closed_form_soa(ex: StackedExo, Rt: Mat, pt: Vec) -> np.ndarray:
         a4 = np.arctan2(d[..., 3, 2], d[..., 3, 1])
         cd = (qy * qy + qz * qz - L3 * L3 - L4 * L4) / (2.0 * L3 * L4)
         reach &= np.abs(cd) <= 1.0
-        delta = ELBOW_SIGN * np.arccos(np.clip(cd, -1.0, 1.0))
-        th2 = np.arctan2(qz, qy) - np.arctan2(L4 * np.sin(delta), L3 + L4 * np.cos(delta)) - a3
+        cd = np.clip(cd, -1.0, 1.0)
+        delta = ELBOW_SIGN * np.arccos(cd)
+        sd = ELBOW_SIGN * np.sqrt(1.0 - cd * cd)  # sin δ
+        th2 = np.arctan2(qz, qy) - np.arctan2(L4 * sd, L3 + L4 * cd) - a3
         th3 = delta - a4 + a3
         th4 = phi - th2 - th3
         shape = np.broadcast_shapes(*(np.shape(x) for x in (th1, th2, th3, th4, th5, th6)))
