@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tawex_pin.description.params import load_preset
-from tawex_pin.exceptions import ParameterError
+from tawex_pin.exceptions import ClosureError, ParameterError
 from tawex_pin.identification.synth import random_rotation, random_wrist
 from tawex_pin.kinematics import closed_form as cf
 from tawex_pin.kinematics.closure import (
@@ -270,3 +270,30 @@ def test_closure_batch_rejects_bad_input(paper_params):
         cf.closure_batch(ex, wr, np.zeros((4, 2)))
     with pytest.raises(ParameterError, match="theta_a"):
         cf.closure_batch(ex.take(slice(0, 1)), wr, np.array([[0.0, np.nan]]))
+
+
+def test_singular_values_2x2_against_numpy_also_when_ill_conditioned(rng):
+    from tawex_pin.kinematics.workspace import singular_values_2x2
+
+    U = np.linalg.qr(rng.normal(size=(50, 2, 2)))[0]
+    V = np.linalg.qr(rng.normal(size=(50, 2, 2)))[0]
+    s = np.stack([np.ones(50), np.logspace(-14, 0, 50)], axis=-1)
+    J = U @ (s[..., None] * np.swapaxes(V, -1, -2))
+    out = singular_values_2x2(J)
+    ref = np.linalg.svd(J, compute_uv=False)
+    np.testing.assert_allclose(out[:, 0], ref[:, 0], rtol=1e-14)
+    # both within rounding of the stored matrix (~1e-16 absolute): no cancellation, where
+    # sqrt((F - sqrt(F² - 4 det²)) / 2) would give ~1e-8 or 0 for σ_min = 1e-14
+    np.testing.assert_allclose(out[:, 1], ref[:, 1], rtol=1e-6, atol=1e-15)
+    assert np.all(out[:, 1] > 0.5 * s[:, 1])
+    np.testing.assert_array_equal(singular_values_2x2(np.zeros((2, 2))), [0.0, 0.0])
+
+
+def test_a_member_out_of_reach_gets_an_all_invalid_map(paper_params):
+    far = dataclasses.replace(paper_params.wrist, d_S3=np.array([0.5, 0.5, 0.5]))
+    maps = workspace_maps(paper_params, [paper_params.wrist, far], step_deg=10.0)
+    assert maps[0].valid.all() and not maps[1].valid.any()
+    assert np.isinf(maps[1].residual).all() and np.isnan(maps[1].gamma).all()
+    assert maps[1].summary()["min_gamma"] is None
+    with pytest.raises(ClosureError, match="no point of the grid closes"):
+        workspace_map(dataclasses.replace(paper_params, wrist=far), step_deg=10.0)
