@@ -98,6 +98,22 @@ def has_closed_form(exo: ExoParams) -> bool:
 # --------------------------------------------------------------------------------------------
 
 
+def _check_stack(name: str, fields: dict[str, tuple[np.ndarray, tuple[int, ...]]]) -> None:
+    """Every field ``(W, 1, *tail)`` with the same ``W >= 1``, finite."""
+    W = None
+    for f, (a, tail) in fields.items():
+        a = np.asarray(a)
+        if a.ndim != 2 + len(tail) or a.shape[1] != 1 or a.shape[2:] != tail or a.shape[0] < 1:
+            want = ", ".join(["W", "1", *map(str, tail)])
+            raise ParameterError(f"{name}.{f}", f"expected shape ({want}) with W >= 1, got "
+                                                f"{a.shape}")
+        if W is not None and a.shape[0] != W:
+            raise ParameterError(f"{name}.{f}", f"{a.shape[0]} members, the others have {W}")
+        W = a.shape[0]
+        if not np.all(np.isfinite(a)):
+            raise ParameterError(f"{name}.{f}", "non-finite values")
+
+
 @dataclass(frozen=True, eq=False)
 class StackedExo:
     """``W`` exoskeleton parameter sets as arrays with a leading ``(W, 1)`` (broadcast over points).
@@ -114,9 +130,19 @@ class StackedExo:
     lower: np.ndarray
     upper: np.ndarray
 
+    def __post_init__(self) -> None:
+        _check_stack("exo", {"d": (self.d, (7, 3)), "R": (self.R, (7, 3, 3)),
+                             "lower": (self.lower, (6,)), "upper": (self.upper, (6,))})
+
     @classmethod
     def from_params(cls, exos: Sequence[ExoParams]) -> StackedExo:
-        """Stack ``exos`` (one entry per population member)."""
+        """Stack ``exos`` (one entry per population member).
+
+        Raises:
+            ParameterError: for an empty sequence.
+        """
+        if len(exos) == 0:
+            raise ParameterError("exo", "no exoskeleton parameters to stack (empty sequence)")
         d = np.array([[e.translations] for e in exos], dtype=float)
         R = np.array([[e.rotations] for e in exos], dtype=float)
         lo = np.array([[e.joint_lower] for e in exos], dtype=float)
@@ -148,9 +174,19 @@ class StackedWrist:
     d_S: np.ndarray
     R_S: np.ndarray
 
+    def __post_init__(self) -> None:
+        _check_stack("wrist", {"c_a": (self.c_a, ()), "d_S": (self.d_S, (3, 3)),
+                               "R_S": (self.R_S, (3, 3, 3))})
+
     @classmethod
     def from_params(cls, wrists: Sequence[WristParams]) -> StackedWrist:
-        """Stack ``wrists`` (one entry per population member)."""
+        """Stack ``wrists`` (one entry per population member).
+
+        Raises:
+            ParameterError: for an empty sequence.
+        """
+        if len(wrists) == 0:
+            raise ParameterError("wrists", "no wrist parameters to stack (empty sequence)")
         c = np.array([[w.c_a] for w in wrists], dtype=float)
         d = np.array([[[w.d_S1, w.d_S2, w.d_S3]] for w in wrists], dtype=float)
         R = np.array([[[w.R_S1, w.R_S2, w.R_S3]] for w in wrists], dtype=float)

@@ -297,3 +297,18 @@ def test_a_member_out_of_reach_gets_an_all_invalid_map(paper_params):
     assert maps[1].summary()["min_gamma"] is None
     with pytest.raises(ClosureError, match="no point of the grid closes"):
         workspace_map(dataclasses.replace(paper_params, wrist=far), step_deg=10.0)
+
+
+def test_stacks_are_validated(paper_params):
+    with pytest.raises(ParameterError, match="empty"):
+        cf.StackedWrist.from_params([])
+    with pytest.raises(ParameterError, match="empty"):
+        cf.StackedExo.from_params([])
+    ex = cf.StackedExo.from_params([paper_params.exo])
+    with pytest.raises(ParameterError, match=r"exo\.d: expected shape \(W, 1, 7, 3\)"):
+        cf.StackedExo(ex.d[0], ex.R, ex.lower, ex.upper)
+    with pytest.raises(ParameterError, match=r"exo\.R: 2 members"):
+        cf.StackedExo(ex.d, np.concatenate([ex.R, ex.R]), ex.lower, ex.upper)
+    wr = cf.StackedWrist.from_params([paper_params.wrist])
+    with pytest.raises(ParameterError, match=r"wrist\.c_a: non-finite"):
+        cf.StackedWrist(np.full((1, 1), np.nan), wr.d_S, wr.R_S)
