@@ -1,7 +1,7 @@
 """Benchmark of the closure maps (issue 11): map per point against one Pinocchio FK call.
 
 Every figure is a median over repeats measured in one process, next to its baseline measured in
-the same run (one ``pin.framesForwardKinematics`` call on the paper model; a sample of 2000
+the same run (one ``pin.framesForwardKinematics`` call on the paper model; a sample of 20000
 calls is taken before every timed repeat and the baseline is their median, so both see the
 same load of the shared machine):
 
@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import time
 from collections.abc import Callable
@@ -33,11 +34,20 @@ GOALS = {"map_1deg_ratio": 8.0, "map_2p5deg_ratio": 10.0, "population_seconds": 
 """Issue 11 goals: per-point cost / one FK call, and the 200-wrist total [s]."""
 
 
-def _median_seconds(fn: Callable[[], Any], repeats: int, inner: int = 1,
+SAMPLE_SECONDS = 0.02
+"""Each timed sample (baseline or map) lasts at least this long [s], so that both see the
+machine's time-sharing alike (a 2-ms sample often runs unpreempted, a 20-ms one rarely)."""
+
+
+def _median_seconds(fn: Callable[[], Any], repeats: int, inner: int | None = None,
                     between: Callable[[], Any] | None = None) -> float:
-    """Median over ``repeats`` of the mean time of ``inner`` calls of ``fn`` [s]; ``between``
-    runs before each repeat (the baseline, so that both see the same load of the machine)."""
+    """Median over ``repeats`` of the mean time of ``inner`` calls of ``fn`` [s] (``None``: as
+    many as make a sample last :data:`SAMPLE_SECONDS`, from the warm-up call); ``between`` runs
+    before each repeat (the baseline, so that both see the same load of the machine)."""
+    t0 = time.perf_counter()
     fn()  # warm-up
+    if inner is None:
+        inner = max(1, math.ceil(SAMPLE_SECONDS / max(time.perf_counter() - t0, 1e-9)))
     vals = []
     for _ in range(repeats):
         if between is not None:
@@ -78,7 +88,7 @@ def run(quick: bool = False) -> dict[str, Any]:
 
     def fk_batch() -> None:  # one baseline sample, taken next to every timed repeat
         fk_samples.append(_median_seconds(
-            lambda: pin.framesForwardKinematics(m.model, data, q), 1, inner=2000))
+            lambda: pin.framesForwardKinematics(m.model, data, q), 1, inner=20000))
 
     for _ in range(3):
         fk_batch()
