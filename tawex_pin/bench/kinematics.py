@@ -139,7 +139,7 @@ def _print(res: dict[str, Any]) -> None:
     fk = res["fk_us"]
     print(f"kinematics benchmark ({'quick' if res['quick'] else 'full'}), preset {res['preset']}")
     print(f"  baseline: one pin.framesForwardKinematics       {fk:9.3f} us "
-          f"(median of {res['fk_samples']} samples)")
+          f"(median of {res['fk_samples']} samples of 20000 calls)")
     rows = [("map_1deg", "1-degree map"), ("map_2p5deg", "2.5-degree map"),
             ("population", f"{res['population_wrists']} wrists at 2.5 deg"),
             ("newton_map_1deg", "1-degree map, Newton continuation")]
