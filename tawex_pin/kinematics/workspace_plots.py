@@ -13,7 +13,7 @@ import numpy as np
 from ..plotting import pyplot, save_figure
 from .workspace import GAMMA_POOR, KAPPA1_POOR, WorkspaceMap
 
-__all__ = ["plot_fig5", "plot_workspace"]
+__all__ = ["envelope_curve", "plot_fig5", "plot_workspace"]
 
 
 FIG5_TITLES = {
@@ -24,7 +24,7 @@ FIG5_TITLES = {
 }
 
 
-def _envelope_curve() -> tuple[np.ndarray, np.ndarray]:
+def envelope_curve() -> tuple[np.ndarray, np.ndarray]:
     s = np.linspace(0, 2 * math.pi, 361)
     fe = math.radians(65.0) * np.sin(s)
     rud = np.where(np.cos(s) >= 0, math.radians(25.0), math.radians(40.0)) * np.cos(s)
@@ -40,7 +40,7 @@ def _draw(ax: Any, m: WorkspaceMap, title: str) -> Any:
                linewidths=1.2, linestyles="dashed")
     ax.contourf(RUD, FE, np.nan_to_num(m.kappa1, nan=0.0), levels=[-1.0, KAPPA1_POOR],
                 colors="none", hatches=["////"])
-    er, ef = _envelope_curve()
+    er, ef = envelope_curve()
     ax.plot(er, ef, "r:", linewidth=2.0)
     if np.any(~m.valid):
         ax.plot(RUD[~m.valid], FE[~m.valid], "x", color="0.5", markersize=2)

@@ -9,8 +9,8 @@ from tawex_pin.estimation.tremor import analyse_tremor
 from tawex_pin.exceptions import DataError
 
 
-def _motion(f_rud=6.0, f_fe=5.2, a_rud=np.radians(1.0), a_fe=np.radians(2.0), T=20.0,
-            rate=200.0, seed=0):
+def _motion(f_rud=6.0, f_fe=5.2, a_rud_deg=1.0, a_fe_deg=2.0, T=20.0, rate=200.0, seed=0):
+    a_rud, a_fe = np.radians(a_rud_deg), np.radians(a_fe_deg)
     rng = np.random.default_rng(seed)
     t = np.arange(round(T * rate)) / rate
     vol = np.stack([np.radians(15) * np.sin(0.5 * t), np.radians(30) * np.sin(0.3 * t)], 1)
