@@ -25,6 +25,7 @@ FIG5_TITLES = {
 
 
 def envelope_curve() -> tuple[np.ndarray, np.ndarray]:
+    """``(FE, RUD)`` [rad] along the population's circumduction envelope (Sec. 4.1)."""
     s = np.linspace(0, 2 * math.pi, 361)
     fe = math.radians(65.0) * np.sin(s)
     rud = np.where(np.cos(s) >= 0, math.radians(25.0), math.radians(40.0)) * np.cos(s)

@@ -643,7 +643,7 @@ def _figures(doc: dict[str, Any], maps: dict[str, Any], env: PatientEnvelope, re
     # range of motion
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ax.plot(ta[:, 1], ta[:, 0], ".", ms=1.5, color="0.6", label="recorded pose")
-    fe_e, rud_e = envelope_curve()
+    fe_e, rud_e = (np.degrees(a) for a in envelope_curve())
     ax.plot(fe_e, rud_e, "k--", label="population envelope (Sec. 4.1)")
     phi = np.linspace(-math.pi, math.pi, 361)
     n = env.sector_radius.size
