@@ -1,0 +1,866 @@
+"""Physical wrist identification: the parameters of Eq. 31-33 themselves, by Levenberg-Marquardt.
+
+Instead of the paper's regressions ``F_d``/``F_Θ`` (Eq. 35-45) this module fits the wrist model
+``T_A1,A2(θ_a*) = T_S1 T_D1(θ_a*) T_S2 T_D2(θ_a*) T_S3`` (Eq. 31, 33) to the measured poses
+``(Θ_i, d_w,i)``. The unknowns are
+
+* the 19 wrist parameters ``x = [c_a, d_S1, d_S2, d_S3, φ_1, φ_2, φ_3]`` with
+  ``R_Sk = R_Sk,ref Exp(φ_k)`` (rotation vectors in the frame of the reference rotation), and
+* one latent wrist pose ``θ_a*,i = [RUD, FE]`` per sample (the recordings do not know it).
+
+Residuals per sample (6): ``(Θ(θ_a*,i; x) - Θ_i) / σ_Θ`` [rad / rad] and
+``(d_w(θ_a*,i; x) - d_w,i) / σ_d`` [m / m], so the fit is errors-in-variables in all six
+measured coordinates (the paper's regression treats ``θx, θz`` as exact).
+
+**Variable projection.** For given ``x`` every ``θ_a*,i`` is solved by a batched 2-D Gauss-Newton;
+the LM (``scipy.optimize.least_squares(method="lm")``) then sees the reduced residual with the
+Kaufman Jacobian ``(I - J_a (J_aᵀJ_a)^{-1} J_aᵀ) J_x``, whose gradient ``J_xᵀ r`` is exact at the
+inner optimum. ``J_x`` and ``J_a`` are analytic (:func:`pose_jacobians`; tests check them
+against finite differences).
+
+**Gauge.** With ``θ_a*`` latent, the model has two exact symmetries (for every ``c_a``): an offset
+``θ_a* -> θ_a* - δ`` is absorbed by ``R_S1 <- R_S1 R_z((1-c)δ_1)``, ``R_S2 <- R_x(cδ_2) R_S2
+R_z(cδ_1)``, ``R_S3 <- R_x((1-c)δ_2) R_S3``, ``d_S2 <- R_x(cδ_2) d_S2``, ``d_S3 <-
+R_x((1-c)δ_2) d_S3`` (:func:`shift_gauge`). They are fixed by two gauge rows: at ``θ_a* = 0``
+the measured wrist coordinates vanish, ``[R_S1 R_S2 R_S3]_{10} = [R_S1 R_S2 R_S3]_{21} = 0``
+(Euler ``θz = θx = 0``): the neutral wrist is where the IMUs read zero RUD and FE.
+:func:`canonical_gauge` maps any wrist (the truth of a synthetic recording) to this gauge, so
+fits and truths can be compared parameter by parameter. At ``c_a = 0`` (or 1) four more
+symmetries appear (a rotation about the first (second) joint axis moved between ``R_S1`` and
+``R_S2`` (``R_S2`` and ``R_S3``), a shift of a rotation centre along its axis); they are not fixed:
+near those ends the affected parameters are reported ``weak``/``unidentifiable`` while the
+predicted poses, velocities and ``Ĵ_eps_u`` stay determined.
+
+``c_a`` is bounded to [0, 1] (Eq. 33): a fit that leaves the interval is repeated with ``c_a``
+fixed at the bound it crossed, and the report says so.
+
+The fitted :class:`PhysicalWristModel` predicts in the controllers' coordinates
+``θ_a = [θz, θx]`` (Eq. 37): a measured ``Θ`` is mapped to the model pose ``θ_a*`` whose
+``θz, θx`` equal the measured ones (:meth:`PhysicalWristModel.chart_inverse`), and
+``Ĵ_w = J_w(θ_a*) C(θ_a*)^{-1}`` with ``C = ∂[θz, θx]/∂θ_a*`` (the same chain as the truth in
+:mod:`.jacobian`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..exceptions import DataError, IdentificationError, ParameterError
+from ..fileio import atomic_path
+from ..params import ExoParams, WristParams
+from ..rotations import (
+    euler_zyx_from_matrix,
+    euler_zyx_rate_matrix,
+    exp3,
+    hat,
+    log3,
+    right_jacobian,
+    rot_x,
+    rot_z,
+)
+from ..wrist import wrist_jacobian, wrist_transform
+from .data import Recording, wrist_from_dict, wrist_to_dict
+from .fit import COND_POOR, COND_UNIDENTIFIABLE, MODEL_FORMAT, MODEL_VERSION, LMSettings
+
+__all__ = [
+    "PARAM_NAMES",
+    "REFERENCE_SCALES",
+    "PhysicalFitReport",
+    "PhysicalFitSettings",
+    "PhysicalWristModel",
+    "canonical_gauge",
+    "fit_physical",
+    "fit_physical_recording",
+    "rotation_error_deg",
+    "save_physical",
+    "pack_params",
+    "pose_jacobians",
+    "pose_model",
+    "shift_gauge",
+    "unpack_params",
+]
+
+#: Names of the 19 fitted parameters, in the order of the parameter vector.
+PARAM_NAMES: tuple[str, ...] = (
+    "c_a", "d_S1[0]", "d_S1[1]", "d_S1[2]", "d_S2[0]", "d_S2[1]", "d_S2[2]",
+    "d_S3[0]", "d_S3[1]", "d_S3[2]", "phi_S1[0]", "phi_S1[1]", "phi_S1[2]",
+    "phi_S2[0]", "phi_S2[1]", "phi_S2[2]", "phi_S3[0]", "phi_S3[1]", "phi_S3[2]")
+N_PARAMS = len(PARAM_NAMES)
+#: Reference magnitude of each parameter (the Sec. 6.1 ranges: c_a in [0, 1], ±1 cm on d_S,
+#: up to 10 degrees on R_S), used to scale the condition number and grade standard errors.
+REFERENCE_SCALES = np.array([1.0] + [0.01] * 9 + [math.radians(10.0)] * 9)
+#: A parameter whose standard error is below this fraction of its reference scale is
+#: ``identifiable``; below :data:`WEAK_FRACTION` ``weak``; above, ``unidentifiable``.
+PRIOR_SIGMAS = REFERENCE_SCALES / math.sqrt(3.0)
+IDENTIFIABLE_FRACTION = 0.05
+WEAK_FRACTION = 0.5
+#: Gauge description stored in reports and model files.
+GAUGE = ("theta_a* offsets fixed by [R_S1 R_S2 R_S3]_10 = [R_S1 R_S2 R_S3]_21 = 0 "
+         "(theta_z = theta_x = 0 at theta_a* = 0); not fixed: the extra symmetries at c_a = 0 "
+         "or 1")
+MODEL_KIND = "physical"
+_INNER_MAX_ITER = 40
+_INNER_TOL = 1e-11
+
+
+# --------------------------------------------------------------------------------------------
+# Parameter vector
+# --------------------------------------------------------------------------------------------
+
+
+def pack_params(wrist: WristParams) -> np.ndarray:
+    """``x`` (19,) of a wrist with identity reference rotations: ``φ_k = log3(R_Sk)``."""
+    return np.concatenate([[wrist.c_a], wrist.d_S1, wrist.d_S2, wrist.d_S3,
+                           log3(wrist.R_S1), log3(wrist.R_S2), log3(wrist.R_S3)])
+
+
+def unpack_params(x: np.ndarray, base: WristParams | None = None,
+                  R_ref: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+                  ) -> WristParams:
+    """The :class:`WristParams` of a parameter vector (ranges from ``base``).
+
+    Raises:
+        ParameterError: ``c_a`` outside [0, 1] or non-finite values.
+    """
+    x = np.asarray(x, dtype=float)
+    R_ref = R_ref or (np.eye(3), np.eye(3), np.eye(3))
+    base = base or WristParams()
+    return dataclasses.replace(
+        base, c_a=float(x[0]), d_S1=x[1:4], d_S2=x[4:7], d_S3=x[7:10],
+        R_S1=R_ref[0] @ exp3(x[10:13]), R_S2=R_ref[1] @ exp3(x[13:16]),
+        R_S3=R_ref[2] @ exp3(x[16:19]))
+
+
+def shift_gauge(wrist: WristParams, delta: np.ndarray) -> WristParams:
+    """The same wrist with its coordinates shifted: ``T'(θ_a* - δ) = T(θ_a*)`` for all ``θ_a*``.
+
+    Args:
+        wrist: Wrist parameters.
+        delta: ``[δ_1, δ_2]`` [rad].
+    """
+    c = wrist.c_a
+    d1, d2 = (float(v) for v in delta)
+    Rx_c, Rx_1c = rot_x(c * d2), rot_x((1 - c) * d2)
+    return dataclasses.replace(
+        wrist, R_S1=wrist.R_S1 @ rot_z((1 - c) * d1),
+        R_S2=Rx_c @ wrist.R_S2 @ rot_z(c * d1), R_S3=Rx_1c @ wrist.R_S3,
+        d_S2=Rx_c @ wrist.d_S2, d_S3=Rx_1c @ wrist.d_S3)
+
+
+def canonical_gauge(wrist: WristParams) -> tuple[WristParams, np.ndarray]:
+    """The wrist in the gauge of the fit (``θz = θx = 0`` at ``θ_a* = 0``) and its offset ``δ``.
+
+    ``δ`` is the ``θ_a*`` at which the wrist's Euler ``θz, θx`` vanish (Newton on the chart).
+
+    Raises:
+        IdentificationError: if Newton does not converge.
+    """
+    delta = _chart_newton(wrist, np.zeros((1, 2)), np.zeros((1, 2)))[0]
+    return shift_gauge(wrist, delta), delta
+
+
+# --------------------------------------------------------------------------------------------
+# The model and its analytic Jacobians (batched over samples)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Pose:
+    """Chain quantities of Eq. 31-33 at a batch of poses (all in A1 coordinates)."""
+
+    theta: np.ndarray  # (N, 3) Euler angles of R_w
+    d: np.ndarray  # (N, 3)
+    R_w: np.ndarray  # (N, 3, 3)
+    P1: np.ndarray
+    P3: np.ndarray
+    P4: np.ndarray
+    P6: np.ndarray
+    p3: np.ndarray  # (N, 3) second rotation centre
+
+
+def _chain(x: np.ndarray, R: tuple[np.ndarray, np.ndarray, np.ndarray], a: np.ndarray
+           ) -> _Pose:
+    c = x[0]
+    A1, A2, A3 = R
+    u1, u2 = (1 - c) * a[:, 0], c * a[:, 1]
+    u3, u4 = c * a[:, 0], (1 - c) * a[:, 1]
+    P1 = np.broadcast_to(A1, (a.shape[0], 3, 3))
+    P3 = P1 @ rot_z(u1) @ rot_x(u2)
+    P4 = P3 @ A2
+    P6 = P4 @ rot_z(u3) @ rot_x(u4)
+    R_w = P6 @ A3
+    p3 = x[1:4] + P3 @ x[4:7]
+    d = p3 + P6 @ x[7:10]
+    return _Pose(euler_zyx_from_matrix(R_w), d, R_w, P1, P3, P4, P6, p3)
+
+
+def _rotations(x: np.ndarray, R_ref: tuple[np.ndarray, ...]
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return (R_ref[0] @ exp3(x[10:13]), R_ref[1] @ exp3(x[13:16]), R_ref[2] @ exp3(x[16:19]))
+
+
+def pose_model(x: np.ndarray, theta_a_star: np.ndarray,
+               R_ref: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """``(Θ, d_w)`` of the wrist ``x`` at poses ``θ_a*`` (Eq. 31-33), shapes ``(N, 3)``.
+
+    Args:
+        x: Parameter vector (19,) (see :data:`PARAM_NAMES`).
+        theta_a_star: ``(N, 2)`` wrist poses [rad].
+        R_ref: Reference rotations of ``R_Sk = R_ref,k Exp(φ_k)`` (default identities).
+    """
+    R_ref = R_ref or (np.eye(3), np.eye(3), np.eye(3))
+    a = np.atleast_2d(np.asarray(theta_a_star, dtype=float))
+    P = _chain(np.asarray(x, float), _rotations(np.asarray(x, float), R_ref), a)
+    return P.theta, P.d
+
+
+def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
+                   R_ref: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Pose and its analytic derivatives per parameter and per latent pose.
+
+    A rotation of the chain about the A1-frame axis ``w`` through the point ``o`` moves the hand
+    IMU by ``ω = R_wᵀ w`` (LOCAL) and ``ḋ_w = w × (d_w - o)``; Euler rates are ``E(Θ)^{-1} ω``.
+    The four joints turn about ``R_S1 e_z`` and ``P_3 e_x`` through ``d_S1`` and about
+    ``P_4 e_z``, ``P_6 e_x`` through the second centre (``P_k`` the partial products of Eq. 31);
+    ``c_a`` enters through the joint angles ``S(c_a) θ_a*`` (Eq. 33); ``φ_k`` are local rotations
+    (right Jacobian of ``Exp``).
+
+    Args:
+        x: Parameter vector (19,).
+        theta_a_star: ``(N, 2)`` poses [rad].
+        R_ref: Reference rotations (default identities).
+
+    Returns:
+        ``(y, J_x, J_a, R_w)``: ``y = [Θ, d_w]`` (N, 6) [rad, m], ``J_x = ∂y/∂x`` (N, 6, 19),
+        ``J_a = ∂y/∂θ_a*`` (N, 6, 2), ``R_w`` (N, 3, 3).
+    """
+    R_ref = R_ref or (np.eye(3), np.eye(3), np.eye(3))
+    x = np.asarray(x, dtype=float)
+    a = np.atleast_2d(np.asarray(theta_a_star, dtype=float))
+    rots = _rotations(x, R_ref)
+    P = _chain(x, rots, a)
+    n = a.shape[0]
+    c = x[0]
+    M = np.linalg.solve(euler_zyx_rate_matrix(P.theta), np.swapaxes(P.R_w, -1, -2))  # E^-1 Rᵀ
+    r1 = P.d - x[1:4]
+    r2 = P.d - P.p3
+    z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
+    z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
+    t_z1, t_x1 = np.cross(z1, r1), np.cross(x1, r1)
+    t_z2, t_x2 = np.cross(z2, r2), np.cross(x2, r2)
+    # angular (world axis) and linear columns: (N, 3, k)
+    W = np.zeros((n, 3, N_PARAMS + 2))
+    V = np.zeros((n, 3, N_PARAMS + 2))
+    a1, a2 = a[:, :1], a[:, 1:]
+    W[..., 0] = -a1 * z1 + a2 * x1 + a1 * z2 - a2 * x2
+    V[..., 0] = -a1 * t_z1 + a2 * t_x1 + a1 * t_z2 - a2 * t_x2
+    V[..., 1:4] = np.eye(3)
+    V[..., 4:7] = P.P3
+    V[..., 7:10] = P.P6
+    Jr = [right_jacobian(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
+    w1 = P.P1 @ Jr[0]
+    w2 = P.P4 @ Jr[1]
+    w3 = P.R_w @ Jr[2]
+    W[..., 10:13], V[..., 10:13] = w1, np.cross(w1, r1[..., None], axisa=-2, axisb=-2,
+                                                axisc=-2)
+    W[..., 13:16], V[..., 13:16] = w2, np.cross(w2, r2[..., None], axisa=-2, axisb=-2,
+                                                axisc=-2)
+    W[..., 16:19] = w3
+    W[..., 19] = (1 - c) * z1 + c * z2
+    V[..., 19] = (1 - c) * t_z1 + c * t_z2
+    W[..., 20] = c * x1 + (1 - c) * x2
+    V[..., 20] = c * t_x1 + (1 - c) * t_x2
+    J = np.concatenate([M @ W, V], axis=-2)
+    y = np.concatenate([P.theta, P.d], axis=-1)
+    return y, J[..., :N_PARAMS], J[..., N_PARAMS:], P.R_w
+
+
+def _latent_jacobian(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarray],
+                     a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``y = [Θ, d_w]`` and ``J_a = ∂y/∂θ_a*`` only (the inner solve; same formulas as
+    :func:`pose_jacobians`)."""
+    c = x[0]
+    P = _chain(x, rots, a)
+    M = np.linalg.solve(euler_zyx_rate_matrix(P.theta), np.swapaxes(P.R_w, -1, -2))
+    r1 = P.d - x[1:4]
+    r2 = P.d - P.p3
+    z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
+    z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
+    W = np.stack([(1 - c) * z1 + c * z2, c * x1 + (1 - c) * x2], axis=-1)
+    V = np.stack([(1 - c) * np.cross(z1, r1) + c * np.cross(z2, r2),
+                  c * np.cross(x1, r1) + (1 - c) * np.cross(x2, r2)], axis=-1)
+    return np.concatenate([P.theta, P.d], axis=-1), np.concatenate([M @ W, V], axis=-2)
+
+
+def _gauge_rows(x: np.ndarray, R_ref: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Gauge residuals ``g = [R0_10, R0_21]`` with ``R0 = R_S1 R_S2 R_S3`` and ``∂g/∂x`` (2, 19)."""
+    A1, A2, A3 = _rotations(x, R_ref)
+    R0 = A1 @ A2 @ A3
+    G = np.zeros((2, N_PARAMS))
+    for k, (left, right) in enumerate(((A1, A2 @ A3), (A1 @ A2, A3), (R0, np.eye(3)))):
+        Jr = right_jacobian(x[10 + 3 * k:13 + 3 * k])
+        for j in range(3):
+            dR = left @ hat(Jr[:, j]) @ right
+            G[0, 10 + 3 * k + j] = dR[1, 0]
+            G[1, 10 + 3 * k + j] = dR[2, 1]
+    return np.array([R0[1, 0], R0[2, 1]]), G
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _chart_newton(wrist: WristParams, theta_za_x: np.ndarray, a0: np.ndarray,
+                  max_iter: int = 50, tol: float = 1e-13) -> np.ndarray:
+    """``θ_a*`` whose Euler ``[θz, θx]`` equal ``theta_za_x`` (N, 2), by damped Newton.
+
+    Raises:
+        IdentificationError: no convergence (the measured pose is outside the model's chart).
+    """
+    from .jacobian import euler_chart_jacobian
+
+    target = np.asarray(theta_za_x, dtype=float)
+    a = np.array(a0, dtype=float)
+    for _ in range(max_iter):
+        R, _ = wrist_transform(wrist, a)
+        th = euler_zyx_from_matrix(R)
+        err = _wrap(np.stack([th[:, 2], th[:, 0]], axis=-1) - target)
+        C = euler_chart_jacobian(wrist, a)
+        step = -np.linalg.solve(C, err[..., None])[..., 0]
+        big = np.max(np.abs(step), axis=-1, keepdims=True)
+        step = np.where(big > 0.3, step * 0.3 / np.maximum(big, 1e-300), step)
+        a = a + step
+        if not np.all(np.isfinite(a)):
+            break
+        if np.max(np.abs(step), initial=0.0) < tol:
+            return a
+    bad = np.flatnonzero(~np.isfinite(a).all(axis=-1))
+    raise IdentificationError(
+        "the physical wrist model cannot reach the measured wrist coordinates [theta_z, theta_x]"
+        + (f" (first at sample {int(bad[0])})" if bad.size else " (Newton did not converge)"))
+
+
+# --------------------------------------------------------------------------------------------
+# The fit
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PhysicalFitSettings:
+    """Settings of :func:`fit_physical`.
+
+    Attributes:
+        sigma_theta: Weight of the Euler-angle residuals: expected noise std [rad] (default the
+            std of the Sec. 6.1 noise, uniform ±1°: 1°/√3).
+        sigma_d: Weight of the displacement residuals [m] (default uniform ±2.5 mm: 2.5 mm/√3).
+        c_a_starts: Initial values of ``c_a`` (one LM run each, the lowest cost wins; the
+            coupling's cost valley has local minima near the wrong end).
+        prior: Add the Sec. 6.1 prior as residual rows (MAP estimate): each parameter's
+            deviation from the initial wrist over :data:`PRIOR_SIGMAS` (c_a: 0.29, d_S: 5.8 mm,
+            φ: 5.8 degrees, the standard deviations of the uniform Sec. 6.1 ranges). Off, the
+            fit is the plain (maximum-likelihood) least squares.
+        lm: Tolerances and evaluation limit of the LM.
+    """
+
+    sigma_theta: float = math.radians(1.0) / math.sqrt(3.0)
+    sigma_d: float = 0.0025 / math.sqrt(3.0)
+    c_a_starts: tuple[float, ...] = (0.2, 0.5, 0.8)
+    prior: bool = True
+    lm: LMSettings = field(default_factory=lambda: LMSettings(max_nfev=200))
+
+    def __post_init__(self) -> None:
+        for nm in ("sigma_theta", "sigma_d"):
+            v = float(getattr(self, nm))
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"physical.{nm}", f"must be a positive number, got {v}")
+        if not self.c_a_starts or any(not 0.0 <= float(c) <= 1.0 for c in self.c_a_starts):
+            raise ParameterError("physical.c_a_starts",
+                                 f"need values in [0, 1], got {self.c_a_starts!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class PhysicalFitReport:
+    """Outcome of :func:`fit_physical`.
+
+    Attributes:
+        params: Fitted ``x`` (19,) with identity reference rotations (``φ_k = log3(R_Sk)``).
+        std_errors: Standard errors of ``x`` (same units; ``inf`` in undetermined directions).
+        param_verdicts: Per parameter ``identifiable``/``weak``/``unidentifiable`` (standard
+            error below 5 % / 50 % / above 50 % of :data:`REFERENCE_SCALES`), ``fixed`` for a
+            ``c_a`` held at a bound.
+        cost: Final LM cost ``½ Σ r²`` (weighted residuals).
+        rms_theta: RMS of the Euler-angle residuals [rad].
+        rms_d: RMS of the displacement residuals [m].
+        status: ``least_squares`` status (> 0 converged).
+        message: ``least_squares`` message.
+        nfev: Residual evaluations of the winning run.
+        scaled_condition_number: Condition number of the reduced Jacobian (with the gauge rows)
+            after scaling each column by its reference scale.
+        verdict: ``identifiable``, ``poorly_conditioned`` or ``unidentifiable``.
+        reasons: Why the verdict is not ``identifiable``.
+        c_a_bound: ``None``, or the bound (0 or 1) at which ``c_a`` was held.
+        c_a_start: Initial ``c_a`` of the winning run.
+        n_samples: Samples used.
+        elapsed_s: Wall time [s].
+        gauge: The gauge convention (:data:`GAUGE`).
+    """
+
+    params: np.ndarray
+    std_errors: np.ndarray
+    param_verdicts: tuple[str, ...]
+    cost: float
+    rms_theta: float
+    rms_d: float
+    status: int
+    message: str
+    nfev: int
+    scaled_condition_number: float
+    verdict: str
+    reasons: tuple[str, ...]
+    c_a_bound: float | None
+    c_a_start: float
+    n_samples: int
+    elapsed_s: float = 0.0
+    gauge: str = GAUGE
+
+    @property
+    def success(self) -> bool:
+        """Finite cost and not unidentifiable."""
+        return math.isfinite(self.cost) and self.verdict != "unidentifiable"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (non-finite numbers as strings)."""
+        return {
+            "param_names": list(PARAM_NAMES), "params": [float(v) for v in self.params],
+            "std_errors": [_num(v) for v in self.std_errors],
+            "param_verdicts": list(self.param_verdicts), "cost": _num(self.cost),
+            "rms_theta_rad": _num(self.rms_theta), "rms_d_m": _num(self.rms_d),
+            "status": self.status, "message": self.message, "nfev": self.nfev,
+            "scaled_condition_number": _num(self.scaled_condition_number),
+            "verdict": self.verdict, "reasons": list(self.reasons),
+            "c_a_bound": self.c_a_bound, "c_a_start": self.c_a_start,
+            "n_samples": self.n_samples, "elapsed_s": self.elapsed_s, "gauge": self.gauge}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> PhysicalFitReport:
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            KeyError, ValueError, TypeError: malformed entries.
+        """
+        params = np.array(d["params"], dtype=float)
+        se = np.array([float(v) for v in d["std_errors"]], dtype=float)
+        if params.shape != (N_PARAMS,) or se.shape != (N_PARAMS,):
+            raise ValueError(f"expected {N_PARAMS} parameters, got {params.shape}")
+        return cls(params=params, std_errors=se, param_verdicts=tuple(d["param_verdicts"]),
+                   cost=float(d["cost"]), rms_theta=float(d["rms_theta_rad"]),
+                   rms_d=float(d["rms_d_m"]), status=int(d["status"]),
+                   message=str(d["message"]), nfev=int(d["nfev"]),
+                   scaled_condition_number=float(d["scaled_condition_number"]),
+                   verdict=str(d["verdict"]), reasons=tuple(d["reasons"]),
+                   c_a_bound=None if d["c_a_bound"] is None else float(d["c_a_bound"]),
+                   c_a_start=float(d["c_a_start"]), n_samples=int(d["n_samples"]),
+                   elapsed_s=float(d.get("elapsed_s", 0.0)), gauge=str(d.get("gauge", GAUGE)))
+
+
+def _num(x: float) -> float | str:
+    x = float(x)
+    return x if math.isfinite(x) else str(x)
+
+
+class _Problem:
+    """The variable-projection least-squares problem over ``x`` (or ``x`` without ``c_a``)."""
+
+    def __init__(self, theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings,
+                 c_fixed: float | None) -> None:
+        self.meas = np.concatenate([theta, d_w], axis=-1)
+        self.w = np.array([1.0 / settings.sigma_theta] * 3 + [1.0 / settings.sigma_d] * 3)
+        self.R_ref = (np.eye(3), np.eye(3), np.eye(3))
+        self.c_fixed = c_fixed
+        self.a = np.stack([theta[:, 2], theta[:, 0]], axis=-1)  # warm start of θ_a*
+        n = theta.shape[0]
+        self.gauge_w = math.sqrt(n) / settings.sigma_theta
+        self.prior = settings.prior
+        self.x_prior: np.ndarray | None = None
+        self._key: bytes | None = None
+        self._cache: tuple[np.ndarray, np.ndarray] | None = None
+
+    def full(self, z: np.ndarray) -> np.ndarray:
+        return z if self.c_fixed is None else np.concatenate([[self.c_fixed], z])
+
+    def _residual(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        e = y - self.meas
+        e[:, :3] = _wrap(e[:, :3])
+        return e * self.w
+
+    def solve_latent(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Inner Gauss-Newton: every ``θ_a*,i`` for ``x``; returns ``(r, J_x, J_a)`` weighted."""
+        a = self.a.copy()
+        rots = _rotations(x, self.R_ref)
+        for _ in range(_INNER_MAX_ITER):
+            y, Ja = _latent_jacobian(x, rots, a)
+            r = self._residual(x, y)
+            Ja = Ja * self.w[:, None]
+            JaT = np.swapaxes(Ja, -1, -2)
+            step = -np.linalg.solve(JaT @ Ja, JaT @ r[..., None])[..., 0]
+            big = np.max(np.abs(step), axis=-1, keepdims=True)
+            step = np.where(big > 0.2, step * 0.2 / np.maximum(big, 1e-300), step)
+            a = a + step
+            if not np.all(np.isfinite(a)):
+                raise IdentificationError("physical fit: the latent wrist poses diverged")
+            if np.max(np.abs(step)) < _INNER_TOL:
+                break
+        y, Jx, Ja, _ = pose_jacobians(x, a, self.R_ref)
+        self.a = a
+        return self._residual(x, y), Jx * self.w[:, None], Ja * self.w[:, None]
+
+    def evaluate(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = z.tobytes()
+        if self._key == key and self._cache is not None:
+            return self._cache
+        x = self.full(z)
+        r, Jx, Ja = self.solve_latent(x)
+        JaT = np.swapaxes(Ja, -1, -2)
+        Jred = Jx - Ja @ np.linalg.solve(JaT @ Ja, JaT @ Jx)
+        g, G = _gauge_rows(x, self.R_ref)
+        res = np.concatenate([r.reshape(-1), self.gauge_w * g])
+        J = np.concatenate([Jred.reshape(-1, N_PARAMS), self.gauge_w * G])
+        if self.prior and self.x_prior is not None:
+            res = np.concatenate([res, (x - self.x_prior) / PRIOR_SIGMAS])
+            J = np.concatenate([J, np.diag(1.0 / PRIOR_SIGMAS)])
+        if self.c_fixed is not None:
+            J = J[:, 1:]
+        self._key, self._cache = key, (res, J)
+        return res, J
+
+    def fun(self, z: np.ndarray) -> np.ndarray:
+        return self.evaluate(z)[0]
+
+    def jac(self, z: np.ndarray) -> np.ndarray:
+        return self.evaluate(z)[1]
+
+
+def _check(theta: np.ndarray, d_w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    th = np.asarray(theta, dtype=float)
+    d = np.asarray(d_w, dtype=float)
+    if th.ndim != 2 or th.shape[1] != 3 or d.shape != th.shape:
+        raise DataError(f"physical fit: Θ and d_w must have shape (N, 3), got {th.shape} and "
+                        f"{d.shape}")
+    bad = np.flatnonzero(~(np.isfinite(th).all(axis=1) & np.isfinite(d).all(axis=1)))
+    if bad.size:
+        raise DataError(f"physical fit: sample {int(bad[0])} is not finite ({bad.size} "
+                        "non-finite samples); remove or interpolate them first")
+    need = 5 * N_PARAMS
+    if th.shape[0] < need:
+        raise DataError(f"physical fit: too few samples ({th.shape[0]}); need at least {need}")
+    return th, d
+
+
+def _run(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings, x0: np.ndarray,
+         c_fixed: float | None, x_prior: np.ndarray) -> tuple[Any, _Problem]:
+    prob = _Problem(theta, d_w, settings, c_fixed)
+    prob.x_prior = x_prior
+    z0 = x0 if c_fixed is None else x0[1:]
+    lm = settings.lm
+    res = least_squares(prob.fun, z0, jac=prob.jac, method="lm", x_scale="jac",
+                        ftol=lm.ftol, xtol=lm.xtol, gtol=lm.gtol, max_nfev=lm.max_nfev)
+    prob.evaluate(res.x)  # leave the latent poses at the solution
+    return res, prob
+
+
+def fit_physical(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings | None = None,
+                 base: WristParams | None = None) -> tuple[WristParams, PhysicalFitReport]:
+    """Fit the Eq. 31-33 parameters to measured poses (LM, analytic Jacobian, see module doc).
+
+    Args:
+        theta: ``(N, 3)`` Euler angles [rad].
+        d_w: ``(N, 3)`` displacements [m].
+        settings: Weights, starts and LM settings.
+        base: Initial ``d_S`` (default: the Eq. 32 wrist) and the joint ranges of the result;
+            the initial rotations are identities.
+
+    Returns:
+        ``(wrist, report)``: the fitted :class:`WristParams` in the fit's gauge and the report.
+
+    Raises:
+        DataError: wrong shapes, non-finite samples or too few samples.
+        IdentificationError: no start converged to finite parameters.
+    """
+    settings = settings or PhysicalFitSettings()
+    th, d = _check(theta, d_w)
+    base = base or WristParams()
+    t0 = time.perf_counter()
+    best: tuple[Any, _Problem, float] | None = None
+    x_prior = pack_params(dataclasses.replace(base, c_a=0.5, R_S1=np.eye(3), R_S2=np.eye(3),
+                                              R_S3=np.eye(3)))
+    for c0 in settings.c_a_starts:
+        x0 = pack_params(dataclasses.replace(base, c_a=float(c0), R_S1=np.eye(3),
+                                             R_S2=np.eye(3), R_S3=np.eye(3)))
+        try:
+            res, prob = _run(th, d, settings, x0, None, x_prior)
+        except (IdentificationError, np.linalg.LinAlgError):
+            continue
+        if np.all(np.isfinite(res.x)) and (best is None or res.cost < best[0].cost):
+            best = (res, prob, float(c0))
+    if best is None:
+        raise IdentificationError("physical fit: no start converged to finite parameters")
+    res, prob, c_start = best
+    x = prob.full(res.x)
+    c_bound: float | None = None
+    if not 0.0 <= x[0] <= 1.0:
+        c_bound = 0.0 if x[0] < 0.0 else 1.0
+        x0 = x.copy()
+        x0[0] = c_bound
+        res, prob = _run(th, d, settings, x0, c_bound, x_prior)
+        x = prob.full(res.x)
+    # canonical rotation vectors (identity references, |φ| <= π)
+    report = _report(prob, res, x, c_bound, c_start, th.shape[0], time.perf_counter() - t0)
+    return unpack_params(x, base), report
+
+
+def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_start: float,
+            n: int, elapsed: float) -> PhysicalFitReport:
+    r, J = prob.evaluate(prob.full(res.x)[1:] if c_bound is not None else res.x)
+    r_data = r[:6 * n].reshape(n, 6)
+    n_free = N_PARAMS - (1 if c_bound is not None else 0)
+    free = np.arange(N_PARAMS)[1:] if c_bound is not None else np.arange(N_PARAMS)
+    scales = REFERENCE_SCALES[free]
+    Js = J * scales
+    _, s, Vt = np.linalg.svd(Js, full_matrices=False)
+    scond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+    dof = max(6 * n - 2 * n - (n_free - 2), 1)
+    sigma2 = float(np.sum(r_data**2)) / dof
+    keep = s > s[0] / COND_UNIDENTIFIABLE
+    var = (Vt[keep].T ** 2) @ (1.0 / s[keep] ** 2) * sigma2
+    in_null = np.any(np.abs(Vt[~keep]) > 1e-8, axis=0)
+    se_free = np.where(in_null, np.inf, np.sqrt(var) * scales)
+    se = np.zeros(N_PARAMS)
+    se[free] = se_free
+    verdicts = []
+    for k in range(N_PARAMS):
+        if c_bound is not None and k == 0:
+            verdicts.append("fixed")
+            continue
+        f = se[k] / REFERENCE_SCALES[k]
+        verdicts.append("identifiable" if f < IDENTIFIABLE_FRACTION else
+                        "weak" if f < WEAK_FRACTION else "unidentifiable")
+    reasons: list[str] = []
+    verdict = "identifiable"
+    if not (math.isfinite(float(res.cost)) and np.all(np.isfinite(x))):
+        reasons.append("non-finite cost or parameters")
+        verdict = "unidentifiable"
+    elif scond >= COND_UNIDENTIFIABLE:
+        reasons.append(f"reduced Jacobian rank-deficient (scaled condition number {scond:.3g}); "
+                       "the wrist must move in both FE and RUD")
+        verdict = "unidentifiable"
+    else:
+        if scond >= COND_POOR:
+            reasons.append(f"scaled condition number {scond:.3g} >= {COND_POOR:g}")
+            verdict = "poorly_conditioned"
+        if res.status <= 0:
+            reasons.append(f"LM stopped at the evaluation limit ({res.nfev} evaluations)")
+            verdict = "poorly_conditioned"
+        weak = [PARAM_NAMES[k] for k, v in enumerate(verdicts) if v in ("weak", "unidentifiable")]
+        if weak:
+            reasons.append("weakly determined parameters (standard error >= "
+                           f"{IDENTIFIABLE_FRACTION:.0%} of the Sec. 6.1 range): "
+                           + ", ".join(weak) + (" (c_a near 0 or 1 adds symmetries)"
+                                                if x[0] < 0.1 or x[0] > 0.9 else ""))
+    if c_bound is not None:
+        reasons.append(f"c_a left [0, 1]; refitted with c_a fixed at {c_bound:g}")
+    w = prob.w
+    return PhysicalFitReport(
+        params=x, std_errors=se, param_verdicts=tuple(verdicts), cost=float(res.cost),
+        rms_theta=float(np.sqrt(np.mean((r_data[:, :3] / w[:3]) ** 2))),
+        rms_d=float(np.sqrt(np.mean((r_data[:, 3:] / w[3:]) ** 2))), status=int(res.status),
+        message=str(res.message), nfev=int(res.nfev), scaled_condition_number=scond,
+        verdict=verdict, reasons=tuple(reasons), c_a_bound=c_bound, c_a_start=c_start,
+        n_samples=n, elapsed_s=elapsed)
+
+
+# --------------------------------------------------------------------------------------------
+# The fitted model
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class PhysicalWristModel:
+    """A fitted (or given) physical wrist and what the controllers need from it (Eq. 37-38).
+
+    Attributes:
+        wrist: The wrist parameters (in the fit's gauge).
+        report: The fit report (``None`` for a wrist that was not fitted).
+        meta: JSON-able metadata (recording, model choice).
+    """
+
+    wrist: WristParams
+    report: PhysicalFitReport | None = None
+    meta: Mapping[str, Any] = field(default_factory=dict)
+
+    kind = MODEL_KIND
+
+    @property
+    def success(self) -> bool:
+        """The fit is not unidentifiable (a given wrist is a success)."""
+        return self.report is None or self.report.success
+
+    @property
+    def verdict(self) -> str:
+        """Verdict of the fit (``identifiable`` for a given wrist)."""
+        return "identifiable" if self.report is None else self.report.verdict
+
+    def problems(self) -> list[str]:
+        """Why the verdict is not ``identifiable``."""
+        return [] if self.report is None else list(self.report.reasons)
+
+    # -- charts -------------------------------------------------------------------------------
+    def chart_inverse(self, theta: np.ndarray, a0: np.ndarray | None = None) -> np.ndarray:
+        """Model poses ``θ_a*`` whose Euler ``θz, θx`` equal those of ``theta`` (..., 2) [rad].
+
+        Raises:
+            IdentificationError: a pose the model cannot reach.
+        """
+        th = np.asarray(theta, dtype=float)
+        flat = th.reshape(-1, 3)
+        target = np.stack([flat[:, 2], flat[:, 0]], axis=-1)
+        start = target if a0 is None else np.asarray(a0, float).reshape(-1, 2)
+        return _chart_newton(self.wrist, target, start).reshape(*th.shape[:-1], 2)
+
+    def wrist_jacobian_euler(self, theta: np.ndarray) -> np.ndarray:
+        """``Ĵ_w`` (..., 6, 2): LOCAL twist of A2 per ``θ_a = [θz, θx]`` at measured ``Θ``."""
+        from .jacobian import true_wrist_jacobian_euler
+
+        th = np.asarray(theta, dtype=float)
+        a = self.chart_inverse(th).reshape(-1, 2)
+        return true_wrist_jacobian_euler(self.wrist, a).reshape(*th.shape[:-1], 6, 2)
+
+    def input_jacobian(self, exo: ExoParams, theta: np.ndarray, theta_e: np.ndarray
+                       ) -> np.ndarray:
+        """``Ĵ_eps_u`` (..., 2, 2) at measured ``Θ`` and encoder angles ``θ_e`` (Eq. 11, 37).
+
+        Raises:
+            ClosureError: where the exoskeleton Jacobian is singular.
+        """
+        from ..kinematics import input_jacobian
+
+        return input_jacobian(exo, np.asarray(theta_e, float), self.wrist_jacobian_euler(theta))
+
+    # -- predictions in the regression's interface ------------------------------------------
+    def _rates(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        th = np.asarray(theta, dtype=float)
+        a = self.chart_inverse(th)
+        from .jacobian import euler_chart_jacobian
+
+        C = euler_chart_jacobian(self.wrist, a)
+        Jw = wrist_jacobian(self.wrist, a)
+        R, _ = wrist_transform(self.wrist, a)
+        th_m = euler_zyx_from_matrix(R)
+        Cinv = np.linalg.inv(C)
+        dTheta = np.linalg.solve(euler_zyx_rate_matrix(th_m), Jw[..., 3:, :]) @ Cinv
+        dd = R @ Jw[..., :3, :] @ Cinv  # ḋ_w per [θ̇z, θ̇x] in A1
+        return dTheta, dd, th_m
+
+    def J_F_theta(self, theta: np.ndarray) -> np.ndarray:
+        """``θ̇_y = J_F,Θ [θ̇z, θ̇x]`` on the model surface (the analogue of Eq. 38), (..., 2)."""
+        return self._rates(theta)[0][..., 1, :]
+
+    def predict_theta_y_dot(self, theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+        """``θ̇_y`` from ``[θ̇z, θ̇x]`` (its θ̇_y is ignored) [rad/s]."""
+        td = np.asarray(theta_dot, float)
+        J = self.J_F_theta(theta)
+        return J[..., 0] * td[..., 2] + J[..., 1] * td[..., 0]
+
+    def predict_d_w_dot(self, theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+        """``ḋ_w`` [m/s] from ``[θ̇z, θ̇x]`` (the model moves on a 2-D surface)."""
+        td = np.asarray(theta_dot, float)
+        dd = self._rates(theta)[1]
+        return np.einsum("...ij,...j->...i", dd, np.stack([td[..., 2], td[..., 0]], axis=-1))
+
+    def predict_pose(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Model ``(Θ, d_w)`` at the measured ``θz, θx`` (θ_y predicted) [rad, m]."""
+        a = self.chart_inverse(theta)
+        R, d = wrist_transform(self.wrist, a)
+        return euler_zyx_from_matrix(R), d
+
+    # -- serialisation ----------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict; ``"model": "physical"`` tells it from the regression."""
+        return {"format": MODEL_FORMAT, "version": MODEL_VERSION, "model": MODEL_KIND,
+                "wrist": wrist_to_dict(self.wrist),
+                "fit": None if self.report is None else self.report.to_dict(),
+                "success": self.success, "verdict": self.verdict, "meta": dict(self.meta)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], source: str = "<model>") -> PhysicalWristModel:
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            DataError: not a physical model of this format, or malformed entries.
+        """
+        if not isinstance(d, Mapping) or d.get("format") != MODEL_FORMAT:
+            raise DataError(f"{source}: not a {MODEL_FORMAT!r} file")
+        if d.get("version") != MODEL_VERSION:
+            raise DataError(f"{source}: model version {d.get('version')!r} is not supported")
+        if d.get("model") != MODEL_KIND:
+            raise DataError(f"{source}: model kind {d.get('model')!r} is not {MODEL_KIND!r}")
+        if "wrist" not in d:
+            raise DataError(f"{source}: missing entry 'wrist'")
+        wrist = wrist_from_dict(d["wrist"], where=f"{source}: wrist")
+        rep = None
+        if d.get("fit") is not None:
+            try:
+                rep = PhysicalFitReport.from_dict(d["fit"])
+            except (KeyError, TypeError, ValueError) as exc:
+                raise DataError(f"{source}: fit: malformed report: {exc}") from exc
+        meta = d.get("meta", {})
+        if not isinstance(meta, Mapping):
+            raise DataError(f"{source}: meta must be an object")
+        return cls(wrist=wrist, report=rep, meta=dict(meta))
+
+
+def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None = None,
+                           strict: bool = True) -> PhysicalWristModel:
+    """:func:`fit_physical` on a recording, as a :class:`PhysicalWristModel`.
+
+    Raises:
+        DataError: invalid data.
+        IdentificationError: with ``strict``, a fit that is not a success.
+    """
+    wrist, rep = fit_physical(rec.theta, rec.d_w, settings)
+    model = PhysicalWristModel(wrist=wrist, report=rep,
+                               meta={"recording": rec.source, "n_samples": rec.n_samples,
+                                     "recording_meta": dict(rec.meta)})
+    if strict and not model.success:
+        raise IdentificationError(f"{rec.source}: physical wrist identification failed: "
+                                  + "; ".join(model.problems()))
+    return model
+
+
+def save_physical(model: PhysicalWristModel, path: str | Path) -> Path:
+    """Write the model as JSON, atomically.
+
+    Raises:
+        OutputError: the path cannot be written.
+    """
+    p = Path(path)
+    text = json.dumps(model.to_dict(), indent=2) + "\n"
+    with atomic_path(p) as tmp:
+        tmp.write_text(text)
+    return p
+
+
+def rotation_error_deg(R_a: np.ndarray, R_b: np.ndarray) -> float:
+    """Angle of ``R_aᵀ R_b`` [deg]."""
+    return math.degrees(float(np.linalg.norm(log3(np.asarray(R_a).T @ np.asarray(R_b)))))
