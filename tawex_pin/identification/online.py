@@ -1,0 +1,516 @@
+"""Online physical wrist identification: recursive Gauss-Newton over the Eq. 31-33 parameters.
+
+:class:`OnlineWristEstimator` takes one measured pose ``(Θ, d_w)`` per call (200 Hz) and refines
+the 19 parameters of :mod:`.physical` (``c_a``, ``d_S1..3``, ``R_S1..3``), so a controller can
+use ``Ĵ_eps_u`` while the wrist is being learnt and while it changes (cuff slip).
+
+Per sample ``k`` (closed forms, preallocated buffers, no batched numpy):
+
+1. the latent pose ``θ_a*`` is predicted at constant rate and corrected by one Gauss-Newton
+   step on the six weighted residuals ``r = [(Θ_model - Θ)/σ_Θ, (d_model - d_w)/σ_d]``;
+2. the residual and the parameter Jacobian are projected off the latent directions,
+   ``H = (I - J_a (J_aᵀJ_a)^{-1} J_aᵀ) J_x`` (the variable projection of :mod:`.physical`);
+3. information with exponential forgetting (memory ``τ``, ``λ = 1 - 1/(τ f_s)``):
+   ``Λ_k = λ Λ_{k-1} + Hᵀ H``; the step ``δx = -(Λ_k + Λ_0 + w_g² GᵀG)^{-1}(Hᵀ r + w_g² Gᵀ g)``
+   with ``Λ_0`` the (damping-only) Sec. 6.1 prior information scaled by ``1-λ`` and ``g, G`` the
+   gauge rows of :mod:`.physical`; rotations are updated on the manifold, ``R_Sk <- R_Sk
+   Exp(δφ_k)``; ``c_a`` is kept in [0, 1].
+
+**Excitation monitor.** A second information matrix over a short window (``window_s``) is
+scaled by the parameters' reference magnitudes; every ``monitor_every`` samples its smallest
+eigenvalue, relative to the information of a fully excited window, is compared with
+``min_excitation``. Because the wrist model has near-symmetries (at ``c_a`` near 0 or 1), the
+measure uses the eigenvalues of the window information of the two wrist coordinates'
+motion as well: the windowed standard deviations of ``θz`` (RUD) and ``θx`` (FE) must exceed
+``min_motion``. When either test fails the estimator is **frozen**: parameters and the main
+information matrix are left unchanged (no wind-up of the forgetting), and the status says why.
+The estimate is **trusted** once ``settle_s`` seconds of excited data have been absorbed and
+the current sample is valid; a frozen estimator stays trusted (its estimate is the last good
+one), a fresh one is not.
+
+A non-finite sample is rejected (status ``rejected``), never absorbed: estimates stay finite.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import EstimationError, IdentificationError, ParameterError
+from ..params import WristParams
+from .physical import N_PARAMS, PRIOR_SIGMAS, REFERENCE_SCALES, pack_params
+
+__all__ = ["OnlineJacobian", "OnlineSettings", "OnlineStatus", "OnlineWristEstimator"]
+
+
+@dataclass(frozen=True)
+class OnlineSettings:
+    """Settings of :class:`OnlineWristEstimator`.
+
+    Attributes:
+        rate_hz: Sample rate [Hz] (sets the forgetting factor).
+        memory_s: Forgetting time constant ``τ`` [s] (``inf``: no forgetting). The estimate of a
+            parameter drifting at constant rate lags by about ``τ``.
+        sigma_theta: Euler-angle noise std [rad] (residual weight).
+        sigma_d: Displacement noise std [m] (residual weight).
+        window_s: Window of the excitation monitor [s].
+        min_motion: Smallest windowed std of ``θz`` and ``θx`` [rad] counted as motion.
+        min_excitation: Smallest eigenvalue of the scaled window information, relative to
+            the mean eigenvalue, below which the window is not rich enough.
+        monitor_every: Samples between monitor evaluations.
+        settle_s: Excited data [s] before the estimate is trusted.
+        max_step: Largest parameter step per sample in units of the reference scales.
+    """
+
+    rate_hz: float = 200.0
+    memory_s: float = 2.0
+    sigma_theta: float = math.radians(1.0) / math.sqrt(3.0)
+    sigma_d: float = 0.0025 / math.sqrt(3.0)
+    window_s: float = 2.0
+    min_motion: float = math.radians(2.0)
+    min_excitation: float = 1e-3
+    monitor_every: int = 20
+    settle_s: float = 5.0
+    max_step: float = 0.05
+
+    def __post_init__(self) -> None:
+        for nm in ("rate_hz", "memory_s", "sigma_theta", "sigma_d", "window_s", "min_motion",
+                   "settle_s", "max_step"):
+            v = float(getattr(self, nm))
+            if math.isnan(v) or v <= 0:
+                raise ParameterError(f"online.{nm}", f"must be > 0, got {v}")
+        for nm in ("rate_hz", "sigma_theta", "sigma_d", "window_s", "min_motion", "settle_s",
+                   "max_step"):
+            if not math.isfinite(float(getattr(self, nm))):
+                raise ParameterError(f"online.{nm}", "must be finite")
+        if not 0 <= self.min_excitation < 1:
+            raise ParameterError("online.min_excitation",
+                                 f"must lie in [0, 1), got {self.min_excitation}")
+        if int(self.monitor_every) != self.monitor_every or self.monitor_every < 1:
+            raise ParameterError("online.monitor_every",
+                                 f"must be an integer >= 1, got {self.monitor_every}")
+
+    @property
+    def forgetting(self) -> float:
+        """``λ = 1 - 1/(τ f_s)`` [-] (1 without forgetting)."""
+        return 1.0 if math.isinf(self.memory_s) else 1.0 - 1.0 / (self.memory_s * self.rate_hz)
+
+
+@dataclass(frozen=True)
+class OnlineStatus:
+    """What one update did.
+
+    Attributes:
+        t: Sample time [s] (count / rate if not given).
+        state: ``updating``, ``frozen`` or ``rejected``.
+        trusted: The estimate and its ``Ĵ_eps_u`` may be used.
+        reason: Why frozen/rejected/untrusted (empty when updating and trusted).
+        excitation: Last monitor value (smallest relative eigenvalue) [-].
+        motion: Last windowed stds ``[θz, θx]`` [rad].
+    """
+
+    t: float
+    state: str
+    trusted: bool
+    reason: str
+    excitation: float
+    motion: tuple[float, float]
+
+
+#: Scale of the monitor's motion features [rad] (10 degrees).
+_FEATURE_SCALE = math.radians(10.0)
+
+
+def _rz(u: float) -> np.ndarray:
+    c, s = math.cos(u), math.sin(u)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rx(u: float) -> np.ndarray:
+    c, s = math.cos(u), math.sin(u)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _exp(w: np.ndarray) -> np.ndarray:
+    """Rodrigues on one rotation vector (scalar code)."""
+    x, y, z = float(w[0]), float(w[1]), float(w[2])
+    th2 = x * x + y * y + z * z
+    if th2 < 1e-16:
+        a, b = 1.0 - th2 / 6.0, 0.5 - th2 / 24.0
+    else:
+        th = math.sqrt(th2)
+        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + a * K + b * (K @ K)
+
+
+def _hat(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+class OnlineWristEstimator:
+    """Recursive Gauss-Newton identification of the physical wrist (see the module doc).
+
+    Use::
+
+        est = OnlineWristEstimator()
+        for Theta, d_w in stream:
+            status = est.update(Theta, d_w)
+        wrist = est.wrist()              # current WristParams
+        J_w = est.wrist_jacobian_euler() # Ĵ_w at the last pose
+    """
+
+    def __init__(self, settings: OnlineSettings | None = None,
+                 initial: WristParams | None = None) -> None:
+        """Args:
+        settings: Estimator settings.
+        initial: Starting wrist (default: the Eq. 32 wrist with ``c_a = 0.5`` and identity
+            rotations, the centre of the Sec. 6.1 prior).
+        """
+        self.settings = settings or OnlineSettings()
+        self._initial = initial or WristParams(c_a=0.5)
+        self._lam = self.settings.forgetting
+        self._lam_w = 1.0 - 1.0 / (self.settings.window_s * self.settings.rate_hz)
+        self._w = np.array([1.0 / self.settings.sigma_theta] * 3
+                           + [1.0 / self.settings.sigma_d] * 3)
+        self._scale = REFERENCE_SCALES.copy()
+        self._prior_info = np.diag(1.0 / PRIOR_SIGMAS**2)
+        self._W1 = np.zeros((3, N_PARAMS + 2))
+        self._W2 = np.zeros((3, N_PARAMS + 2))
+        self._W3 = np.zeros((3, N_PARAMS + 2))
+        self._V = np.zeros((3, N_PARAMS + 2))
+        self._V[:, 1:4] = np.eye(3)
+        self._J = np.zeros((6, N_PARAMS + 2))
+        self.reset()
+
+    # -- state ------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the initial wrist with no information."""
+        w = self._initial
+        self.c = float(w.c_a)
+        self.d = [np.array(w.d_S1, float), np.array(w.d_S2, float), np.array(w.d_S3, float)]
+        self.R = [np.array(w.R_S1, float), np.array(w.R_S2, float), np.array(w.R_S3, float)]
+        self.a: np.ndarray | None = None
+        self._a_prev: np.ndarray | None = None
+        self.info = np.zeros((N_PARAMS, N_PARAMS))
+        self._mom = np.zeros(6)  # windowed sums of the features f (below)
+        self._mom2 = np.zeros((6, 6))  # windowed sums of f fᵀ
+        self._mom_w = 0.0
+        self.n_samples = 0
+        self.n_updates = 0
+        self.n_rejected = 0
+        self.excited_samples = 0
+        self.frozen = True
+        self.excitation = 0.0
+        self.motion = (0.0, 0.0)
+        self._reason = "no data yet"
+        self._G = np.zeros((2, N_PARAMS))
+        self._J_last: np.ndarray | None = None
+        self._Rw_last: np.ndarray | None = None
+
+    def params(self) -> np.ndarray:
+        """Current parameter vector ``x`` (19,) (as :func:`~.physical.pack_params`)."""
+        return pack_params(self.wrist())
+
+    def wrist(self) -> WristParams:
+        """The current estimate as :class:`WristParams` (joint ranges of the initial wrist)."""
+        import dataclasses
+
+        return dataclasses.replace(self._initial, c_a=min(max(self.c, 0.0), 1.0),
+                                   d_S1=self.d[0], d_S2=self.d[1], d_S3=self.d[2],
+                                   R_S1=_orthonormal(self.R[0]), R_S2=_orthonormal(self.R[1]),
+                                   R_S3=_orthonormal(self.R[2]))
+
+    @property
+    def trusted(self) -> bool:
+        """Enough excited data absorbed (``settle_s``)."""
+        return self.excited_samples >= self.settings.settle_s * self.settings.rate_hz
+
+    # -- the kernel -------------------------------------------------------------------------
+    def _kernel(self, a1: float, a2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``y = [Θ, d_w]``, ``J`` (6, 21) (19 parameters, 2 latent) and ``R_w`` at ``θ_a*``.
+
+        The formulas of :func:`~.physical.pose_jacobians` on one pose, with local rotation
+        parameters at zero (right Jacobians = I).
+        """
+        c = self.c
+        A1, A2, A3 = self.R
+        P1 = A1
+        P3 = A1 @ _rz((1 - c) * a1) @ _rx(c * a2)
+        P4 = P3 @ A2
+        P6 = P4 @ _rz(c * a1) @ _rx((1 - c) * a2)
+        Rw = P6 @ A3
+        p3 = self.d[0] + P3 @ self.d[1]
+        d = p3 + P6 @ self.d[2]
+        r20, r21, r22 = float(Rw[2, 0]), float(Rw[2, 1]), float(Rw[2, 2])
+        tx = math.atan2(r21, r22)
+        ty = math.asin(min(max(-r20, -1.0), 1.0))
+        tz = math.atan2(float(Rw[1, 0]), float(Rw[0, 0]))
+        cx, sx, cy, sy = math.cos(tx), math.sin(tx), math.cos(ty), math.sin(ty)
+        Einv = np.array([[1.0, sx * sy / cy, cx * sy / cy], [0.0, cx, -sx],
+                         [0.0, sx / cy, cx / cy]])
+        M = Einv @ Rw.T
+        z1, x1, z2, x2 = P1[:, 2], P3[:, 0], P4[:, 2], P6[:, 0]
+        W1, W2, W3, V = self._W1, self._W2, self._W3, self._V
+        W1[:, 0] = -a1 * z1 + a2 * x1
+        W2[:, 0] = a1 * z2 - a2 * x2
+        W1[:, 10:13] = P1
+        W2[:, 13:16] = P4
+        W3[:, 16:19] = Rw
+        W1[:, 19] = (1 - c) * z1
+        W2[:, 19] = c * z2
+        W1[:, 20] = c * x1
+        W2[:, 20] = (1 - c) * x2
+        V[:, 4:7] = P3
+        V[:, 7:10] = P6
+        Wsum = W1 + W2 + W3
+        J = self._J
+        J[:3] = M @ Wsum
+        J[3:] = _hat(d - self.d[0]) @ (-W1) + _hat(d - p3) @ (-W2)
+        J[3:, 1:10] = V[:, 1:10]
+        y = np.array([tx, ty, tz, d[0], d[1], d[2]])
+        return y, J, Rw
+
+    def _gauge(self) -> tuple[np.ndarray, np.ndarray]:
+        A1, A2, A3 = self.R
+        A23 = A2 @ A3
+        R0 = A1 @ A23
+        G = self._G
+        for k, (left, right) in enumerate(((A1, A23), (A1 @ A2, A3), (R0, np.eye(3)))):
+            for j in range(3):
+                e = np.zeros(3)
+                e[j] = 1.0
+                dR = left @ _hat(e) @ right
+                G[0, 10 + 3 * k + j] = dR[1, 0]
+                G[1, 10 + 3 * k + j] = dR[2, 1]
+        return np.array([R0[1, 0], R0[2, 1]]), G
+
+    # -- one sample -------------------------------------------------------------------------
+    def update(self, theta: Any, d_w: Any, t: float | None = None) -> OnlineStatus:
+        """Absorb one measured pose.
+
+        Args:
+            theta: ``[θx, θy, θz]`` [rad].
+            d_w: ``[d_x, d_y, d_z]`` [m].
+            t: Time stamp [s] (default ``n / rate``).
+
+        Returns:
+            The :class:`OnlineStatus` of this sample. A non-finite sample is rejected (state
+            ``rejected``), never absorbed.
+
+        Raises:
+            EstimationError: ``theta`` or ``d_w`` not of length 3.
+        """
+        s = self.settings
+        try:
+            th = [float(v) for v in theta]
+            dd = [float(v) for v in d_w]
+        except (TypeError, ValueError) as exc:
+            raise EstimationError(f"online wrist identification: Θ and d_w must be numbers, "
+                                  f"got {theta!r}, {d_w!r}") from exc
+        if len(th) != 3 or len(dd) != 3:
+            raise EstimationError(f"online wrist identification: Θ and d_w must have 3 "
+                                  f"entries, got {len(th)} and {len(dd)}")
+        tt = float(self.n_samples / s.rate_hz) if t is None else float(t)
+        self.n_samples += 1
+        if not all(math.isfinite(v) for v in th + dd):
+            self.n_rejected += 1
+            return OnlineStatus(tt, "rejected", self.trusted,
+                                f"non-finite sample Θ={th}, d_w={dd} (not absorbed)",
+                                self.excitation, self.motion)
+        # 1. latent pose: constant-rate prediction, one Gauss-Newton step
+        if self.a is None:
+            a = np.array([th[2], th[0]])
+        elif self._a_prev is not None:
+            a = 2.0 * self.a - self._a_prev
+        else:
+            a = self.a.copy()
+        y, J, Rw = self._kernel(float(a[0]), float(a[1]))
+        w = self._w
+        r = y - np.array(th + dd)
+        r[:3] = (r[:3] + math.pi) % (2.0 * math.pi) - math.pi
+        r *= w
+        Jw = J * w[:, None]
+        Ja = Jw[:, N_PARAMS:]
+        Jx = Jw[:, :N_PARAMS]
+        g00, g01, g11 = Ja[:, 0] @ Ja[:, 0], Ja[:, 0] @ Ja[:, 1], Ja[:, 1] @ Ja[:, 1]
+        det = g00 * g11 - g01 * g01
+        if not det > 1e-12 * max(g00 * g11, 1e-300):
+            self.n_rejected += 1
+            return OnlineStatus(tt, "rejected", self.trusted,
+                                "wrist model singular at this pose (not absorbed)",
+                                self.excitation, self.motion)
+        Ginv = np.array([[g11, -g01], [-g01, g00]]) / det
+        K = Ja @ Ginv  # (6, 2)
+        da = -(K.T @ r)
+        self._a_prev = self.a if self.a is not None else None
+        self.a = a + da
+        r_p = r - K @ (Ja.T @ r)
+        H = Jx - K @ (Ja.T @ Jx)
+        # 2. excitation monitor: windowed moments of the motion features
+        lw = self._lam_w
+        u1, u2 = th[2] / _FEATURE_SCALE, th[0] / _FEATURE_SCALE
+        f = np.array([u1, u2, u1 * u1, u1 * u2, u2 * u2, 0.0])
+        self._mom *= lw
+        self._mom += f
+        self._mom2 *= lw
+        self._mom2 += np.outer(f, f)
+        self._mom_w = lw * self._mom_w + 1.0
+        if self.n_samples % s.monitor_every == 1 or s.monitor_every == 1 or self.frozen:
+            self._monitor()
+        if self._reason:
+            self.frozen = True
+            return OnlineStatus(tt, "frozen", self.trusted, self._reason, self.excitation,
+                                self.motion)
+        self.frozen = False
+        # 3. recursive Gauss-Newton step with forgetting
+        lam = self._lam
+        self.info *= lam
+        self.info += H.T @ H
+        g, G = self._gauge()
+        wg2 = 1.0 / (self.settings.sigma_theta ** 2) * max(1.0, 1.0 / (1.0 - lam + 1e-300)
+                                                            if lam < 1 else self.n_updates + 1)
+        A = self.info + (1.0 - lam if lam < 1 else 1.0 / (self.n_updates + 1)) * \
+            self._prior_info + wg2 * (G.T @ G)
+        b = H.T @ r_p + wg2 * (G.T @ g)
+        try:
+            dx = -np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            self.n_rejected += 1
+            return OnlineStatus(tt, "rejected", self.trusted, "singular information matrix",
+                                self.excitation, self.motion)
+        big = float(np.max(np.abs(dx) / self._scale))
+        if big > s.max_step:
+            dx *= s.max_step / big
+        if not np.all(np.isfinite(dx)):  # pragma: no cover - guarded by the solve above
+            raise IdentificationError("online wrist identification produced a non-finite step")
+        self.c = min(max(self.c + float(dx[0]), 0.0), 1.0)
+        self.d[0] = self.d[0] + dx[1:4]
+        self.d[1] = self.d[1] + dx[4:7]
+        self.d[2] = self.d[2] + dx[7:10]
+        for k in range(3):
+            self.R[k] = self.R[k] @ _exp(dx[10 + 3 * k:13 + 3 * k])
+        self.n_updates += 1
+        self.excited_samples += 1
+        self._J_last, self._Rw_last = J, Rw
+        return OnlineStatus(tt, "updating", self.trusted,
+                            "" if self.trusted else "settling (not enough excited data yet)",
+                            self.excitation, self.motion)
+
+    def _monitor(self) -> None:
+        s = self.settings
+        mw = max(self._mom_w, 1e-300)
+        mean = self._mom[:5] / mw
+        cov = self._mom2[:5, :5] / mw - np.outer(mean, mean)
+        self.motion = (math.sqrt(max(cov[0, 0], 0.0)) * _FEATURE_SCALE,
+                       math.sqrt(max(cov[1, 1], 0.0)) * _FEATURE_SCALE)
+        ev = np.linalg.eigvalsh(cov)
+        self.excitation = float(max(ev[0], 0.0) / ev[-1]) if ev[-1] > 0 else 0.0
+        reasons = []
+        if self._mom_w < 0.5 * s.window_s * s.rate_hz:
+            reasons.append(f"filling the {s.window_s:g} s excitation window")
+        for nm, v in (("theta_z (RUD)", self.motion[0]), ("theta_x (FE)", self.motion[1])):
+            if v < s.min_motion:
+                reasons.append(f"{nm} does not move (windowed std {math.degrees(v):.3g} deg < "
+                               f"{math.degrees(s.min_motion):.3g} deg)")
+        if not reasons and self.excitation < s.min_excitation:
+            reasons.append(f"motion not rich enough (information conditioning "
+                           f"{self.excitation:.3g} < {s.min_excitation:g})")
+        self._reason = "; ".join(reasons)
+        if self._reason:
+            self._reason = "frozen: " + self._reason
+
+    # -- outputs ----------------------------------------------------------------------------
+    def wrist_jacobian_euler(self) -> np.ndarray:
+        """``Ĵ_w`` (6, 2) at the last absorbed pose: LOCAL twist of A2 per ``[θz, θx]``.
+
+        Raises:
+            IdentificationError: before the first sample.
+        """
+        if self.a is None:
+            raise IdentificationError("online wrist identification: no sample yet")
+        _, J, Rw = self._kernel(float(self.a[0]), float(self.a[1]))
+        return _jw_euler(J, Rw, self.d, self)
+
+
+def _jw_euler(J: np.ndarray, Rw: np.ndarray, d: Any, est: OnlineWristEstimator) -> np.ndarray:
+    Ja = J[:, N_PARAMS:]
+    # LOCAL angular rows Rᵀ W_a; Euler rows E^-1 Rᵀ W_a = Ja[:3]; C = rows (θz, θx)
+    C = np.array([Ja[2], Ja[0]])
+    W_a = (est._W1 + est._W2)[:, N_PARAMS:]
+    ang = Rw.T @ W_a
+    lin = Rw.T @ Ja[3:]
+    Cinv = np.linalg.inv(C)
+    return np.vstack([lin, ang]) @ Cinv
+
+
+def _orthonormal(R: np.ndarray) -> np.ndarray:
+    u, _, vt = np.linalg.svd(R)
+    return u @ vt
+
+
+class OnlineJacobian:
+    """``Ĵ_eps_u`` from the online wrist estimate at the measured pose: a Jacobian provider.
+
+    The interface of :class:`tawex_pin.control.IdentifiedJacobian` (``provider(estimate) ->
+    (2, 2)``): every call first absorbs ``(estimate.Theta, estimate.d_w)`` into an
+    :class:`OnlineWristEstimator`, then returns ``[J_E2(θ_e)^{-1} Ĵ_w]_{1:2}`` with the current
+    ``Ĵ_w`` and the exo Jacobian at the measured encoder angles (Pinocchio, own data).
+    Until the estimate is trusted ``fallback`` (another provider, e.g. the offline fit) is used
+    if given; otherwise the current estimate is returned anyway and :attr:`status` says it is
+    not trusted.
+    """
+
+    def __init__(self, model: Any, estimator: OnlineWristEstimator | None = None,
+                 fallback: Any | None = None) -> None:
+        """Args:
+        model: :class:`tawex_pin.model.TawexModel` (exoskeleton kinematics).
+        estimator: The estimator (default settings if omitted).
+        fallback: Provider used while the estimate is not trusted.
+        """
+        from ..kinematics import InputJacobianSolver
+
+        self.model = model
+        self.estimator = estimator or OnlineWristEstimator()
+        self.fallback = fallback
+        self._solve = InputJacobianSolver()
+        self._data = model.model.createData()
+        self._q = model.q_from(np.zeros(2), np.zeros(6))
+        self._fid = model.frame_ids["E2"]
+        self.status: OnlineStatus | None = None
+
+    def reset(self) -> None:
+        """Restart the estimator."""
+        self.estimator.reset()
+        self.status = None
+
+    def __call__(self, estimate: Any) -> np.ndarray:
+        """``Ĵ_eps_u`` (2, 2) after absorbing the estimate's pose.
+
+        Raises:
+            EstimationError: without ``Theta``, ``d_w`` or ``theta_e`` in the estimate.
+            ClosureError: where the exoskeleton Jacobian is singular.
+        """
+        import pinocchio as pin
+
+        Theta = getattr(estimate, "Theta", None)
+        d_w = getattr(estimate, "d_w", None)
+        theta_e = getattr(estimate, "theta_e", None)
+        if Theta is None or d_w is None or theta_e is None:
+            raise EstimationError("OnlineJacobian needs estimate.Theta, estimate.d_w and "
+                                  "estimate.theta_e")
+        self.status = self.estimator.update(Theta, d_w, getattr(estimate, "t", None))
+        if not self.estimator.trusted and self.fallback is not None:
+            return np.asarray(self.fallback(estimate))
+        if self.estimator.a is None:
+            raise EstimationError("OnlineJacobian: no valid sample absorbed yet (non-finite "
+                                  "measurements)")
+        m = self.model
+        q = self._q
+        q[m.q_exo] = theta_e
+        J_e = pin.computeFrameJacobian(m.model, self._data, q, self._fid, pin.LOCAL)[:, m.v_exo]
+        return self._solve(J_e, self.estimator.wrist_jacobian_euler(),
+                           np.asarray(getattr(estimate, "theta_a", np.zeros(2))))
