@@ -17,15 +17,19 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import DataError
+import numpy as np
+
+from ..exceptions import DataError, ParameterError
 from ..identification.data import load_recording, save_recording
 from ..identification.evaluate import evaluate_recording
-from ..identification.fit import FittedWristModel, fit_wrist, load_model, save_model
+from ..identification.fit import FittedWristModel
 from ..identification.models import PAPER_C_D, PAPER_C_THETA, ConstraintModel, TranslationModel
+from ..identification.physical import PARAM_NAMES, PhysicalWristModel
 from ..identification.study import StudyConfig, run_study, study_summary
 from .common import (
     common_parser,
@@ -57,19 +61,43 @@ def _fit_summary(model: FittedWristModel) -> dict[str, Any]:
     }
 
 
+def _physical_summary(model: Any) -> dict[str, Any]:
+    rep = model.report
+    out: dict[str, Any] = {"model": "physical", "success": model.success,
+                           "verdict": model.verdict, "problems": model.problems()}
+    if rep is not None:
+        out.update({"rms_theta_rad": rep.rms_theta, "rms_d_m": rep.rms_d, "nfev": rep.nfev,
+                    "scaled_condition_number": rep.scaled_condition_number,
+                    "c_a": model.wrist.c_a, "c_a_bound": rep.c_a_bound, "gauge": rep.gauge,
+                    "param_verdicts": dict(zip(PARAM_NAMES, rep.param_verdicts, strict=True))})
+    return out
+
+
 def _cmd_fit(args: argparse.Namespace) -> int:
+    from ..identification.choice import fit_any, save_any_model
+
     rec = load_recording(args.data)
     tm = TranslationModel(*args.c_d)
     cm = ConstraintModel(c_theta=tuple(args.c_theta), c_q=args.c_q)
-    model = fit_wrist(rec, tm, cm, strict=not args.force)
-    path = save_model(model, args.out)
-    summary = {"model": str(path), **_fit_summary(model)}
+    model = fit_any(rec, args.model, tm, cm, strict=not args.force, cv_folds=args.cv_folds)
+    path = save_any_model(model, args.out)
+    choice = model.meta.get("model_choice", {})
+    if isinstance(model, PhysicalWristModel):
+        summary = {"model_file": str(path), **_physical_summary(model)}
+    else:
+        summary = {"model_file": str(path), "model": "regression", **_fit_summary(model)}
+    summary["model_choice"] = choice
     if args.json:
         dump_json(summary)
+    elif isinstance(model, PhysicalWristModel):
+        assert model.report is not None
+        print(f"wrote {path}: physical wrist, c_a = {model.wrist.c_a:.4f}, rms residual "
+              f"{math.degrees(model.report.rms_theta):.3g} deg / {model.report.rms_d:.3g} m "
+              f"({model.verdict}); {choice.get('reason', '')}")
     else:
         print(f"wrote {path}: F_d rms {model.report_d.rms_residual:.3g} m "
               f"({model.report_d.verdict}), F_Theta rms {model.report_theta.rms_residual:.3g} "
-              f"({model.report_theta.verdict})")
+              f"({model.report_theta.verdict}); {choice.get('reason', '')}")
     if not model.success:
         print("tawex: warning: fit is not a success (--force): " + "; ".join(model.problems()),
               file=sys.stderr)
@@ -80,7 +108,9 @@ def _cmd_fit(args: argparse.Namespace) -> int:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    model = load_model(args.model)
+    from ..identification.choice import load_any_model
+
+    model = load_any_model(args.model)
     params = params_from_args(args)
     out = evaluate_recording(model, args.data, params, args.jacobian_poses)
     if args.json:
@@ -106,12 +136,31 @@ def _cmd_synth(args: argparse.Namespace) -> int:
             raise DataError(f"{args.wrist_from}: names no wrist parameters (meta.wrist)")
         if args.c_a is not None:
             wrist = dataclasses.replace(wrist, c_a=args.c_a)
-    rec = synth_recording(args.seed, wrist=wrist, noise=args.noise, c_a=args.c_a,
-                          duration=args.duration, rate=args.rate)
+    if args.drift:
+        from ..identification.drift import DriftSpec, drift_recording
+
+        t0, t1 = args.drift_window if args.drift_window is not None else \
+            (0.2 * args.duration, 0.8 * args.duration)
+        spec = DriftSpec(t_start=t0, t_end=t1, delta_d_S3=tuple(args.drift_d_s3),
+                         delta_phi_S3=tuple(math.radians(v) for v in args.drift_rot_s3),
+                         delta_c_a=args.drift_c_a)
+        if wrist is None and args.c_a is not None:
+            from ..identification.synth import random_wrist
+
+            wrist = random_wrist(np.random.default_rng(args.seed), c_a=args.c_a)
+        if wrist is not None:
+            spec.check(wrist)
+        rec = drift_recording(args.seed, spec, wrist=wrist, noise=args.noise,
+                              duration=args.duration, rate=args.rate)
+    else:
+        rec = synth_recording(args.seed, wrist=wrist, noise=args.noise, c_a=args.c_a,
+                              duration=args.duration, rate=args.rate)
     rec = dataclasses.replace(rec, meta={**rec.meta, "seed": args.seed})
     path = save_recording(rec, args.out)
     print(f"wrote {path}: {rec.n_samples} samples, variant {rec.meta['variant']}, "
-          f"c_a = {rec.meta['wrist']['c_a']:.3f}")
+          f"c_a = {rec.meta['wrist']['c_a']:.3f}"
+          + (f", drifting from {rec.meta['drift']['t_start']:g} s to "
+             f"{rec.meta['drift']['t_end']:g} s" if "drift" in rec.meta else ""))
     return 0
 
 
@@ -134,6 +183,65 @@ def _cmd_study(args: argparse.Namespace) -> int:
     for note in result["findings"]["notes"]:
         print("-", note)
     print(f"results in {args.out}")
+    return 0
+
+
+def _cmd_online(args: argparse.Namespace) -> int:
+    from ..identification.online import OnlineSettings
+    from ..identification.online_report import online_report
+
+    settings = OnlineSettings(memory_s=args.memory, window_s=args.window, settle_s=args.settle)
+    rec = load_recording(args.data)
+    summary = online_report(rec, settings, args.out, plot=not args.no_plot)
+    if args.json:
+        dump_json(summary)
+        return 0
+    fin = summary["final"]
+    print(f"{rec.n_samples} samples: {summary['n_updates']} updates, {summary['n_frozen']} "
+          f"frozen, {summary['n_rejected']} rejected; trusted from "
+          f"{summary['trusted_from_s']} s; final c_a = {fin['c_a']:.4f}; median update "
+          f"{summary['median_update_us']:.0f} us")
+    print(f"wrote {summary['files']['trace']}" + (f" and {summary['files']['figure']}"
+                                                  if summary["files"].get("figure") else ""))
+    return 0
+
+
+def _cmd_robust_study(args: argparse.Namespace) -> int:
+    from ..fileio import atomic_path, ensure_dir
+    from ..identification.robust import frozen_axis_check, run_drift_study, run_robust_study
+
+    if args.drift_wrists < 0:
+        raise ParameterError("drift_wrists", f"must be >= 0, got {args.drift_wrists}")
+    if args.seed < 0:
+        raise ParameterError("seed", f"must be >= 0, got {args.seed}")
+    result: dict[str, Any] = {"offline_online": run_robust_study(
+        args.wrists, args.seed, args.variant, args.duration, online=not args.no_online)}
+    if args.drift_wrists and not args.no_online:
+        d = run_drift_study(args.drift_wrists, args.seed + 100, args.variant)
+        for row in d["rows"]:
+            row.pop("errors")
+            row.pop("times")
+        result["drift"] = d
+    if not args.no_online:
+        result["frozen_axis"] = [frozen_axis_check(args.seed, axis=a) for a in (0, 1)]
+    if args.out is not None:
+        ensure_dir(args.out)
+        import json
+
+        with atomic_path(Path(args.out) / "robust_study.json") as tmp:
+            tmp.write_text(json.dumps(result, indent=2) + "\n")
+    if args.json:
+        dump_json(result)
+        return 0
+    oo = result["offline_online"]
+    for k, v in oo["summary"].items():
+        print(f"{k:<36} median {v['median']:.4g}  worst {v['worst']:.4g}")
+    print("checks:", oo["checks"])
+    if "drift" in result:
+        print("drift:", [{k: r[k] for k in ("max_rel_error_after_settle", "lag_s")}
+                         for r in result["drift"]["rows"]], result["drift"]["checks"])
+    if "frozen_axis" in result:
+        print("frozen axis:", [(r["axis"], r["frozen_fraction"]) for r in result["frozen_axis"]])
     return 0
 
 
@@ -179,6 +287,13 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     f.add_argument("--c-q", type=unit_interval, default=0.0,
                    help="weight of the quaternion term (project extension, not in the paper; "
                         "default 0)")
+    f.add_argument("--model", choices=("physical", "regression", "auto"), default="regression",
+                   help="physical: the Eq. 31-33 parameters themselves (LM, variable "
+                        "projection); regression: the paper's F_d/F_Theta (default); auto: "
+                        "the better of the two by cross-validation on held-out segments "
+                        "(the choice and its reason are stored in the model file)")
+    f.add_argument("--cv-folds", type=positive_int, default=4,
+                   help="held-out segments for --model auto (default 4, at least 2)")
     f.add_argument("--json", action="store_true", help="print the fit summary as JSON")
     f.set_defaults(func=_cmd_fit)
 
@@ -188,7 +303,7 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                                    "recording's velocity columns, and of J_eps_u against the "
                                    "true one when the recording names its wrist parameters "
                                    "(exoskeleton from --preset/--set).")
-    e.add_argument("model", help="model JSON written by 'identify fit'")
+    e.add_argument("model", help="model JSON written by 'identify fit' (physical or regression)")
     e.add_argument("data", help="recording with velocity columns")
     e.add_argument("--jacobian-poses", type=int, default=50,
                    help="poses for the J_eps_u comparison (0 skips; default 50)")
@@ -215,7 +330,60 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     s.add_argument("--duration", type=positive_float, default=10.0, help="length [s] (default 10)")
     s.add_argument("--rate", type=positive_float, default=200.0,
                    help="sampling rate [Hz] (default 200)")
+    s.add_argument("--drift", action="store_true",
+                   help="a wrist that changes during the recording (cuff slip): d_S3, R_S3 "
+                        "and c_a move along a smoothstep; the metadata keeps the drift so the "
+                        "true wrist at every time is known")
+    s.add_argument("--drift-window", nargs=2, type=float, default=None, metavar=("T0", "T1"),
+                   help="drift start and end [s] (default 20 %% and 80 %% of --duration)")
+    s.add_argument("--drift-d-s3", nargs=3, type=float, default=[0.0, 0.003, -0.002],
+                   metavar=("DX", "DY", "DZ"),
+                   help="total move of the hand IMU [m] (default 0 0.003 -0.002)")
+    s.add_argument("--drift-rot-s3", nargs=3, type=float, default=[0.0, 0.0, 4.0],
+                   metavar=("RX", "RY", "RZ"),
+                   help="total turn of the hand IMU, rotation vector [deg] (default 0 0 4)")
+    s.add_argument("--drift-c-a", type=float, default=0.1,
+                   help="total change of c_a (default 0.1; the result must stay in [0, 1])")
     s.set_defaults(func=_cmd_synth)
+
+    o = sub.add_parser("online", help="online (recursive) physical identification of a "
+                                      "recording",
+                       description="Feed the recording sample by sample to the recursive "
+                                   "Gauss-Newton estimator (one update per sample, excitation "
+                                   "monitor); write the parameter trace (NPZ) and a figure of "
+                                   "the estimates against time.")
+    o.add_argument("data", help="recording (.csv or .npz)")
+    o.add_argument("--out", type=Path, default=Path("results/identification/online"),
+                   help="output directory (default results/identification/online)")
+    o.add_argument("--memory", type=positive_float, default=2.0,
+                   help="forgetting time constant [s] (default 2; 'inf' for none)")
+    o.add_argument("--window", type=positive_float, default=2.0,
+                   help="excitation-monitor window [s] (default 2)")
+    o.add_argument("--settle", type=positive_float, default=5.0,
+                   help="excited data before the estimate is trusted [s] (default 5)")
+    o.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    o.add_argument("--json", action="store_true", help="print the trace summary as JSON")
+    o.set_defaults(func=_cmd_online)
+
+    r = sub.add_parser("robust-study", help="issue 13 study: physical vs regression, online, "
+                                            "drift, frozen axis",
+                       description="Random Sec. 6.1 wrists with the Sec. 6.1 noise: relative "
+                                   "RMSE of theta_y_dot and d_w_dot on unseen trajectories, "
+                                   "J_eps_u error over the envelope, for the physical fit and "
+                                   "the paper regression; the online estimator on the same "
+                                   "data, on drifting wrists, and with a frozen axis.")
+    r.add_argument("--wrists", type=positive_int, default=20, help="random wrists (default 20)")
+    r.add_argument("--drift-wrists", type=int, default=3,
+                   help="drifting wrists (default 3; 0 skips)")
+    r.add_argument("--seed", type=int, default=13, help="root seed (default 13)")
+    r.add_argument("--variant", choices=("noisy", "filtered"), default="filtered",
+                   help="training data variant (default filtered, as Sec. 6.1)")
+    r.add_argument("--duration", type=positive_float, default=10.0,
+                   help="training recording length [s] (default 10)")
+    r.add_argument("--no-online", action="store_true", help="skip the online runs")
+    r.add_argument("--out", type=Path, default=None, help="write robust_study.json here")
+    r.add_argument("--json", action="store_true", help="print the result as JSON")
+    r.set_defaults(func=_cmd_robust_study)
 
     st = sub.add_parser("study", help="the Sec. 6.1 regression study (Fig. 7-9)",
                         description="50 random wrists x 3 data variants, each fit evaluated on "

@@ -15,13 +15,13 @@ import numpy as np
 
 from ..exceptions import DataError, IdentificationError, ParameterError
 from .data import load_recording
-from .fit import FittedWristModel
+from .physical import PhysicalWristModel
 from .study import evaluate_velocities
 
 __all__ = ["evaluate_recording"]
 
 
-def evaluate_recording(model: FittedWristModel, rec_path: str | Path,
+def evaluate_recording(model: Any, rec_path: str | Path,
                        params: Any | None = None, jacobian_poses: int = 50) -> dict[str, Any]:
     """Evaluate a fitted model on a recording (the ``identify evaluate`` numbers).
 
@@ -54,6 +54,8 @@ def evaluate_recording(model: FittedWristModel, rec_path: str | Path,
         raise DataError(f"{rec.source}: no velocity columns (theta_*_dot, d_*_dot); evaluate "
                         "compares the estimated velocities with them")
     out: dict[str, Any] = {"recording": str(rec_path), "n_samples": rec.n_samples,
+                           "model": "physical" if isinstance(model, PhysicalWristModel)
+                           else "regression",
                            "model_verdict": model.verdict, "model_success": model.success}
     rmse = evaluate_velocities(model, [rec])
     bad = [k for k, v in rmse.items() if not math.isfinite(v)]
@@ -73,7 +75,15 @@ def evaluate_recording(model: FittedWristModel, rec_path: str | Path,
         idx = np.unique(np.linspace(0, rec.n_samples - 1, jacobian_poses).round().astype(int))
         ta = rec.theta_a_true[idx] if rec.theta_a_true is not None else \
             theta_a_star_from_euler(wrist, rec.theta[idx])
-        cmp = compare_input_jacobian(model, params, ta, theta=rec.theta[idx])
+        if isinstance(model, PhysicalWristModel):
+            from .jacobian import InputJacobianComparison, true_input_jacobian_euler
+
+            J_true, th_e = true_input_jacobian_euler(params, ta)
+            cmp = InputJacobianComparison(
+                theta_a_star=ta, theta=rec.theta[idx], theta_e=th_e, J_true=J_true,
+                J_est=model.input_jacobian(params.exo, rec.theta[idx], th_e))
+        else:
+            cmp = compare_input_jacobian(model, params, ta, theta=rec.theta[idx])
         s = cmp.summary()
         out.update({"rmse_J_eps_u": s["rmse_J_eps_u"],
                     "max_abs_error_J_eps_u": s["max_abs_error_J_eps_u"],

@@ -527,7 +527,7 @@ class FittedWristModel:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (see ``docs/identification.md``)."""
         return {
-            "format": MODEL_FORMAT, "version": MODEL_VERSION,
+            "format": MODEL_FORMAT, "version": MODEL_VERSION, "model": "regression",
             "translation": {"model": self.translation.to_dict(), "fit": self.report_d.to_dict()},
             "constraint": {"model": self.constraint.to_dict(),
                            "fit": self.report_theta.to_dict()},
@@ -545,6 +545,9 @@ class FittedWristModel:
             raise DataError(f"{source}: not a {MODEL_FORMAT!r} file")
         if d.get("version") != MODEL_VERSION:
             raise DataError(f"{source}: model version {d.get('version')!r} is not supported")
+        if d.get("model", "regression") != "regression":
+            raise DataError(f"{source}: a {d.get('model')!r} wrist model, not the regression; "
+                            "read it with tawex_pin.identification.load_any_model")
         parts = []
         for key, name, model_cls in (("translation", "F_d", TranslationModel),
                                      ("constraint", "F_Theta", ConstraintModel)):

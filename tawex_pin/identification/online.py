@@ -63,6 +63,11 @@ class OnlineSettings:
         monitor_every: Samples between monitor evaluations.
         settle_s: Excited data [s] before the estimate is trusted.
         max_step: Largest parameter step per sample in units of the reference scales.
+        growth: Memory growth while the estimate converges: the effective memory after ``n``
+            updates is ``growth·n + 1`` samples until the estimate is trusted (``settle_s``),
+            so the information gathered at the early (poor) linearisation points is forgotten
+            as the estimate improves (annealed forgetting); from then on it grows by one
+            sample per sample. Both are capped at ``memory_s·rate_hz``.
     """
 
     rate_hz: float = 200.0
@@ -75,10 +80,11 @@ class OnlineSettings:
     monitor_every: int = 20
     settle_s: float = 5.0
     max_step: float = 0.05
+    growth: float = 0.1
 
     def __post_init__(self) -> None:
         for nm in ("rate_hz", "memory_s", "sigma_theta", "sigma_d", "window_s", "min_motion",
-                   "settle_s", "max_step"):
+                   "settle_s", "max_step", "growth"):
             v = float(getattr(self, nm))
             if math.isnan(v) or v <= 0:
                 raise ParameterError(f"online.{nm}", f"must be > 0, got {v}")
@@ -172,7 +178,8 @@ class OnlineWristEstimator:
         """
         self.settings = settings or OnlineSettings()
         self._initial = initial or WristParams(c_a=0.5)
-        self._lam = self.settings.forgetting
+        self._n_mem = (math.inf if math.isinf(self.settings.memory_s)
+                       else self.settings.memory_s * self.settings.rate_hz)
         self._lam_w = 1.0 - 1.0 / (self.settings.window_s * self.settings.rate_hz)
         self._w = np.array([1.0 / self.settings.sigma_theta] * 3
                            + [1.0 / self.settings.sigma_d] * 3)
@@ -200,6 +207,7 @@ class OnlineWristEstimator:
         self._mom2 = np.zeros((6, 6))  # windowed sums of f fᵀ
         self._mom_w = 0.0
         self.n_samples = 0
+        self._n_switch: tuple[int, float] | None = None
         self.n_updates = 0
         self.n_rejected = 0
         self.excited_samples = 0
@@ -367,14 +375,19 @@ class OnlineWristEstimator:
                                 self.motion)
         self.frozen = False
         # 3. recursive Gauss-Newton step with forgetting
-        lam = self._lam
+        if self._n_switch is None and self.trusted:
+            self._n_switch = (self.n_updates, s.growth * self.n_updates + 1.0)
+        if self._n_switch is None:  # converging: short memory, stale information forgotten
+            n_mem = s.growth * self.n_updates + 1.0
+        else:  # converged: the memory grows by one sample per sample
+            n_mem = self._n_switch[1] + (self.n_updates - self._n_switch[0])
+        n_mem = min(n_mem, self._n_mem)
+        lam = 1.0 - 1.0 / n_mem
         self.info *= lam
         self.info += H.T @ H
         g, G = self._gauge()
-        wg2 = 1.0 / (self.settings.sigma_theta ** 2) * max(1.0, 1.0 / (1.0 - lam + 1e-300)
-                                                            if lam < 1 else self.n_updates + 1)
-        A = self.info + (1.0 - lam if lam < 1 else 1.0 / (self.n_updates + 1)) * \
-            self._prior_info + wg2 * (G.T @ G)
+        wg2 = n_mem / s.sigma_theta ** 2
+        A = self.info + self._prior_info / n_mem + wg2 * (G.T @ G)
         b = H.T @ r_p + wg2 * (G.T @ g)
         try:
             dx = -np.linalg.solve(A, b)
