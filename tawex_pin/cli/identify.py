@@ -141,8 +141,10 @@ def _cmd_synth(args: argparse.Namespace) -> int:
 
         t0, t1 = args.drift_window if args.drift_window is not None else \
             (0.2 * args.duration, 0.8 * args.duration)
-        spec = DriftSpec(t_start=t0, t_end=t1, delta_d_S3=tuple(args.drift_d_s3),
-                         delta_phi_S3=tuple(math.radians(v) for v in args.drift_rot_s3),
+        rx, ry, rz = (math.radians(v) for v in args.drift_rot_s3)
+        dx, dy, dz = args.drift_d_s3
+        spec = DriftSpec(t_start=t0, t_end=t1, delta_d_S3=(dx, dy, dz),
+                         delta_phi_S3=(rx, ry, rz),
                          delta_c_a=args.drift_c_a)
         if wrist is None and args.c_a is not None:
             from ..identification.synth import random_wrist

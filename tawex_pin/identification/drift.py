@@ -28,7 +28,14 @@ from ..exceptions import DataError, ParameterError
 from ..params import WristParams
 from ..rotations import euler_zyx_from_matrix, exp3, rot_x, rot_z
 from .data import Recording, wrist_to_dict
-from .synth import Trajectory, add_noise, lowpass, normalise_variant, random_trajectory, random_wrist
+from .synth import (
+    Trajectory,
+    add_noise,
+    lowpass,
+    normalise_variant,
+    random_trajectory,
+    random_wrist,
+)
 
 __all__ = ["DriftSpec", "drift_recording", "render_drift", "true_wrist_at"]
 

@@ -12,8 +12,10 @@ Per sample ``k`` (closed forms, preallocated buffers, no batched numpy):
    ``H = (I - J_a (J_aᵀJ_a)^{-1} J_aᵀ) J_x`` (the variable projection of :mod:`.physical`);
 3. information with exponential forgetting (memory ``τ``, ``λ = 1 - 1/(τ f_s)``):
    ``Λ_k = λ Λ_{k-1} + Hᵀ H``; the step ``δx = -(Λ_k + Λ_0 + w_g² GᵀG)^{-1}(Hᵀ r + w_g² Gᵀ g)``
-   with ``Λ_0`` the (damping-only) Sec. 6.1 prior information scaled by ``1-λ`` and ``g, G`` the
-   gauge rows of :mod:`.physical`; rotations are updated on the manifold, ``R_Sk <- R_Sk
+   with ``Λ_0`` the Sec. 6.1 prior information of :mod:`.physical` spread over the memory
+   (``Λ_0 / n_mem`` and its gradient ``Λ_0 (x - x_prior) / n_mem`` are added each step, so
+   the prior weighs like one extra batch, as in the offline MAP fit) and ``g, G`` the gauge
+   rows of :mod:`.physical`; rotations are updated on the manifold, ``R_Sk <- R_Sk
    Exp(δφ_k)``; ``c_a`` is kept in [0, 1].
 
 **Excitation monitor.** A second information matrix over a short window (``window_s``) is
@@ -153,6 +155,14 @@ def _exp(w: np.ndarray) -> np.ndarray:
     return np.eye(3) + a * K + b * (K @ K)
 
 
+def _log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector of one rotation (scalar code, angle below pi)."""
+    c = min(max((float(R[0, 0] + R[1, 1] + R[2, 2]) - 1.0) * 0.5, -1.0), 1.0)
+    th = math.acos(c)
+    k = 0.5 * (1.0 + th * th / 6.0) if th < 1e-6 else 0.5 * th / math.sin(th)
+    return k * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+
+
 def _hat(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -191,6 +201,10 @@ class OnlineWristEstimator:
         self._V = np.zeros((3, N_PARAMS + 2))
         self._V[:, 1:4] = np.eye(3)
         self._J = np.zeros((6, N_PARAMS + 2))
+        self._dev = np.zeros(N_PARAMS)
+        self._x_prior = pack_params(WristParams(c_a=0.5, d_S1=self._initial.d_S1,
+                                                d_S2=self._initial.d_S2,
+                                                d_S3=self._initial.d_S3))
         self.reset()
 
     # -- state ------------------------------------------------------------------------------
@@ -281,6 +295,17 @@ class OnlineWristEstimator:
         J[3:, 1:10] = V[:, 1:10]
         y = np.array([tx, ty, tz, d[0], d[1], d[2]])
         return y, J, Rw
+
+    def _prior_deviation(self) -> np.ndarray:
+        """``x - x_prior`` (rotations as rotation vectors, small-angle local coordinates)."""
+        dev = self._dev
+        dev[0] = self.c - self._x_prior[0]
+        dev[1:4] = self.d[0] - self._x_prior[1:4]
+        dev[4:7] = self.d[1] - self._x_prior[4:7]
+        dev[7:10] = self.d[2] - self._x_prior[7:10]
+        for k in range(3):
+            dev[10 + 3 * k:13 + 3 * k] = _log(self.R[k])
+        return dev
 
     def _gauge(self) -> tuple[np.ndarray, np.ndarray]:
         A1, A2, A3 = self.R
@@ -388,7 +413,7 @@ class OnlineWristEstimator:
         g, G = self._gauge()
         wg2 = n_mem / s.sigma_theta ** 2
         A = self.info + self._prior_info / n_mem + wg2 * (G.T @ G)
-        b = H.T @ r_p + wg2 * (G.T @ g)
+        b = H.T @ r_p + wg2 * (G.T @ g) + self._prior_info @ self._prior_deviation() / n_mem
         try:
             dx = -np.linalg.solve(A, b)
         except np.linalg.LinAlgError:

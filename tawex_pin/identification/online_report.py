@@ -35,8 +35,7 @@ def online_report(rec: Recording, settings: OnlineSettings, out_dir: str | Path,
         against the truth for synthetic recordings).
     """
     out = ensure_dir(out_dir)
-    tr = run_online(rec, settings, every=max(1, int(round(settings.rate_hz / 20))))
-    est = tr.pop("estimator")
+    tr, est = run_online(rec, settings, every=max(1, round(settings.rate_hz / 20)))
     truth = None
     if rec.wrist() is not None:
         truth = np.array([pack_params(canonical_gauge(true_wrist_at(rec, float(t)))[0])

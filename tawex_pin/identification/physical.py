@@ -70,7 +70,14 @@ from ..rotations import (
 )
 from ..wrist import wrist_jacobian, wrist_transform
 from .data import Recording, wrist_from_dict, wrist_to_dict
-from .fit import COND_POOR, COND_UNIDENTIFIABLE, MODEL_FORMAT, MODEL_VERSION, LMSettings
+from .fit import (
+    COND_POOR,
+    COND_UNIDENTIFIABLE,
+    MODEL_FORMAT,
+    MODEL_VERSION,
+    LMSettings,
+    _excitation_reasons,
+)
 
 __all__ = [
     "PARAM_NAMES",
@@ -81,11 +88,11 @@ __all__ = [
     "canonical_gauge",
     "fit_physical",
     "fit_physical_recording",
-    "rotation_error_deg",
-    "save_physical",
     "pack_params",
     "pose_jacobians",
     "pose_model",
+    "rotation_error_deg",
+    "save_physical",
     "shift_gauge",
     "unpack_params",
 ]
@@ -626,20 +633,23 @@ def fit_physical(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettin
         res, prob = _run(th, d, settings, x0, c_bound, x_prior)
         x = prob.full(res.x)
     # canonical rotation vectors (identity references, |φ| <= π)
-    report = _report(prob, res, x, c_bound, c_start, th.shape[0], time.perf_counter() - t0)
+    report = _report(prob, res, x, c_bound, c_start, th.shape[0], time.perf_counter() - t0,
+                     _excitation_reasons(th))
     return unpack_params(x, base), report
 
 
 def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_start: float,
-            n: int, elapsed: float) -> PhysicalFitReport:
+            n: int, elapsed: float, excitation_reasons: list[str]) -> PhysicalFitReport:
     r, J = prob.evaluate(prob.full(res.x)[1:] if c_bound is not None else res.x)
     r_data = r[:6 * n].reshape(n, 6)
     n_free = N_PARAMS - (1 if c_bound is not None else 0)
     free = np.arange(N_PARAMS)[1:] if c_bound is not None else np.arange(N_PARAMS)
     scales = REFERENCE_SCALES[free]
     Js = J * scales
+    n_rows = 6 * n + 2  # data and gauge rows; the prior rows (a regulariser) are left out
+    s_data = np.linalg.svd(Js[:n_rows], compute_uv=False)
+    scond = float(s_data[0] / s_data[-1]) if s_data[-1] > 0 else math.inf
     _, s, Vt = np.linalg.svd(Js, full_matrices=False)
-    scond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
     dof = max(6 * n - 2 * n - (n_free - 2), 1)
     sigma2 = float(np.sum(r_data**2)) / dof
     keep = s > s[0] / COND_UNIDENTIFIABLE
@@ -656,9 +666,11 @@ def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_st
         f = se[k] / REFERENCE_SCALES[k]
         verdicts.append("identifiable" if f < IDENTIFIABLE_FRACTION else
                         "weak" if f < WEAK_FRACTION else "unidentifiable")
-    reasons: list[str] = []
+    reasons: list[str] = list(excitation_reasons)
     verdict = "identifiable"
-    if not (math.isfinite(float(res.cost)) and np.all(np.isfinite(x))):
+    if reasons:
+        verdict = "unidentifiable"
+    elif not (math.isfinite(float(res.cost)) and np.all(np.isfinite(x))):
         reasons.append("non-finite cost or parameters")
         verdict = "unidentifiable"
     elif scond >= COND_UNIDENTIFIABLE:

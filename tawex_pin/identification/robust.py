@@ -35,8 +35,15 @@ from .drift import DriftSpec, drift_recording, true_wrist_at
 from .fit import FittedWristModel, fit_wrist
 from .online import OnlineSettings, OnlineWristEstimator
 from .physical import PhysicalFitSettings, PhysicalWristModel, fit_physical_recording
-from .synth import Trajectory, add_noise, lowpass, random_trajectory, random_wrist, \
-    render_recording, training_variants
+from .synth import (
+    Trajectory,
+    add_noise,
+    lowpass,
+    random_trajectory,
+    random_wrist,
+    render_recording,
+    training_variants,
+)
 
 __all__ = ["frozen_axis_check", "jacobian_envelope_error", "relative_velocity_errors",
            "run_drift_study", "run_online", "run_robust_study"]
@@ -96,12 +103,13 @@ def jacobian_envelope_error(model: Any, params: Params, theta_a_star: np.ndarray
 
 
 def run_online(rec: Recording, settings: OnlineSettings | None = None,
-               initial: Any | None = None, every: int = 20) -> dict[str, np.ndarray]:
+               initial: Any | None = None, every: int = 20
+               ) -> tuple[dict[str, np.ndarray], OnlineWristEstimator]:
     """Feed a recording sample by sample; return the trace (every ``every`` samples).
 
     Returns:
-        Arrays ``t`` [s], ``params`` (M, 19), ``state`` (0 updating, 1 frozen, 2 rejected),
-        ``trusted`` (bool), ``excitation`` [-], ``update_us`` (per-sample wall times [µs], all
+        ``(trace, estimator)``; the trace holds arrays ``t`` [s], ``params`` (M, 19),
+        ``state`` (0 updating, 1 frozen, 2 rejected), ``trusted`` (bool), ``excitation`` [-], ``update_us`` (per-sample wall times [µs], all
         samples).
     """
     est = OnlineWristEstimator(settings, initial)
@@ -119,8 +127,7 @@ def run_online(rec: Recording, settings: OnlineSettings | None = None,
             tr.append(s.trusted)
             ex.append(s.excitation)
     return {"t": np.array(ts), "params": np.array(ps), "state": np.array(st),
-            "trusted": np.array(tr), "excitation": np.array(ex), "update_us": dt,
-            "estimator": est}  # type: ignore[dict-item]
+            "trusted": np.array(tr), "excitation": np.array(ex), "update_us": dt}, est
 
 
 def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float, n_test: int,
@@ -146,9 +153,8 @@ def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float
         for k, v in jacobian_envelope_error(m, params, truth[2], truth).items():
             row[f"{name}_J_{k}"] = v
     if online:
-        tr = run_online(train)
-        est = tr["estimator"]
-        m_on = PhysicalWristModel(est.wrist())  # type: ignore[union-attr]
+        tr, est = run_online(train)
+        m_on = PhysicalWristModel(est.wrist())
         row["online_J_rel_frobenius"] = jacobian_envelope_error(m_on, params, truth[2],
                                                                 truth)["rel_frobenius"]
         row["online_trusted_at_end"] = bool(tr["trusted"][-1])
@@ -208,10 +214,10 @@ def run_drift_study(n_wrists: int = 3, seed: int = 31, variant: str = "filtered"
     spec = spec or DriftSpec()
     settings = settings or OnlineSettings()
     exo_params = load_preset(preset)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for i in range(n_wrists):
         rec = drift_recording(seed + i, spec, noise=variant, duration=duration)
-        tr = run_online(rec, settings, every=int(round(eval_every_s * settings.rate_hz)))
+        tr, _ = run_online(rec, settings, every=round(eval_every_s * settings.rate_hz))
         rng = np.random.default_rng(seed + 1000 + i)
         poses = random_trajectory(rng, duration=10.0).theta_a[
             np.linspace(0, 1999, n_poses).round().astype(int)]
@@ -219,7 +225,8 @@ def run_drift_study(n_wrists: int = 3, seed: int = 31, variant: str = "filtered"
         sel = np.flatnonzero(times >= settle_s)
         cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
-        def truth(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        def truth(t: float, rec: Recording = rec, poses: np.ndarray = poses,
+                  cache: dict[float, Any] = cache) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             key = round(t, 6)
             if key not in cache:
                 p = dataclasses.replace(exo_params, wrist=true_wrist_at(rec, t))

@@ -1,0 +1,196 @@
+"""Physical wrist identification (Eq. 31-33 parameters by LM): Jacobians, gauge, exact recovery."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tawex_pin.exceptions import DataError, IdentificationError
+from tawex_pin.identification import load_model
+from tawex_pin.identification.choice import (
+    choose_model,
+    fit_any,
+    load_any_model,
+    save_any_model,
+)
+from tawex_pin.identification.jacobian import true_wrist_jacobian_euler
+from tawex_pin.identification.physical import (
+    PARAM_NAMES,
+    PhysicalFitSettings,
+    PhysicalWristModel,
+    canonical_gauge,
+    fit_physical,
+    pack_params,
+    pose_jacobians,
+    pose_model,
+    shift_gauge,
+    unpack_params,
+)
+from tawex_pin.identification.synth import (
+    random_trajectory,
+    random_wrist,
+    render_recording,
+    synth_recording,
+)
+from tawex_pin.params import WristParams
+from tawex_pin.rotations import euler_zyx_from_matrix
+from tawex_pin.wrist import wrist_transform
+
+
+@pytest.fixture(scope="module")
+def wrist() -> WristParams:
+    return random_wrist(np.random.default_rng(21), c_a=0.4)
+
+
+def test_pose_model_matches_wrist_module(wrist) -> None:
+    a = np.random.default_rng(1).uniform(-0.4, 0.4, (7, 2))
+    th, d = pose_model(pack_params(wrist), a)
+    R, d_ref = wrist_transform(wrist, a)
+    np.testing.assert_allclose(th, euler_zyx_from_matrix(R), atol=1e-14)
+    np.testing.assert_allclose(d, d_ref, atol=1e-15)
+    w2 = unpack_params(pack_params(wrist))
+    np.testing.assert_allclose(w2.R_S3, wrist.R_S3, atol=1e-14)
+
+
+def test_analytic_jacobians_match_finite_differences(wrist) -> None:
+    rng = np.random.default_rng(2)
+    x = pack_params(wrist)
+    a = rng.uniform(-0.4, 0.4, (5, 2))
+    R_ref = tuple(np.asarray(r) for r in (wrist.R_S2, wrist.R_S1, np.eye(3)))
+    x = x + rng.normal(0, 0.05, x.size)  # away from the reference rotations (J_r != I)
+    _, Jx, Ja, _ = pose_jacobians(x, a, R_ref)
+    h = 1e-6
+    for k in range(x.size):
+        e = np.zeros(x.size)
+        e[k] = h
+        fd = (np.concatenate(pose_model(x + e, a, R_ref), -1)
+              - np.concatenate(pose_model(x - e, a, R_ref), -1)) / (2 * h)
+        np.testing.assert_allclose(Jx[..., k], fd, atol=2e-8, err_msg=PARAM_NAMES[k])
+    for k in range(2):
+        e = np.zeros(2)
+        e[k] = h
+        fd = (np.concatenate(pose_model(x, a + e, R_ref), -1)
+              - np.concatenate(pose_model(x, a - e, R_ref), -1)) / (2 * h)
+        np.testing.assert_allclose(Ja[..., k], fd, atol=2e-8)
+
+
+def test_gauge_shift_leaves_every_pose_unchanged(wrist) -> None:
+    a = np.random.default_rng(3).uniform(-0.4, 0.4, (9, 2))
+    delta = np.array([0.07, -0.05])
+    w2 = shift_gauge(wrist, delta)
+    R1, d1 = wrist_transform(wrist, a)
+    R2, d2 = wrist_transform(w2, a - delta)
+    np.testing.assert_allclose(R2, R1, atol=1e-14)
+    np.testing.assert_allclose(d2, d1, atol=1e-15)
+    wc, _ = canonical_gauge(wrist)
+    R0 = wc.R_S1 @ wc.R_S2 @ wc.R_S3
+    assert abs(R0[1, 0]) < 1e-12 and abs(R0[2, 1]) < 1e-12
+
+
+def test_exact_data_recovers_the_true_wrist_to_1e_8(wrist) -> None:
+    rec = render_recording(wrist, random_trajectory(np.random.default_rng(4), duration=3.0))
+    fit, rep = fit_physical(rec.theta[::2], rec.d_w[::2], PhysicalFitSettings(prior=False))
+    truth, _ = canonical_gauge(wrist)
+    err = np.abs(pack_params(fit) - pack_params(truth))
+    assert np.max(err) < 1e-8, dict(zip(PARAM_NAMES, err, strict=True))
+    assert rep.verdict == "identifiable" and rep.rms_theta < 1e-10
+    assert all(v == "identifiable" for v in rep.param_verdicts)
+
+
+def test_true_model_predictions_equal_the_recorded_rates(wrist) -> None:
+    """A PhysicalWristModel holding the truth predicts θ̇_y, ḋ_w and Ĵ_w exactly."""
+    rec = render_recording(wrist, random_trajectory(np.random.default_rng(5), duration=1.0))
+    m = PhysicalWristModel(wrist)
+    assert rec.theta_dot is not None and rec.d_w_dot is not None
+    assert rec.theta_a_true is not None
+    np.testing.assert_allclose(m.predict_theta_y_dot(rec.theta, rec.theta_dot),
+                               rec.theta_dot[:, 1], atol=1e-10)
+    np.testing.assert_allclose(m.predict_d_w_dot(rec.theta, rec.theta_dot), rec.d_w_dot,
+                               atol=1e-11)
+    np.testing.assert_allclose(m.wrist_jacobian_euler(rec.theta[::20]),
+                               true_wrist_jacobian_euler(wrist, rec.theta_a_true[::20]),
+                               atol=1e-9)
+    np.testing.assert_allclose(m.chart_inverse(rec.theta[::20]), rec.theta_a_true[::20],
+                               atol=1e-10)
+
+
+def test_noisy_fit_is_close_and_reports_errors() -> None:
+    rec = synth_recording(8, noise="filtered", duration=4.0)
+    m = fit_any(rec, "physical")
+    assert isinstance(m, PhysicalWristModel) and m.report is not None
+    truth = rec.wrist()
+    assert truth is not None
+    assert abs(m.wrist.c_a - truth.c_a) < 0.1
+    assert np.all(np.isfinite(m.report.std_errors[m.report.std_errors < np.inf]))
+    assert set(m.report.param_verdicts) <= {"identifiable", "weak", "unidentifiable"}
+    test = synth_recording(9, wrist=truth, duration=4.0)
+    from tawex_pin.identification.robust import relative_velocity_errors
+
+    phys = relative_velocity_errors(m, [test])
+    reg = relative_velocity_errors(fit_any(rec, "regression"), [test])
+    # 4 s of filtered data: the physical fit beats the paper regression on both rates
+    assert phys["rel_rmse_d_w_dot"] < 0.02 and phys["rel_rmse_d_w_dot"] < reg["rel_rmse_d_w_dot"]
+    assert phys["rel_rmse_theta_y_dot"] < reg["rel_rmse_theta_y_dot"]
+
+
+def test_bad_data_is_refused_before_fitting() -> None:
+    rec = synth_recording(1, duration=1.0)
+    th = rec.theta.copy()
+    th[17, 1] = np.nan
+    with pytest.raises(DataError, match="sample 17 is not finite"):
+        fit_physical(th, rec.d_w)
+    with pytest.raises(DataError, match="too few samples"):
+        fit_physical(rec.theta[:20], rec.d_w[:20])
+
+
+def test_frozen_wrist_is_unidentifiable() -> None:
+    t = np.arange(400) * 0.005
+    from tawex_pin.identification.data import Recording
+
+    still = Recording(t=t, theta=np.zeros((400, 3)), d_w=np.full((400, 3), 0.05))
+    with pytest.raises(IdentificationError, match="physical wrist identification failed"):
+        fit_any(still, "physical")
+
+
+def test_model_files_say_which_model(tmp_path) -> None:
+    rec = synth_recording(3, duration=2.0)
+    phys = fit_any(rec, "physical")
+    reg = fit_any(rec, "regression")
+    p1 = save_any_model(phys, tmp_path / "p.json")
+    p2 = save_any_model(reg, tmp_path / "r.json")
+    assert json.loads(p1.read_text())["model"] == "physical"
+    assert json.loads(p2.read_text())["model"] == "regression"
+    back = load_any_model(p1)
+    assert isinstance(back, PhysicalWristModel)
+    np.testing.assert_array_equal(pack_params(back.wrist), pack_params(phys.wrist))
+    assert back.meta["model_choice"]["requested"] == "physical"
+    assert type(load_any_model(p2)).__name__ == "FittedWristModel"
+    with pytest.raises(DataError, match="not the regression"):
+        load_model(p1)
+
+
+def test_auto_choice_cross_validates_and_records_why() -> None:
+    rec = synth_recording(6, noise="filtered", duration=4.0)
+    cv = choose_model(rec, k=2)
+    assert cv["choice"] == min(cv["mean_scores"], key=cv["mean_scores"].__getitem__)
+    assert len(cv["scores"]["physical"]) == 2 and "cross-validation" in cv["reason"]
+    # on a wrist of Eq. 31-33 with Sec. 6.1 noise the physical model predicts better
+    assert cv["choice"] == "physical"
+
+
+def test_auto_choice_keeps_the_regression_for_a_wrist_outside_eq_31() -> None:
+    """A non-representable wrist: one rotation centre (F_d,1 exact) and a quadratic coupling
+    ``θy = 0.3 θx² - 0.15 θz θx`` that no two-stage chain of Eq. 31-33 produces; the paper
+    regression predicts it better and ``auto`` keeps it."""
+    from tawex_pin.identification.data import Recording
+    from tawex_pin.rotations import matrix_from_euler_zyx
+
+    tr = random_trajectory(np.random.default_rng(12), duration=2.0)
+    tz, tx = tr.theta_a[:, 0], tr.theta_a[:, 1]
+    th = np.stack([tx, 0.3 * tx**2 - 0.15 * tz * tx, tz], -1)
+    d = np.array([-0.006, 0.07, -0.04]) + matrix_from_euler_zyx(th) @ np.array([0.001, 0.06, 0.03])
+    cv = choose_model(Recording(t=tr.t, theta=th, d_w=d), k=2)
+    assert cv["choice"] == "regression", cv["mean_scores"]
+    assert cv["mean_scores"]["physical"] > 3 * cv["mean_scores"]["regression"]
