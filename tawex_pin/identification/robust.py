@@ -109,8 +109,8 @@ def run_online(rec: Recording, settings: OnlineSettings | None = None,
 
     Returns:
         ``(trace, estimator)``; the trace holds arrays ``t`` [s], ``params`` (M, 19),
-        ``state`` (0 updating, 1 frozen, 2 rejected), ``trusted`` (bool), ``excitation`` [-], ``update_us`` (per-sample wall times [µs], all
-        samples).
+        ``state`` (0 updating, 1 frozen, 2 rejected), ``trusted`` (bool), ``excitation`` [-],
+        ``update_us`` (per-sample wall times [µs], all samples).
     """
     est = OnlineWristEstimator(settings, initial)
     code = {"updating": 0, "frozen": 1, "rejected": 2}
