@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 
 import numpy as np
 import pytest
@@ -53,8 +52,8 @@ def test_converges_on_exact_data_and_its_jacobian_is_the_chart_one(converged) ->
     est, w = converged
     assert est.trusted and not est.frozen
     poses = random_trajectory(np.random.default_rng(9), duration=2.0).theta_a[::40]
-    from tawex_pin.wrist import wrist_transform
     from tawex_pin.rotations import euler_zyx_from_matrix
+    from tawex_pin.wrist import wrist_transform
 
     theta = euler_zyx_from_matrix(wrist_transform(w, poses)[0])
     J_est = PhysicalWristModel(est.wrist()).wrist_jacobian_euler(theta)
@@ -124,8 +123,8 @@ def test_online_jacobian_provider(converged, paper_model, paper_params) -> None:
     params = dataclasses.replace(paper_params, wrist=w)
     ta = np.array([0.1, -0.2])
     sol = solve_closure(params, ta)
-    from tawex_pin.wrist import wrist_transform
     from tawex_pin.rotations import euler_zyx_from_matrix
+    from tawex_pin.wrist import wrist_transform
 
     R, d = wrist_transform(w, ta[None])
     theta = euler_zyx_from_matrix(R)[0]
