@@ -85,9 +85,9 @@ def test_monitor_freezes_when_one_axis_does_not_move(axis) -> None:
 
 
 def test_settings_are_validated() -> None:
-    with pytest.raises(ParameterError, match="online.memory_s"):
+    with pytest.raises(ParameterError, match=r"online\.memory_s"):
         OnlineSettings(memory_s=0.0)
-    with pytest.raises(ParameterError, match="online.min_excitation"):
+    with pytest.raises(ParameterError, match=r"online\.min_excitation"):
         OnlineSettings(min_excitation=1.5)
 
 
@@ -141,5 +141,5 @@ def test_online_jacobian_provider(converged, paper_model, paper_params) -> None:
     assert prov.status is not None and prov.status.state in ("updating", "frozen")
     J_ref = input_jacobian(params.exo, sol.theta_e, est.wrist_jacobian_euler())
     np.testing.assert_allclose(J, J_ref, atol=1e-9)
-    with pytest.raises(EstimationError, match="needs estimate.Theta"):
+    with pytest.raises(EstimationError, match=r"needs estimate\.Theta"):
         prov(type("E", (), {"Theta": None, "d_w": None, "theta_e": None})())
