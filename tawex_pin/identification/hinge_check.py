@@ -42,7 +42,7 @@ GRAVITY = np.array([0.0, 0.0, -9.81])
 
 def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:
     """Angle between two axes, sign-free [deg]."""
-    c = abs(float(a @ b)) / (np.linalg.norm(a) * np.linalg.norm(b))
+    c = abs(float(a @ b)) / float(np.linalg.norm(a) * np.linalg.norm(b))
     return math.degrees(math.acos(min(1.0, c)))
 
 
