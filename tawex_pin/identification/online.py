@@ -307,19 +307,21 @@ class OnlineWristEstimator:
             dev[10 + 3 * k:13 + 3 * k] = _log(self.R[k])
         return dev
 
-    def _gauge(self) -> tuple[np.ndarray, np.ndarray]:
+    def _gauge(self, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """Gauge rows ``g = [R0_10, R0_21]`` (``R0 = R_S1 R_S2 R_S3``) and, when asked, their
+        Jacobian in the local rotation coordinates (closed form: ``L hat(e_j) Rr`` has entry
+        ``(i, k)`` equal to ``e_j · (Rr[:, k] × L[i, :])``)."""
         A1, A2, A3 = self.R
         A23 = A2 @ A3
-        R0 = A1 @ A23
-        G = self._G
-        for k, (left, right) in enumerate(((A1, A23), (A1 @ A2, A3), (R0, np.eye(3)))):
-            for j in range(3):
-                e = np.zeros(3)
-                e[j] = 1.0
-                dR = left @ _hat(e) @ right
-                G[0, 10 + 3 * k + j] = dR[1, 0]
-                G[1, 10 + 3 * k + j] = dR[2, 1]
-        return np.array([R0[1, 0], R0[2, 1]]), G
+        g = np.array([float(A1[1] @ A23[:, 0]), float(A1[2] @ A23[:, 1])])
+        if jacobian:
+            G = self._G
+            A12 = A1 @ A2
+            R0 = A12 @ A3
+            for k, (left, right) in enumerate(((A1, A23), (A12, A3), (R0, np.eye(3)))):
+                G[0, 10 + 3 * k:13 + 3 * k] = np.cross(right[:, 0], left[1])
+                G[1, 10 + 3 * k:13 + 3 * k] = np.cross(right[:, 1], left[2])
+        return g, self._G
 
     # -- one sample -------------------------------------------------------------------------
     def update(self, theta: Any, d_w: Any, t: float | None = None) -> OnlineStatus:
@@ -410,7 +412,7 @@ class OnlineWristEstimator:
         lam = 1.0 - 1.0 / n_mem
         self.info *= lam
         self.info += H.T @ H
-        g, G = self._gauge()
+        g, G = self._gauge(jacobian=self.n_updates % s.monitor_every == 0)
         wg2 = n_mem / s.sigma_theta ** 2
         A = self.info + self._prior_info / n_mem + wg2 * (G.T @ G)
         b = H.T @ r_p + wg2 * (G.T @ g) + self._prior_info @ self._prior_deviation() / n_mem

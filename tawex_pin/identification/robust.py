@@ -49,6 +49,10 @@ __all__ = ["frozen_axis_check", "jacobian_envelope_error", "relative_velocity_er
            "run_drift_study", "run_online", "run_robust_study"]
 
 
+def _num(x: float) -> float | str:
+    return x if math.isfinite(x) else str(x)
+
+
 def relative_velocity_errors(model: Any, tests: Sequence[Recording]) -> dict[str, float]:
     """``RMSE/RMS(true)`` of ``θ̇_y`` and ``ḋ_w`` over noise-free test recordings [-]."""
     et, tt, ed, td = [], [], [], []
@@ -131,7 +135,8 @@ def run_online(rec: Recording, settings: OnlineSettings | None = None,
 
 
 def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float, n_test: int,
-               jacobian_poses: int, preset: str, online: bool) -> dict[str, Any]:
+               jacobian_poses: int, preset: str, online: OnlineSettings | None
+               ) -> dict[str, Any]:
     rng = np.random.default_rng(ss)
     wrist = random_wrist(rng)
     train = training_variants(rng, wrist, duration=duration)[variant]
@@ -152,8 +157,8 @@ def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float
             row[f"{name}_{k}"] = v
         for k, v in jacobian_envelope_error(m, params, truth[2], truth).items():
             row[f"{name}_J_{k}"] = v
-    if online:
-        tr, est = run_online(train)
+    if online is not None:
+        tr, est = run_online(train, online)
         m_on = PhysicalWristModel(est.wrist())
         row["online_J_rel_frobenius"] = jacobian_envelope_error(m_on, params, truth[2],
                                                                 truth)["rel_frobenius"]
@@ -166,8 +171,15 @@ def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float
 
 def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtered",
                      duration: float = 10.0, n_test: int = 3, jacobian_poses: int = 20,
-                     preset: str = "paper", online: bool = True) -> dict[str, Any]:
-    """The issue 13 offline/online study (see the module doc); JSON-ready result."""
+                     preset: str = "paper", online: bool = True,
+                     online_settings: OnlineSettings | None = None) -> dict[str, Any]:
+    """The issue 13 offline/online study (see the module doc); JSON-ready result.
+
+    The online estimator runs with ``online_settings`` (default: :class:`OnlineSettings` with
+    ``memory_s = inf``, the setting for a wrist that does not change; the drift study uses the
+    default 2 s memory).
+    """
+    on = (online_settings or OnlineSettings(memory_s=math.inf)) if online else None
     if n_wrists < 1 or n_test < 1 or jacobian_poses < 1:
         raise ParameterError("robust_study", "n_wrists, n_test and jacobian_poses must be >= 1")
     if variant not in ("noisy", "filtered", "noise_free"):
@@ -175,7 +187,7 @@ def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtere
                              f"{variant!r}")
     t0 = time.perf_counter()
     seeds = np.random.SeedSequence(seed).spawn(n_wrists)
-    rows = [_wrist_row(i, s, variant, duration, n_test, jacobian_poses, preset, online)
+    rows = [_wrist_row(i, s, variant, duration, n_test, jacobian_poses, preset, on)
             for i, s in enumerate(seeds)]
     keys = [k for k in rows[0] if isinstance(rows[0][k], float) and k not in ("c_a",)]
     summary = {k: {"median": float(np.nanmedian([r[k] for r in rows])),
@@ -195,7 +207,9 @@ def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtere
             all(r["online_over_offline"] <= 1.5 for r in rows))
     return {"config": {"n_wrists": n_wrists, "seed": seed, "variant": variant,
                        "duration_s": duration, "n_test": n_test,
-                       "jacobian_poses": jacobian_poses, "preset": preset},
+                       "jacobian_poses": jacobian_poses, "preset": preset,
+                       "online_memory_s": None if on is None else _num(on.memory_s),
+                       "online_settle_s": None if on is None else on.settle_s},
             "rows": rows, "summary": summary, "checks": checks,
             "elapsed_s": time.perf_counter() - t0}
 
