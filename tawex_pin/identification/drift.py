@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from ..description.params import WristParams
 from ..exceptions import DataError, ParameterError
-from ..params import WristParams
 from ..rotations import euler_zyx_from_matrix, exp3, rot_x, rot_z
 from .data import Recording, wrist_to_dict
 from .synth import (

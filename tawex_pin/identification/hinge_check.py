@@ -30,8 +30,8 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import DependencyError
+from ..kinematics.wrist import wrist_transform
 from ..rotations import exp3, log3
-from ..wrist import wrist_transform
 from .physical import PhysicalFitSettings, fit_physical
 from .synth import random_trajectory, random_wrist, render_recording, training_variants
 

@@ -41,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
+from ..description.params import WristParams
 from ..exceptions import EstimationError, IdentificationError, ParameterError
-from ..params import WristParams
 from .physical import N_PARAMS, PRIOR_SIGMAS, REFERENCE_SCALES, pack_params
 
 __all__ = ["OnlineJacobian", "OnlineSettings", "OnlineStatus", "OnlineWristEstimator"]

@@ -74,7 +74,7 @@ def online_report(rec: Recording, settings: OnlineSettings, out_dir: str | Path,
 def plot_online(tr: dict[str, np.ndarray], truth: np.ndarray | None, path: str | Path,
                 settings: OnlineSettings, source: str) -> Path:
     """Estimates of ``c_a``, ``d_S3`` and the ``R_S3`` angle against time (needs matplotlib)."""
-    from ..plots import pyplot, save_figure
+    from ..plotting import pyplot, save_figure
 
     plt = pyplot()
     t = tr["t"]

@@ -55,9 +55,10 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..description.params import ExoParams, WristParams
 from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import atomic_path
-from ..params import ExoParams, WristParams
+from ..kinematics.wrist import wrist_jacobian, wrist_transform
 from ..rotations import (
     euler_zyx_from_matrix,
     euler_zyx_rate_matrix,
@@ -68,7 +69,6 @@ from ..rotations import (
     rot_x,
     rot_z,
 )
-from ..wrist import wrist_jacobian, wrist_transform
 from .data import Recording, wrist_from_dict, wrist_to_dict
 from .fit import (
     COND_POOR,

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from ..description.params import Params, load_preset
 from ..exceptions import ClosureError, IdentificationError, ParameterError
-from ..params import Params, load_preset
 from .data import Recording
 from .drift import DriftSpec, drift_recording, true_wrist_at
 from .fit import FittedWristModel, fit_wrist
@@ -72,8 +72,8 @@ def relative_velocity_errors(model: Any, tests: Sequence[Recording]) -> dict[str
 
 def _true_jacobians(params: Params, theta_a_star: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from ..kinematics.wrist import wrist_transform
     from ..rotations import euler_zyx_from_matrix
-    from ..wrist import wrist_transform
     from .jacobian import true_input_jacobian_euler
 
     J, th_e = true_input_jacobian_euler(params, theta_a_star)

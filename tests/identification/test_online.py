@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from tawex_pin.description.params import WristParams
 from tawex_pin.exceptions import EstimationError, ParameterError
 from tawex_pin.identification.drift import DriftSpec, drift_recording, render_drift, true_wrist_at
 from tawex_pin.identification.jacobian import true_wrist_jacobian_euler
@@ -21,7 +22,6 @@ from tawex_pin.identification.synth import (
     synth_recording,
 )
 from tawex_pin.kinematics import input_jacobian, solve_closure
-from tawex_pin.params import WristParams
 
 
 @pytest.fixture(scope="module")
@@ -52,8 +52,8 @@ def test_converges_on_exact_data_and_its_jacobian_is_the_chart_one(converged) ->
     est, w = converged
     assert est.trusted and not est.frozen
     poses = random_trajectory(np.random.default_rng(9), duration=2.0).theta_a[::40]
+    from tawex_pin.kinematics.wrist import wrist_transform
     from tawex_pin.rotations import euler_zyx_from_matrix
-    from tawex_pin.wrist import wrist_transform
 
     theta = euler_zyx_from_matrix(wrist_transform(w, poses)[0])
     J_est = PhysicalWristModel(est.wrist()).wrist_jacobian_euler(theta)
@@ -123,8 +123,8 @@ def test_online_jacobian_provider(converged, paper_model, paper_params) -> None:
     params = dataclasses.replace(paper_params, wrist=w)
     ta = np.array([0.1, -0.2])
     sol = solve_closure(params, ta)
+    from tawex_pin.kinematics.wrist import wrist_transform
     from tawex_pin.rotations import euler_zyx_from_matrix
-    from tawex_pin.wrist import wrist_transform
 
     R, d = wrist_transform(w, ta[None])
     theta = euler_zyx_from_matrix(R)[0]

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from tawex_pin.description.params import WristParams
 from tawex_pin.exceptions import DataError, IdentificationError
 from tawex_pin.identification import load_model
 from tawex_pin.identification.choice import (
@@ -34,9 +35,8 @@ from tawex_pin.identification.synth import (
     render_recording,
     synth_recording,
 )
-from tawex_pin.params import WristParams
+from tawex_pin.kinematics.wrist import wrist_transform
 from tawex_pin.rotations import euler_zyx_from_matrix
-from tawex_pin.wrist import wrist_transform
 
 
 @pytest.fixture(scope="module")
