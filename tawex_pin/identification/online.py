@@ -66,10 +66,11 @@ class OnlineSettings:
         settle_s: Excited data [s] before the estimate is trusted.
         max_step: Largest parameter step per sample in units of the reference scales.
         growth: Memory growth while the estimate converges: the effective memory after ``n``
-            updates is ``growth·n + 1`` samples until the estimate is trusted (``settle_s``),
-            so the information gathered at the early (poor) linearisation points is forgotten
-            as the estimate improves (annealed forgetting); from then on it grows by one
-            sample per sample. Both are capped at ``memory_s·rate_hz``.
+            updates is ``growth·n + 1`` samples for the first ``converge_s`` seconds of
+            excited data, so the information gathered at the early (poor) linearisation
+            points is forgotten as the estimate improves (annealed forgetting); from then on
+            it grows by one sample per sample. Both are capped at ``memory_s·rate_hz``.
+        converge_s: Excited data [s] of the converging phase (see ``growth``).
     """
 
     rate_hz: float = 200.0
@@ -82,11 +83,12 @@ class OnlineSettings:
     monitor_every: int = 20
     settle_s: float = 5.0
     max_step: float = 0.05
-    growth: float = 0.1
+    growth: float = 0.05
+    converge_s: float = 2.0
 
     def __post_init__(self) -> None:
         for nm in ("rate_hz", "memory_s", "sigma_theta", "sigma_d", "window_s", "min_motion",
-                   "settle_s", "max_step", "growth"):
+                   "settle_s", "max_step", "growth", "converge_s"):
             v = float(getattr(self, nm))
             if math.isnan(v) or v <= 0:
                 raise ParameterError(f"online.{nm}", f"must be > 0, got {v}")
@@ -230,6 +232,7 @@ class OnlineWristEstimator:
         self.motion = (0.0, 0.0)
         self._reason = "no data yet"
         self._G = np.zeros((2, N_PARAMS))
+        self._prior_grad = np.zeros(N_PARAMS)
         self._J_last: np.ndarray | None = None
         self._Rw_last: np.ndarray | None = None
 
@@ -402,7 +405,8 @@ class OnlineWristEstimator:
                                 self.motion)
         self.frozen = False
         # 3. recursive Gauss-Newton step with forgetting
-        if self._n_switch is None and self.trusted:
+        if self._n_switch is None and \
+                self.excited_samples >= s.converge_s * s.rate_hz:
             self._n_switch = (self.n_updates, s.growth * self.n_updates + 1.0)
         if self._n_switch is None:  # converging: short memory, stale information forgotten
             n_mem = s.growth * self.n_updates + 1.0
@@ -415,7 +419,9 @@ class OnlineWristEstimator:
         g, G = self._gauge(jacobian=self.n_updates % s.monitor_every == 0)
         wg2 = n_mem / s.sigma_theta ** 2
         A = self.info + self._prior_info / n_mem + wg2 * (G.T @ G)
-        b = H.T @ r_p + wg2 * (G.T @ g) + self._prior_info @ self._prior_deviation() / n_mem
+        if self.n_updates % s.monitor_every == 0:  # the prior pull changes slowly
+            self._prior_grad = self._prior_info @ self._prior_deviation()
+        b = H.T @ r_p + wg2 * (G.T @ g) + self._prior_grad / n_mem
         try:
             dx = -np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
