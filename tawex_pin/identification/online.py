@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from ..description.params import WristParams
-from ..exceptions import EstimationError, IdentificationError, ParameterError
+from ..exceptions import ControlError, EstimationError, IdentificationError, ParameterError
 from .physical import N_PARAMS, PRIOR_SIGMAS, REFERENCE_SCALES, pack_params
 
 __all__ = ["OnlineJacobian", "OnlineSettings", "OnlineStatus", "OnlineWristEstimator"]
@@ -537,7 +537,9 @@ class OnlineJacobian:
         """``Ĵ_eps_u`` (2, 2) after absorbing the estimate's pose.
 
         Raises:
-            EstimationError: without ``Theta``, ``d_w`` or ``theta_e`` in the estimate.
+            ControlError: without ``Theta``, ``d_w`` or ``theta_e`` in the estimate (as
+                :class:`tawex_pin.control.IdentifiedJacobian`).
+            EstimationError: no valid sample absorbed yet.
             ClosureError: where the exoskeleton Jacobian is singular.
         """
         import pinocchio as pin
@@ -546,8 +548,8 @@ class OnlineJacobian:
         d_w = getattr(estimate, "d_w", None)
         theta_e = getattr(estimate, "theta_e", None)
         if Theta is None or d_w is None or theta_e is None:
-            raise EstimationError("OnlineJacobian needs estimate.Theta, estimate.d_w and "
-                                  "estimate.theta_e")
+            raise ControlError("OnlineJacobian needs estimate.Theta, estimate.d_w and "
+                               "estimate.theta_e")
         self.status = self.estimator.update(Theta, d_w, getattr(estimate, "t", None))
         if not self.estimator.trusted and self.fallback is not None:
             return np.asarray(self.fallback(estimate))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tawex_pin.description.params import WristParams
-from tawex_pin.exceptions import EstimationError, ParameterError
+from tawex_pin.exceptions import ControlError, EstimationError, ParameterError
 from tawex_pin.identification.drift import DriftSpec, drift_recording, render_drift, true_wrist_at
 from tawex_pin.identification.jacobian import true_wrist_jacobian_euler
 from tawex_pin.identification.online import OnlineJacobian, OnlineSettings, OnlineWristEstimator
@@ -141,5 +141,5 @@ def test_online_jacobian_provider(converged, paper_model, paper_params) -> None:
     assert prov.status is not None and prov.status.state in ("updating", "frozen")
     J_ref = input_jacobian(params.exo, sol.theta_e, est.wrist_jacobian_euler())
     np.testing.assert_allclose(J, J_ref, atol=1e-9)
-    with pytest.raises(EstimationError, match=r"needs estimate\.Theta"):
+    with pytest.raises(ControlError, match=r"needs estimate\.Theta"):
         prov(type("E", (), {"Theta": None, "d_w": None, "theta_e": None})())
