@@ -413,8 +413,10 @@ class PhysicalFitReport:
         status: ``least_squares`` status (> 0 converged).
         message: ``least_squares`` message.
         nfev: Residual evaluations of the winning run.
-        scaled_condition_number: Condition number of the reduced Jacobian (with the gauge rows)
-            after scaling each column by its reference scale.
+        scaled_condition_number: Condition number of the reduced Jacobian of the data and
+            gauge rows (prior rows left out) after scaling each column by its reference scale.
+            Above 1e10 the fit is ``unidentifiable`` without the prior and
+            ``poorly_conditioned`` with it (the prior then fixes the undetermined directions).
         verdict: ``identifiable``, ``poorly_conditioned`` or ``unidentifiable``.
         reasons: Why the verdict is not ``identifiable``.
         c_a_bound: ``None``, or the bound (0 or 1) at which ``c_a`` was held.
@@ -673,12 +675,18 @@ def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_st
     elif not (math.isfinite(float(res.cost)) and np.all(np.isfinite(x))):
         reasons.append("non-finite cost or parameters")
         verdict = "unidentifiable"
-    elif scond >= COND_UNIDENTIFIABLE:
+    elif scond >= COND_UNIDENTIFIABLE and not prob.prior:
         reasons.append(f"reduced Jacobian rank-deficient (scaled condition number {scond:.3g}); "
-                       "the wrist must move in both FE and RUD")
+                       + ("c_a at a bound adds exact symmetries (see the module doc)"
+                          if c_bound is not None else "the wrist must move in both FE and RUD"))
         verdict = "unidentifiable"
     else:
-        if scond >= COND_POOR:
+        if scond >= COND_UNIDENTIFIABLE:  # with the prior: the regularised problem is posed
+            reasons.append(f"the data alone do not determine every parameter (scaled condition "
+                           f"number {scond:.3g}, c_a near 0 or 1 adds symmetries); the Sec. 6.1 "
+                           "prior fixes them, predictions are unaffected")
+            verdict = "poorly_conditioned"
+        elif scond >= COND_POOR:
             reasons.append(f"scaled condition number {scond:.3g} >= {COND_POOR:g}")
             verdict = "poorly_conditioned"
         if res.status <= 0:
