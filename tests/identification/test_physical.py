@@ -172,7 +172,7 @@ def test_model_files_say_which_model(tmp_path) -> None:
 
 
 def test_auto_choice_cross_validates_and_records_why() -> None:
-    rec = synth_recording(6, noise="filtered", duration=4.0)
+    rec = synth_recording(6, noise="filtered", duration=3.0)
     cv = choose_model(rec, k=2)
     assert cv["choice"] == min(cv["mean_scores"], key=cv["mean_scores"].__getitem__)
     assert len(cv["scores"]["physical"]) == 2 and "cross-validation" in cv["reason"]
