@@ -188,6 +188,13 @@ def _cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _memory(text: str) -> float:
+    """argparse type of ``--memory``: a positive number of seconds or ``inf``."""
+    if text.strip().lower() in ("inf", "infinity", "none"):
+        return math.inf
+    return positive_float(text)
+
+
 def _cmd_online(args: argparse.Namespace) -> int:
     from ..identification.online import OnlineSettings
     from ..identification.online_report import online_report
@@ -357,7 +364,7 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     o.add_argument("data", help="recording (.csv or .npz)")
     o.add_argument("--out", type=Path, default=Path("results/identification/online"),
                    help="output directory (default results/identification/online)")
-    o.add_argument("--memory", type=positive_float, default=2.0,
+    o.add_argument("--memory", type=_memory, default=2.0,
                    help="forgetting time constant [s] (default 2; 'inf' for none)")
     o.add_argument("--window", type=positive_float, default=2.0,
                    help="excitation-monitor window [s] (default 2)")
