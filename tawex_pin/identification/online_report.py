@@ -49,7 +49,7 @@ def online_report(rec: Recording, settings: OnlineSettings, out_dir: str | Path,
         "n_frozen": int(rec.n_samples - est.n_updates - est.n_rejected),
         "trusted_at_end": bool(trusted[-1]),
         "trusted_from_s": float(tr["t"][int(np.argmax(trusted))]) if trusted.any() else None,
-        "last_reason": "", "median_update_us": float(np.median(tr["update_us"])),
+        "median_update_us": float(np.median(tr["update_us"])),
         "p99_update_us": float(np.percentile(tr["update_us"], 99)),
         "settings": {"memory_s": settings.memory_s if math.isfinite(settings.memory_s)
                      else "inf", "window_s": settings.window_s,
