@@ -10,25 +10,29 @@ Per sample ``k`` (closed forms, preallocated buffers, no batched numpy):
    step on the six weighted residuals ``r = [(Θ_model - Θ)/σ_Θ, (d_model - d_w)/σ_d]``;
 2. the residual and the parameter Jacobian are projected off the latent directions,
    ``H = (I - J_a (J_aᵀJ_a)^{-1} J_aᵀ) J_x`` (the variable projection of :mod:`.physical`);
-3. information with exponential forgetting (memory ``τ``, ``λ = 1 - 1/(τ f_s)``):
-   ``Λ_k = λ Λ_{k-1} + Hᵀ H``; the step ``δx = -(Λ_k + Λ_0 + w_g² GᵀG)^{-1}(Hᵀ r + w_g² Gᵀ g)``
-   with ``Λ_0`` the Sec. 6.1 prior information of :mod:`.physical` spread over the memory
-   (``Λ_0 / n_mem`` and its gradient ``Λ_0 (x - x_prior) / n_mem`` are added each step, so
-   the prior weighs like one extra batch, as in the offline MAP fit) and ``g, G`` the gauge
-   rows of :mod:`.physical`; rotations are updated on the manifold, ``R_Sk <- R_Sk
-   Exp(δφ_k)``; ``c_a`` is kept in [0, 1].
+3. information with forgetting, ``Λ_k = λ_k Λ_{k-1} + Hᵀ H`` with ``λ_k = 1 - 1/n_mem``: the
+   effective memory ``n_mem`` grows as ``growth · k`` while the estimate converges (the first
+   ``converge_s`` of excited data: information gathered at poor linearisation points is
+   forgotten quickly), then by one sample per sample, capped at ``memory_s · rate_hz`` (a
+   parameter drifting at constant rate is followed with a lag of about ``memory_s``);
+   the step ``δx = -(Λ_k + Λ_0/n_mem + w_g² GᵀG)^{-1}(Hᵀ r + Λ_0 (x - x_prior)/n_mem +
+   w_g² Gᵀ g)`` with ``Λ_0`` the Sec. 6.1 prior information of :mod:`.physical` (spread over the
+   memory, so it weighs like one extra batch, as in the offline MAP fit; its pull is refreshed
+   every ``monitor_every`` samples) and ``g, G`` the gauge rows of :mod:`.physical`
+   (``w_g² = n_mem/σ_Θ²``); rotations are updated on the manifold, ``R_Sk <- R_Sk Exp(δφ_k)``;
+   ``c_a`` is kept in [0, 1]; the step is clipped to ``max_step`` reference scales.
 
-**Excitation monitor.** A second information matrix over a short window (``window_s``) is
-scaled by the parameters' reference magnitudes; every ``monitor_every`` samples its smallest
-eigenvalue, relative to the information of a fully excited window, is compared with
-``min_excitation``. Because the wrist model has near-symmetries (at ``c_a`` near 0 or 1), the
-measure uses the eigenvalues of the window information of the two wrist coordinates'
-motion as well: the windowed standard deviations of ``θz`` (RUD) and ``θx`` (FE) must exceed
-``min_motion``. When either test fails the estimator is **frozen**: parameters and the main
-information matrix are left unchanged (no wind-up of the forgetting), and the status says why.
-The estimate is **trusted** once ``settle_s`` seconds of excited data have been absorbed and
-the current sample is valid; a frozen estimator stays trusted (its estimate is the last good
-one), a fresh one is not.
+**Excitation monitor** (information-matrix conditioning). Every ``monitor_every`` samples the
+windowed (``window_s``, exponential) covariance of the motion features
+``f = [θz, θx, θz², θz θx, θx²] / 10°`` -- the information matrix of a quadratic surface over
+the measured wrist coordinates -- is checked: ``λ_min/λ_max >= min_excitation`` (both axes move,
+independently, over a range) and the windowed std of ``θz`` (RUD) and ``θx`` (FE) above
+``min_motion``. The measure does not depend on the parameter estimate (the physical
+information matrix is degenerate at the nominal start and near ``c_a = 0, 1``). When a test
+fails the estimator is **frozen**: parameters and information are left unchanged (no wind-up of
+the forgetting), and the status says which axis does not move. The estimate is **trusted** once
+``settle_s`` seconds of excited data have been absorbed; a frozen estimator stays trusted (its
+estimate is the last good one), a fresh one is not.
 
 A non-finite sample is rejected (status ``rejected``), never absorbed: estimates stay finite.
 """
@@ -53,15 +57,15 @@ class OnlineSettings:
     """Settings of :class:`OnlineWristEstimator`.
 
     Attributes:
-        rate_hz: Sample rate [Hz] (sets the forgetting factor).
-        memory_s: Forgetting time constant ``τ`` [s] (``inf``: no forgetting). The estimate of a
+        rate_hz: Sample rate [Hz] (converts the times below to samples).
+        memory_s: Longest memory ``τ`` [s] (``inf``: no forgetting). The estimate of a
             parameter drifting at constant rate lags by about ``τ``.
         sigma_theta: Euler-angle noise std [rad] (residual weight).
         sigma_d: Displacement noise std [m] (residual weight).
         window_s: Window of the excitation monitor [s].
         min_motion: Smallest windowed std of ``θz`` and ``θx`` [rad] counted as motion.
-        min_excitation: Smallest eigenvalue of the scaled window information, relative to
-            the mean eigenvalue, below which the window is not rich enough.
+        min_excitation: Smallest ``λ_min/λ_max`` of the windowed motion-feature covariance
+            (see the module doc) counted as rich enough [-].
         monitor_every: Samples between monitor evaluations.
         settle_s: Excited data [s] before the estimate is trusted.
         max_step: Largest parameter step per sample in units of the reference scales.
@@ -105,7 +109,8 @@ class OnlineSettings:
 
     @property
     def forgetting(self) -> float:
-        """``λ = 1 - 1/(τ f_s)`` [-] (1 without forgetting)."""
+        """Forgetting factor of the longest memory, ``λ = 1 - 1/(τ f_s)`` [-] (1 without
+        forgetting); while converging the factor is smaller (see ``growth``)."""
         return 1.0 if math.isinf(self.memory_s) else 1.0 - 1.0 / (self.memory_s * self.rate_hz)
 
 
