@@ -74,3 +74,17 @@ class DependencyError(TawexError, ImportError):
 
 class OutputError(TawexError, OSError):
     """An output file or directory that cannot be written (the message names the path)."""
+
+
+class TawexWarning(UserWarning):
+    """Implausible but usable input or result (a length that looks like millimetres, an angle
+    that looks like degrees, a pose outside the examined range of motion).
+
+    Raised with :func:`warnings.warn`; the ``tawex`` command prints it as one
+    ``tawex: warning: ...`` line.
+    """
+
+
+class TawexNote(TawexWarning):
+    """Information about a choice made for the user (extra columns ignored, a seed drawn...);
+    printed by the ``tawex`` command as one ``tawex: note: ...`` line."""

@@ -16,7 +16,8 @@ PKG = Path(__file__).resolve().parents[1] / "tawex_pin"
 
 #: The data flow, lowest first (README, "Design").
 STAGES: tuple[tuple[str, ...], ...] = (
-    ("_version", "exceptions", "rotations", "checks", "fileio", "plotting", "references",
+    ("_version", "exceptions", "rotations", "checks", "fileio", "plotting", "progress",
+     "references",
      "signals"),
     ("description",),
     ("model",),

@@ -1,4 +1,5 @@
-"""Pieces shared by every ``tawex`` sub-command: the parameter options and JSON output."""
+"""Pieces shared by every ``tawex`` sub-command: the parameter options, bounded number types,
+one-line usage errors, warnings as one line, and JSON output."""
 
 from __future__ import annotations
 
@@ -6,23 +7,63 @@ import argparse
 import json
 import math
 import sys
-from typing import Any
+from typing import Any, NoReturn
 
+from ..checks import MAX_ANGLE_DEG, MAX_DURATION_S, MAX_RATE_HZ
 from ..description.params import Params, available_presets, load_preset
-from ..exceptions import ParameterError
+from ..exceptions import ParameterError, TawexError, TawexNote
 from ..fileio import jsonable, write_json
 
 __all__ = [
+    "DEFAULT_PRESET",
+    "OneLineParser",
+    "angle_deg",
+    "bounded_type",
     "common_parser",
     "dump_json",
+    "duration_s",
     "finite_float",
+    "grid_step_deg",
     "jsonable",
+    "one_line",
     "params_from_args",
     "positive_float",
     "positive_int",
+    "preset_given",
+    "rate_hz",
+    "refuse_params",
+    "seed_int",
+    "set_keys",
+    "show_warning",
     "unit_interval",
     "write_json",
 ]
+
+DEFAULT_PRESET = "paper"
+"""The preset used when ``--preset`` is not given."""
+
+
+def one_line(exc: object) -> str:
+    """The text of ``exc`` on one line (YAML and xacro errors span several)."""
+    return " ".join(str(exc).split())
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose usage errors are one ``tawex: error:`` line (exit 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``tawex: error: <prog>: <message> (see <prog> --help)`` and exit 2."""
+        cmd = self.prog.removeprefix("tawex").strip()
+        sys.stderr.write(f"tawex: error: {cmd + ': ' if cmd else ''}{one_line(message)} "
+                         f"(see {self.prog} --help)\n")
+        sys.exit(2)
+
+
+def show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                 file: Any = None, line: str | None = None) -> None:
+    """``warnings.showwarning`` of the CLI: one ``tawex: warning:`` (or ``note:``) line."""
+    kind = "note" if issubclass(category, TawexNote) else "warning"
+    print(f"tawex: {kind}: {one_line(message)}", file=sys.stderr, flush=True)
 
 
 def _number(s: str, kind: type = float) -> float:
@@ -57,6 +98,34 @@ def positive_int(s: str) -> int:
     return x
 
 
+def bounded_type(lo: float, hi: float, unit: str = "", open_lo: bool = False,
+                 kind: type = float) -> Any:
+    """argparse type: a finite number in ``[lo, hi]`` (``(lo, hi]`` with ``open_lo``)."""
+    u = f" {unit}" if unit else ""
+
+    def parse(s: str) -> float:
+        x = _number(s, kind)
+        if (x <= lo if open_lo else x < lo) or x > hi:
+            lb = "(" if open_lo else "["
+            raise argparse.ArgumentTypeError(f"{s}{u} outside {lb}{lo:g}, {hi:g}]{u}")
+        return x
+
+    parse.__name__ = f"number in [{lo:g}, {hi:g}]{u}"
+    return parse
+
+
+angle_deg = bounded_type(-MAX_ANGLE_DEG, MAX_ANGLE_DEG, "deg")
+"""argparse type: a wrist angle in degrees, ``|x| <= 180``."""
+duration_s = bounded_type(0.0, MAX_DURATION_S, "s", open_lo=True)
+"""argparse type: a duration in (0, 3600] s."""
+rate_hz = bounded_type(0.0, MAX_RATE_HZ, "Hz", open_lo=True)
+"""argparse type: a rate in (0, 1e5] Hz."""
+grid_step_deg = bounded_type(0.1, 90.0, "deg")
+"""argparse type: a workspace grid step in [0.1, 90] deg."""
+seed_int = bounded_type(0, 2**63 - 1, kind=int)
+"""argparse type: a random seed, an integer >= 0."""
+
+
 def unit_interval(s: str) -> float:
     """argparse type: a number in [0, 1]."""
     x = _number(s)
@@ -69,9 +138,10 @@ def common_parser() -> argparse.ArgumentParser:
     """Parent parser with ``--preset`` and ``--set KEY=VALUE`` (SI values, YAML syntax)."""
     p = argparse.ArgumentParser(add_help=False)
     g = p.add_argument_group("parameters")
-    g.add_argument("--preset", default="paper",
-                   help=f"parameter preset name or YAML path (available: "
-                        f"{', '.join(available_presets())}; default: paper)")
+    g.add_argument("--preset", default=None,
+                   help=f"parameter preset name or YAML path, e.g. one written by 'tawex params "
+                        f"--save' (available: {', '.join(available_presets())}; default: "
+                        f"{DEFAULT_PRESET})")
     g.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter, SI units (lengths m, angles rad), e.g. "
                         "--set wrist.c_a=0.5 --set exo.d_y5=0.03 --set exo.d_6[2]=-0.025")
@@ -90,7 +160,27 @@ def params_from_args(args: argparse.Namespace) -> Params:
         if not sep or not key.strip():
             raise ParameterError(item, "--set expects KEY=VALUE")
         overrides[key.strip()] = value.strip()
-    return load_preset(getattr(args, "preset", "paper"), overrides)
+    return load_preset(getattr(args, "preset", None) or DEFAULT_PRESET, overrides)
+
+
+def preset_given(args: argparse.Namespace) -> bool:
+    """Whether the user gave ``--preset`` or ``--set``."""
+    return bool(getattr(args, "preset", None) or getattr(args, "overrides", None))
+
+
+def refuse_params(args: argparse.Namespace, command: str, why: str) -> None:
+    """Refuse ``--preset``/``--set`` on a command that does not use them (one-line error).
+
+    Raises:
+        TawexError: when either was given.
+    """
+    if preset_given(args):
+        raise TawexError(f"{command} takes no --preset/--set: {why}")
+
+
+def set_keys(args: argparse.Namespace) -> list[str]:
+    """The keys given with ``--set`` (``wrist.c_a``, ``exo.d_6[2]``...), in order."""
+    return [item.partition("=")[0].strip() for item in getattr(args, "overrides", []) or []]
 
 
 def dump_json(obj: Any) -> None:

@@ -17,22 +17,30 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import DataError
+from ..checks import check_output_path
+from ..exceptions import DataError, ParameterError
 from ..identification.data import load_recording, save_recording
 from ..identification.evaluate import evaluate_recording
 from ..identification.fit import FittedWristModel, fit_wrist, load_model, save_model
 from ..identification.models import PAPER_C_D, PAPER_C_THETA, ConstraintModel, TranslationModel
 from ..identification.study import StudyConfig, run_study, study_summary
 from .common import (
+    bounded_type,
     common_parser,
     dump_json,
+    duration_s,
     params_from_args,
-    positive_float,
     positive_int,
+    preset_given,
+    rate_hz,
+    refuse_params,
+    seed_int,
+    set_keys,
     unit_interval,
 )
 
@@ -58,7 +66,16 @@ def _fit_summary(model: FittedWristModel) -> dict[str, Any]:
 
 
 def _cmd_fit(args: argparse.Namespace) -> int:
+    refuse_params(args, "identify fit", "the fit uses the recording only (the exoskeleton "
+                                        "parameters enter at 'identify evaluate')")
+    check_output_path(args.out, what="model")
     rec = load_recording(args.data)
+    if args.max_samples is not None and rec.n_samples > args.max_samples:
+        step = -(-rec.n_samples // args.max_samples)
+        rec = rec.slice(None, None, step)
+        print(f"tawex: note: {args.data}: every {step}th sample used ({rec.n_samples} of "
+              f"{rec.n_samples * step} at most; --max-samples {args.max_samples})",
+              file=sys.stderr)
     tm = TranslationModel(*args.c_d)
     cm = ConstraintModel(c_theta=tuple(args.c_theta), c_q=args.c_q)
     model = fit_wrist(rec, tm, cm, strict=not args.force)
@@ -96,27 +113,65 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _held_wrist_fields(args: argparse.Namespace) -> tuple[str, ...]:
+    """The wrist fields the user set with ``--set wrist.X`` (held, not drawn)."""
+    held = []
+    for key in set_keys(args):
+        sec, _, name = key.partition(".")
+        if sec == "wrist":
+            held.append(name.partition("[")[0])
+    return tuple(dict.fromkeys(held))
+
+
 def _cmd_synth(args: argparse.Namespace) -> int:
     from ..identification.synth import synth_recording
 
-    wrist = None
+    check_output_path(args.out, what="recording")
+    params = params_from_args(args)
+    held = _held_wrist_fields(args)
+    if args.c_a is not None:
+        if "c_a" in held and params.wrist.c_a != args.c_a:
+            raise ParameterError("--c-a", f"{args.c_a} contradicts --set wrist.c_a="
+                                          f"{params.wrist.c_a}")
+        params = params.with_overrides({"wrist.c_a": args.c_a})
+        held = (*held, "c_a")
+    seed = args.seed
+    if seed is None:
+        seed = 0
+        print("tawex: note: identify synth: seed 0 for the wrist and the trajectory (set with "
+              "--seed)", file=sys.stderr)
     if args.wrist_from is not None:
         wrist = load_recording(args.wrist_from).wrist()
         if wrist is None:
             raise DataError(f"{args.wrist_from}: names no wrist parameters (meta.wrist)")
-        if args.c_a is not None:
-            wrist = dataclasses.replace(wrist, c_a=args.c_a)
-    rec = synth_recording(args.seed, wrist=wrist, noise=args.noise, c_a=args.c_a,
-                          duration=args.duration, rate=args.rate)
-    rec = dataclasses.replace(rec, meta={**rec.meta, "seed": args.seed})
+        # what the user set on the command line wins over the other recording
+        wrist = dataclasses.replace(wrist, **{f: getattr(params.wrist, f) for f in held})
+    elif args.exact_wrist:
+        wrist = params.wrist
+    else:
+        wrist = None  # drawn by synth_recording from the seed, around params.wrist
+        if preset_given(args) or not held:
+            print(f"tawex: note: identify synth: a random wrist around the one of "
+                  f"{params.name!r} (+-1 cm on d_S, up to 10 deg on R_S"
+                  + (", c_a uniform" if "c_a" not in held else "")
+                  + (f"; held as set: {', '.join(held)}" if held else "")
+                  + "; --exact-wrist renders it as is)", file=sys.stderr)
+    rec = synth_recording(seed, wrist=wrist, noise=args.noise, duration=args.duration,
+                          rate=args.rate, base=params.wrist, held=held)
+    rec = dataclasses.replace(rec, meta={**rec.meta, "seed": seed, "preset": params.name,
+                                         "held": list(held)})
     path = save_recording(rec, args.out)
     print(f"wrote {path}: {rec.n_samples} samples, variant {rec.meta['variant']}, "
-          f"c_a = {rec.meta['wrist']['c_a']:.3f}")
+          f"c_a = {rec.meta['wrist']['c_a']:.3f}, seed {seed}, around {params.name}")
     return 0
 
 
 def _cmd_study(args: argparse.Namespace) -> int:
-    kw: dict[str, Any] = {"seed": args.seed, "workers": args.workers}
+    check_output_path(args.out, directory=True, what="study")
+    params = params_from_args(args)
+    held = _held_wrist_fields(args)
+    kw: dict[str, Any] = {"seed": args.seed, "workers": args.workers, "params": params,
+                          "held": held}
     cfg = StudyConfig.quick(**kw) if args.quick else StudyConfig(**kw)
     result = run_study(cfg, args.out, plots=not args.no_plots)
     summary = {"out_dir": str(args.out), **study_summary(result)}
@@ -162,7 +217,7 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                     "degrees on the command line; files and JSON are SI.")
     sub = p.add_subparsers(dest="identify_command", required=True, metavar="SUBCOMMAND")
 
-    f = sub.add_parser("fit", help="fit the wrist model to a recording",
+    f = sub.add_parser("fit", parents=[common], help="fit the wrist model to a recording",
                        description="Fit F_d and F_Theta (Eq. 57 defaults) to a CSV/NPZ "
                                    "recording and write the model as JSON. A fit that does not "
                                    "converge or is unidentifiable is an error unless --force.")
@@ -180,6 +235,9 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                    help="weight of the quaternion term (project extension, not in the paper; "
                         "default 0)")
     f.add_argument("--json", action="store_true", help="print the fit summary as JSON")
+    f.add_argument("--max-samples", type=positive_int, default=None, metavar="N",
+                   help="fit on at most N samples, evenly decimated (for long recordings; "
+                        "default: all, said on stderr above 100000)")
     f.set_defaults(func=_cmd_fit)
 
     e = sub.add_parser("evaluate", parents=[common], help="evaluate a fitted model",
@@ -190,20 +248,25 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                                    "(exoskeleton from --preset/--set).")
     e.add_argument("model", help="model JSON written by 'identify fit'")
     e.add_argument("data", help="recording with velocity columns")
-    e.add_argument("--jacobian-poses", type=int, default=50,
+    e.add_argument("--jacobian-poses", type=bounded_type(0, 10000, kind=int), default=50,
                    help="poses for the J_eps_u comparison (0 skips; default 50)")
     e.add_argument("--json", action="store_true",
                    help="print JSON (rmse_d_w_dot [m/s], rmse_theta_y_dot [rad/s], "
                         "rmse_J_eps_u [-])")
     e.set_defaults(func=_cmd_evaluate)
 
-    s = sub.add_parser("synth", help="write a synthetic recording (Sec. 6.1)",
-                       description="A random wrist (+-1 cm on d_S, up to 10 deg on R_S) and a "
-                                   "random 41-sine trajectory within +-20 deg RUD / +-30 deg "
-                                   "FE, rendered through Eq. 31-33 with exact velocities.")
+    s = sub.add_parser("synth", parents=[common], help="write a synthetic recording (Sec. 6.1)",
+                       description="A random wrist around the wrist of --preset (+-1 cm on "
+                                   "d_S, up to 10 deg on R_S, c_a uniform; the wrist fields "
+                                   "given with --set are held as set) and a random 41-sine "
+                                   "trajectory within +-20 deg RUD / +-30 deg FE, rendered "
+                                   "through Eq. 31-33 with exact velocities.")
     s.add_argument("-o", "--out", required=True, metavar="DATA",
                    help="output file (.csv or .npz)")
-    s.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    s.add_argument("--seed", type=seed_int, default=None,
+                   help="random seed (default 0, said on stderr)")
+    s.add_argument("--exact-wrist", action="store_true",
+                   help="render the wrist of --preset/--set as is (no random perturbation)")
     s.add_argument("--noise", choices=("none", "noisy", "filtered"), default="none",
                    help="data variant: none, noisy (+-1 deg, +-0.25 cm uniform) or filtered "
                         "(noisy, 2 Hz zero-phase low-pass, 20 samples cut per end)")
@@ -212,12 +275,14 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     s.add_argument("--wrist-from", default=None, metavar="DATA",
                    help="reuse the wrist parameters named in another recording (e.g. to make "
                         "test data for the wrist of a training recording)")
-    s.add_argument("--duration", type=positive_float, default=10.0, help="length [s] (default 10)")
-    s.add_argument("--rate", type=positive_float, default=200.0,
-                   help="sampling rate [Hz] (default 200)")
+    s.add_argument("--duration", type=duration_s, default=10.0,
+                   help="length [s], up to 3600 (default 10)")
+    s.add_argument("--rate", type=rate_hz, default=200.0,
+                   help="sampling rate [Hz], up to 1e5 (default 200)")
     s.set_defaults(func=_cmd_synth)
 
-    st = sub.add_parser("study", help="the Sec. 6.1 regression study (Fig. 7-9)",
+    st = sub.add_parser("study", parents=[common],
+                        help="the Sec. 6.1 regression study (Fig. 7-9)",
                         description="50 random wrists x 3 data variants, each fit evaluated on "
                                     "20 new trajectories; the worst wrist re-trained on 50 new "
                                     "sets. Writes study.json, fig7/8/9.png.")
@@ -225,9 +290,10 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     st.add_argument("--out", default="results/identification", type=Path,
                     help="output directory (default results/identification)")
     st.add_argument("--json", action="store_true", help="print the summary as JSON")
-    st.add_argument("--seed", type=int, default=2020, help="root seed (default 2020)")
-    st.add_argument("--workers", type=positive_int, default=None,
-                    help="worker processes (default: all cores)")
+    st.add_argument("--seed", type=seed_int, default=2020, help="root seed (default 2020)")
+    st.add_argument("--workers", type=bounded_type(1, 4 * (os.cpu_count() or 1), kind=int),
+                    default=None, help="worker processes, 1 to 4 x the cores (default: all "
+                                       "cores)")
     st.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     st.set_defaults(func=_cmd_study)
     return p

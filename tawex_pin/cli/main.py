@@ -8,7 +8,9 @@ stderr and exit with status 2.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -16,18 +18,25 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
+from ..checks import check_output_path
 from ..exceptions import TawexError
 from ..scenarios.fig5 import check_plottable, fig5_reproduce
 from . import identify, simulate, view
 from .common import (
+    OneLineParser,
+    angle_deg,
     common_parser,
     dump_json,
-    finite_float,
+    grid_step_deg,
+    one_line,
     params_from_args,
-    positive_float,
+    show_warning,
 )
 
 __all__ = ["main"]
+
+DEFAULT_URDF_OUT = "urdf_out"
+"""Where ``tawex urdf`` writes without ``-o`` (relative to the working directory)."""
 
 # --------------------------------------------------------------------------------------------
 # urdf
@@ -38,7 +47,14 @@ def _cmd_urdf(args: argparse.Namespace) -> int:
     from ..description import urdf
 
     params = params_from_args(args)
-    out = Path(args.out) if args.out else urdf.generated_dir()
+    if args.check:
+        out = Path(args.out) if args.out else urdf.generated_dir()
+    else:  # never overwrite the shipped files unless asked to with -o
+        out = Path(args.out) if args.out else Path(DEFAULT_URDF_OUT)
+        if not args.out:
+            print(f"tawex: note: writing to ./{DEFAULT_URDF_OUT} (the shipped URDFs in "
+                  f"{urdf.generated_dir()} are left alone; -o DIR to choose)", file=sys.stderr)
+        check_output_path(out, directory=True, what="URDF")
     if args.check:
         drifted = urdf.check_drift(params, out)
         if drifted:
@@ -89,6 +105,8 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     from ..kinematics.workspace_plots import plot_workspace
 
     params = params_from_args(args)
+    if args.png:
+        check_output_path(args.png, what="PNG")
     if args.fig5:
         if not args.png:
             raise TawexError("--fig5 needs --png FILE")
@@ -118,6 +136,31 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# params
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_params(args: argparse.Namespace) -> int:
+    from ..description.params import params_yaml
+
+    params = params_from_args(args)
+    if args.save:
+        check_output_path(args.save, what="preset")
+    text = params_yaml(params)
+    if args.save:
+        from ..fileio import atomic_path
+
+        with atomic_path(args.save) as tmp:
+            tmp.write_text(text)
+        print(f"wrote {args.save} ({params.name}); load it with --preset {args.save}")
+    elif args.json:
+        dump_json(params.to_dict())
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # reproduce
 # --------------------------------------------------------------------------------------------
 
@@ -126,11 +169,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..scenarios.reproduce import STEPS, reproduce
 
     params = params_from_args(args)
+    check_output_path(args.out, directory=True, what="results")
     fixed = [s.name for s in STEPS if not s.uses_params]
-    if fixed and params.name != "paper":
-        print(f"tawex: note: {', '.join(fixed)} run on the paper preset, not "
+    if fixed:  # no step does this today; kept so that a new one cannot do it silently
+        print(f"tawex: note: {', '.join(fixed)} run on their own parameters, not "
               f"{params.name!r}", file=sys.stderr)
     report = reproduce(params, args.out, args.quick)
+    for name, st in report["steps"].items():
+        print(f"{name:<15} {st['status']:<7} {st['seconds']:7.1f} s  preset {st['preset']}")
     print(f"wrote {Path(args.out) / 'summary.json'}")
     if report["failed"]:
         print(f"tawex: reproduce failed in: {', '.join(report['failed'])}", file=sys.stderr)
@@ -146,7 +192,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The ``tawex`` argument parser (sub-commands of the extensions included)."""
     common = common_parser()
-    parser = argparse.ArgumentParser(
+    parser: argparse.ArgumentParser = OneLineParser(
         prog="tawex",
         description="TAWEx wrist exoskeleton: URDFs, closure kinematics, workspace, dynamics, "
                     "identification, control. Angles on the command line in degrees, lengths "
@@ -158,28 +204,41 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Render the exoskeleton, forearm and assembly URDFs (xacro) "
                                    "and the closure side file; --check compares instead.")
     p.add_argument("-o", "--out", default=None,
-                   help="output directory (default: urdf/generated of the source tree)")
+                   help=f"output directory (default: ./{DEFAULT_URDF_OUT}; the shipped files "
+                        "in urdf/generated are only written when named here; with --check: "
+                        "the shipped directory)")
     p.add_argument("--check", action="store_true",
                    help="exit 1 if the files in the directory differ from a fresh generation")
     p.set_defaults(func=_cmd_urdf)
 
     p = sub.add_parser("jacobian", parents=[common], help="input Jacobian at one wrist pose",
                        description="Closure and J_eps_u (Eq. 28, 34) at one wrist pose.")
-    p.add_argument("--rud", type=finite_float, required=True, help="RUD angle [deg]")
-    p.add_argument("--fe", type=finite_float, required=True, help="FE angle [deg]")
+    p.add_argument("--rud", type=angle_deg, required=True, help="RUD angle [deg], |x| <= 180")
+    p.add_argument("--fe", type=angle_deg, required=True, help="FE angle [deg], |x| <= 180")
     p.add_argument("--json", action="store_true", help="print JSON (SI units)")
     p.set_defaults(func=_cmd_jacobian)
 
     p = sub.add_parser("workspace", parents=[common], help="workspace map (Fig. 5)",
                        description="Map of gamma, |kappa1| and singular values over FE -85..85 "
                                    "deg x RUD -45..30 deg.")
-    p.add_argument("--step", type=positive_float, default=1.0, help="grid step [deg]")
+    p.add_argument("--step", type=grid_step_deg, default=1.0,
+                   help="grid step [deg], 0.1 to 90 (default 1)")
     p.add_argument("--png", default=None,
                    help="write the map as PNG (with --fig5: the figure, plus fig5.json and "
                         "fig5_[abcd].npz in the same directory)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--fig5", action="store_true", help="the four cases of Fig. 5")
     p.set_defaults(func=_cmd_workspace)
+
+    p = sub.add_parser("params", parents=[common],
+                       help="print or save the effective parameters as a preset",
+                       description="The parameters after --preset and --set, as a preset YAML "
+                                   "(SI units) that every command loads back with --preset "
+                                   "FILE.")
+    p.add_argument("--save", metavar="FILE.yaml", default=None,
+                   help="write the preset file instead of printing it")
+    p.add_argument("--json", action="store_true", help="print as JSON instead of YAML")
+    p.set_defaults(func=_cmd_params)
 
     p = sub.add_parser("reproduce", parents=[common],
                        help="regenerate URDFs and every analysis of the paper into results/")
@@ -192,26 +251,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _one_line(exc: BaseException) -> str:
-    """The message of ``exc`` on one line (YAML and xacro errors span several)."""
-    return " ".join(str(exc).split())
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``tawex`` console script."""
+    """Entry point of the ``tawex`` console script.
+
+    Errors a user can cause print one ``tawex: error:`` line and return 2; warnings print one
+    ``tawex: warning:`` line each; an unexpected exception prints one ``tawex: internal
+    error:`` line and returns 1 (``TAWEX_DEBUG=1`` shows the traceback).
+    """
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
-    except TawexError as exc:
-        print(f"tawex: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # e.g. an output path that is a file, a read-only directory
-        print(f"tawex: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:  # pragma: no cover
-        print("tawex: interrupted", file=sys.stderr)
-        return 130
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # usage errors (one line, 2), --help and --version (0)
+        return exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 2
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        warnings.showwarning = show_warning
+        try:
+            return int(args.func(args) or 0)
+        except TawexError as exc:
+            print(f"tawex: error: {one_line(exc)}", file=sys.stderr)
+            return 2
+        except OSError as exc:  # e.g. an output path that is a file, a read-only directory
+            print(f"tawex: error: {one_line(exc)}", file=sys.stderr)
+            return 2
+        except MemoryError:
+            print("tawex: error: out of memory (use a shorter run, a coarser grid or "
+                  "--max-samples)", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print("tawex: interrupted", file=sys.stderr)
+            return 130
+        except Exception as exc:
+            if os.environ.get("TAWEX_DEBUG"):
+                raise
+            print(f"tawex: internal error: {type(exc).__name__}: {one_line(exc)} (a bug; "
+                  "TAWEX_DEBUG=1 shows the traceback)", file=sys.stderr)
+            return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

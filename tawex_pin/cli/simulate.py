@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
+from ..checks import check_output_path
 from ..exceptions import TawexError
-from .common import dump_json, params_from_args, positive_float
+from .common import dump_json, duration_s, params_from_args, rate_hz, seed_int
 
 __all__ = ["add_parsers", ]
 
@@ -28,10 +30,18 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                     "check; tracking: the muscle tracks the augmentation reference (Fig. 11 "
                     "set-up).")
     p.add_argument("scenario", choices=sorted(SCENARIOS), help="scenario name")
-    p.add_argument("--duration", type=positive_float, default=None,
-                   help="simulated time [s] (default: the scenario's)")
-    p.add_argument("--rate", type=positive_float, default=None,
-                   help="integration rate [Hz] (default: the scenario's)")
+    p.add_argument("--duration", type=duration_s, default=None,
+                   help="simulated time [s], up to 3600 (default: the scenario's)")
+    p.add_argument("--rate", type=rate_hz, default=None,
+                   help="integration rate [Hz], up to 1e5 (default: the scenario's)")
+    p.add_argument("--seed", type=seed_int, default=None,
+                   help="augmentation/tremor: seed of the identification recording and the "
+                        "tremor (default 0, said on stderr)")
+    p.add_argument("--random-c-a", action="store_true",
+                   help="tremor: draw c_a uniformly in [0, 1] from the seed as the authors' "
+                        "code does (default: the c_a of --preset/--set)")
+    p.add_argument("--quick", action="store_true",
+                   help="augmentation/tremor: the shorter runs of 'reproduce --quick'")
     p.add_argument("--out", default=None, help="write NPZ/CSV/PNG/JSON into this directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
     p.set_defaults(func=_cmd_simulate)
@@ -42,8 +52,10 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                     "RK4 in both) and report the deviation of theta_a; writes validate.json, "
                     ".npz and .png (Fig. 11 layout) with --out DIR (tawex reproduce writes "
                     "them to results/dynamics). Needs tawex-pin[validate].")
-    p.add_argument("--duration", type=positive_float, default=5.0, help="simulated time [s]")
-    p.add_argument("--rate", type=positive_float, default=2000.0, help="integration rate [Hz]")
+    p.add_argument("--duration", type=duration_s, default=5.0,
+                   help="simulated time [s], up to 3600")
+    p.add_argument("--rate", type=rate_hz, default=2000.0,
+                   help="integration rate [Hz], up to 1e5")
     p.add_argument("--out", default=None,
                    help="write validate.json/.npz/.png into this directory (default: none)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
@@ -51,44 +63,86 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
 
 
 def _run_scenario(name: str, model: Any, duration: float | None, rate: float | None,
-                  out: str | Path | None) -> dict[str, Any]:
+                  out: str | Path | None, **extra: Any) -> dict[str, Any]:
     from ..scenarios import SCENARIOS
 
     fn = SCENARIOS[name]
     accepted = inspect.signature(fn).parameters
     kw: dict[str, Any] = {"out_dir": out}
-    for key, value in (("duration", duration), ("rate", rate)):
-        if value is None:
+    flags = {"duration": "--duration", "rate": "--rate", "seed": "--seed",
+             "c_a": "--random-c-a", "quick": "--quick"}
+    for key, value in (("duration", duration), ("rate", rate), *extra.items()):
+        if value is None or value is False:
             continue
         if key not in accepted:  # an option given but not taken: say so, do not drop it
-            raise TawexError(f"scenario {name!r} has no --{key}")
+            raise TawexError(f"scenario {name!r} has no {flags.get(key, key)}")
         kw[key] = value
     return fn(model, **kw)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..model import build_model
+    from ..scenarios import SCENARIOS
 
+    if args.out:
+        check_output_path(args.out, directory=True, what="simulation")
     t0 = time.perf_counter()
-    model = build_model(params_from_args(args))
-    res = _run_scenario(args.scenario, model, args.duration, args.rate, args.out)
+    params = params_from_args(args)
+    takes_seed = "seed" in inspect.signature(SCENARIOS[args.scenario]).parameters
+    seed = args.seed
+    if seed is None and takes_seed:
+        seed = 0
+        print(f"tawex: note: {args.scenario}: seed 0 for the identification recording"
+              + (", the tremor and its c_a" if args.random_c_a else
+                 " and the tremor" if args.scenario == "tremor" else "")
+              + " (set with --seed)", file=sys.stderr)
+    model = build_model(params)
+    res = _run_scenario(args.scenario, model, args.duration, args.rate, args.out,
+                        seed=seed, c_a="random" if args.random_c_a else None,
+                        quick=args.quick)
     res.setdefault("seconds", time.perf_counter() - t0)
     if args.json:
         dump_json(res)
     else:
-        for key in ("max_closure_residual", "energy_drift_relative", "energy_change_J",
-                    "max_tracking_error_rad", "simulated_seconds", "seconds"):
-            if key in res:
-                print(f"{key}: {res[key]:.6g}")
-        for kind, path in (res.get("files") or {}).items():
-            print(f"wrote {kind}: {path}")
+        _print_summary(res)
     return 0
+
+
+def _print_summary(res: dict[str, Any]) -> None:
+    """The headline numbers of a scenario in text mode."""
+    head = [f"{k} {res[k]}" for k in ("scenario", "preset") if k in res]
+    if "c_a" in res:
+        head.append(f"c_a {res['c_a']:.4g}")
+    if "seed" in res:
+        head.append(f"seed {res['seed']}")
+    if head:
+        print(", ".join(head))
+    for key in ("max_closure_residual", "energy_drift_relative", "energy_change_J",
+                "max_tracking_error_rad", "simulated_seconds", "duration_s", "seconds"):
+        if key in res:
+            print(f"{key}: {res[key]:.6g}")
+    rows = res.get("controllers") or {}
+    cols = [c for c in ("tracking_rmse_rad", "final_error_rad", "tremor_rms_reduction_percent",
+                        "switch_on_reduction_percent", "peak_torque_nm", "time_saturated_s")
+            if any(c in v for v in rows.values())]
+    if rows:
+        print(f"{'controller':<20}" + "".join(f"{c:>30}" for c in cols))
+        for name, v in rows.items():
+            print(f"{name:<20}" + "".join(
+                f"{v[c]:>30.4g}" if isinstance(v.get(c), (int, float)) else f"{'-':>30}"
+                for c in cols))
+    for k, v in (res.get("findings") or {}).items():
+        print(f"finding {k}: {v}")
+    for kind, path in (res.get("files") or {}).items():
+        print(f"wrote {kind}: {path}")
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     from ..model import build_model
     from ..simulation.mujoco_twin import validate
 
+    if args.out:
+        check_output_path(args.out, directory=True, what="validation")
     model = build_model(params_from_args(args))
     res = validate(model, args.out or None, duration=args.duration, rate=args.rate)
     if args.json:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import DependencyError, ParameterError
-from .common import finite_float, params_from_args
+from .common import angle_deg, finite_float, params_from_args
 
 __all__ = ["add_parsers", ]
 
@@ -35,8 +34,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
     g.add_argument("--pose", choices=list(POSES), default=None,
                    help="named pose (Fig. 2): " + ", ".join(
                        f"{k} (RUD {r:g}, FE {f:g} deg)" for k, (r, f) in POSES.items()))
-    g.add_argument("--rud", type=finite_float, default=None, help="RUD angle [deg] (radial > 0)")
-    g.add_argument("--fe", type=finite_float, default=None, help="FE angle [deg] (extension > 0)")
+    g.add_argument("--rud", type=angle_deg, default=None, help="RUD angle [deg] (radial > 0)")
+    g.add_argument("--fe", type=angle_deg, default=None, help="FE angle [deg] (extension > 0)")
     g.add_argument("--poses", action="store_true",
                    help="the five Fig. 2 poses side by side in one scene")
     g.add_argument("--animate", metavar="RESULT.npz", default=None,
@@ -111,15 +110,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _print_pose(p: Any, model: Any) -> None:
-    from ..viewer.poses import outside_range
-
+    # a pose outside the range of motion is drawn anyway: solve_closure has warned (one
+    # "tawex: warning:" line)
     rud, fe = np.degrees(p.theta_a)
     print(f"pose {p.name}: RUD {rud:g} deg, FE {fe:g} deg; theta_e = "
           f"{np.round(p.theta_e, 6).tolist()} rad; closure residual {p.residual:.2e}")
-    why = outside_range(model, p.theta_a)
-    if why:
-        print(f"tawex: note: beyond the wrist's range of motion ({why}); drawn anyway",
-              file=sys.stderr)
 
 
 def _live(args: argparse.Namespace, model: Any, pose: str | list[float]) -> int:

@@ -97,7 +97,7 @@ class ModelJacobian:
         if self.use_encoders and estimate.theta_e is not None:
             theta_e = estimate.theta_e
         else:
-            sol = solve_closure(self.params, estimate.theta_a, self._theta_e)
+            sol = solve_closure(self.params, estimate.theta_a, self._theta_e, warn_range=False)
             theta_e = sol.theta_e
             self._theta_e = theta_e
         q = self._q

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from ..checks import warn_if_degrees, warn_if_millimetres
 from ..exceptions import ParameterError, PresetError
 from ..rotations import exp3
 
@@ -33,6 +34,7 @@ __all__ = [
     "WristParams",
     "available_presets",
     "load_preset",
+    "params_yaml",
     "preset_dir",
     "rotation_from_spec",
 ]
@@ -269,6 +271,10 @@ class ExoParams:
         if vl <= 0:
             raise ParameterError("exo.velocity_limit", f"must be > 0 rad/s, got {vl}")
         object.__setattr__(self, "velocity_limit", vl)
+        for i in range(1, 8):
+            warn_if_millimetres(f"exo.d_{i}", getattr(self, f"d_{i}"), stacklevel=4)
+        for nm in ("joint_lower", "joint_upper"):
+            warn_if_degrees(f"exo.{nm}", getattr(self, nm), stacklevel=4)
 
     @property
     def translations(self) -> tuple[np.ndarray, ...]:
@@ -335,6 +341,9 @@ class WristParams:
             if lo > hi:
                 raise ParameterError(f"wrist.{nm}", f"lower limit {lo} rad is above upper {hi}")
             object.__setattr__(self, nm, (lo, hi))
+            warn_if_degrees(f"wrist.{nm}", (lo, hi), stacklevel=4)
+        for nm in ("d_S1", "d_S2", "d_S3"):
+            warn_if_millimetres(f"wrist.{nm}", getattr(self, nm), stacklevel=4)
 
     @property
     def coupling(self) -> np.ndarray:
@@ -602,9 +611,14 @@ class Params:
             ParameterError: for unknown sections or keys, or invalid values.
         """
         known = {"name", "exo", "wrist", "dynamics", "inertia", "source", "notes"}
-        unknown = set(data) - known
+        # the short names of --set are accepted too: top-level dotted keys (wrist.c_a: 0.5),
+        # Table 1 scalar aliases (exo: {d_y5: 0.03}) and indexed fields (exo: {d_6[2]: -0.02})
+        short: dict[str, Any] = {k: v for k, v in data.items()
+                                 if isinstance(k, str) and "." in k}
+        unknown = set(data) - known - set(short)
         if unknown:
-            raise ParameterError(sorted(unknown)[0], "unknown section in parameter file")
+            raise ParameterError(sorted(map(str, unknown))[0],
+                                 "unknown section in parameter file")
 
         def build(sec_name: str, klass: type, raw: Any) -> Any:
             if raw is not None and not isinstance(raw, Mapping):
@@ -614,6 +628,11 @@ class Params:
             kwargs: dict[str, Any] = {}
             for k, v in raw.items():
                 if k not in names:
+                    m = _INDEXED.match(str(k))
+                    if (sec_name == "exo" and k in EXO_SCALAR_ALIASES) or (
+                            m and m["name"] in names):
+                        short[f"{sec_name}.{k}"] = v
+                        continue
                     raise ParameterError(f"{sec_name}.{k}", "unknown parameter")
                 kwargs[k] = v
             return klass(**kwargs)
@@ -640,13 +659,16 @@ class Params:
                         mass=b["mass"], com=b["com"], inertia=b["inertia"], name=bname
                     )
             inertia = InertiaParams(bodies)
-        return cls(
+        params = cls(
             exo=build("exo", ExoParams, data.get("exo")),
             wrist=build("wrist", WristParams, data.get("wrist")),
             dynamics=build("dynamics", DynamicsParams, data.get("dynamics")),
             inertia=inertia,
             name=str(data.get("name", name)),
         )
+        for key, value in short.items():  # the file's own values: the name stays
+            params = params._with_one(key, value)
+        return params
 
 
 def load_preset(name_or_path: str | Path = "paper", overrides: Mapping[str, Any] | None = None
@@ -678,3 +700,12 @@ def load_preset(name_or_path: str | Path = "paper", overrides: Mapping[str, Any]
         raise PresetError(f"{p}: expected a mapping at top level")
     params = Params.from_dict(data, name=p.stem)
     return params.with_overrides(overrides or {})
+
+
+def params_yaml(params: Params) -> str:
+    """``params`` as a preset file (YAML, SI units) that :func:`load_preset` reads back."""
+    head = (f"# tawex_pin parameters {params.name!r} (written by 'tawex params --save'; load "
+            "with --preset FILE)\n# Units: lengths [m], angles [rad], torque [N m], mass [kg], "
+            "inertia [kg m^2] about the COM.\n")
+    return head + yaml.safe_dump(params.to_dict(), sort_keys=False, width=100,
+                                 default_flow_style=None)

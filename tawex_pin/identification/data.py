@@ -24,6 +24,7 @@ import dataclasses
 import io
 import json
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..description.params import WristParams
-from ..exceptions import DataError, ParameterError
+from ..exceptions import DataError, ParameterError, TawexNote
 from ..fileio import atomic_path
 
 __all__ = [
@@ -226,9 +227,11 @@ class Recording:
                 cols[c] = ta[:, i]
         return cols
 
-    def slice(self, start: int | None = None, stop: int | None = None) -> Recording:
-        """Samples ``start:stop`` as a new recording (same metadata)."""
-        s = np.s_[start:stop]
+    def slice(self, start: int | None = None, stop: int | None = None,
+              step: int | None = None) -> Recording:
+        """Samples ``start:stop:step`` as a new recording (same metadata; ``step`` decimates
+        a long recording)."""
+        s = np.s_[start:stop:step]
         return dataclasses.replace(
             self, t=self.t[s], theta=self.theta[s], d_w=self.d_w[s],
             theta_dot=None if self.theta_dot is None else self.theta_dot[s],
@@ -278,8 +281,10 @@ def _validate_columns(cols: Mapping[str, Any], source: str, first_line: int | No
     """Check names, lengths, finiteness, time, units; return the columns as float arrays."""
     unknown = [c for c in cols if c not in ALL_COLUMNS]
     if unknown:
-        raise DataError(f"{source}: unknown column {unknown[0]!r}; allowed: "
-                        f"{', '.join(ALL_COLUMNS)}")
+        warnings.warn(f"{source}: extra column(s) {', '.join(map(repr, unknown))} ignored "
+                      f"(read: {', '.join(c for c in ALL_COLUMNS if c in cols)})", TawexNote,
+                      stacklevel=3)
+        cols = {c: v for c, v in cols.items() if c in ALL_COLUMNS}
     missing = [c for c in REQUIRED_COLUMNS if c not in cols]
     if missing:
         raise DataError(f"{source}: missing required column(s) {missing} (need "
@@ -371,10 +376,19 @@ def _consistent_rates(arrays: Mapping[str, np.ndarray], source: str) -> None:
             continue
         slope = float(np.sum(g * v)) / vv
         if not 0.1 < slope < 10.0:
-            raise DataError(
-                f"{source}: the {what} columns {list(pos)} and the velocity columns {list(vel)} "
-                f"disagree: d/dt of the former is {slope:.3g} × the latter. Check the units "
-                f"(positions in rad and m, velocities in rad/s and m/s)")
+            msg = (f"{source}: the {what} columns {list(pos)} and the velocity columns "
+                   f"{list(vel)} disagree: d/dt of the former is {slope:.3g} × the latter")
+            factors = ({"degrees against rad/s": 180 / math.pi,
+                        "radians against deg/s": math.pi / 180} if what == "angle" else
+                       {"millimetres against m/s": 1000.0, "metres against mm/s": 1e-3})
+            cause = next((k for k, f in factors.items()
+                          if slope > 0 and abs(math.log(slope / f)) < 0.2), None)
+            if cause is not None:  # a unit factor: the units are the cause
+                raise DataError(f"{msg}, the factor of {cause}. Check the units (positions "
+                                "in rad and m, velocities in rad/s and m/s)")
+            raise DataError(f"{msg}, not a unit factor: the velocities do not belong to these "
+                            "positions (another recording, shifted rows or a wrong time "
+                            "column 't'?)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -482,9 +496,22 @@ def _load_csv(p: Path) -> Recording:
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
         raise DataError(f"{src}: line {header_line}: column {dup!r} appears twice in the header")
-    rows: list[list[float]] = []
     first_line = header_line + 1
-    for k, line in enumerate(lines[i + 1:]):
+    body = lines[i + 1:]
+    while body and not body[-1].strip():  # trailing blank lines (an editor's last newline)
+        body.pop()
+    if body:
+        try:  # fast path: numpy parses a clean block (a million rows in seconds)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                arr = np.loadtxt(body, delimiter=",", ndmin=2, comments=None)
+        except ValueError:
+            arr = None
+        if arr is not None and arr.shape[1] == len(header):
+            cols = {h: arr[:, j] for j, h in enumerate(header)}
+            return Recording.from_columns(cols, meta=meta, source=src, first_line=first_line)
+    rows: list[list[float]] = []  # slow path: the error names the line and the column
+    for k, line in enumerate(body):
         if not line.strip() or line.lstrip().startswith("#"):
             raise DataError(f"{src}: line {first_line + k}: blank or comment line inside the data")
         fields = line.split(",")

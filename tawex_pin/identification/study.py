@@ -35,10 +35,11 @@ from typing import Any, cast
 
 import numpy as np
 
-from ..description.params import WristParams, load_preset
+from ..description.params import Params, WristParams, load_preset
 from ..exceptions import ClosureError, DependencyError, IdentificationError, ParameterError
 from ..fileio import atomic_path, ensure_dir
 from ..plotting import save_figure
+from ..progress import Progress
 from .data import Recording, wrist_from_dict, wrist_to_dict
 from .fit import FittedWristModel, LMSettings, fit_wrist
 from .models import ConstraintModel, TranslationModel
@@ -71,7 +72,12 @@ class StudyConfig:
         seed: Root seed.
         workers: Worker processes (``None``: all cores; 1: in-process).
         jacobian_poses: Poses per wrist for the ``Ĵ_eps_u`` comparison (0: skip).
-        preset: Parameter preset of the exoskeleton used for ``J_eps_u``.
+        preset: Parameter preset of the exoskeleton used for ``J_eps_u`` (when ``params`` is
+            not given).
+        params: Parameters (overrides ``preset``): their exoskeleton is used for
+            ``J_eps_u`` and their wrist is the base around which the random wrists are drawn.
+        held: Wrist fields held at the value of the base wrist instead of drawn (the ones a
+            user set, e.g. ``("c_a",)``).
         translation: ``F_d`` structure (Eq. 57 default).
         constraint: ``F_Θ`` structure (Eq. 57 default).
         settings: LM settings.
@@ -86,6 +92,8 @@ class StudyConfig:
     workers: int | None = None
     jacobian_poses: int = 20
     preset: str = "paper"
+    params: Params | None = None
+    held: tuple[str, ...] = ()
     translation: TranslationModel = field(default_factory=TranslationModel)
     constraint: ConstraintModel = field(default_factory=ConstraintModel)
     settings: LMSettings = field(default_factory=LMSettings)
@@ -108,10 +116,20 @@ class StudyConfig:
         base.update(kw)
         return cls(**base)
 
+    def base_params(self) -> Params:
+        """``params``, or the ``preset`` loaded."""
+        return self.params if self.params is not None else load_preset(self.preset)
+
+    def draw_wrist(self, rng: np.random.Generator) -> WristParams:
+        """One random wrist of the study around the base wrist (``held`` fields kept)."""
+        return random_wrist(rng, base=self.base_params().wrist, held=self.held)
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready settings."""
+        """JSON-ready settings (``params`` as the preset-file layout)."""
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-             if f.name not in ("translation", "constraint", "settings")}
+             if f.name not in ("translation", "constraint", "settings", "params")}
+        d["params"] = self.base_params().to_dict()
+        d["held"] = list(self.held)
         d["translation"] = self.translation.to_dict()
         d["constraint"] = self.constraint.to_dict()
         d["settings"] = dataclasses.asdict(self.settings)
@@ -164,7 +182,7 @@ def _jacobian_errors(models: Mapping[str, FittedWristModel], wrist: WristParams,
         return {v: None for v in models}
     from .jacobian import estimated_input_jacobian, true_input_jacobian_euler
 
-    params = dataclasses.replace(load_preset(cfg.preset), wrist=wrist)
+    params = dataclasses.replace(cfg.base_params(), wrist=wrist)
     idx = np.linspace(0, test.n_samples - 1, cfg.jacobian_poses).round().astype(int)
     try:
         J_true, th_e = true_input_jacobian_euler(params, test.theta_a_true[idx])
@@ -204,7 +222,7 @@ def _fit_and_evaluate(train: Mapping[str, Recording], tests: list[Recording],
 def _wrist_task(args: tuple[int, np.random.SeedSequence, StudyConfig]) -> dict[str, Any]:
     i, ss, cfg = args
     rng = np.random.default_rng(ss)
-    wrist = random_wrist(rng)
+    wrist = cfg.draw_wrist(rng)
     train = training_variants(rng, wrist, duration=cfg.duration, rate=cfg.rate)
     tests = _tests(rng, wrist, cfg)
     out = _fit_and_evaluate(train, tests, wrist, cfg)
@@ -224,11 +242,19 @@ def _retrain_task(args: tuple[int, np.random.SeedSequence, dict[str, Any], Study
     return out
 
 
-def _map(fn: Any, tasks: list[Any], workers: int) -> list[dict[str, Any]]:
-    if workers <= 1 or len(tasks) <= 1:
-        return [fn(t) for t in tasks]
-    with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as ex:
-        return list(ex.map(fn, tasks, chunksize=max(1, len(tasks) // (4 * workers))))
+def _map(fn: Any, tasks: list[Any], workers: int, desc: str = "study") -> list[dict[str, Any]]:
+    out: list[dict[str, Any]] = []
+    with Progress(len(tasks), desc, "fit set") as bar:
+        if workers <= 1 or len(tasks) <= 1:
+            for t in tasks:
+                out.append(fn(t))
+                bar.update()
+            return out
+        with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as ex:
+            for r in ex.map(fn, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
+                out.append(r)
+                bar.update()
+    return out
 
 
 def _stats(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
@@ -305,7 +331,7 @@ def _fig8_traces(row: Mapping[str, Any], cfg: StudyConfig, root: np.random.SeedS
     """Recreate the worst wrist's training data and first test trajectory (same seeds)."""
     ss = root.spawn(2)[0].spawn(cfg.n_wrists)[row["index"]]
     rng = np.random.default_rng(ss)
-    wrist = random_wrist(rng)
+    wrist = cfg.draw_wrist(rng)
     train = training_variants(rng, wrist, duration=cfg.duration, rate=cfg.rate)
     test = _tests(rng, wrist, dataclasses.replace(cfg, n_test=1))[0]
     out: dict[str, np.ndarray] = {
@@ -344,10 +370,11 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path | None = None,
     root = np.random.SeedSequence(cfg.seed)
     ss_wrists, ss_retrain = root.spawn(2)
     rows = _map(_wrist_task, [(i, s, cfg) for i, s in enumerate(ss_wrists.spawn(cfg.n_wrists))],
-                workers)
+                workers, "study: wrists")
     worst = _worst_index(rows)
     fig9 = _map(_retrain_task, [(i, s, rows[worst]["wrist"], cfg)
-                                for i, s in enumerate(ss_retrain.spawn(cfg.n_retrain))], workers)
+                                for i, s in enumerate(ss_retrain.spawn(cfg.n_retrain))], workers,
+                "study: re-training (Fig. 9)")
     stats = _stats(rows)
     result: dict[str, Any] = {
         "config": cfg.to_dict(), "variants": list(VARIANTS),

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -84,7 +84,7 @@ def random_rotation(rng: np.random.Generator, max_angle: float) -> np.ndarray:
 
 def random_wrist(rng: np.random.Generator, base: WristParams | None = None,
                  d_range: float = 0.01, max_angle: float = math.radians(10.0),
-                 c_a: float | None = None) -> WristParams:
+                 c_a: float | None = None, held: Sequence[str] = ()) -> WristParams:
     """A random wrist of Sec. 6.1 around ``base`` (default: the Eq. 32 wrist).
 
     Args:
@@ -93,12 +93,22 @@ def random_wrist(rng: np.random.Generator, base: WristParams | None = None,
         d_range: Half-width of the uniform perturbation of each ``d_S`` component [m].
         max_angle: Largest rotation angle of each ``R_S`` [rad] (the base ``R_S`` are replaced).
         c_a: Fixed ``c_a``; ``None`` draws it uniformly in [0, 1].
+        held: Wrist fields copied from ``base`` instead of drawn (the fields a user set); the
+            draws are still made, so the other fields do not change.
+
+    Raises:
+        ParameterError: for a name in ``held`` that is not a wrist field.
     """
     base = base or WristParams()
     new: dict[str, Any] = {nm: np.asarray(getattr(base, nm)) + rng.uniform(-d_range, d_range, 3)
                            for nm in ("d_S1", "d_S2", "d_S3")}
     new.update({nm: random_rotation(rng, max_angle) for nm in ("R_S1", "R_S2", "R_S3")})
     new["c_a"] = float(rng.uniform(0.0, 1.0)) if c_a is None else float(c_a)
+    names = {f.name for f in dataclasses.fields(base)}
+    for nm in held:
+        if nm not in names:
+            raise ParameterError(f"wrist.{nm}", f"not a wrist field (valid: {sorted(names)})")
+        new.pop(nm, None)
     return dataclasses.replace(base, **new)
 
 
@@ -250,7 +260,8 @@ def training_variants(rng: np.random.Generator, wrist: WristParams,
 
 def synth_recording(seed: int | np.random.Generator = 0, wrist: WristParams | None = None,
                     noise: str = "none", c_a: float | None = None, duration: float = 10.0,
-                    rate: float = 200.0) -> Recording:
+                    rate: float = 200.0, base: WristParams | None = None,
+                    held: Sequence[str] = ()) -> Recording:
     """One synthetic recording (random wrist unless given, random trajectory, one variant).
 
     Args:
@@ -260,6 +271,10 @@ def synth_recording(seed: int | np.random.Generator = 0, wrist: WristParams | No
         c_a: With ``wrist=None``, fix the random wrist's ``c_a``.
         duration: Length [s].
         rate: Sampling rate [Hz].
+        base: With ``wrist=None``, the nominal wrist the random one is drawn around (default
+            the Eq. 32 wrist).
+        held: With ``wrist=None``, fields of ``base`` kept instead of drawn
+            (:func:`random_wrist`).
 
     Raises:
         ParameterError: a negative or non-integer seed, an unknown variant, or a trajectory
@@ -271,7 +286,7 @@ def synth_recording(seed: int | np.random.Generator = 0, wrist: WristParams | No
         raise ParameterError("seed", f"must be an integer >= 0 or a numpy Generator, got "
                                      f"{seed!r}")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    w = wrist if wrist is not None else random_wrist(rng, c_a=c_a)
+    w = wrist if wrist is not None else random_wrist(rng, base=base, c_a=c_a, held=held)
     traj = random_trajectory(rng, duration=duration, rate=rate)
     rec = render_recording(w, traj, meta={"seed": None if isinstance(seed, np.random.Generator)
                                           else int(seed)})

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..checks import MAX_ANGLE_DEG, warn_outside_range
 from ..description.params import ExoParams, Params
 from ..exceptions import ClosureError, ParameterError
 from ..rotations import log3, right_jacobian_inv
@@ -43,6 +44,10 @@ __all__ = [
 
 #: Initial guess of the elbow-raised branch at θ_a = 0 (authors' joint zero offsets) [rad].
 ELBOW_RAISED_GUESS = np.radians([0.0, 45.0, -90.0, 45.0, 0.0, 0.0])
+
+MAX_ANGLE = math.radians(MAX_ANGLE_DEG)
+"""Largest ``|θ_a|`` component :func:`solve_closure` accepts [rad] (pi): beyond it the request
+is refused at once instead of walked to in 2-degree steps."""
 
 RESIDUAL_TOL = 1e-12
 """Newton stops when the closure residual is below this (target of the issue: 1e-10)."""
@@ -280,7 +285,8 @@ def _seed(params: Params) -> tuple[np.ndarray, float]:
 
 
 def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | None = None,
-                  max_step: float = math.radians(2.0)) -> ClosureSolution:
+                  max_step: float = math.radians(2.0), warn_range: bool = True
+                  ) -> ClosureSolution:
     """Solve the loop closure at one wrist configuration (Eq. 3).
 
     Without ``theta_e0`` the solution is continued from the neutral pose, first along FE, then
@@ -292,15 +298,26 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
         theta_a: [RUD, FE] [rad].
         theta_e0: Optional initial guess [rad] close to the solution (e.g. the previous step).
         max_step: Continuation step [rad].
+        warn_range: Warn (:class:`~tawex_pin.exceptions.TawexWarning`) when ``theta_a`` lies
+            outside the wrist's examined range of motion (off in real-time loops).
 
     Raises:
         ClosureError: ``reason="unreachable"`` when Newton cannot close the chain (the residual
-            and the point are attached), ``"singular"`` when the exo Jacobian is singular there.
+            and the point are attached) or at once for ``|theta_a| > pi`` (:data:`MAX_ANGLE`),
+            ``"singular"`` when the exo Jacobian is singular there.
     """
     theta_a = np.asarray(theta_a, dtype=float)
     if theta_a.shape != (2,) or not np.all(np.isfinite(theta_a)):
         raise ClosureError(f"theta_a must be 2 finite numbers [rad], got {theta_a!r}",
                            theta_a=theta_a, reason="not_converged")
+    if float(np.max(np.abs(theta_a))) > MAX_ANGLE:
+        raise ClosureError(
+            f"theta_a = {theta_a.tolist()} rad outside [-{MAX_ANGLE:.4g}, {MAX_ANGLE:.4g}] rad "
+            f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
+            "to", theta_a=theta_a, reason="unreachable")
+    if warn_range:
+        warn_outside_range(f"closure at theta_a = {np.degrees(theta_a).round(4).tolist()} deg",
+                           theta_a, params.wrist.rud_range, params.wrist.fe_range)
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):

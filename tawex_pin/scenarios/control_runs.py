@@ -9,13 +9,15 @@ perfect sensors; ``kalman=True`` uses noisy sensors and the Kalman filter instea
 ``Ĵ_eps_u`` comes from a wrist model fitted (Sec. 4.2, Eq. 57 structure) on a 10 s noisy
 synthetic recording of the simulated wrist (Sec. 6.1 noise levels).
 
-* :func:`augmentation` (Fig. 12): forearm held, no human input (``u_a = w = 0``), ``c_a = 0``,
-  the 30 s reference of the authors' code, starting at rest at the neutral pose. PID
+* :func:`augmentation` (Fig. 12): forearm held, no human input (``u_a = w = 0``), the ``c_a`` of
+  the parameters given (the paper's ``c_a = 0`` with the ``paper`` preset), the 30 s
+  reference of the authors' code, starting at rest at the neutral pose. PID
   (``k_i, k_p, k_d = 0.25, 1, 0.75``) with the true ``J_eps_u``; PID with ``Ĵ_eps_u``; PD +
   gravity MRAC (Eq. 50, ``Γ^{-1} = I``, ``c_V = 0.5``) with ``Ĵ_eps_u``.
 * :func:`tremor` (Fig. 13): floating forearm held at its default pose by the human model
   (Eq. 21 with the Eq. 29 PD, ``K = B = 25``, evaluated at the control rate as in the authors'
-  code), ``c_a`` drawn uniformly in [0, 1], the 17-harmonic 4-8 Hz tremor torque
+  code), the ``c_a`` of the parameters given (``c_a="random"``: drawn uniformly in [0, 1] from
+  the seed, as the authors), the 17-harmonic 4-8 Hz tremor torque
   ``0.2 Σ a_i sin(2π f_i t + φ_i)`` on each wrist coordinate, 20 s, controllers on after 5 s:
   no control, passive PD (paper PD x 0.1), active PD x 0.1 + tremor MRAC (Eq. 51, 4:0.25:8 Hz,
   ``Γ^{-1} = 0.2 I``), the same with the voluntary reference from the BMFLC instead of the
@@ -52,7 +54,9 @@ from ..estimation.kalman import PoseKalmanFilter
 from ..estimation.sensors import ImuView, KalmanEstimator, SimulatedSensors
 from ..exceptions import SimulationError
 from ..fileio import atomic_path, ensure_dir
+from ..identification.data import wrist_to_dict
 from ..model import TawexModel, build_model
+from ..progress import Progress
 from ..references import augmentation_reference
 
 __all__ = [
@@ -265,11 +269,13 @@ def _write(out_dir: Path | None, name: str, summary: dict[str, Any], traces: dic
 def augmentation(model: TawexModel | Params | str | None = None, *, duration: float = 30.0,
                  quick: bool = False, out_dir: str | Path | None = None, seed: int = 0,
                  kalman: bool = False, controllers: Sequence[str] | None = None,
-                 integrator: str = "rk4", rate: float = 2000.0) -> dict[str, Any]:
+                 integrator: str = "rk4", rate: float = 2000.0,
+                 progress: bool | None = None) -> dict[str, Any]:
     """Light-power motion augmentation (paper Fig. 12).
 
     Args:
-        model: Model object, parameters or preset name (``c_a`` is set to 0).
+        model: Model object, parameters or preset name (run as given, ``c_a`` included; the
+            paper's Fig. 12 has ``c_a = 0``, the ``paper`` preset's value).
         duration: Simulated time [s] (paper 30 s; ``quick``: 10 s).
         quick: Shorter run.
         out_dir: Where to write ``fig12.{png,npz,json}`` (None: nothing written).
@@ -278,6 +284,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
         controllers: Subset of :data:`AUGMENTATION_CONTROLLERS`.
         integrator: ``"rk4"`` (paper) or ``"semi_implicit"``.
         rate: Integration rate [Hz] (paper 2 kHz; a multiple of the 200 Hz control rate).
+        progress: Progress on stderr (one line per controller and the simulator's own;
+            default on).
 
     Returns:
         The JSON summary: per controller ``tracking_rmse_rad`` (whole run),
@@ -288,7 +296,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
     from ..simulation.simulator import SimulationConfig, Simulator
 
     T = 10.0 if quick and duration == 30.0 else float(duration)
-    tm = _model(model, 0.0)
+    tm = _model(model, None)
     names = list(controllers or AUGMENTATION_CONTROLLERS)
     unknown = set(names) - set(AUGMENTATION_CONTROLLERS)
     if unknown:
@@ -305,6 +313,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
     traces: dict[str, Any] = {}
     stab: dict[str, Any] = {}
     t_log = None
+    bar = Progress(len(names), "augmentation", "controller", enabled=progress, every=0.0)
     for name in names:
         ref = FunctionReference(lambda t: augmentation_reference(t)[:2])
         est = _estimator(tm, kalman, seed)
@@ -335,6 +344,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
         t_log = log.t[::every]
         traces[f"{name}/theta_a"] = log.theta_a[::every]
         traces[f"{name}/u_e"] = log.u_e[::every]
+        bar.update()
+    bar.close()
     assert t_log is not None
     traces["t"] = t_log
     traces["reference"] = augmentation_reference(t_log)[0]
@@ -348,8 +359,10 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
     findings["all_within_torque_limit"] = all(
         v["peak_torque_nm"] <= lim.torque_limit + 1e-12 for v in results.values())
     summary = {
-        "scenario": "augmentation", "figure": "Fig. 12", "duration_s": T, "c_a": 0.0,
-        "preset": tm.params.name, "kalman": kalman, "torque_limit_nm": lim.torque_limit,
+        "scenario": "augmentation", "figure": "Fig. 12", "duration_s": T,
+        "c_a": tm.params.wrist.c_a, "seed": seed, "preset": tm.params.name,
+        "wrist": wrist_to_dict(tm.params.wrist), "kalman": kalman,
+        "torque_limit_nm": lim.torque_limit,
         "gains": {"k_i": PAPER_GAINS.k_i, "k_p": PAPER_GAINS.k_p, "k_d": PAPER_GAINS.k_d,
                   "c_V": 0.5, "adaptation_gain": 1.0},
         "kappa_m_range": [float(kap.min()), float(kap.max())], "stability": stab,
@@ -366,11 +379,11 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
 
 
 def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 20.0,
-           t_on: float | None = None, settle: float | None = None, c_a: float | None = None,
-           seed: int = 0,
+           t_on: float | None = None, settle: float | None = None,
+           c_a: float | str | None = None, seed: int = 0,
            quick: bool = False, out_dir: str | Path | None = None, kalman: bool = False,
            controllers: Sequence[str] | None = None, integrator: str = "rk4",
-           rate: float = 2000.0) -> dict[str, Any]:
+           rate: float = 2000.0, progress: bool | None = None) -> dict[str, Any]:
     """Tremor suppression (paper Fig. 13).
 
     Args:
@@ -380,8 +393,11 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
             the run for runs shorter than 10 s).
         settle: Time after switch-on left out of the "after" window [s] (default 2 s; a
             quarter of the run below 10 s).
-        c_a: Wrist coupling (default: drawn uniformly in [0, 1] from ``seed``, as the authors).
-        seed: Seed of ``c_a``, the tremor amplitudes and phases, the identification recording.
+        c_a: Wrist coupling: ``None`` (default) keeps the value of the parameters given; a
+            number replaces it; ``"random"`` draws it uniformly in [0, 1] from ``seed``, as the
+            authors' code does.
+        seed: Seed of the tremor amplitudes and phases, the identification recording (and of
+            ``c_a="random"``).
         quick: Shorter run.
         out_dir: Where to write ``fig13.{png,npz,json}``.
         kalman: Noisy sensors + Kalman filter instead of perfect sensors.
@@ -389,6 +405,7 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
             reductions are relative to it).
         integrator: ``"rk4"`` or ``"semi_implicit"``.
         rate: Integration rate [Hz] (paper 2 kHz).
+        progress: Progress on stderr (default on).
 
     Returns:
         The JSON summary: per controller ``tremor_rms_before_rad``, ``tremor_rms_after_rad``,
@@ -409,7 +426,14 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         raise SimulationError(f"t_on = {t_on} s must lie in (0, duration - settle = "
                               f"{T - settle} s)")
     rng = np.random.default_rng(seed)
-    ca = float(rng.uniform(0.0, 1.0)) if c_a is None else float(c_a)
+    drawn = float(rng.uniform(0.0, 1.0))  # always drawn: the tremor is the same either way
+    if isinstance(c_a, str):
+        if c_a != "random":
+            raise SimulationError(f"c_a must be a number in [0, 1], None or 'random', not "
+                                  f"{c_a!r}")
+        ca: float | None = drawn
+    else:
+        ca = None if c_a is None else float(c_a)
     dist = TremorDisturbance.draw(rng)
     tm = _model(model, ca)
     names = ["no_control"] + [n for n in (controllers or TREMOR_CONTROLLERS)
@@ -434,6 +458,7 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
     traces: dict[str, Any] = {}
     stab: dict[str, Any] = {}
     t_log = None
+    bar = Progress(len(names), "tremor", "controller", enabled=progress, every=0.0)
     for name in names:
         est = _estimator(tm, kalman, seed)
         ctrl: Controller
@@ -470,6 +495,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         t_log = log.t[::every]
         traces[f"{name}/theta_a"] = log.theta_a[::every]
         traces[f"{name}/u_e"] = log.u_e[::every]
+        bar.update()
+    bar.close()
     assert t_log is not None
     ref_after = results["no_control"]["tremor_rms_after_rad"]
     for v in results.values():
@@ -486,7 +513,10 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
                 "tremor_rms_reduction_percent"]
     summary = {
         "scenario": "tremor", "figure": "Fig. 13", "duration_s": T, "t_on_s": t_on,
-        "settle_s": settle, "c_a": ca, "seed": seed, "preset": tm.params.name,
+        "settle_s": settle, "c_a": tm.params.wrist.c_a,
+        "c_a_source": "random (seed)" if isinstance(c_a, str) else
+        "parameters" if c_a is None else "argument", "seed": seed, "preset": tm.params.name,
+        "wrist": wrist_to_dict(tm.params.wrist),
         "kalman": kalman, "torque_limit_nm": lim.torque_limit, "band_hz": [4.0, 8.0],
         "gains": {"k_p": pd.k_p, "k_d": pd.k_d, "c_V": 0.5, "adaptation_gain": 0.2,
                   "basis_hz": "4:0.25:8 (17)"},

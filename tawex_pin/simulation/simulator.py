@@ -31,7 +31,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..checks import finite_vector
+from ..checks import (
+    MAX_DURATION_S,
+    MAX_RATE_HZ,
+    bounded,
+    check_memory,
+    finite_vector,
+    warn_outside_range,
+)
 from ..dynamics.coordinates import A_ORDER, coupling_null_space
 from ..dynamics.engine import ConstrainedDynamics
 from ..dynamics.reduction import constraint_terms, initial_state
@@ -39,6 +46,7 @@ from ..exceptions import DynamicsError, SimulationError
 from ..human import MuscleTracking
 from ..kinematics.exo import SINGULAR_RATIO
 from ..model import R_EXO, TawexModel
+from ..progress import Progress
 from ..references import augmentation_reference
 from ..signals import Controller, Measurement
 from .log import SimulationLog
@@ -114,6 +122,9 @@ class SimulationConfig:
                      "max_speed"):
             x = _positive(name, getattr(self, name))
             object.__setattr__(self, name, x)
+        bounded("duration", self.duration, 0.0, MAX_DURATION_S, "s", SimulationError)
+        for name in ("rate", "controller_rate"):
+            bounded(name, getattr(self, name), 0.0, MAX_RATE_HZ, "Hz", SimulationError)
         rc = self.singular_rcond
         if not (isinstance(rc, (int, float, np.integer, np.floating))
                 and not isinstance(rc, bool)
@@ -263,6 +274,10 @@ class Simulator:
         ctrl_every = round(cfg.rate / cfg.controller_rate)
         n_rows = n // every + 1
         nc = self.dynamics.n_closure_rows
+        check_memory("simulation log", 8.0 * n_rows * (
+            tm.model.nq + tm.model.nv + 34 + nc + 5),
+            f"{n_rows} rows: shorten the duration, lower the rate or raise log_every",
+            SimulationError)
         L = {k: np.zeros((n_rows, d)) for k, d in (
             ("q", tm.model.nq), ("v", tm.model.nv), ("theta_a", 2), ("theta_a_dot", 2),
             ("theta_e", 6), ("theta_e_dot", 6), ("u_a", 8), ("u_e", 2), ("w", 8),
@@ -279,11 +294,7 @@ class Simulator:
         if callable(prepare):  # inputs with tabulated terms (MuscleTracking)
             prepare(n * h)
         show = cfg.progress if cfg.progress is not None else n > 20000
-        bar = None
-        if show:
-            from tqdm import tqdm
-
-            bar = tqdm(total=n, unit="step", desc="simulate", mininterval=0.5, disable=None)
+        bar = Progress(n, "simulate", "step") if show else None
         S_pinv, qw, vw, qe, ve = self._S_pinv, tm.q_wrist, tm.v_wrist, tm.q_exo, tm.v_exo
         model, edata = tm.model, self._edata
         u_e = np.zeros(2)
@@ -373,7 +384,13 @@ class Simulator:
         finally:
             if bar is not None:
                 bar.close()
-        return self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info)
+        log = self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info)
+        w_ = tm.params.wrist
+        lo, hi = log.theta_a.min(axis=0), log.theta_a.max(axis=0)
+        for ta in (lo, hi):
+            if warn_outside_range("the simulated wrist went", ta, w_.rud_range, w_.fe_range):
+                break
+        return log
 
     def _make_log(self, Lt, L, Lres, Lrot, LT, LV, rows: int, steps: int,
                   t0: float, info: dict[str, Any]) -> SimulationLog:

@@ -50,8 +50,9 @@ def test_errors_are_one_line_and_nonzero(tmp_path: Path, capsys) -> None:
     assert code == 0 and "warning" in err and (tmp_path / "m.json").exists()
     code, _, err = run(capsys, "evaluate", str(tmp_path / "m.json"), str(data))
     assert code == 2 and "no velocity columns" in err
-    with pytest.raises(SystemExit):
-        main(["identify", "synth", "-o", "x.csv", "--c-a", "2"])
+    assert main(["identify", "synth", "-o", "x.csv", "--c-a", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--c-a: must lie in [0, 1], got 2" in err
 
 
 def test_study_quick_json(tmp_path: Path, capsys, monkeypatch) -> None:
@@ -95,7 +96,7 @@ def test_evaluate_refuses_nan_results_and_bad_arguments(tmp_path: Path, capsys,
     assert run(capsys, "synth", "-o", str(train), "--seed", "5", "--duration", "4")[0] == 0
     assert run(capsys, "fit", str(train), "-o", str(model))[0] == 0
     code, _, err = run(capsys, "evaluate", str(model), str(train), "--jacobian-poses", "-3")
-    assert code == 2 and "jacobian_poses: must be an integer >= 0, got -3" in err
+    assert code == 2 and "--jacobian-poses: -3 outside [0, 10000]" in err
     # the fitted constraint degenerate at some samples: J_F,Θ is NaN there
     real = FittedWristModel.J_F_theta
 

@@ -101,15 +101,15 @@ def test_multi_line_messages_are_one_line(capsys, tmp_path):
 
 
 def test_workspace_step_must_be_positive(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["workspace", "--step", "0"])
-    assert info.value.code == 2 and "must be positive" in capsys.readouterr().err
+    assert main(["workspace", "--step", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--step: 0 deg outside [0.1, 90] deg" in err
 
 
 def test_workspace_fig5_too_coarse_writes_nothing(capsys, tmp_path):
     """Checked before the first file: no stray fig5_*.npz beside a failed figure."""
     out = tmp_path / "f5"
-    code, _, err = run(capsys, "workspace", "--fig5", "--step", "200", "--png",
+    code, _, err = run(capsys, "workspace", "--fig5", "--step", "80", "--png",
                        str(out / "fig.png"))
     assert code == 2 and "too coarse" in err and err.count("\n") == 1
     assert not out.exists() or list(out.iterdir()) == []
