@@ -36,7 +36,6 @@ from .common import (
     duration_s,
     params_from_args,
     positive_int,
-    preset_given,
     rate_hz,
     refuse_params,
     seed_int,
@@ -136,10 +135,11 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         params = params.with_overrides({"wrist.c_a": args.c_a})
         held = (*held, "c_a")
     seed = args.seed
+    notes = []
     if seed is None:
         seed = 0
-        print("tawex: note: identify synth: seed 0 for the wrist and the trajectory (set with "
-              "--seed)", file=sys.stderr)
+        notes.append("identify synth: seed 0 for the wrist and the trajectory (set with "
+                     "--seed)")
     if args.wrist_from is not None:
         wrist = load_recording(args.wrist_from).wrist()
         if wrist is None:
@@ -150,14 +150,15 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         wrist = params.wrist
     else:
         wrist = None  # drawn by synth_recording from the seed, around params.wrist
-        if preset_given(args) or not held:
-            print(f"tawex: note: identify synth: a random wrist around the one of "
-                  f"{params.name!r} (+-1 cm on d_S, up to 10 deg on R_S"
-                  + (", c_a uniform" if "c_a" not in held else "")
-                  + (f"; held as set: {', '.join(held)}" if held else "")
-                  + "; --exact-wrist renders it as is)", file=sys.stderr)
+        notes.append(f"identify synth: a random wrist around the one of {params.name!r} "
+                     "(+-1 cm on d_S, up to 10 deg on R_S"
+                     + (", c_a uniform" if "c_a" not in held else "")
+                     + (f"; held as set: {', '.join(held)}" if held else "")
+                     + "; --exact-wrist renders it as is)")
     rec = synth_recording(seed, wrist=wrist, noise=args.noise, duration=args.duration,
                           rate=args.rate, base=params.wrist, held=held)
+    for note in notes:  # after the checks: an error stays one line
+        print(f"tawex: note: {note}", file=sys.stderr)
     rec = dataclasses.replace(rec, meta={**rec.meta, "seed": seed, "preset": params.name,
                                          "held": list(held)})
     path = save_recording(rec, args.out)

@@ -30,6 +30,7 @@ from .common import (
     grid_step_deg,
     one_line,
     params_from_args,
+    set_keys,
     show_warning,
 )
 
@@ -100,6 +101,15 @@ def _fmt(x: Any, spec: str = ".3f") -> str:
     return "n/a" if x is None else format(x, spec)
 
 
+FIG5_KEYS = frozenset({"wrist.c_a", "exo.d_y5", "exo.d_x6", "exo.d_5", "exo.d_6",
+                       "exo.d_5[1]", "exo.d_6[0]"})
+"""``--set`` keys that the Fig. 5 cases set themselves."""
+
+
+def _fig5_keys_set(args: argparse.Namespace) -> list[str]:
+    return [k for k in set_keys(args) if k in FIG5_KEYS]
+
+
 def _cmd_workspace(args: argparse.Namespace) -> int:
     from ..kinematics.workspace import workspace_map
     from ..kinematics.workspace_plots import plot_workspace
@@ -110,6 +120,11 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     if args.fig5:
         if not args.png:
             raise TawexError("--fig5 needs --png FILE")
+        fixed = _fig5_keys_set(args)
+        if fixed:  # each case sets these: the user's value would be replaced
+            raise TawexError("--fig5 sets wrist.c_a, exo.d_y5 and exo.d_x6 per case (Fig. 5): "
+                             f"--set {', '.join(fixed)} would be replaced; map that value "
+                             "without --fig5")
         doc = fig5_reproduce(params, Path(args.png).parent, args.step, png=args.png)
         if args.json:
             dump_json(doc)
@@ -170,6 +185,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     params = params_from_args(args)
     check_output_path(args.out, directory=True, what="results")
+    if _fig5_keys_set(args):
+        print(f"tawex: note: the fig5 step sets {', '.join(_fig5_keys_set(args))} per case "
+              "(Fig. 5's definition); every other step uses your values", file=sys.stderr)
     fixed = [s.name for s in STEPS if not s.uses_params]
     if fixed:  # no step does this today; kept so that a new one cannot do it silently
         print(f"tawex: note: {', '.join(fixed)} run on their own parameters, not "

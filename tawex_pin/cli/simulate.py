@@ -80,6 +80,22 @@ def _run_scenario(name: str, model: Any, duration: float | None, rate: float | N
     return fn(model, **kw)
 
 
+def _check_run_size(fn: Any, model: Any, duration: float | None, rate: float | None) -> None:
+    """Refuse a run whose log would not fit in memory, before any work (the scenario's
+    defaults where an option is not given)."""
+    from ..checks import check_memory
+    from ..exceptions import SimulationError
+    from ..simulation.simulator import SimulationConfig
+
+    sig = inspect.signature(fn).parameters
+    d = duration if duration is not None else sig["duration"].default
+    r = rate if rate is not None else sig["rate"].default
+    cfg = SimulationConfig(duration=d, rate=r, controller_rate=r)
+    row = 8.0 * (model.model.nq + model.model.nv + 60)
+    check_memory("simulation log", row * (cfg.n_steps + 1),
+                 f"{cfg.n_steps} steps: shorten --duration or lower --rate", SimulationError)
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..model import build_model
     from ..scenarios import SCENARIOS
@@ -89,14 +105,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     params = params_from_args(args)
     takes_seed = "seed" in inspect.signature(SCENARIOS[args.scenario]).parameters
-    seed = args.seed
+    seed, note = args.seed, ""
     if seed is None and takes_seed:
         seed = 0
-        print(f"tawex: note: {args.scenario}: seed 0 for the identification recording"
-              + (", the tremor and its c_a" if args.random_c_a else
-                 " and the tremor" if args.scenario == "tremor" else "")
-              + " (set with --seed)", file=sys.stderr)
+        note = (f"{args.scenario}: seed 0 for the identification recording"
+                + (", the tremor and its c_a" if args.random_c_a else
+                   " and the tremor" if args.scenario == "tremor" else "")
+                + " (set with --seed)")
     model = build_model(params)
+    _check_run_size(SCENARIOS[args.scenario], model, args.duration, args.rate)
+    if note:
+        print(f"tawex: note: {note}", file=sys.stderr)
     res = _run_scenario(args.scenario, model, args.duration, args.rate, args.out,
                         seed=seed, c_a="random" if args.random_c_a else None,
                         quick=args.quick)

@@ -500,7 +500,7 @@ def _load_csv(p: Path) -> Recording:
     body = lines[i + 1:]
     while body and not body[-1].strip():  # trailing blank lines (an editor's last newline)
         body.pop()
-    if body:
+    if body and all(line.strip() for line in body):
         try:  # fast path: numpy parses a clean block (a million rows in seconds)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_memory
 from ..description.params import Params
 from ..exceptions import ParameterError
 from ..fileio import load_npz, save_npz
@@ -40,6 +41,10 @@ __all__ = [
     "point_analysis",
     "workspace_map",
 ]
+
+BYTES_PER_POINT = 4096
+"""Memory per grid point of :func:`workspace_map`, an upper estimate [bytes] (the batched
+closure holds several 6x6 and 6x2 arrays per point)."""
 
 GAMMA_POOR = 0.5
 """The paper's ``γ`` contour separating inadequate control conditions."""
@@ -252,8 +257,9 @@ def workspace_map(params: Params, step_deg: float = 1.0,
         fe_range_deg: FE range [deg] (inclusive).
 
     Raises:
-        ParameterError: for a step that is not a positive number, or a range that is not
-            ``(lower, upper)`` with finite ``lower <= upper``.
+        ParameterError: for a step that is not a positive number, a range that is not
+            ``(lower, upper)`` with finite ``lower <= upper``, or a grid whose estimated
+            memory exceeds :func:`~tawex_pin.checks.memory_limit` (before any work).
         ClosureError: if the neutral pose itself cannot be closed.
     """
     if not (step_deg > 0 and math.isfinite(step_deg)):
@@ -263,6 +269,10 @@ def workspace_map(params: Params, step_deg: float = 1.0,
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ParameterError(name, f"expected finite (lower, upper) with lower <= upper "
                                        f"[deg], got {tuple(rng)}")
+    n_pts = (math.floor((rud_range_deg[1] - rud_range_deg[0]) / step_deg + 1e-9) + 1) * (
+        math.floor((fe_range_deg[1] - fe_range_deg[0]) / step_deg + 1e-9) + 1)
+    check_memory("workspace grid", n_pts * BYTES_PER_POINT,
+                 f"{n_pts} points at a step of {step_deg:g} deg: use a coarser step")
     t0 = time.perf_counter()
     rud = np.radians(_grid(*rud_range_deg, step_deg))
     fe = np.radians(_grid(*fe_range_deg, step_deg))

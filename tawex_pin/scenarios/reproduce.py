@@ -66,7 +66,7 @@ def _dynamics(params: Params, out: Path, quick: bool) -> dict[str, Any]:
 def _identification(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     from ..identification.study import StudyConfig, run_study, study_summary
 
-    cfg = StudyConfig.quick() if quick else StudyConfig()
+    cfg = StudyConfig.quick(params=params) if quick else StudyConfig(params=params)
     d = out / "identification"
     return {"out_dir": str(d), **study_summary(run_study(cfg, d))}
 
@@ -82,12 +82,12 @@ def _compact(summary: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
 
 
 def _control(params: Params, out: Path, quick: bool) -> dict[str, Any]:
-    """The augmentation (Fig. 12) and tremor (Fig. 13) runs (quick: 10 s and 11 s instead of
-    30 s and 20 s)."""
+    """The augmentation (Fig. 12) and tremor (Fig. 13) runs on ``params`` (``c_a`` included;
+    quick: 10 s and 11 s instead of 30 s and 20 s)."""
     from .control_runs import augmentation, tremor
 
-    aug = augmentation(quick=quick, out_dir=out)
-    trem = tremor(quick=quick, out_dir=out)
+    aug = augmentation(params, quick=quick, out_dir=out)
+    trem = tremor(params, quick=quick, out_dir=out)
     return {
         "augmentation": _compact(aug, ("tracking_rmse_rad", "final_error_rad",
                                        "peak_torque_nm", "time_saturated_s")),
@@ -136,15 +136,16 @@ class Step:
     run: Callable[[Params, Path, bool], dict[str, Any]]
     """``run(params, out_dir, quick) -> summary``."""
     uses_params: bool = True
-    """False for steps that run on their own parameters (said on stderr when they differ)."""
+    """False for a step that runs on its own parameters (said on stderr; no step of
+    :data:`STEPS` does: every step runs on the user's parameters)."""
 
 
 STEPS: tuple[Step, ...] = (
     Step("urdf", _urdf),
     Step("fig5", _fig5),
     Step("dynamics", _dynamics),
-    Step("identification", _identification, uses_params=False),
-    Step("control", _control, uses_params=False),
+    Step("identification", _identification),
+    Step("control", _control),
     Step("viewer", _poses),
 )
 """The steps, in order."""
@@ -190,7 +191,7 @@ def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
         dt = time.perf_counter() - t0
         report["steps"][step.name] = {
             "status": status, "seconds": dt,
-            "preset": params.name if step.uses_params else "paper", "result": result}
+            "preset": params.name if step.uses_params else "own", "result": result}
         print(f"[reproduce] {step.name}: {status} in {dt:.1f} s", file=stream, flush=True)
     write_json(summary_path, report)
     return report

@@ -101,7 +101,6 @@ def test_bad_values_name_column_and_row(tmp_path: Path, case: str, pattern: str)
 
 @pytest.mark.parametrize("header, pattern", [
     ("t,theta_x,theta_y,theta_z,d_x,d_y", r"missing required column\(s\) \['d_z'\]"),
-    (HEADER + ",temperature", r"unknown column 'temperature'"),
     ("t,theta_x,theta_x,theta_z,d_x,d_y,d_z", r"'theta_x' appears twice"),
     (HEADER + ",theta_x_dot", r"are all-or-none; missing \['theta_y_dot'"),
 ])
@@ -111,6 +110,38 @@ def test_bad_headers(tmp_path: Path, header: str, pattern: str) -> None:
     rows = np.column_stack([rows, np.zeros((rows.shape[0], max(0, ncol - 7)))])[:, :ncol]
     with pytest.raises(DataError, match=pattern):
         load_recording(_write_csv(tmp_path / "h.csv", header, rows))
+
+
+def test_extra_columns_and_trailing_blank_lines_are_accepted(tmp_path: Path) -> None:
+    """Issue 10: extra columns ignored with a note; an editor's trailing blank lines accepted;
+    the same numbers as the clean file (read back by the slow, line-by-line path too)."""
+    from tawex_pin.exceptions import TawexNote
+
+    rows = _rows()
+    clean = load_recording(_write_csv(tmp_path / "clean.csv", HEADER, rows))
+    extra = np.column_stack([rows, np.arange(rows.shape[0])])
+    p = _write_csv(tmp_path / "extra.csv", HEADER + ",temperature", extra)
+    p.write_text(p.read_text() + "\n\n  \n")
+    with pytest.warns(TawexNote, match=r"extra column\(s\) 'temperature' ignored"):
+        rec = load_recording(p)
+    np.testing.assert_array_equal(rec.theta, clean.theta)
+    np.testing.assert_array_equal(rec.d_w, clean.d_w)
+    # a blank line inside the data is still an error naming the line
+    lines = p.read_text().splitlines()
+    lines.insert(4, "")
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(DataError, match=r"line 5: blank or comment line inside the data"):
+        load_recording(p)
+
+
+def test_units_are_blamed_only_for_a_unit_factor(rec: Recording) -> None:
+    """A velocity mismatch that is no unit factor does not say "check the units"."""
+    assert rec.theta_dot is not None
+    with pytest.raises(DataError, match=r"factor of degrees against rad/s\. Check the units"):
+        dataclasses.replace(rec, theta_dot=rec.theta_dot / (180 / np.pi))
+    with pytest.raises(DataError) as info:
+        dataclasses.replace(rec, theta_dot=rec.theta_dot / 20.0)
+    assert "not a unit factor" in str(info.value) and "units" not in str(info.value)
 
 
 def test_malformed_csv_lines(tmp_path: Path) -> None:

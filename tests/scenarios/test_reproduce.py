@@ -24,10 +24,10 @@ def test_steps_get_the_parameters_and_fixed_ones_are_announced(capsys, tmp_path,
     code = main(["reproduce", "--out", str(tmp_path), "--quick", "--set", "exo.d_y5=0.02"])
     err = capsys.readouterr().err
     assert code == 0 and seen == {"a": "paper+exo.d_y5=0.02", "b": "paper+exo.d_y5=0.02"}
-    assert "b run on the paper preset" in err
+    assert "b run on their own parameters" in err
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["steps"]["a"]["preset"] == "paper+exo.d_y5=0.02"
-    assert doc["steps"]["b"]["preset"] == "paper"
+    assert doc["steps"]["b"]["preset"] == "own"
     assert doc["failed"] == []
 
 
@@ -50,8 +50,8 @@ def test_control_step_collects_both_scenarios(monkeypatch, tmp_path, paper_param
     calls = {}
 
     def fake(name, keys):
-        def run(**kw):
-            calls[name] = kw
+        def run(model, **kw):
+            calls[name] = {"model": model, **kw}
             return {"controllers": {"c": dict.fromkeys(keys, 1.0)}, "findings": {"ok": True},
                     "files": {}, "duration_s": 1.0}
         return run
@@ -60,8 +60,8 @@ def test_control_step_collects_both_scenarios(monkeypatch, tmp_path, paper_param
     monkeypatch.setattr(cr, "tremor", fake("trem", ["tremor_rms_reduction_percent",
                                                     "peak_torque_nm"]))
     out = rp._control(paper_params, tmp_path, True)
-    assert calls["aug"] == {"quick": True, "out_dir": tmp_path}
-    assert calls["trem"] == {"quick": True, "out_dir": tmp_path}
+    assert calls["aug"] == {"model": paper_params, "quick": True, "out_dir": tmp_path}
+    assert calls["trem"] == {"model": paper_params, "quick": True, "out_dir": tmp_path}
     assert out["augmentation"]["controllers"]["c"]["tracking_rmse_rad"] == 1.0
     assert out["tremor"]["controllers"]["c"]["tremor_rms_reduction_percent"] == 1.0
     assert out["tremor"]["controllers"]["c"]["peak_torque_nm"] == 1.0
