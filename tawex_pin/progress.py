@@ -42,7 +42,8 @@ class Progress:
                 tqdm = None
             if tqdm is not None:
                 self._bar = tqdm(total=total, unit=unit, desc=desc, mininterval=0.5,
-                                 file=sys.stderr, leave=False)
+                                 file=sys.stderr, leave=False,
+                                 unit_scale=unit == "B", unit_divisor=1000)
 
     def update(self, n: float = 1.0) -> None:
         """``n`` more units done."""
@@ -56,8 +57,12 @@ class Progress:
         if now - self._last >= self.every:
             self._last = now
             pct = 100.0 * self.n / self.total if self.total > 0 else 0.0
-            print(f"tawex: {self.desc}: {self.n:g}/{self.total:g} {self.unit} ({pct:.0f}%), "
-                  f"{now - self._t0:.0f} s", file=sys.stderr, flush=True)
+            if self.unit == "B":
+                done = f"{self.n / 1e6:.0f}/{self.total / 1e6:.0f} MB"
+            else:
+                done = f"{self.n:g}/{self.total:g} {self.unit}"
+            print(f"tawex: {self.desc}: {done} ({pct:.0f}%), {now - self._t0:.0f} s",
+                  file=sys.stderr, flush=True)
 
     def close(self) -> None:
         """End the bar."""

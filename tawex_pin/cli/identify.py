@@ -45,6 +45,9 @@ from .common import (
 
 __all__ = ["add_parsers", "add_subparser"]
 
+LONG_RECORDING = 100_000
+"""Samples above which ``identify fit`` says that the fit takes long."""
+
 
 # --------------------------------------------------------------------------------------------
 # Commands
@@ -71,10 +74,13 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     rec = load_recording(args.data)
     if args.max_samples is not None and rec.n_samples > args.max_samples:
         step = -(-rec.n_samples // args.max_samples)
+        n_all = rec.n_samples
         rec = rec.slice(None, None, step)
         print(f"tawex: note: {args.data}: every {step}th sample used ({rec.n_samples} of "
-              f"{rec.n_samples * step} at most; --max-samples {args.max_samples})",
-              file=sys.stderr)
+              f"{n_all}; --max-samples {args.max_samples})", file=sys.stderr)
+    elif rec.n_samples > LONG_RECORDING:
+        print(f"tawex: note: {args.data}: fitting all {rec.n_samples} samples can take "
+              "minutes (progress below; --max-samples N decimates)", file=sys.stderr)
     tm = TranslationModel(*args.c_d)
     cm = ConstraintModel(c_theta=tuple(args.c_theta), c_q=args.c_q)
     model = fit_wrist(rec, tm, cm, strict=not args.force)
@@ -238,7 +244,7 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
     f.add_argument("--json", action="store_true", help="print the fit summary as JSON")
     f.add_argument("--max-samples", type=positive_int, default=None, metavar="N",
                    help="fit on at most N samples, evenly decimated (for long recordings; "
-                        "default: all, said on stderr above 100000)")
+                        "default: all; a note on stderr above 100000)")
     f.set_defaults(func=_cmd_fit)
 
     e = sub.add_parser("evaluate", parents=[common], help="evaluate a fitted model",

@@ -140,7 +140,10 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     s = m.summary()
     if args.png:
         check_plottable(m, args.step)
-        plot_workspace(m, args.png)
+        w, e = params.wrist, params.exo
+        plot_workspace(m, args.png, title=f"{params.name}\n$c_a$ = {w.c_a:g}, $d_{{y,5}}$ = "
+                       f"{1e3 * e.d_5[1]:g} mm, $d_{{x,6}}$ = {1e3 * e.d_6[0]:g} mm, grid "
+                       f"{args.step:g} deg")
         s["png"] = args.png
     if args.json:
         dump_json(s)

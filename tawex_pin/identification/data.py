@@ -35,6 +35,7 @@ import numpy as np
 from ..description.params import WristParams
 from ..exceptions import DataError, ParameterError, TawexNote
 from ..fileio import atomic_path
+from ..progress import Progress
 
 __all__ = [
     "ANGLE_COLUMNS",
@@ -469,49 +470,100 @@ def _parse_meta(text: str, source: str) -> dict[str, Any]:
 
 
 def _load_csv(p: Path) -> Recording:
+    """Stream the file through numpy's parser (bounded memory: the array only, progress on
+    stderr for large files); on any parse problem re-read it line by line so that the error
+    names the line and the column."""
     src = str(p)
+    meta: dict[str, Any] = {}
     try:
-        lines = p.read_text().splitlines()
+        with p.open("r") as fh:
+            lineno = 0
+            header_text = None
+            for raw in fh:
+                lineno += 1
+                s = raw.strip()
+                if s and not s.startswith("#"):
+                    header_text = raw
+                    break
+                if s.startswith("#") and s[1:].strip().startswith("meta:"):
+                    meta = _parse_meta(s[1:].strip()[len("meta:"):].strip(),
+                                       f"{src}: line {lineno}")
+            if header_text is None:
+                raise DataError(f"{src}: no header line (expected column names such as "
+                                f"{','.join(REQUIRED_COLUMNS)})")
+            header = _parse_header(header_text, src, lineno)
+            first_line = lineno + 1
+            size = p.stat().st_size
+            arr: np.ndarray | None
+            with Progress(size, f"reading {p.name}", "B", enabled=size > LARGE_FILE_BYTES,
+                          every=5.0) as bar:
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        arr = np.loadtxt(_data_lines(fh, bar), delimiter=",", ndmin=2,
+                                         comments=None)
+                except (ValueError, _BlankInside):
+                    arr = None
     except (OSError, UnicodeDecodeError) as exc:
         raise DataError(f"{src}: cannot read: {exc}") from exc
-    meta: dict[str, Any] = {}
-    i = 0
-    while i < len(lines) and (lines[i].lstrip().startswith("#") or not lines[i].strip()):
-        s = lines[i].lstrip()[1:].strip() if lines[i].strip() else ""
-        if s.startswith("meta:"):
-            meta = _parse_meta(s[len("meta:"):].strip(), f"{src}: line {i + 1}")
-        i += 1
-    if i >= len(lines):
-        raise DataError(f"{src}: no header line (expected column names such as "
-                        f"{','.join(REQUIRED_COLUMNS)})")
-    header = [h.strip() for h in next(csv.reader([lines[i]]))]
-    header_line = i + 1
+    if arr is None or arr.shape[0] == 0 or arr.shape[1] != len(header):
+        arr = _parse_rows_slowly(p, header, first_line, src)
+    cols = {h: arr[:, j] for j, h in enumerate(header)}
+    return Recording.from_columns(cols, meta=meta, source=src, first_line=first_line)
+
+
+LARGE_FILE_BYTES = 50_000_000
+"""CSV recordings above this size show a progress bar while read [bytes]."""
+
+
+class _BlankInside(Exception):
+    """A blank or comment line followed by data (only trailing blank lines are accepted)."""
+
+
+def _data_lines(fh: Any, bar: Progress) -> Any:
+    """The data lines of ``fh``; trailing blank lines dropped, a blank or comment line inside
+    the data raises :class:`_BlankInside` (the slow path then names it)."""
+    blank = False
+    done = 0
+    for k, line in enumerate(fh):
+        s = line.strip()
+        if not s:
+            blank = True
+            continue
+        if blank or s.startswith("#"):
+            raise _BlankInside
+        if k % 100_000 == 0:
+            pos = fh.buffer.tell() if hasattr(fh, "buffer") else 0
+            if pos > done:
+                bar.update(pos - done)
+                done = pos
+        yield line
+
+
+def _parse_header(text: str, src: str, lineno: int) -> list[str]:
+    header = [h.strip() for h in next(csv.reader([text]))]
     try:
         [float(h) for h in header]
     except ValueError:
         pass
     else:
-        raise DataError(f"{src}: line {header_line}: the first line is numbers, not a header; "
+        raise DataError(f"{src}: line {lineno}: the first line is numbers, not a header; "
                         f"expected column names such as {','.join(REQUIRED_COLUMNS)}")
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
-        raise DataError(f"{src}: line {header_line}: column {dup!r} appears twice in the header")
-    first_line = header_line + 1
-    body = lines[i + 1:]
-    while body and not body[-1].strip():  # trailing blank lines (an editor's last newline)
-        body.pop()
-    if body and all(line.strip() for line in body):
-        try:  # fast path: numpy parses a clean block (a million rows in seconds)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                arr = np.loadtxt(body, delimiter=",", ndmin=2, comments=None)
-        except ValueError:
-            arr = None
-        if arr is not None and arr.shape[1] == len(header):
-            cols = {h: arr[:, j] for j, h in enumerate(header)}
-            return Recording.from_columns(cols, meta=meta, source=src, first_line=first_line)
-    rows: list[list[float]] = []  # slow path: the error names the line and the column
-    for k, line in enumerate(body):
+        raise DataError(f"{src}: line {lineno}: column {dup!r} appears twice in the header")
+    return header
+
+
+def _parse_rows_slowly(p: Path, header: list[str], first_line: int, src: str) -> np.ndarray:
+    try:
+        lines = p.read_text().splitlines()[first_line - 1:]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataError(f"{src}: cannot read: {exc}") from exc
+    while lines and not lines[-1].strip():  # trailing blank lines (an editor's last newline)
+        lines.pop()
+    rows: list[list[float]] = []
+    for k, line in enumerate(lines):
         if not line.strip() or line.lstrip().startswith("#"):
             raise DataError(f"{src}: line {first_line + k}: blank or comment line inside the data")
         fields = line.split(",")
@@ -528,9 +580,7 @@ def _load_csv(p: Path) -> Recording:
         rows.append(vals)
     if not rows:
         raise DataError(f"{src}: too few samples (0); a recording needs at least {MIN_SAMPLES}")
-    arr = np.array(rows)
-    cols = {h: arr[:, j] for j, h in enumerate(header)}
-    return Recording.from_columns(cols, meta=meta, source=src, first_line=first_line)
+    return np.array(rows)
 
 
 def _load_npz(p: Path) -> Recording:

@@ -44,6 +44,7 @@ from scipy.optimize import least_squares
 
 from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import atomic_path
+from ..progress import Progress
 from ..rotations import matrix_from_euler_zyx
 from .data import Recording
 from .models import ConstraintModel, TranslationModel
@@ -320,10 +321,28 @@ def _run_lm(fun: Callable[[np.ndarray], np.ndarray], jac: Callable[[np.ndarray],
         return SimpleNamespace(x=x0, cost=0.5 * float(r0 @ r0), status=0, nfev=0, njev=0,
                                message="not run: the data do not excite the wrist"), 0.0
     t0 = time.perf_counter()
-    res = least_squares(fun, x0, jac=jac if jacobian == "analytic" else jacobian, method="lm",
-                        ftol=settings.ftol, xtol=settings.xtol, gtol=settings.gtol,
-                        max_nfev=settings.max_nfev)
+    bar: list[Progress] = []
+
+    def counted(x: np.ndarray) -> np.ndarray:  # progress for long recordings (stderr)
+        r = fun(x)
+        if not bar:
+            bar.append(Progress(settings.max_nfev, "LM fit", "evaluations (at most)",
+                                enabled=r.size > LONG_RESIDUAL, every=10.0))
+        bar[0].update()
+        return r
+
+    try:
+        res = least_squares(counted, x0, jac=jac if jacobian == "analytic" else jacobian,
+                            method="lm", ftol=settings.ftol, xtol=settings.xtol,
+                            gtol=settings.gtol, max_nfev=settings.max_nfev)
+    finally:
+        for b in bar:
+            b.close()
     return res, time.perf_counter() - t0
+
+
+LONG_RESIDUAL = 300_000
+"""Residual length above which an LM run reports progress on stderr."""
 
 
 def _check_inputs(theta: np.ndarray, n_params: int, what: str) -> np.ndarray:

@@ -38,7 +38,7 @@ def hanging_pose() -> pin.SE3:
 
 
 def write_outputs(log: SimulationLog, summary: dict[str, Any], out_dir: str | Path,
-                  name: str) -> dict[str, str]:
+                  name: str, reference: np.ndarray | None = None) -> dict[str, str]:
     """Write ``NAME.npz`` (everything), ``NAME.csv`` (main columns), ``NAME.png``, ``NAME.json``.
 
     Returns:
@@ -50,7 +50,7 @@ def write_outputs(log: SimulationLog, summary: dict[str, Any], out_dir: str | Pa
     out = ensure_dir(out_dir)
     files = {"npz": str(log.save_npz(out / f"{name}.npz")),
              "csv": str(log.save_csv(out / f"{name}.csv")),
-             "png": str(log.plot(out / f"{name}.png", title=name))}
+             "png": str(log.plot(out / f"{name}.png", title=name, reference=reference))}
     files["json"] = str(out / f"{name}.json")
     write_json(files["json"], {**summary, "files": files})
     return files
@@ -124,5 +124,6 @@ def tracking(model: TawexModel, duration: float = 5.0, rate: float = 2000.0,
                "final_tracking_error_rad": float(err[-1]),
                "max_u_a_Nm": float(np.abs(log.u_a[:, :2]).max())}
     if out_dir is not None:
-        summary["files"] = write_outputs(log, summary, out_dir, "tracking")
+        summary["files"] = write_outputs(log, summary, out_dir, "tracking",
+                                         reference=refs)
     return summary

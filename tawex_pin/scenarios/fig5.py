@@ -37,7 +37,8 @@ def fig5_reproduce(params: Any, out_dir: Path, step_deg: float = 1.0,
     check_plottable(maps["a"], step_deg)
     summary = {k: {"overrides": FIG5_CASES[k], **m.summary()} for k, m in maps.items()}
     findings = fig5_findings(summary)
-    png_path = plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png")
+    png_path = plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png",
+                         base=getattr(params, "name", None))
     for k, m in maps.items():
         m.save_npz(out_dir / f"fig5_{k}.npz")
     doc = {"step_deg": step_deg, "cases": summary, "findings": findings, "png": str(png_path)}

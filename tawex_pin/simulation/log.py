@@ -148,8 +148,16 @@ class SimulationLog:
             wr.writerows(data.tolist())
         return p
 
-    def plot(self, path: str | Path, title: str | None = None) -> Path:
-        """PNG with ``θ_a``, ``θ_e``, inputs, closure residual and energy (written atomically).
+    def plot(self, path: str | Path, title: str | None = None,
+             reference: np.ndarray | None = None) -> Path:
+        """PNG with ``θ_a`` (and its reference), ``θ_e``, inputs, closure residual and energy
+        (written atomically); every line labelled, angles in degrees, the preset and ``c_a``
+        in the title.
+
+        Args:
+            path: The PNG.
+            title: Title (the run's name); the preset and ``c_a`` are added.
+            reference: ``(N, 2)`` reference ``θ_r`` [rad] at ``self.t``, drawn dashed.
 
         Raises:
             DependencyError: without matplotlib (``pip install 'tawex-pin[plot]'``).
@@ -159,24 +167,40 @@ class SimulationLog:
 
         plt = pyplot()  # matplotlib, or DependencyError with the install command
         p = Path(path)
-        fig, ax = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
-        ax[0].plot(self.t, np.degrees(self.theta_a))
-        ax[0].set_ylabel("θ_a [deg]")
-        ax[0].legend(["RUD θ_a,1", "FE θ_a,2"], loc="upper right")
-        ax[1].plot(self.t, np.degrees(self.theta_e))
-        ax[1].set_ylabel("θ_e [deg]")
-        ax[2].plot(self.t, self.u_a[:, :2])
-        ax[2].plot(self.t, self.u_e, "--")
-        ax[2].set_ylabel("u_a (–), u_e (--) [N m]")
-        ax[3].semilogy(self.t, np.maximum(self.residual_position, 1e-18))
+        fig, ax = plt.subplots(5, 1, figsize=(8, 12), sharex=True)
+        th = np.degrees(self.theta_a)
+        ax[0].plot(self.t, th[:, 0], "C0", label="RUD $\\theta_{a,1}$")
+        ax[0].plot(self.t, th[:, 1], "C1", label="FE $\\theta_{a,2}$")
+        if reference is not None:
+            r = np.degrees(np.asarray(reference, dtype=float))
+            ax[0].plot(self.t, r[:, 0], "C0--", lw=0.9, label="RUD reference $\\theta_{r,1}$")
+            ax[0].plot(self.t, r[:, 1], "C1--", lw=0.9, label="FE reference $\\theta_{r,2}$")
+        ax[0].set_ylabel("$\\theta_a$ [deg]")
+        ax[0].legend(loc="best", fontsize=8, ncol=2)
+        for k in range(6):
+            ax[1].plot(self.t, np.degrees(self.theta_e[:, k]), label=f"joint {k + 1}")
+        ax[1].set_ylabel("$\\theta_e$ [deg]")
+        ax[1].legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8)
+        ax[2].plot(self.t, self.u_a[:, 0], "C0", label="$u_a$ RUD (muscle)")
+        ax[2].plot(self.t, self.u_a[:, 1], "C1", label="$u_a$ FE (muscle)")
+        ax[2].plot(self.t, self.u_e[:, 0], "C2--", label="$u_e$ joint 1 (motor)")
+        ax[2].plot(self.t, self.u_e[:, 1], "C3--", label="$u_e$ joint 2 (motor)")
+        ax[2].set_ylabel("inputs [N m]")
+        ax[2].legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8)
+        ax[3].semilogy(self.t, np.maximum(self.residual_position, 1e-18), label="position")
         ax[3].set_ylabel("closure residual [m]")
         E = self.energy
-        ax[4].plot(self.t, E - E[0])
+        ax[4].plot(self.t, E - E[0], label="$E - E(0)$")
         ax[4].set_ylabel("E - E(0) [J]")
         ax[4].set_xlabel("t [s]")
         for a in ax:
             a.grid(True, alpha=0.3)
-        if title:
-            fig.suptitle(title)
+        pre = self.meta.get("preset")
+        ca = self.meta.get("c_a")
+        extra = ", ".join(x for x in (f"preset {pre}" if pre else "",
+                                      f"$c_a$ = {ca:g}" if ca is not None else "",
+                                      f"{self.meta.get('integrator', '')} at "
+                                      f"{self.meta.get('rate', 0):g} Hz") if x)
+        fig.suptitle(f"{title}\n{extra}" if title else extra, fontsize=10)
         fig.tight_layout()
         return save_figure(fig, p)
