@@ -145,10 +145,11 @@ def _print_summary(res: dict[str, Any]) -> None:
                         "switch_on_reduction_percent", "peak_torque_nm", "time_saturated_s")
             if any(c in v for v in rows.values())]
     if rows:
-        print(f"{'controller':<20}" + "".join(f"{c:>30}" for c in cols))
+        print(f"{'controller':<20}" + "".join(f"{c:>{len(c) + 2}}" for c in cols))
         for name, v in rows.items():
             print(f"{name:<20}" + "".join(
-                f"{v[c]:>30.4g}" if isinstance(v.get(c), (int, float)) else f"{'-':>30}"
+                f"{v[c]:>{len(c) + 2}.4g}" if isinstance(v.get(c), (int, float))
+                else f"{'-':>{len(c) + 2}}"
                 for c in cols))
     for k, v in (res.get("findings") or {}).items():
         print(f"finding {k}: {v}")

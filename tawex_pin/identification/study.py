@@ -437,17 +437,31 @@ def _rmse_panels(rows: Sequence[Mapping[str, Any]], path: Path, title: str, xlab
                         mfc="none" if m != "x" else c)
         ax.set_ylabel(lab)
         ax.grid(True, which="both", alpha=0.3)
+        ax.margins(x=0.05, y=0.12)  # no marker on the frame
+    from matplotlib.ticker import MaxNLocator
+
+    axes[1].xaxis.set_major_locator(MaxNLocator(integer=True))
     axes[0].set_title(title)
-    axes[0].legend(loc="best", fontsize=8)
+    axes[0].legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8)
     axes[1].set_xlabel(xlabel)
     save_figure(fig, path, dpi=120)
+
+
+def _run_info(result: Mapping[str, Any]) -> str:
+    """The study's parameters for a figure title (preset, held fields, seed, sizes)."""
+    cfg = result.get("config", {})
+    name = (cfg.get("params") or {}).get("name") or cfg.get("preset", "?")
+    held = cfg.get("held") or []
+    return (f"preset {name}" + (f" (held: {', '.join(held)})" if held else "")
+            + f", seed {cfg.get('seed', '?')}, {cfg.get('n_test', '?')} test trajectories of "
+            f"{cfg.get('duration', '?')} s")
 
 
 def plot_fig7(result: Mapping[str, Any], path: str | Path) -> Path:
     """Fig. 7: per-wrist RMSE of (a) ``ḋ_w`` and (b) ``θ̇_y``, three data variants."""
     p = Path(path)
-    _rmse_panels(result["per_wrist"], p, "Fig. 7: regression error on random wrists",
-                 "random wrist no.")
+    _rmse_panels(result["per_wrist"], p, "Fig. 7: regression error on random wrists\n"
+                 + _run_info(result), "random wrist no.")
     return p
 
 
@@ -456,7 +470,8 @@ def plot_fig9(result: Mapping[str, Any], path: str | Path) -> Path:
     p = Path(path)
     w = result["worst_wrist"]
     _rmse_panels(result["fig9"]["per_set"], p,
-                 f"Fig. 9: wrist no. {w['index'] + 1} (c_a = {w['c_a']:.2f}) on new training sets",
+                 f"Fig. 9: wrist no. {w['index'] + 1} (c_a = {w['c_a']:.2f}) on new training "
+                 f"sets\n{_run_info(result)}",
                  "training set no.")
     return p
 
@@ -469,9 +484,9 @@ def plot_fig8(traces: Mapping[str, np.ndarray], path: str | Path, title: str = "
     ax = fig.subplots(3, 2)
     t = traces["train_t"]
     for k, nm in enumerate(("θx", "θy", "θz")):
-        ax[0, 0].plot(t, traces["train_theta"][:, k], lw=0.8, label=nm)
+        ax[0, 0].plot(t, np.degrees(traces["train_theta"][:, k]), lw=0.8, label=nm)
         ax[0, 1].plot(t, 100 * traces["train_d_w"][:, k], lw=0.8, label=nm.replace("θ", "d_"))
-    ax[0, 0].set(title="(a) training Θ (noisy)", xlabel="t [s]", ylabel="[rad]")
+    ax[0, 0].set(title="(a) training Θ (noisy)", xlabel="t [s]", ylabel="[deg]")
     ax[0, 1].set(title="(b) training d_w (noisy)", xlabel="t [s]", ylabel="[cm]")
     tt = traces["test_t"]
     panels: list[tuple[Any, str, int | None, str, float]] = [
@@ -512,7 +527,8 @@ def plot_study(out_dir: str | Path) -> list[Path]:
     w = result["worst_wrist"]
     return [plot_fig7(result, out / "fig7.png"),
             plot_fig8(traces, out / "fig8.png",
-                      f"Fig. 8: wrist no. {w['index'] + 1} (c_a = {w['c_a']:.2f})"),
+                      f"Fig. 8: wrist no. {w['index'] + 1} (c_a = {w['c_a']:.2f}); "
+                      f"{_run_info(result)}"),
             plot_fig9(result, out / "fig9.png")]
 
 

@@ -349,6 +349,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
     assert t_log is not None
     traces["t"] = t_log
     traces["reference"] = augmentation_reference(t_log)[0]
+    traces.update(preset=np.array(tm.params.name), c_a=np.array(tm.params.wrist.c_a),
+                  seed=np.array(seed))
     findings = {}
     if "pd_mrac_hat_J" in results and "pid_hat_J" in results:
         findings["mrac_final_error_below_pid_hat_J"] = (
@@ -503,6 +505,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         v["tremor_rms_reduction_percent"] = 100.0 * (1.0 - v["tremor_rms_after_rad"] / ref_after)
     traces["t"] = t_log
     traces["t_on"] = np.array(t_on)
+    traces.update(preset=np.array(tm.params.name), c_a=np.array(tm.params.wrist.c_a),
+                  seed=np.array(seed))
     findings: dict[str, Any] = {"all_within_torque_limit": all(
         v["peak_torque_nm"] <= lim.torque_limit + 1e-12 for v in results.values())}
     if "active_mrac" in results:
@@ -539,61 +543,78 @@ def _names(traces: Mapping[str, Any]) -> list[str]:
                   key=lambda n: (AUGMENTATION_CONTROLLERS + TREMOR_CONTROLLERS).index(n))
 
 
+def _title(traces: Mapping[str, Any], figure: str) -> str:
+    """``figure`` with the run's parameters (preset, ``c_a``, seed) when the traces carry
+    them."""
+    info = []
+    for key, fmt in (("preset", "preset {}"), ("c_a", "$c_a$ = {:.3g}"), ("seed", "seed {}")):
+        if key in traces:
+            v = np.asarray(traces[key]).item()
+            info.append(fmt.format(v))
+    return figure + (f" ({', '.join(info)})" if info else "")
+
+
 def plot_fig12(traces: Mapping[str, Any], path: str | Path) -> Path:
-    """Fig. 12: ``θ_a`` against the reference for each controller, and ``||ε_p||``."""
+    """Fig. 12: ``θ_a`` against the reference for each controller, and ``||ε_p||`` (degrees,
+    every line labelled, the run's parameters in the title)."""
     from ..plotting import pyplot, save_figure
 
     plt = pyplot()
     t = np.asarray(traces["t"])
     r = np.asarray(traces["reference"])
     names = _names(traces)
-    fig, ax = plt.subplots(len(names) + 1, 1, figsize=(8, 2.4 * (len(names) + 1)), sharex=True)
+    fig, ax = plt.subplots(len(names) + 1, 1, figsize=(8, 2.5 * (len(names) + 1) + 0.6),
+                           sharex=True)
+    rd = np.degrees(r)
     for i, n in enumerate(names):
-        th = np.asarray(traces[f"{n}/theta_a"])
-        ax[i].plot(t, r[:, 0], "b-", lw=1.2, label="$\\theta_{r,a,1}$")
-        ax[i].plot(t, th[:, 0], "r:", lw=2.0, label="$\\theta_{a,1}$")
-        ax[i].plot(t, r[:, 1], "k--", lw=0.8, label="$\\theta_{r,a,2}$")
-        ax[i].plot(t, th[:, 1], "g-.", lw=0.8, label="$\\theta_{a,2}$")
-        ax[i].set_ylabel("$\\theta_a$ [rad]")
+        th = np.degrees(np.asarray(traces[f"{n}/theta_a"]))
+        ax[i].plot(t, rd[:, 0], "b-", lw=1.2, label="RUD reference $\\theta_{r,1}$")
+        ax[i].plot(t, th[:, 0], "r:", lw=2.0, label="RUD $\\theta_{a,1}$")
+        ax[i].plot(t, rd[:, 1], "k--", lw=0.8, label="FE reference $\\theta_{r,2}$")
+        ax[i].plot(t, th[:, 1], "g-.", lw=0.8, label="FE $\\theta_{a,2}$")
+        ax[i].set_ylabel("$\\theta_a$ [deg]")
         ax[i].set_title(f"({'abc'[i] if i < 3 else i}) {_LABELS[n]}", fontsize=9)
-        ax[i].legend(loc="lower right", ncol=4, fontsize=7)
+        ax[i].legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7)
     for n in names:
-        e = np.linalg.norm(np.asarray(traces[f"{n}/theta_a"]) - r, axis=1)
+        e = np.degrees(np.linalg.norm(np.asarray(traces[f"{n}/theta_a"]) - r, axis=1))
         ax[-1].plot(t, e, label=_LABELS[n])
-    ax[-1].set_ylabel("$\\|\\varepsilon_p\\|$ [rad]")
+    ax[-1].set_ylabel("$\\|\\varepsilon_p\\|$ [deg]")
     ax[-1].set_xlabel("t [s]")
-    ax[-1].legend(fontsize=8)
+    ax[-1].legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7)
     for a in ax:
         a.grid(True, alpha=0.3)
+    fig.suptitle(_title(traces, "Fig. 12: light-power augmentation"), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path)
 
 
 def plot_fig13(traces: Mapping[str, Any], path: str | Path) -> Path:
-    """Fig. 13: ``||ε_p||`` and ``||u_e||`` of the tremor controllers."""
+    """Fig. 13: ``||ε_p||`` [deg] and ``||u_e||`` of the tremor controllers (no clipping:
+    the axes hold every trace; switch-on marked and labelled)."""
     from ..plotting import pyplot, save_figure
 
     plt = pyplot()
     t = np.asarray(traces["t"])
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     styles = {"no_control": ("k--", 0.8), "passive_pd": ("r:", 1.6),
               "active_mrac": ("b-", 1.2), "active_mrac_bmflc": ("g-", 0.9),
               "active_mrac_tuned": ("m-", 0.7)}
     for n in _names(traces):
         st, lw = styles.get(n, ("-", 1.0))
-        ax[0].plot(t, np.linalg.norm(np.asarray(traces[f"{n}/theta_a"]), axis=1), st, lw=lw,
-                   label=_LABELS[n])
+        ax[0].plot(t, np.degrees(np.linalg.norm(np.asarray(traces[f"{n}/theta_a"]), axis=1)),
+                   st, lw=lw, label=_LABELS[n])
         ax[1].plot(t, np.linalg.norm(np.asarray(traces[f"{n}/u_e"]), axis=1), st, lw=lw,
                    label=_LABELS[n])
     t_on = float(np.asarray(traces.get("t_on", 5.0)))
     for a in ax:
-        a.axvline(t_on, color="0.5", lw=0.8)
+        a.axvline(t_on, color="0.5", lw=0.8, label=f"controllers on ($t$ = {t_on:g} s)")
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=8, ncol=2, loc="upper left")
-    ax[0].set_ylabel("(a) $\\|\\varepsilon_p\\|$ [rad]")
-    ax[0].set_ylim(0, 0.5)
+        a.set_ylim(bottom=0.0)
+        a.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    ax[0].set_ylabel("(a) $\\|\\varepsilon_p\\|$ [deg]")
     ax[1].set_ylabel("(b) $\\|u_e\\|$ [N m]")
-    ax[1].set_ylim(0, 1.6)
     ax[1].set_xlabel("t [s]")
+    fig.suptitle(_title(traces, "Fig. 13: tremor suppression (truth reference: the default "
+                                "pose)"), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path)

@@ -546,10 +546,11 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
         ax[i].plot(res.t, np.degrees(res.theta_a_pin[:, i]), lw=2, label="Pinocchio")
         ax[i].plot(res.t, np.degrees(res.theta_a_mj[:, i]), ":", lw=2, label="MuJoCo")
         ax[i].set_ylabel(f"{lab} [deg]")
-    ax[0].legend(loc="upper right", fontsize=8)
-    ax[2].semilogy(res.t, np.maximum(np.linalg.norm(res.theta_e_pin - res.theta_e_mj, axis=1),
-                                     1e-16))
-    ax[2].set_ylabel("(c) ||θ_e,pin - θ_e,mj|| [rad]")
+        ax[i].legend(loc="best", fontsize=8)
+    ax[2].semilogy(res.t, np.degrees(np.maximum(np.linalg.norm(
+        res.theta_e_pin - res.theta_e_mj, axis=1), 1e-16)), label="Pinocchio - MuJoCo")
+    ax[2].set_ylabel("(c) ||θ_e,pin - θ_e,mj|| [deg]")
+    ax[2].legend(loc="lower right", fontsize=8)
     ax[3].plot(res.t, np.linalg.norm(res.u_a_pin, axis=1), lw=2, label="Pinocchio")
     ax[3].plot(res.t, np.linalg.norm(res.u_a_mj, axis=1), ":", lw=2, label="MuJoCo")
     ax[3].set_ylabel("(d) ||u_a|| [N m]")
@@ -558,7 +559,10 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
     for a in ax:
         a.grid(True, alpha=0.3)
     s = res.summary
-    fig.suptitle(f"Pinocchio vs MuJoCo: max |Δθ_a| = {s['max_theta_a_deviation_rad']:.2e} rad")
+    who = ", ".join(f"{k} {s[k]}" for k in ("preset", "c_a") if k in s)
+    fig.suptitle(f"Fig. 11: Pinocchio vs MuJoCo, max |Δθ_a| = "
+                 f"{math.degrees(s['max_theta_a_deviation_rad']):.2e} deg"
+                 + (f"\n{who}" if who else ""), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, p)
 
