@@ -32,6 +32,7 @@ __all__ = [
     "preset_given",
     "rate_hz",
     "refuse_params",
+    "reset_warnings",
     "seed_int",
     "set_keys",
     "show_warning",
@@ -61,9 +62,23 @@ class OneLineParser(argparse.ArgumentParser):
 
 def show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
                  file: Any = None, line: str | None = None) -> None:
-    """``warnings.showwarning`` of the CLI: one ``tawex: warning:`` (or ``note:``) line."""
+    """``warnings.showwarning`` of the CLI: one ``tawex: warning:`` (or ``note:``) line, each
+    text once per command (the same pose solved twice warns once)."""
     kind = "note" if issubclass(category, TawexNote) else "warning"
-    print(f"tawex: {kind}: {one_line(message)}", file=sys.stderr, flush=True)
+    line = f"tawex: {kind}: {one_line(message)}"
+    if line in _SHOWN:
+        return
+    _SHOWN.add(line)
+    print(line, file=sys.stderr, flush=True)
+
+
+_SHOWN: set[str] = set()
+"""Warning lines printed by the current command (cleared by :func:`reset_warnings`)."""
+
+
+def reset_warnings() -> None:
+    """Forget the warnings printed (called at the start of each command)."""
+    _SHOWN.clear()
 
 
 def _number(s: str, kind: type = float) -> float:

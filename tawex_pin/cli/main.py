@@ -19,7 +19,7 @@ import numpy as np
 
 from .._version import __version__
 from ..checks import check_output_path
-from ..exceptions import TawexError
+from ..exceptions import TawexError, TawexWarning
 from ..scenarios.fig5 import check_plottable, fig5_reproduce
 from . import identify, simulate, view
 from .common import (
@@ -30,6 +30,7 @@ from .common import (
     grid_step_deg,
     one_line,
     params_from_args,
+    reset_warnings,
     set_keys,
     show_warning,
 )
@@ -285,8 +286,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # usage errors (one line, 2), --help and --version (0)
         return exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 2
     with warnings.catch_warnings():
-        warnings.simplefilter("default")
+        warnings.filterwarnings("ignore", category=DeprecationWarning)  # libraries' business
+        warnings.filterwarnings("always", category=TawexWarning)  # deduplicated by text
         warnings.showwarning = show_warning
+        reset_warnings()
         try:
             return int(args.func(args) or 0)
         except TawexError as exc:

@@ -15,7 +15,15 @@ import numpy as np
 from ..description.params import Params
 from ..exceptions import DataError
 from ..model import TawexModel
-from .scene import MeshcatScene, _meshcat, _model, _write, scene_points, visual_model
+from .scene import (
+    MeshcatScene,
+    _meshcat,
+    _model,
+    _write,
+    caption_of,
+    scene_points,
+    visual_model,
+)
 
 __all__ = ["animation_html", "build_animation", "load_log"]
 
@@ -178,4 +186,4 @@ def animation_html(npz_path: str | Path, path: str | Path,
     t, q = load_log(npz_path, model)
     with MeshcatScene() as scene:
         info = build_animation(scene, model, t, q, fps, max_frames)
-        return _write(path, scene.static_html()), info
+        return _write(path, scene.static_html(caption=caption_of(model))), info

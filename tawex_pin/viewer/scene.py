@@ -369,9 +369,25 @@ class MeshcatScene:
             "position", [float(cam[0]), float(cam[2]), float(-cam[1])])
         return {"target": target.tolist(), "camera": cam.tolist(), "bounds": b.tolist()}
 
-    def static_html(self) -> str:
-        """Self-contained HTML of the scene (meshcat's static export)."""
-        return str(self.vis.static_html())
+    def static_html(self, controls: bool = False, caption: str | None = None) -> str:
+        """Self-contained HTML of the scene (meshcat's static export).
+
+        Args:
+            controls: Keep meshcat's "Open Controls" panel (dat.GUI); hidden by default so
+                that pages and screenshots show only the scene (the static page has no live
+                server for the controls to act on).
+            caption: With a caption (e.g. the parameters drawn), a legend of the colours
+                under that heading is added at the bottom left.
+        """
+        html = str(self.vis.static_html())
+        if not controls:
+            html = (html.replace("</head>", HIDE_CONTROLS_CSS + "</head>", 1)
+                    if "</head>" in html else HIDE_CONTROLS_CSS + html)
+        if caption is not None:
+            legend = colour_legend_html(caption)
+            html = (html.replace("</body>", legend + "</body>", 1) if "</body>" in html
+                    else html + legend)
+        return html
 
 
 # --------------------------------------------------------------------------------------------
@@ -383,6 +399,40 @@ def _model(params: Params | TawexModel | None) -> TawexModel:
     if isinstance(params, TawexModel):
         return params
     return build_model(params)
+
+
+HIDE_CONTROLS_CSS = "<style>.dg.ac, .dg.main, .dg.a { display: none !important; }</style>"
+"""CSS that hides meshcat's dat.GUI control panel in the static HTML."""
+
+
+#: What each material colour shows (the legend of the static page and screenshots).
+LEGEND = (("skin", "forearm and hand"), ("exo_bar", "exoskeleton links"),
+          ("exo_joint", "exoskeleton joints"), ("actuator", "actuators (joints 1, 2)"),
+          ("pad", "mounting pads"), ("imu", "IMUs"),
+          ("axis_x", "frame axes x / y / z (red / green / blue)"))
+
+
+def caption_of(model: TawexModel) -> str:
+    """The parameters a view shows, for its legend heading."""
+    p = model.params
+    return (f"preset {p.name}: c_a = {p.wrist.c_a:g}, d_y,5 = {1e3 * p.exo.d_5[1]:g} mm, "
+            f"d_x,6 = {1e3 * p.exo.d_6[0]:g} mm")
+
+
+def colour_legend_html(caption: str = "") -> str:
+    """A small fixed HTML legend of the material colours (bottom left of the page)."""
+    import html as _html
+
+    from ..description.geometry import MATERIALS
+
+    head = f"<div><b>{_html.escape(caption)}</b></div>" if caption else ""
+    rows = head + "".join(
+        f'<div><span style="display:inline-block;width:10px;height:10px;margin-right:6px;'
+        f'background:rgb({",".join(str(round(255 * c)) for c in MATERIALS[m][:3])})">'
+        f"</span>{text}</div>" for m, text in LEGEND)
+    return ('<div id="tawex-legend" style="position:fixed;left:12px;bottom:12px;'
+            "font:12px sans-serif;color:#222;background:rgba(255,255,255,0.85);"
+            f'padding:6px 8px;border-radius:4px">{rows}</div>')
 
 
 def _write(path: str | Path, html: str) -> Path:
@@ -447,7 +497,7 @@ def view_html(path: str | Path, params: Params | TawexModel | None = None,
     solve_pose(model, pose)  # fail before starting a server
     with MeshcatScene() as scene:
         build_view(scene, model, pose)
-        return _write(path, scene.static_html())
+        return _write(path, scene.static_html(caption=caption_of(model)))
 
 
 def poses_html(path: str | Path, params: Params | TawexModel | None = None,
@@ -456,7 +506,7 @@ def poses_html(path: str | Path, params: Params | TawexModel | None = None,
     model = _model(params)
     with MeshcatScene() as scene:
         build_poses(scene, model, names)
-        return _write(path, scene.static_html())
+        return _write(path, scene.static_html(caption=caption_of(model)))
 
 
 def empty_scene_html(path: str | Path) -> Path:

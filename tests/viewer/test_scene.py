@@ -178,8 +178,9 @@ def test_log_of_another_preset_is_refused(tmp_path, paper_model):
 def test_view_notes_poses_beyond_the_range_of_motion(tmp_path, capsys):
     out = tmp_path / "v.html"
     assert main(["view", "--rud", "90", "--fe", "0", "--html", str(out)]) == 0
-    err = capsys.readouterr().err
-    assert "beyond the wrist's range of motion (RUD 90 deg outside [-45, 30] deg)" in err
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("tawex: warning: closure at theta_a = [90.0, 0.0]")
+    assert "outside the examined range of motion (RUD 90 deg outside [-45, 30] deg)" in err[0]
     assert main(["view", "--rud", "-20", "--fe", "40", "--html", str(out)]) == 0
     assert "range of motion" not in capsys.readouterr().err
     # a bad --size fails at once, before anything is drawn or written
