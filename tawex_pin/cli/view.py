@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_output_path
 from ..exceptions import DependencyError, ParameterError
-from .common import angle_deg, finite_float, params_from_args
+from .common import angle_deg, bounded_type, params_from_args
 
 __all__ = ["add_parsers", ]
 
@@ -47,7 +48,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                    help="write a screenshot (headless Chromium) of the static HTML")
     o.add_argument("--size", default="1600x900", metavar="WxH",
                    help="screenshot size in pixels (default 1600x900)")
-    o.add_argument("--serve-seconds", type=finite_float, default=None, metavar="S",
+    o.add_argument("--serve-seconds", type=bounded_type(0.0, 86400.0, "s"), default=None,
+                   metavar="S",
                    help="live viewer: stop after S seconds (default: until Ctrl+C)")
     p.set_defaults(func=_cmd_view)
 
@@ -78,6 +80,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     pose = _pose_arg(args)
     size = _size(args.size)  # bad options fail before any work is done
+    for opt, what in ((args.html, "HTML"), (args.png, "PNG")):
+        if opt:
+            check_output_path(opt, what=what)
     if args.png:
         from ..viewer.browser import INSTALL_HINT, find_chromium
 
