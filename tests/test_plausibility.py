@@ -26,8 +26,11 @@ def test_shipped_presets_load_without_warnings() -> None:
 def test_a_preset_in_millimetres_warns(tmp_path: Path) -> None:
     p = tmp_path / "mm.yaml"
     p.write_text("name: mm\nexo:\n  d_3: [0, 120, 0]\nwrist:\n  d_S3: [1, 62, 28]\n")
-    with pytest.warns(TawexWarning, match=r"exo.d_3 = \[0.0, 120.0, 0.0\] m: .*millimetres"):
+    with pytest.warns(TawexWarning) as rec:
         load_preset(p)
+    texts = sorted(str(w.message) for w in rec)
+    assert len(texts) == 2 and "exo.d_3 = [0.0, 120.0, 0.0] m: above 1 m" in texts[0]
+    assert "wrist.d_S3 = [1.0, 62.0, 28.0] m" in texts[1] and "millimetres" in texts[1]
 
 
 def test_angles_in_degrees_given_to_radian_fields_warn() -> None:

@@ -315,9 +315,6 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             f"theta_a = {theta_a.tolist()} rad outside [-{MAX_ANGLE:.4g}, {MAX_ANGLE:.4g}] rad "
             f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
             "to", theta_a=theta_a, reason="unreachable")
-    if warn_range:
-        warn_outside_range(f"closure at theta_a = {np.degrees(theta_a).round(4).tolist()} deg",
-                           theta_a, params.wrist.rud_range, params.wrist.fe_range)
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):
@@ -327,8 +324,8 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
         if ok and float(res) <= 1e-10:
             _check_not_singular(J, theta_a, float(res))
             th = _within_limits(params, theta_a, th, float(res))
-            return ClosureSolution(theta_a, th, float(res), J, wrist_jacobian(params.wrist,
-                                                                              theta_a))
+            return _solved(params, ClosureSolution(
+                theta_a, th, float(res), J, wrist_jacobian(params.wrist, theta_a)), warn_range)
     th, res = _seed(params)
     # the same path as the grid solver: FE first at RUD = 0, then RUD
     corner = np.array([0.0, theta_a[1]])
@@ -346,7 +343,18 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
                 theta_a=theta_a, residual=res, reason="unreachable")
     _check_not_singular(J, theta_a, res)
     th = _within_limits(params, theta_a, th, res)
-    return ClosureSolution(theta_a, th, res, J, wrist_jacobian(params.wrist, theta_a))
+    return _solved(params, ClosureSolution(theta_a, th, res, J,
+                                           wrist_jacobian(params.wrist, theta_a)), warn_range)
+
+
+def _solved(params: Params, sol: ClosureSolution, warn_range: bool) -> ClosureSolution:
+    """A solved closure, with the range-of-motion warning (a result outside the examined
+    range: the closure exists but no wrist goes there)."""
+    if warn_range:
+        warn_outside_range(
+            f"closure at theta_a = {np.degrees(sol.theta_a).round(4).tolist()} deg",
+            sol.theta_a, params.wrist.rud_range, params.wrist.fe_range, stacklevel=3)
+    return sol
 
 
 def wrap_angles(theta: np.ndarray) -> np.ndarray:
