@@ -47,7 +47,7 @@ def _cmd_patient(args: argparse.Namespace) -> int:
     from ..scenarios.patient import PatientConfig, run_patient
 
     if args.device is not None:
-        if args.preset != "paper":
+        if args.preset is not None:
             raise ParameterError("--device", f"give the device once: --device {args.device} "
                                              f"or --preset {args.preset}")
         args.preset = args.device

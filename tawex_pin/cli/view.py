@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -16,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_output_path
 from ..exceptions import DependencyError, ParameterError
-from .common import finite_float, params_from_args
+from .common import angle_deg, bounded_type, params_from_args
 
 __all__ = ["add_parsers", ]
 
@@ -35,8 +35,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
     g.add_argument("--pose", choices=list(POSES), default=None,
                    help="named pose (Fig. 2): " + ", ".join(
                        f"{k} (RUD {r:g}, FE {f:g} deg)" for k, (r, f) in POSES.items()))
-    g.add_argument("--rud", type=finite_float, default=None, help="RUD angle [deg] (radial > 0)")
-    g.add_argument("--fe", type=finite_float, default=None, help="FE angle [deg] (extension > 0)")
+    g.add_argument("--rud", type=angle_deg, default=None, help="RUD angle [deg] (radial > 0)")
+    g.add_argument("--fe", type=angle_deg, default=None, help="FE angle [deg] (extension > 0)")
     g.add_argument("--poses", action="store_true",
                    help="the five Fig. 2 poses side by side in one scene")
     g.add_argument("--animate", metavar="RESULT.npz", default=None,
@@ -48,7 +48,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                    help="write a screenshot (headless Chromium) of the static HTML")
     o.add_argument("--size", default="1600x900", metavar="WxH",
                    help="screenshot size in pixels (default 1600x900)")
-    o.add_argument("--serve-seconds", type=finite_float, default=None, metavar="S",
+    o.add_argument("--serve-seconds", type=bounded_type(0.0, 86400.0, "s"), default=None,
+                   metavar="S",
                    help="live viewer: stop after S seconds (default: until Ctrl+C)")
     p.set_defaults(func=_cmd_view)
 
@@ -79,6 +80,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     pose = _pose_arg(args)
     size = _size(args.size)  # bad options fail before any work is done
+    for opt, what in ((args.html, "HTML"), (args.png, "PNG")):
+        if opt:
+            check_output_path(opt, what=what)
     if args.png:
         from ..viewer.browser import INSTALL_HINT, find_chromium
 
@@ -111,15 +115,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _print_pose(p: Any, model: Any) -> None:
-    from ..viewer.poses import outside_range
-
+    # a pose outside the range of motion is drawn anyway: solve_closure has warned (one
+    # "tawex: warning:" line)
     rud, fe = np.degrees(p.theta_a)
     print(f"pose {p.name}: RUD {rud:g} deg, FE {fe:g} deg; theta_e = "
           f"{np.round(p.theta_e, 6).tolist()} rad; closure residual {p.residual:.2e}")
-    why = outside_range(model, p.theta_a)
-    if why:
-        print(f"tawex: note: beyond the wrist's range of motion ({why}); drawn anyway",
-              file=sys.stderr)
 
 
 def _live(args: argparse.Namespace, model: Any, pose: str | list[float]) -> int:

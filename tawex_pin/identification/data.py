@@ -24,6 +24,7 @@ import dataclasses
 import io
 import json
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,8 +33,9 @@ from typing import Any
 import numpy as np
 
 from ..description.params import WristParams
-from ..exceptions import DataError, ParameterError
+from ..exceptions import DataError, ParameterError, TawexNote
 from ..fileio import atomic_path
+from ..progress import Progress
 
 __all__ = [
     "ANGLE_COLUMNS",
@@ -226,9 +228,11 @@ class Recording:
                 cols[c] = ta[:, i]
         return cols
 
-    def slice(self, start: int | None = None, stop: int | None = None) -> Recording:
-        """Samples ``start:stop`` as a new recording (same metadata)."""
-        s = np.s_[start:stop]
+    def slice(self, start: int | None = None, stop: int | None = None,
+              step: int | None = None) -> Recording:
+        """Samples ``start:stop:step`` as a new recording (same metadata; ``step`` decimates
+        a long recording)."""
+        s = np.s_[start:stop:step]
         return dataclasses.replace(
             self, t=self.t[s], theta=self.theta[s], d_w=self.d_w[s],
             theta_dot=None if self.theta_dot is None else self.theta_dot[s],
@@ -278,8 +282,10 @@ def _validate_columns(cols: Mapping[str, Any], source: str, first_line: int | No
     """Check names, lengths, finiteness, time, units; return the columns as float arrays."""
     unknown = [c for c in cols if c not in ALL_COLUMNS]
     if unknown:
-        raise DataError(f"{source}: unknown column {unknown[0]!r}; allowed: "
-                        f"{', '.join(ALL_COLUMNS)}")
+        warnings.warn(f"{source}: extra column(s) {', '.join(map(repr, unknown))} ignored "
+                      f"(read: {', '.join(c for c in ALL_COLUMNS if c in cols)})", TawexNote,
+                      stacklevel=3)
+        cols = {c: v for c, v in cols.items() if c in ALL_COLUMNS}
     missing = [c for c in REQUIRED_COLUMNS if c not in cols]
     if missing:
         raise DataError(f"{source}: missing required column(s) {missing} (need "
@@ -371,10 +377,19 @@ def _consistent_rates(arrays: Mapping[str, np.ndarray], source: str) -> None:
             continue
         slope = float(np.sum(g * v)) / vv
         if not 0.1 < slope < 10.0:
-            raise DataError(
-                f"{source}: the {what} columns {list(pos)} and the velocity columns {list(vel)} "
-                f"disagree: d/dt of the former is {slope:.3g} × the latter. Check the units "
-                f"(positions in rad and m, velocities in rad/s and m/s)")
+            msg = (f"{source}: the {what} columns {list(pos)} and the velocity columns "
+                   f"{list(vel)} disagree: d/dt of the former is {slope:.3g} × the latter")
+            factors = ({"degrees against rad/s": 180 / math.pi,
+                        "radians against deg/s": math.pi / 180} if what == "angle" else
+                       {"millimetres against m/s": 1000.0, "metres against mm/s": 1e-3})
+            cause = next((k for k, f in factors.items()
+                          if slope > 0 and abs(math.log(slope / f)) < 0.2), None)
+            if cause is not None:  # a unit factor: the units are the cause
+                raise DataError(f"{msg}, the factor of {cause}. Check the units (positions "
+                                "in rad and m, velocities in rad/s and m/s)")
+            raise DataError(f"{msg}, not a unit factor: the velocities do not belong to these "
+                            "positions (another recording, shifted rows or a wrong time "
+                            "column 't'?)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -455,36 +470,100 @@ def _parse_meta(text: str, source: str) -> dict[str, Any]:
 
 
 def _load_csv(p: Path) -> Recording:
+    """Stream the file through numpy's parser (bounded memory: the array only, progress on
+    stderr for large files); on any parse problem re-read it line by line so that the error
+    names the line and the column."""
     src = str(p)
+    meta: dict[str, Any] = {}
     try:
-        lines = p.read_text().splitlines()
+        with p.open("r") as fh:
+            lineno = 0
+            header_text = None
+            for raw in fh:
+                lineno += 1
+                s = raw.strip()
+                if s and not s.startswith("#"):
+                    header_text = raw
+                    break
+                if s.startswith("#") and s[1:].strip().startswith("meta:"):
+                    meta = _parse_meta(s[1:].strip()[len("meta:"):].strip(),
+                                       f"{src}: line {lineno}")
+            if header_text is None:
+                raise DataError(f"{src}: no header line (expected column names such as "
+                                f"{','.join(REQUIRED_COLUMNS)})")
+            header = _parse_header(header_text, src, lineno)
+            first_line = lineno + 1
+            size = p.stat().st_size
+            arr: np.ndarray | None
+            with Progress(size, f"reading {p.name}", "B", enabled=size > LARGE_FILE_BYTES,
+                          every=5.0) as bar:
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        arr = np.loadtxt(_data_lines(fh, bar), delimiter=",", ndmin=2,
+                                         comments=None)
+                except (ValueError, _BlankInside):
+                    arr = None
     except (OSError, UnicodeDecodeError) as exc:
         raise DataError(f"{src}: cannot read: {exc}") from exc
-    meta: dict[str, Any] = {}
-    i = 0
-    while i < len(lines) and (lines[i].lstrip().startswith("#") or not lines[i].strip()):
-        s = lines[i].lstrip()[1:].strip() if lines[i].strip() else ""
-        if s.startswith("meta:"):
-            meta = _parse_meta(s[len("meta:"):].strip(), f"{src}: line {i + 1}")
-        i += 1
-    if i >= len(lines):
-        raise DataError(f"{src}: no header line (expected column names such as "
-                        f"{','.join(REQUIRED_COLUMNS)})")
-    header = [h.strip() for h in next(csv.reader([lines[i]]))]
-    header_line = i + 1
+    if arr is None or arr.shape[0] == 0 or arr.shape[1] != len(header):
+        arr = _parse_rows_slowly(p, header, first_line, src)
+    cols = {h: arr[:, j] for j, h in enumerate(header)}
+    return Recording.from_columns(cols, meta=meta, source=src, first_line=first_line)
+
+
+LARGE_FILE_BYTES = 50_000_000
+"""CSV recordings above this size show a progress bar while read [bytes]."""
+
+
+class _BlankInside(Exception):
+    """A blank or comment line followed by data (only trailing blank lines are accepted)."""
+
+
+def _data_lines(fh: Any, bar: Progress) -> Any:
+    """The data lines of ``fh``; trailing blank lines dropped, a blank or comment line inside
+    the data raises :class:`_BlankInside` (the slow path then names it)."""
+    blank = False
+    done = 0
+    for k, line in enumerate(fh):
+        s = line.strip()
+        if not s:
+            blank = True
+            continue
+        if blank or s.startswith("#"):
+            raise _BlankInside
+        if k % 100_000 == 0:
+            pos = fh.buffer.tell() if hasattr(fh, "buffer") else 0
+            if pos > done:
+                bar.update(pos - done)
+                done = pos
+        yield line
+
+
+def _parse_header(text: str, src: str, lineno: int) -> list[str]:
+    header = [h.strip() for h in next(csv.reader([text]))]
     try:
         [float(h) for h in header]
     except ValueError:
         pass
     else:
-        raise DataError(f"{src}: line {header_line}: the first line is numbers, not a header; "
+        raise DataError(f"{src}: line {lineno}: the first line is numbers, not a header; "
                         f"expected column names such as {','.join(REQUIRED_COLUMNS)}")
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
-        raise DataError(f"{src}: line {header_line}: column {dup!r} appears twice in the header")
+        raise DataError(f"{src}: line {lineno}: column {dup!r} appears twice in the header")
+    return header
+
+
+def _parse_rows_slowly(p: Path, header: list[str], first_line: int, src: str) -> np.ndarray:
+    try:
+        lines = p.read_text().splitlines()[first_line - 1:]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataError(f"{src}: cannot read: {exc}") from exc
+    while lines and not lines[-1].strip():  # trailing blank lines (an editor's last newline)
+        lines.pop()
     rows: list[list[float]] = []
-    first_line = header_line + 1
-    for k, line in enumerate(lines[i + 1:]):
+    for k, line in enumerate(lines):
         if not line.strip() or line.lstrip().startswith("#"):
             raise DataError(f"{src}: line {first_line + k}: blank or comment line inside the data")
         fields = line.split(",")
@@ -501,9 +580,7 @@ def _load_csv(p: Path) -> Recording:
         rows.append(vals)
     if not rows:
         raise DataError(f"{src}: too few samples (0); a recording needs at least {MIN_SAMPLES}")
-    arr = np.array(rows)
-    cols = {h: arr[:, j] for j, h in enumerate(header)}
-    return Recording.from_columns(cols, meta=meta, source=src, first_line=first_line)
+    return np.array(rows)
 
 
 def _load_npz(p: Path) -> Recording:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..checks import MAX_ANGLE_DEG, warn_outside_range
 from ..description.params import ExoParams, Params
 from ..exceptions import ClosureError, ParameterError
 from ..rotations import log3, right_jacobian_inv
@@ -46,6 +47,10 @@ __all__ = [
 
 #: Initial guess of the elbow-raised branch at θ_a = 0 (authors' joint zero offsets) [rad].
 ELBOW_RAISED_GUESS = np.radians([0.0, 45.0, -90.0, 45.0, 0.0, 0.0])
+
+MAX_ANGLE = math.radians(MAX_ANGLE_DEG)
+"""Largest ``|θ_a|`` component :func:`solve_closure` accepts [rad] (pi): beyond it the request
+is refused at once instead of walked to in 2-degree steps."""
 
 RESIDUAL_TOL = 1e-12
 """Newton stops when the closure residual is below this (target of the issue: 1e-10)."""
@@ -294,7 +299,8 @@ def _seed(params: Params) -> tuple[np.ndarray, float]:
 
 
 def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | None = None,
-                  max_step: float = math.radians(2.0)) -> ClosureSolution:
+                  max_step: float = math.radians(2.0), warn_range: bool = True
+                  ) -> ClosureSolution:
     """Solve the loop closure at one wrist configuration (Eq. 3).
 
     Without ``theta_e0`` the solution is continued from the neutral pose, first along FE, then
@@ -306,15 +312,23 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
         theta_a: [RUD, FE] [rad].
         theta_e0: Optional initial guess [rad] close to the solution (e.g. the previous step).
         max_step: Continuation step [rad].
+        warn_range: Warn (:class:`~tawex_pin.exceptions.TawexWarning`) when ``theta_a`` lies
+            outside the wrist's examined range of motion (off in real-time loops).
 
     Raises:
         ClosureError: ``reason="unreachable"`` when Newton cannot close the chain (the residual
-            and the point are attached), ``"singular"`` when the exo Jacobian is singular there.
+            and the point are attached) or at once for ``|theta_a| > pi`` (:data:`MAX_ANGLE`),
+            ``"singular"`` when the exo Jacobian is singular there.
     """
     theta_a = np.asarray(theta_a, dtype=float)
     if theta_a.shape != (2,) or not np.all(np.isfinite(theta_a)):
         raise ClosureError(f"theta_a must be 2 finite numbers [rad], got {theta_a!r}",
                            theta_a=theta_a, reason="not_converged")
+    if float(np.max(np.abs(theta_a))) > MAX_ANGLE:
+        raise ClosureError(
+            f"theta_a = {theta_a.tolist()} rad outside [-{MAX_ANGLE:.4g}, {MAX_ANGLE:.4g}] rad "
+            f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
+            "to", theta_a=theta_a, reason="unreachable")
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):
@@ -324,8 +338,8 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
         if ok and float(res) <= 1e-10:
             _check_not_singular(J, theta_a, float(res))
             th = _within_limits(params, theta_a, th, float(res))
-            return ClosureSolution(theta_a, th, float(res), J, wrist_jacobian(params.wrist,
-                                                                              theta_a))
+            return _solved(params, ClosureSolution(
+                theta_a, th, float(res), J, wrist_jacobian(params.wrist, theta_a)), warn_range)
     th, res = _seed(params)
     # the same path as the grid solver: FE first at RUD = 0, then RUD
     corner = np.array([0.0, theta_a[1]])
@@ -343,7 +357,18 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
                 theta_a=theta_a, residual=res, reason="unreachable")
     _check_not_singular(J, theta_a, res)
     th = _within_limits(params, theta_a, th, res)
-    return ClosureSolution(theta_a, th, res, J, wrist_jacobian(params.wrist, theta_a))
+    return _solved(params, ClosureSolution(theta_a, th, res, J,
+                                           wrist_jacobian(params.wrist, theta_a)), warn_range)
+
+
+def _solved(params: Params, sol: ClosureSolution, warn_range: bool) -> ClosureSolution:
+    """A solved closure, with the range-of-motion warning (a result outside the examined
+    range: the closure exists but no wrist goes there)."""
+    if warn_range:
+        warn_outside_range(
+            f"closure at theta_a = {np.degrees(sol.theta_a).round(4).tolist()} deg",
+            sol.theta_a, params.wrist.rud_range, params.wrist.fe_range, stacklevel=3)
+    return sol
 
 
 def wrap_angles(theta: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_memory
 from ..description.params import Params, WristParams
 from ..exceptions import ParameterError
 from ..fileio import load_npz, save_npz
@@ -44,6 +45,10 @@ __all__ = [
     "workspace_map",
     "workspace_maps",
 ]
+
+BYTES_PER_POINT = 4096
+"""Memory per grid point of :func:`workspace_map`, an upper estimate [bytes] (the batched
+closure holds several 6x6 and 6x2 arrays per point)."""
 
 GAMMA_POOR = 0.5
 """The paper's ``γ`` contour separating inadequate control conditions."""
@@ -267,6 +272,10 @@ def _check_grid_args(step_deg: float, rud_range_deg: tuple[float, float],
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ParameterError(name, f"expected finite (lower, upper) with lower <= upper "
                                        f"[deg], got {tuple(rng)}")
+    n_pts = (math.floor((rud_range_deg[1] - rud_range_deg[0]) / step_deg + 1e-9) + 1) * (
+        math.floor((fe_range_deg[1] - fe_range_deg[0]) / step_deg + 1e-9) + 1)
+    check_memory("workspace grid", n_pts * BYTES_PER_POINT,
+                 f"{n_pts} points at a step of {step_deg:g} deg: use a coarser step")
 
 
 def _measures(J_eps_u: np.ndarray, valid: np.ndarray) -> dict[str, np.ndarray]:

@@ -44,7 +44,8 @@ def fig5_reproduce(params: Any, out_dir: Path | None, step_deg: float = 1.0,
     from ..kinematics.workspace_plots import plot_fig5
 
     check_plottable(maps["a"], step_deg)
-    doc["png"] = str(plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png"))
+    doc["png"] = str(plot_fig5(maps, Path(png) if png is not None else out_dir / "fig5.png",
+                               base=getattr(params, "name", None)))
     for k, m in maps.items():
         m.save_npz(out_dir / f"fig5_{k}.npz")
     write_json(out_dir / "fig5.json", doc)
