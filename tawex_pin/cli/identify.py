@@ -76,7 +76,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         step = -(-rec.n_samples // args.max_samples)
         n_all = rec.n_samples
         rec = rec.slice(None, None, step)
-        print(f"tawex: note: {args.data}: every {step}th sample used ({rec.n_samples} of "
+        print(f"tawex: note: {args.data}: one sample in {step} used ({rec.n_samples} of "
               f"{n_all}; --max-samples {args.max_samples})", file=sys.stderr)
     elif rec.n_samples > LONG_RECORDING:
         print(f"tawex: note: {args.data}: fitting all {rec.n_samples} samples can take "
