@@ -178,13 +178,113 @@ def _model(model: TawexModel | Params | str | None, c_a: float | None) -> TawexM
     return build_model(params)
 
 
-def fit_wrist_model(params: Params, seed: int = 0) -> Any:
-    """Fit the wrist of ``params`` on a noisy 10 s synthetic recording (Sec. 4.2, 6.1)."""
-    from ..identification.fit import fit_wrist
+def identification_recording(params: Params, seed: int = 0) -> Any:
+    """The noisy 10 s synthetic recording of the wrist of ``params`` (Sec. 6.1) the scenarios
+    identify it from."""
     from ..identification.synth import synth_recording
 
-    rec = synth_recording(seed, wrist=params.wrist, noise="noisy")
-    return fit_wrist(rec)
+    return synth_recording(seed, wrist=params.wrist, noise="noisy")
+
+
+def fit_wrist_model(params: Params, seed: int = 0) -> Any:
+    """Fit the wrist of ``params`` on :func:`identification_recording` (Sec. 4.2, 6.1)."""
+    from ..identification.fit import fit_wrist
+
+    return fit_wrist(identification_recording(params, seed))
+
+
+#: Where the controllers' ``Ĵ_eps_u`` comes from (``--jacobian``).
+JACOBIANS = ("offline", "online", "true")
+
+
+class JacobianSource:
+    """The input-Jacobian providers of a scenario's ``Ĵ_eps_u`` controllers (issue 13 item 5).
+
+    * ``offline``: the paper's regression fitted on :func:`identification_recording`
+      (:class:`~tawex_pin.control.IdentifiedJacobian`, Eq. 37-38), as in Sec. 6.2;
+    * ``online``: the recursive physical estimator
+      (:class:`~tawex_pin.identification.online.OnlineJacobian`), first fed the same recording
+      sample by sample (the calibration motion), then updated from every estimate of the
+      control loop; while its excitation monitor does not trust it, the offline fit is used;
+    * ``true``: the simulated wrist's own ``J_eps_u`` (:class:`~tawex_pin.control.ModelJacobian`).
+    """
+
+    def __init__(self, kind: str, tm: TawexModel, seed: int) -> None:
+        if kind not in JACOBIANS:
+            raise SimulationError(f"jacobian must be one of {', '.join(JACOBIANS)}, not "
+                                  f"{kind!r}")
+        self.kind = kind
+        self.tm = tm
+        self.recording = identification_recording(tm.params, seed)
+        from ..identification.fit import fit_wrist
+
+        self.fitted = fit_wrist(self.recording)
+        self.providers: list[Any] = []
+
+    def provider(self) -> Any:
+        """A fresh provider (one per controller: the online estimator keeps state)."""
+        if self.kind == "true":
+            return ModelJacobian(self.tm)
+        offline = IdentifiedJacobian(self.fitted, self.tm)
+        if self.kind == "offline":
+            return offline
+        from ..identification.online import OnlineJacobian, OnlineWristEstimator
+
+        est = OnlineWristEstimator()
+        rec = self.recording
+        for k in range(rec.n_samples):  # the calibration motion, one sample at a time
+            est.update(rec.theta[k], rec.d_w[k], float(rec.t[k]))
+        p = OnlineJacobian(self.tm, est, fallback=offline)
+        self.providers.append(p)
+        return p
+
+    def summary(self) -> dict[str, Any]:
+        """Which source, the offline fit's verdict, and the online estimators' final state
+        with the error of their ``Ĵ_eps_u`` against the true one at nine poses."""
+        out: dict[str, Any] = {"source": self.kind, "offline_success": bool(self.fitted.success),
+                               "offline_verdict": self.fitted.verdict}
+        if self.providers:
+            true = ModelJacobian(self.tm)
+            offline = IdentifiedJacobian(self.fitted, self.tm)
+            errs: dict[str, list[float]] = {"online": [], "offline": []}
+            from ..kinematics.closure import solve_closure
+            from ..kinematics.wrist import wrist_transform
+            from ..rotations import euler_zyx_from_matrix
+            from ..signals import WristEstimate
+
+            p = self.providers[-1]
+            for r in (-20.0, 0.0, 15.0):
+                for f in (-40.0, 0.0, 40.0):
+                    ta = np.radians([r, f])
+                    sol = solve_closure(self.tm.params, ta)
+                    R, d = wrist_transform(self.tm.params.wrist, ta)
+                    e = WristEstimate(t=0.0, theta_a=ta, theta_a_dot=np.zeros(2),
+                                      Theta=euler_zyx_from_matrix(R), d_w=d,
+                                      theta_e=sol.theta_e)
+                    J = true(e)
+                    Jo = p._solve(*_online_terms(p, e))
+                    errs["online"].append(float(np.linalg.norm(Jo - J) / np.linalg.norm(J)))
+                    errs["offline"].append(float(np.linalg.norm(offline(e) - J)
+                                                 / np.linalg.norm(J)))
+            st = p.status
+            out["online"] = {
+                "trusted": bool(p.estimator.trusted),
+                "status": None if st is None else str(getattr(st, "reason", st)),
+                "median_relative_error_J": float(np.median(errs["online"])),
+            }
+            out["offline_median_relative_error_J"] = float(np.median(errs["offline"]))
+        return out
+
+
+def _online_terms(p: Any, e: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(J_e, Ĵ_w, θ_a)`` of an :class:`OnlineJacobian` at an estimate, without updating it."""
+    import pinocchio as pin
+
+    m = p.model
+    q = p._q
+    q[m.q_exo] = e.theta_e
+    J_e = pin.computeFrameJacobian(m.model, p._data, q, p._fid, pin.LOCAL)[:, m.v_exo]
+    return J_e, p.estimator.wrist_jacobian_euler(), np.asarray(e.theta_a)
 
 
 def workspace_kappas(tm: TawexModel, hold_forearm: bool,
@@ -270,7 +370,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
                  quick: bool = False, out_dir: str | Path | None = None, seed: int = 0,
                  kalman: bool = False, controllers: Sequence[str] | None = None,
                  integrator: str = "rk4", rate: float = 2000.0,
-                 progress: bool | None = None) -> dict[str, Any]:
+                 progress: bool | None = None, jacobian: str = "offline") -> dict[str, Any]:
     """Light-power motion augmentation (paper Fig. 12).
 
     Args:
@@ -286,6 +386,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
         rate: Integration rate [Hz] (paper 2 kHz; a multiple of the 200 Hz control rate).
         progress: Progress on stderr (one line per controller and the simulator's own;
             default on).
+        jacobian: Source of ``Ĵ_eps_u`` of the ``hat_J`` controllers (:class:`JacobianSource`:
+            ``offline``, the paper's; ``online``; ``true``).
 
     Returns:
         The JSON summary: per controller ``tracking_rmse_rad`` (whole run),
@@ -301,7 +403,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
     unknown = set(names) - set(AUGMENTATION_CONTROLLERS)
     if unknown:
         raise SimulationError(f"unknown augmentation controllers {sorted(unknown)}")
-    fitted = fit_wrist_model(tm.params, seed)
+    jac = JacobianSource(jacobian, tm, seed)
+    fitted = jac.fitted
     kap = workspace_kappas(tm, hold_forearm=True)
     lim = SafetyLimits(torque_limit=tm.params.exo.torque_limit)
     cfg = SimulationConfig(duration=T, rate=rate, hold_forearm=True, integrator=integrator)
@@ -321,10 +424,9 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
             ctrl: Controller = PIDController(PAPER_GAINS, ModelJacobian(tm), ref, estimator=est,
                                              kappas=kap)
         elif name == "pid_hat_J":
-            ctrl = PIDController(PAPER_GAINS, IdentifiedJacobian(fitted, tm), ref,
-                                 estimator=est, kappas=kap)
+            ctrl = PIDController(PAPER_GAINS, jac.provider(), ref, estimator=est, kappas=kap)
         else:
-            ctrl = gravity_mrac(IdentifiedJacobian(fitted, tm), ref, estimator=est, kappas=kap)
+            ctrl = gravity_mrac(jac.provider(), ref, estimator=est, kappas=kap)
         rep = getattr(ctrl, "stability", None)
         stab[name] = None if rep is None else rep.to_dict()
         rec = _Recorder(SafetyLimiter(ctrl, lim))
@@ -369,6 +471,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
                   "c_V": 0.5, "adaptation_gain": 1.0},
         "kappa_m_range": [float(kap.min()), float(kap.max())], "stability": stab,
         "identification": {"success": bool(fitted.success), "verdict": fitted.verdict},
+        "jacobian": jac.summary(),
         "controllers": results, "findings": findings,
     }
     return _write(None if out_dir is None else Path(out_dir), "fig12", summary, traces,
@@ -385,7 +488,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
            c_a: float | str | None = None, seed: int = 0,
            quick: bool = False, out_dir: str | Path | None = None, kalman: bool = False,
            controllers: Sequence[str] | None = None, integrator: str = "rk4",
-           rate: float = 2000.0, progress: bool | None = None) -> dict[str, Any]:
+           rate: float = 2000.0, progress: bool | None = None, jacobian: str = "offline",
+           disturbance: TremorDisturbance | None = None) -> dict[str, Any]:
     """Tremor suppression (paper Fig. 13).
 
     Args:
@@ -408,6 +512,9 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         integrator: ``"rk4"`` or ``"semi_implicit"``.
         rate: Integration rate [Hz] (paper 2 kHz).
         progress: Progress on stderr (default on).
+        jacobian: Source of the controllers' ``Ĵ_eps_u`` (:class:`JacobianSource`).
+        disturbance: The tremor torque (default: the authors' 17 tones drawn from ``seed``;
+            the patient workflow passes one calibrated on a recording).
 
     Returns:
         The JSON summary: per controller ``tremor_rms_before_rad``, ``tremor_rms_after_rad``,
@@ -436,14 +543,16 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         ca: float | None = drawn
     else:
         ca = None if c_a is None else float(c_a)
-    dist = TremorDisturbance.draw(rng)
+    drawn_dist = TremorDisturbance.draw(rng)  # always drawn: the rest of the seed's stream
+    dist = drawn_dist if disturbance is None else disturbance
     tm = _model(model, ca)
     names = ["no_control"] + [n for n in (controllers or TREMOR_CONTROLLERS)
                               if n != "no_control"]
     unknown = set(names) - set(TREMOR_CONTROLLERS)
     if unknown:
         raise SimulationError(f"unknown tremor controllers {sorted(unknown)}")
-    fitted = fit_wrist_model(tm.params, seed)
+    jac = JacobianSource(jacobian, tm, seed)
+    fitted = jac.fitted
     kap = workspace_kappas(tm, hold_forearm=False)
     lim = SafetyLimits(torque_limit=tm.params.exo.torque_limit)
     cfg = SimulationConfig(duration=T, rate=rate, hold_forearm=False, integrator=integrator)
@@ -467,11 +576,11 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         if name == "no_control":
             ctrl = ZeroController()
         elif name == "passive_pd":
-            ctrl = PIDController(pd, IdentifiedJacobian(fitted, tm), ConstantReference(),
-                                 estimator=est, kappas=kap)
+            ctrl = PIDController(pd, jac.provider(), ConstantReference(), estimator=est,
+                                 kappas=kap)
         else:
             ref = BMFLCReference() if name == "active_mrac_bmflc" else ConstantReference()
-            ctrl = tremor_mrac(IdentifiedJacobian(fitted, tm), ref, gains=pd, estimator=est,
+            ctrl = tremor_mrac(jac.provider(), ref, gains=pd, estimator=est,
                                kappas=kap, gain=1.0 if name == "active_mrac_tuned" else 0.2)
         rep = getattr(ctrl, "stability", None)
         stab[name] = None if rep is None else rep.to_dict()
@@ -527,6 +636,7 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         "tremor": {"frequencies_hz": dist.frequencies_hz.tolist(), "scale_nm": dist.scale},
         "kappa_m_range": [float(kap.min()), float(kap.max())], "stability": stab,
         "identification": {"success": bool(fitted.success), "verdict": fitted.verdict},
+        "jacobian": jac.summary(),
         "controllers": results, "findings": findings,
     }
     return _write(None if out_dir is None else Path(out_dir), "fig13", summary, traces,
