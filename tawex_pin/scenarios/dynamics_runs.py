@@ -58,7 +58,7 @@ def write_outputs(log: SimulationLog, summary: dict[str, Any], out_dir: str | Pa
 
 def passive(model: TawexModel, duration: float = 10.0, rate: float = 1000.0,
             out_dir: str | Path | None = None, integrator: str = "rk4",
-            progress: bool | None = None) -> dict[str, Any]:
+            progress: bool | None = None, route: str = "auto") -> dict[str, Any]:
     """Passive closed chain: no damping, no inputs, gravity on, forearm held.
 
     Args:
@@ -68,6 +68,7 @@ def passive(model: TawexModel, duration: float = 10.0, rate: float = 1000.0,
         out_dir: Where to write the outputs (none if omitted).
         integrator: ``"rk4"`` or ``"semi_implicit"``.
         progress: Progress bar (default: automatic).
+        route: Simulator route (:attr:`~tawex_pin.simulation.SimulationConfig.route`).
 
     Returns:
         The log summary: ``max_closure_residual`` [m], ``energy_drift_relative`` (largest
@@ -78,7 +79,8 @@ def passive(model: TawexModel, duration: float = 10.0, rate: float = 1000.0,
     th, thd = PASSIVE_START
     q0, v0 = initial_state(model, th, thd, base=base, hold_forearm=True)
     cfg = SimulationConfig(duration=duration, rate=rate, integrator=integrator,
-                           hold_forearm=True, hold_pose=base, damping=False, progress=progress)
+                           hold_forearm=True, hold_pose=base, damping=False, progress=progress,
+                           route=route)
     t0 = time.perf_counter()
     log = Simulator(model, cfg).run(q0, v0)
     summary = {"scenario": "passive", **log.summary(), "seconds": time.perf_counter() - t0,

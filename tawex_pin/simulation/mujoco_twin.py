@@ -426,7 +426,7 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
                      settings: MujocoSettings | None = None, feedforward: str = "reference",
                      initial_offset: tuple[float, float] = (math.radians(2.0),
                                                             math.radians(-2.0)),
-                     measure_tiny_bodies: bool = True) -> ValidationResult:
+                     measure_tiny_bodies: bool = True, route: str = "auto") -> ValidationResult:
     """Drive Pinocchio and MuJoCo with the same tracking muscle input (Sec. 6.2, Fig. 11).
 
     Forearm held at the identity pose (as in the authors' runs), damping on, the authors'
@@ -445,6 +445,7 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
         initial_offset: Initial ``θ_a - θ_r(0)`` [rad].
         measure_tiny_bodies: Also run Pinocchio with MuJoCo's tiny bodies added and report
             the difference they make.
+        route: Simulator route (:attr:`~tawex_pin.simulation.SimulationConfig.route`).
 
     Raises:
         SimulationError: for a bad duration or rate, or when either run diverges.
@@ -452,7 +453,7 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
     """
     st = settings or MujocoSettings()
     cfg = SimulationConfig(duration=duration, rate=rate, controller_rate=rate,
-                           hold_forearm=True, progress=False)  # checks duration and rate
+                           hold_forearm=True, progress=False, route=route)  # checks the inputs
     h = 1.0 / cfg.rate
     n = cfg.n_steps
     ref = augmentation_reference
@@ -507,7 +508,7 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
         "feedforward": feedforward,
         "c_a": tm.params.wrist.c_a,
         "preset": tm.params.name,
-        "pinocchio": {"method": log.meta["method"], "integrator": "rk4",
+        "pinocchio": {"method": log.meta["method"], "route": log.meta["route"], "integrator": "rk4",
                       "baumgarte": log.meta["baumgarte"],
                       "max_closure_residual_m": float(log.residual_position.max())},
         "mujoco": {"version": mj.__version__, **st.as_dict(h),

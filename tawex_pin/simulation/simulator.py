@@ -34,6 +34,7 @@ import pinocchio as pin
 from ..checks import finite_vector
 from ..dynamics.coordinates import A_ORDER, coupling_null_space
 from ..dynamics.engine import ConstrainedDynamics
+from ..dynamics.held import HeldDynamics
 from ..dynamics.reduction import constraint_terms, initial_state
 from ..exceptions import DynamicsError, SimulationError
 from ..human import MuscleTracking
@@ -93,7 +94,14 @@ class SimulationConfig:
     damping: bool = True
     """Apply the viscous damping of the parameters."""
     method: str = "auto"
-    """Constrained solver, see :class:`~tawex_pin.dynamics.ConstrainedDynamics`."""
+    """Constrained solver of the full route, see
+    :class:`~tawex_pin.dynamics.ConstrainedDynamics`."""
+    route: str = "auto"
+    """``"full"``: all 24 coordinates with the three welds (Lie-group RK4 on the floating
+    bases); ``"held"``: the forearm held, both bases locked at their initial poses and one
+    closure on a fixed-base chain (:class:`~tawex_pin.dynamics.held.HeldDynamics`, the fast
+    route); ``"auto"``: ``"held"`` when ``hold_forearm`` and ``method == "auto"``, else
+    ``"full"``."""
     log_every: int = 1
     """Log every n-th step."""
     initial_tolerance: float = 1e-8
@@ -122,6 +130,13 @@ class SimulationConfig:
         if self.integrator not in ("rk4", "semi_implicit"):
             raise SimulationError(f"integrator must be 'rk4' or 'semi_implicit', not "
                                   f"{self.integrator!r}")
+        if self.route not in ("auto", "full", "held"):
+            raise SimulationError(f"route must be 'auto', 'full' or 'held', not {self.route!r}")
+        if self.route == "held" and not self.hold_forearm:
+            raise SimulationError("route 'held' needs hold_forearm=True (the bases are locked)")
+        if self.route == "held" and self.method != "auto":
+            raise SimulationError(f"method {self.method!r} selects a solver of the full route; "
+                                  "use route='full' or method='auto'")
         ratio = self.rate / self.controller_rate
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise SimulationError(f"controller rate {self.controller_rate} Hz must divide the "
@@ -137,6 +152,13 @@ class SimulationConfig:
     def n_steps(self) -> int:
         """Number of integration steps."""
         return round(self.duration * self.rate)
+
+    @property
+    def resolved_route(self) -> str:
+        """The route that runs: ``"full"`` or ``"held"``."""
+        if self.route != "auto":
+            return self.route
+        return "held" if self.hold_forearm and self.method == "auto" else "full"
 
 
 def _check_input(name: str, x: Any, sizes: tuple[int, ...], t: float) -> np.ndarray:
@@ -162,6 +184,7 @@ class Simulator:
         self._P_pinv = self.dynamics.P_pinv
         self._ff = [tm.v_forearm, tm.v_exo_base]
         self._edata = tm.model.createData()
+        self._held: tuple[np.ndarray, HeldDynamics] | None = None
 
     # -- helpers --------------------------------------------------------------------------
     def measurement(self, t: float, q: np.ndarray, v: np.ndarray) -> Measurement:
@@ -257,6 +280,8 @@ class Simulator:
         self.check_initial_state(q, v)
         law: ControlLaw | None = (controller.update if isinstance(controller, Controller)
                                   else controller)
+        if cfg.resolved_route == "held":
+            return self._run_held(q, v, u_a, law, w)
         h = 1.0 / cfg.rate
         n = cfg.n_steps
         every = int(cfg.log_every)
@@ -375,6 +400,206 @@ class Simulator:
                 bar.close()
         return self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info)
 
+    def held_dynamics(self, q0: np.ndarray) -> HeldDynamics:
+        """The fixed-base engine of the held route for the base poses of ``q0`` (cached)."""
+        tm = self.tm
+        key = np.r_[q0[tm.q_forearm], q0[tm.q_exo_base]]
+        if self._held is None or not np.array_equal(self._held[0], key):
+            self._held = (key, HeldDynamics(tm, q0, self.config.baumgarte))
+        return self._held[1]
+
+    def _run_held(self, q0: np.ndarray, v0: np.ndarray, u_a: MuscleInput | None,
+                  law: ControlLaw | None, w: Disturbance | None) -> SimulationLog:
+        """The held route: both bases locked at ``q0``'s poses, vector RK4 on the chain.
+
+        The same sampling of the inputs as the full route; the loop allocates only the small
+        stage vectors and logs into preallocated arrays, expanded to the full coordinates
+        once at the end.
+        """
+        tm, cfg = self.tm, self.config
+        hd = self.held_dynamics(q0)
+        iq, iv = hd.iq, hd.iv
+        F = hd.force_map()
+        D = hd.damping_matrix(self._damp) if np.any(self._damp) else None
+        nv = hd.nv
+        qf, vf = q0[iq].copy(), v0[iv].copy()
+        q_tmpl = q0.copy()
+        v_tmpl = np.zeros(tm.model.nv)  # the locked bases do not move
+        fm = hd.model
+        fdata = fm.createData()
+        V_off = (pin.computePotentialEnergy(tm.model, self._edata, q0)
+                 - pin.computePotentialEnergy(fm, fdata, qf))  # locked bodies' potential
+        h = 1.0 / cfg.rate
+        hh, h6 = 0.5 * h, h / 6.0
+        n = cfg.n_steps
+        every = int(cfg.log_every)
+        ctrl_every = round(cfg.rate / cfg.controller_rate)
+        n_rows = n // every + 1
+        Lt = np.zeros(n_rows)
+        Lq = np.zeros((n_rows, nv))
+        Lv = np.zeros((n_rows, nv))
+        Lua = np.zeros((n_rows, 8))
+        Lue = np.zeros((n_rows, 2))
+        Lw = np.zeros((n_rows, 8))
+        Llam = np.zeros((n_rows, 6))
+        Lres = np.zeros(n_rows)
+        Lrot = np.zeros(n_rows)
+        LT = np.zeros(n_rows)
+        LV = np.zeros(n_rows)
+        inputs = [name for name, f in (("u_a", u_a), ("controller", law), ("w", w))
+                  if f is not None]
+        info = {"inputs": inputs, "conservative": not inputs and not np.any(self._damp),
+                "route": "held", "lambda_rows": ["fixture_end"]}
+        prepare = getattr(u_a, "prepare", None)
+        if callable(prepare):
+            prepare(n * h)
+        show = cfg.progress if cfg.progress is not None else n > 20000
+        bar = None
+        if show:
+            from tqdm import tqdm
+
+            bar = tqdm(total=n, unit="step", desc="simulate", mininterval=0.5, disable=None)
+        max_res, max_speed = cfg.max_residual, cfg.max_speed
+        rcond_min = cfg.singular_rcond
+        e_lo, e_hi = R_EXO.start, R_EXO.start + 2
+        tau_r = np.zeros(20)
+        tau_f = np.zeros(nv)
+        u_e = np.zeros(2)
+        ua8 = np.zeros(8)
+        w8 = np.zeros(8)
+        varying = u_a is not None or w is not None
+        kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
+        row = 0
+        t0 = time.perf_counter()
+
+        def full_state(qf_: np.ndarray, vf_: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            qq, vv = q_tmpl.copy(), v_tmpl.copy()
+            qq[iq] = qf_
+            vv[iv] = vf_
+            return qq, vv
+
+        def make_log(rows: int, steps: int) -> SimulationLog:
+            Q = np.repeat(q_tmpl[None, :], rows, axis=0)
+            V = np.zeros((rows, tm.model.nv))
+            Q[:, iq] = Lq[:rows]
+            V[:, iv] = Lv[:rows]
+            return self._log_from(Lt[:rows], Q, V, Lua[:rows], Lue[:rows], Lw[:rows],
+                                  Llam[:rows], Lres[:rows], Lrot[:rows], LT[:rows],
+                                  LV[:rows] + V_off, steps, t0, info, "constraint_dynamics"
+                                  + ("+coupling" if hd.coupled else ""), hd.alpha)
+
+        def fail(msg: str, k: int) -> SimulationError:
+            err = SimulationError(msg)
+            err.log = make_log(row, k)  # type: ignore[attr-defined]
+            return err
+
+        k = 0
+        try:
+            while True:
+                t = k * h
+                if k < n:
+                    changed = varying
+                    meas = None
+                    if k % ctrl_every == 0:
+                        qq, vv = full_state(qf, vf)
+                        rc = self.dynamics.exo_jacobian_rcond(qq)
+                        if rc < rcond_min:
+                            raise fail(f"singular configuration at t = {t:.6g} s (exo "
+                                       f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
+                        if law is not None:
+                            meas = self.measurement(t, qq, vv)
+                            u_e = _check_input("controller output u_e", law(t, meas),
+                                               (2,), t)
+                            changed = True
+                    if u_a is not None:
+                        if meas is None:
+                            meas = self.measurement(t, *full_state(qf, vf))
+                        x = _check_input("muscle input u_a", u_a(t, meas), (2, 8), t)
+                        ua8[:] = 0.0
+                        ua8[:x.size] = x
+                    if w is not None:
+                        x = _check_input("disturbance w", w(t), (2, 8), t)
+                        w8[:] = 0.0
+                        w8[:x.size] = x
+                    if changed:
+                        tau_r[:] = 0.0
+                        tau_r[A_ORDER] = ua8 + w8
+                        tau_r[e_lo:e_hi] += u_e
+                        tau_f = F @ tau_r
+                a1 = hd(qf, vf, tau_f if D is None else tau_f - D @ vf)
+                res, rot = hd.closure_residual()
+                if not (res <= max_res and rot <= max_res and math.isfinite(a1 @ a1)):
+                    finite = bool(np.isfinite(a1).all())
+                    raise fail(f"simulation diverged at t = {t:.6g} s (closure error "
+                               f"{res:.3g} m, {rot:.3g} rad; accelerations "
+                               f"{'finite' if finite else 'not finite'}): "
+                               "singular configuration or too large a step", k)
+                if k % every == 0:
+                    Lt[row] = t
+                    Lq[row] = qf
+                    Lv[row] = vf
+                    Lua[row] = ua8
+                    Lue[row] = u_e
+                    Lw[row] = w8
+                    Llam[row] = hd.lambda_c
+                    Lres[row] = res
+                    Lrot[row] = rot
+                    LT[row] = kinetic(fm, fdata, qf, vf)
+                    LV[row] = potential(fm, fdata, qf)
+                    row += 1
+                if k >= n:
+                    break
+                if cfg.integrator == "rk4":
+                    v2 = vf + hh * a1
+                    a2 = hd(qf + hh * vf, v2, tau_f if D is None else tau_f - D @ v2)
+                    v3 = vf + hh * a2
+                    a3 = hd(qf + hh * v2, v3, tau_f if D is None else tau_f - D @ v3)
+                    v4 = vf + h * a3
+                    a4 = hd(qf + h * v3, v4, tau_f if D is None else tau_f - D @ v4)
+                    q_new = qf + h6 * (vf + 2.0 * (v2 + v3) + v4)
+                    v_new = vf + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+                else:
+                    v_new = vf + h * a1
+                    q_new = qf + h * v_new
+                if not (math.isfinite(q_new @ q_new) and max(v_new.max(), -v_new.min())
+                        <= max_speed):
+                    raise fail(f"simulation diverged at t = {t + h:.6g} s (state not finite "
+                               f"or a speed above {max_speed:g})", k)
+                qf, vf = q_new, v_new
+                k += 1
+                if bar is not None and k % 500 == 0:
+                    bar.update(500)
+        except DynamicsError as exc:
+            raise fail(f"dynamics failed at t = {k * h:.6g} s: {exc}", k) from exc
+        except SimulationError as exc:
+            if not hasattr(exc, "log"):
+                exc.log = make_log(row, k)  # type: ignore[attr-defined]
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        return make_log(row, n)
+
+    def _log_from(self, t: np.ndarray, Q: np.ndarray, V: np.ndarray, ua: np.ndarray,
+                  ue: np.ndarray, w: np.ndarray, lam: np.ndarray, res: np.ndarray,
+                  rot: np.ndarray, T: np.ndarray, Vp: np.ndarray, steps: int, t0: float,
+                  info: dict[str, Any], method: str, alpha: float) -> SimulationLog:
+        """A log from full-coordinate rows (the wrist and exo columns are derived)."""
+        cfg, tm = self.config, self.tm
+        meta = {"rate": cfg.rate, "controller_rate": cfg.controller_rate,
+                "integrator": cfg.integrator, "method": method,
+                "hold_forearm": cfg.hold_forearm, "damping": cfg.damping,
+                "baumgarte": alpha, "steps": int(steps),
+                "wall_seconds": time.perf_counter() - t0, "preset": tm.params.name,
+                "c_a": tm.params.wrist.c_a, **info}
+        S_pinv_T = self._S_pinv.T
+        return SimulationLog(t=t.copy(), q=Q, v=V, theta_a=Q[:, tm.q_wrist] @ S_pinv_T,
+                             theta_a_dot=V[:, tm.v_wrist] @ S_pinv_T,
+                             theta_e=Q[:, tm.q_exo].copy(), theta_e_dot=V[:, tm.v_exo].copy(),
+                             u_a=ua.copy(), u_e=ue.copy(), w=w.copy(), lambda_c=lam.copy(),
+                             residual_position=res.copy(), residual_rotation=rot.copy(),
+                             kinetic=T.copy(), potential=Vp.copy(), meta=meta)
+
     def _make_log(self, Lt, L, Lres, Lrot, LT, LV, rows: int, steps: int,
                   t0: float, info: dict[str, Any]) -> SimulationLog:
         cfg = self.config
@@ -383,7 +608,8 @@ class Simulator:
                 "hold_forearm": cfg.hold_forearm, "damping": cfg.damping,
                 "baumgarte": self.dynamics.alpha, "steps": int(steps),
                 "wall_seconds": time.perf_counter() - t0, "preset": self.tm.params.name,
-                "c_a": self.tm.params.wrist.c_a, **info}
+                "c_a": self.tm.params.wrist.c_a, "route": "full",
+                "lambda_rows": list(self.tm.constraint_names(cfg.hold_forearm)), **info}
         return SimulationLog(t=Lt[:rows].copy(), **{k: a[:rows].copy() for k, a in L.items()},
                              residual_position=Lres[:rows].copy(),
                              residual_rotation=Lrot[:rows].copy(), kinetic=LT[:rows].copy(),

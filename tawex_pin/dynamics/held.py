@@ -1,0 +1,170 @@
+"""Constrained dynamics of the assembly with the forearm held: the fast route of the simulator.
+
+With the forearm held (the third constraint of the authors' simulations) and the exo base
+welded to it (E1 = A1, Eq. 3/10), neither floating base moves: the full model's 12 free-flyer
+coordinates carry only the Baumgarte-stabilised drift of two rigid welds. This engine locks
+both free-flyers at the pose of the initial state with ``pin.buildReducedModel`` (and, for
+``c_a`` ∈ {0, 1}, the two unused wrist joints, as :class:`~tawex_pin.dynamics.ConstrainedDynamics`
+does), so one closure remains: E2 = A2 (Eq. 3), a single 6D weld on a fixed-base chain of
+revolute joints (8 coordinates at the ends, 10 inside). Per evaluation:
+
+* ``c_a`` ∈ {0, 1}: one ``pin.constraintDynamics`` call (Pinocchio's own drift and Baumgarte
+  terms).
+* ``0 < c_a < 1``: the same call for the closure, then the two coupling rows ``Nᵀ q_w = 0``
+  (Eq. 33) are added by the exact rank-2 update of the closure-constrained solution through
+  Pinocchio's factorised KKT system: with ``G`` the constrained inverse inertia (the lower
+  block of the inverse KKT matrix ``K``) and ``C = [0 Nᵀ]``,
+  ``a = a_cl + G Cᵀ μ``, ``μ = -(C G Cᵀ)⁻¹ (C a_cl + γ_c)``, ``γ_c = 2α C v + α² Nᵀ q_w``
+  (``[·; G Cᵀ] = K⁻¹ [0; Cᵀ]`` by one ``constraint_chol.solve``; the closure force moves by the
+  upper block):
+  the solution of the KKT system with both sets of rows (the ``kkt`` method of
+  :class:`~tawex_pin.dynamics.ConstrainedDynamics`), without a second factorisation.
+
+The configuration space is a vector space (revolute joints only), so the simulator integrates
+it without Lie-group corrections. Checked against :class:`ConstrainedDynamics` (accelerations
+and closure forces) and, through the simulator, against MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..description.urdf import WRIST_JOINT_NAMES
+from ..exceptions import DynamicsError, ModelError
+from ..model import TawexModel, closure_constraint
+from .coordinates import coupling_null_space
+from .reduction import _alpha
+
+__all__ = ["HeldDynamics"]
+
+#: The closure that stays active once both bases are locked.
+CLOSURE = "fixture_end"
+
+
+class HeldDynamics:
+    """Fixed-base constrained dynamics of the held assembly (one closure, optional coupling).
+
+    Args:
+        tm: Model object.
+        q_base: Full configuration (24) whose free-flyer entries give the locked poses of the
+            forearm and the exo base (the initial state of a run).
+        baumgarte: Stabilisation factor α [1/s] (default ``params.dynamics.baumgarte``).
+
+    Attributes:
+        model: The fixed-base Pinocchio model (``nv`` 8 or 10).
+        iq: Indices of its coordinates in the full ``q`` (24).
+        iv: Indices of its velocities in the full ``v`` (22).
+        alpha: Baumgarte factor [1/s].
+        coupled: True for ``0 < c_a < 1`` (coupling rows active).
+    """
+
+    def __init__(self, tm: TawexModel, q_base: np.ndarray, baumgarte: float | None = None
+                 ) -> None:
+        model = tm.model
+        q_base = np.asarray(q_base, float)
+        if q_base.shape != (model.nq,) or not np.all(np.isfinite(q_base)):
+            raise DynamicsError(f"q_base must be {model.nq} finite numbers, got shape "
+                                f"{q_base.shape}")
+        self.tm = tm
+        self.alpha = _alpha(tm, baumgarte)
+        zero_rows = [i for i in range(4) if np.all(tm.S[i] == 0.0)]
+        self.coupled = not zero_rows
+        lock = [j for j in range(1, model.njoints)
+                if model.joints[j].shortname() == "JointModelFreeFlyer"]
+        if len(lock) != 2:
+            raise ModelError(f"expected two free-flyers in the assembly, found {len(lock)}")
+        lock += [model.getJointId(WRIST_JOINT_NAMES[i]) for i in zero_rows]
+        fm = pin.buildReducedModel(model, lock, q_base)
+        fm.gravity = model.gravity
+        self.model = fm
+        self.data = fm.createData()
+        spec = {c["name"]: c for c in tm.closures["closures"]}
+        self._cms = pin.StdVec_RigidConstraintModel()
+        self._cds = pin.StdVec_RigidConstraintData()
+        cm = closure_constraint(fm, spec[CLOSURE], self.alpha, None)
+        self._cms.append(cm)
+        self._cds.append(cm.createData())
+        pin.initConstraintDynamics(fm, self.data, self._cms, self._cds)
+        self._cd = self._cds[0]  # the vector's own item (append copies)
+        iq: list[int] = []
+        iv: list[int] = []
+        for j in range(1, fm.njoints):
+            jf = model.joints[model.getJointId(fm.names[j])]
+            if jf.nq != 1 or jf.nv != 1 or fm.joints[j].nq != 1:
+                raise ModelError("the held assembly must keep only one-dof joints")
+            iq.append(jf.idx_q)
+            iv.append(jf.idx_v)
+        self.iq = np.array(iq)
+        self.iv = np.array(iv)
+        self._lam = np.zeros(6)
+        self._dlam = np.zeros(6)
+        # the wrist joints of the fixed model, in q_w order (only meaningful when coupled)
+        wq = list(range(tm.q_wrist.start, tm.q_wrist.stop))
+        self._w = np.array([iq.index(i) for i in wq if i in iq])
+        nv = fm.nv
+        if self.coupled:
+            w = self._w
+            if list(w) != list(range(int(w[0]), int(w[0]) + 4)):
+                raise ModelError("wrist joints of the held assembly are not contiguous")
+            C = np.zeros((2, nv))
+            C[:, int(w[0]):int(w[0]) + 4] = coupling_null_space(tm.S).T
+            self._C = C  # coupling rows Nᵀ on the wrist joints (q_f and v_f share indices)
+            self._B = np.ascontiguousarray(np.vstack([np.zeros((6, 2)), C.T]))  # [0; Cᵀ]
+            self._BT = np.ascontiguousarray(self._B.T)
+            al = self.alpha
+            self._C3 = np.ascontiguousarray(np.hstack([C, 2.0 * al * C, al * al * C]))
+        self.nv = nv
+        # damping and force maps on the fixed coordinates (v_base = 0 exactly)
+        P = tm.P
+        self._P_force = (P @ np.linalg.inv(P.T @ P))[self.iv]  # nv x 20
+        self._P_pinv = np.linalg.pinv(P)[:, self.iv]  # 20 x nv
+
+    # -- maps ------------------------------------------------------------------------------
+    def force_map(self) -> np.ndarray:
+        """``τ_f = F τ_r``: reduced forces (20) to the fixed coordinates (nv x 20)."""
+        return self._P_force.copy()
+
+    def damping_matrix(self, damping_reduced: np.ndarray) -> np.ndarray:
+        """``D_f`` with ``τ_f = -D_f v_f`` for viscous damping on the reduced coordinates."""
+        return self._P_force @ (np.asarray(damping_reduced, float)[:, None] * self._P_pinv)
+
+    def split(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fixed-model ``(q_f, v_f)`` of a full state."""
+        return np.asarray(q, float)[self.iq], np.asarray(v, float)[self.iv]
+
+    # -- the hot path ----------------------------------------------------------------------
+    def __call__(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Acceleration ``a_f`` (nv) at ``(q_f, v_f)`` under joint torques ``τ_f`` (nv).
+
+        Leaves the closure force in :attr:`lambda_c`. Non-finite results are returned as they
+        are (the caller checks).
+        """
+        fm, data = self.model, self.data
+        a = pin.constraintDynamics(fm, data, q, v, tau, self._cms, self._cds)
+        if not self.coupled:
+            self._lam = data.lambda_c
+            return a
+        # X = K⁻¹ [0; Cᵀ] through Pinocchio's factorised KKT matrix K (constraint_chol)
+        X = data.constraint_chol.solve(self._B)
+        a00, a01, a10, a11 = (self._BT @ X).ravel().tolist()  # C G Cᵀ (2x2)
+        r0, r1 = (self._C3 @ np.concatenate((a, v, q))).tolist()  # C a_cl + γ_c
+        det = a00 * a11 - a01 * a10
+        d = X @ np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
+        self._lam = data.lambda_c
+        self._dlam = d[:6]
+        return a + d[6:]
+
+    @property
+    def lambda_c(self) -> np.ndarray:
+        """Closure force of the last call (6, Pinocchio's LOCAL rows of E2 = A2) [N, N m]."""
+        return self._lam - self._dlam if self.coupled else self._lam
+
+    def closure_residual(self) -> tuple[float, float]:
+        """Translational [m] and rotational [rad] error of the closure at the last call."""
+        M = self._cd.c1Mc2
+        t = M.translation
+        w = pin.log3(M.rotation)
+        return math.sqrt(float(t @ t)), math.sqrt(float(w @ w))
