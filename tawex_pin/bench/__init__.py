@@ -47,7 +47,8 @@ def run_all(quick: bool = False, areas: Sequence[str] | None = None,
     chosen = names if areas is None else list(areas)
     bad = [a for a in chosen if a not in names]
     if bad:
-        raise ParameterError(f"unknown benchmark area {bad[0]!r} (areas: {', '.join(names)})")
+        raise ParameterError("area", f"unknown benchmark area {bad[0]!r} (areas: "
+                             f"{', '.join(names)})")
     out: dict[str, Any] = {"quick": bool(quick), "areas": {}}
     for name, fn in AREAS:
         if name not in chosen:

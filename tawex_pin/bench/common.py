@@ -56,8 +56,8 @@ def figure(name: str, value: float, unit: str, baseline: str | None = None,
         goal: The issue's goal, as text (e.g. ``"ratio <= 1.5"``).
         ratio: ``value / baseline_value`` unless given (e.g. a real-time factor).
     """
-    if ratio is None and baseline_value not in (None, 0.0):
-        ratio = value / baseline_value  # type: ignore[operator]
+    if ratio is None and baseline_value is not None and baseline_value != 0.0:
+        ratio = value / float(baseline_value)
     out: dict[str, Any] = {"name": name, "value": float(value), "unit": unit}
     if baseline is not None:
         out["baseline"] = baseline

@@ -61,7 +61,11 @@ def run(quick: bool = False) -> dict[str, Any]:
              "PD + tremor MRAC": tremor_mrac(J, ConstantReference())}
     for name, c in cases.items():
         safe = SafetyLimiter(c)
-        us = median_call_us(lambda k, s=safe: s.update(k * 0.005, at(k)), n)
+
+        def update(k: int, s: SafetyLimiter = safe) -> Any:
+            return s.update(k * 0.005, at(k))
+
+        us = median_call_us(update, n)
         if safe.fault is not None:
             raise RuntimeError(f"{name}: the safety layer latched {safe.fault}")
         figs.append(figure(f"{name} update through the safety layer, J-hat at the pose", us,

@@ -25,12 +25,18 @@ __all__ = ["run"]
 C_A_VALUES = (0.0, 0.37, 1.0)
 
 
-def _step_in_run_us(sim: Any, q0: np.ndarray, v0: np.ndarray, repeat: int) -> float:
-    vals = []
+def _interleaved(sims: dict[str, Any], q0: np.ndarray, v0: np.ndarray, mj_step: Any,
+                 n_mj: int, repeat: int) -> tuple[dict[str, float], float]:
+    """Per-step wall time of each simulator's run and of MuJoCo's step, measured in turns
+    (so that a change in the machine's load hits both) [µs, medians]."""
+    vals: dict[str, list[float]] = {k: [] for k in sims}
+    mj: list[float] = []
     for _ in range(repeat):
-        log = sim.run(q0, v0)
-        vals.append(log.meta["wall_seconds"] / log.meta["steps"] * 1e6)
-    return statistics.median(vals)
+        mj.append(median_us(mj_step, n_mj, 1))
+        for k, sim in sims.items():
+            log = sim.run(q0, v0)
+            vals[k].append(log.meta["wall_seconds"] / log.meta["steps"] * 1e6)
+    return {k: statistics.median(v) for k, v in vals.items()}, statistics.median(mj)
 
 
 def run(quick: bool = False) -> dict[str, Any]:
@@ -62,13 +68,18 @@ def run(quick: bool = False) -> dict[str, Any]:
         q0, v0 = initial_state(tm, *PASSIVE_START, base=base)
         asm = build_mujoco(tm, h)
         asm.set_state(q0, v0)
-        mj = median_us(lambda a=asm: mujoco.mj_step(a.model, a.data), 200 if quick else 1000)
+
+        def mj_step(a: Any = asm) -> None:
+            mujoco.mj_step(a.model, a.data)
+
+        sims = {route: Simulator(tm, SimulationConfig(duration=step_s, rate=rate,
+                                                      hold_pose=base, progress=False,
+                                                      route=route))
+                for route in ("held", "full")}
+        us, mj = _interleaved(sims, q0, v0, mj_step, 200 if quick else 1000, 3 if quick else 5)
         for route in ("held", "full"):
-            sim = Simulator(tm, SimulationConfig(duration=step_s, rate=rate, hold_pose=base,
-                                                 progress=False, route=route))
-            us = _step_in_run_us(sim, q0, v0, 3)
-            figs.append(figure(f"RK4 step in a run, {route} route, c_a = {c_a:g}", us, "us",
-                               "MuJoCo RK4 step, same assembly", mj,
+            figs.append(figure(f"RK4 step in a run, {route} route, c_a = {c_a:g}", us[route],
+                               "us", "MuJoCo RK4 step, same assembly", mj,
                                "ratio <= 1.5" if route == "held" else None))
 
     # real-time factor: 20 s at 2 kHz with logging

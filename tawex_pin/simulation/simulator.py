@@ -430,7 +430,11 @@ class Simulator:
         V_off = (pin.computePotentialEnergy(tm.model, self._edata, q0)
                  - pin.computePotentialEnergy(fm, fdata, qf))  # locked bodies' potential
         h = 1.0 / cfg.rate
-        hh, h6 = 0.5 * h, h / 6.0
+        hh, hh2, h2 = 0.5 * h, 0.25 * h * h, 0.5 * h * h
+        W = np.array([[h * h / 6.0, h * h / 6.0, h * h / 6.0, 0.0],
+                      [h / 6.0, h / 3.0, h / 3.0, h / 6.0]])
+        Ast = np.zeros((4, nv))
+        rk4 = cfg.integrator == "rk4"
         n = cfg.n_steps
         every = int(cfg.log_every)
         ctrl_every = round(cfg.rate / cfg.controller_rate)
@@ -468,7 +472,7 @@ class Simulator:
         ua8 = np.zeros(8)
         w8 = np.zeros(8)
         varying = u_a is not None or w is not None
-        kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
+        energy = pin.computeMechanicalEnergy
         row = 0
         t0 = time.perf_counter()
 
@@ -544,20 +548,28 @@ class Simulator:
                     Llam[row] = hd.lambda_c
                     Lres[row] = res
                     Lrot[row] = rot
-                    LT[row] = kinetic(fm, fdata, qf, vf)
-                    LV[row] = potential(fm, fdata, qf)
+                    energy(fm, fdata, qf, vf)
+                    LT[row] = fdata.kinetic_energy
+                    LV[row] = fdata.potential_energy
                     row += 1
                 if k >= n:
                     break
-                if cfg.integrator == "rk4":
+                if rk4:  # q̇ = v, v̇ = a: the stage positions need no Lie-group map
+                    q_h = qf + hh * vf
+                    q_1 = qf + h * vf
                     v2 = vf + hh * a1
-                    a2 = hd(qf + hh * vf, v2, tau_f if D is None else tau_f - D @ v2)
+                    a2 = hd(q_h, v2, tau_f if D is None else tau_f - D @ v2)
                     v3 = vf + hh * a2
-                    a3 = hd(qf + hh * v2, v3, tau_f if D is None else tau_f - D @ v3)
+                    a3 = hd(q_h + hh2 * a1, v3, tau_f if D is None else tau_f - D @ v3)
                     v4 = vf + h * a3
-                    a4 = hd(qf + h * v3, v4, tau_f if D is None else tau_f - D @ v4)
-                    q_new = qf + h6 * (vf + 2.0 * (v2 + v3) + v4)
-                    v_new = vf + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+                    a4 = hd(q_1 + h2 * a2, v4, tau_f if D is None else tau_f - D @ v4)
+                    Ast[0] = a1
+                    Ast[1] = a2
+                    Ast[2] = a3
+                    Ast[3] = a4
+                    dq, dv = W @ Ast  # q⁺ = q + h v + h²/6 (a1+a2+a3), v⁺ = v + h/6 (a1+2a2+2a3+a4)
+                    q_new = q_1 + dq
+                    v_new = vf + dv
                 else:
                     v_new = vf + h * a1
                     q_new = qf + h * v_new
