@@ -27,15 +27,21 @@ def augmentation_reference(t: Any, amplitude: tuple[float, float] = AUGMENTATION
     Returns:
         ``(r, ṙ, r̈)`` [rad, rad/s, rad/s²], each ``(2,)`` or ``(n, 2)``.
     """
-    A = 1.25 * np.asarray(amplitude, float)
-    if np.ndim(t) == 0:
+    if isinstance(t, (float, int)) or np.ndim(t) == 0:  # scalar math, three small arrays
         t = float(t)
+        a0, a1 = 1.25 * float(amplitude[0]), 1.25 * float(amplitude[1])
         s1, c1, s15, c15, s2, c2 = (math.sin(t), math.cos(t), math.sin(1.5 * t),
                                     math.cos(1.5 * t), math.sin(2 * t), math.cos(2 * t))
-    else:
-        t = np.asarray(t, float)
-        s1, c1, s15, c15, s2, c2 = (np.sin(t), np.cos(t), np.sin(1.5 * t), np.cos(1.5 * t),
-                                    np.sin(2 * t), np.cos(2 * t))
+        return (np.array(((0.5 * s1 + 0.25 * c15 + 0.25 * c2) * a0,
+                          (0.5 * c1 + 0.25 * c15 + 0.25 * s2) * a1)),
+                np.array(((0.5 * c1 - 0.375 * s15 - 0.5 * s2) * a0,
+                          (-0.5 * s1 - 0.375 * s15 + 0.5 * c2) * a1)),
+                np.array(((-0.5 * s1 - 0.5625 * c15 - c2) * a0,
+                          (-0.5 * c1 - 0.5625 * c15 - s2) * a1)))
+    A = 1.25 * np.asarray(amplitude, float)
+    t = np.asarray(t, float)
+    s1, c1, s15, c15, s2, c2 = (np.sin(t), np.cos(t), np.sin(1.5 * t), np.cos(1.5 * t),
+                                np.sin(2 * t), np.cos(2 * t))
     r = np.stack([0.5 * s1 + 0.25 * c15 + 0.25 * c2, 0.5 * c1 + 0.25 * c15 + 0.25 * s2],
                  axis=-1)
     rd = np.stack([0.5 * c1 - 0.375 * s15 - 0.5 * s2, -0.5 * s1 - 0.375 * s15 + 0.5 * c2],

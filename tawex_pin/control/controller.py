@@ -118,8 +118,8 @@ class WristController:
         r, dr = self.reference(t, est)
         e_p = est.theta_a - r
         e_d = est.theta_a_dot - dr
-        if not math.isfinite(float(e_p @ e_p + e_d @ e_d)) or (
-                est.Theta is not None and not math.isfinite(float(est.Theta @ est.Theta))):
+        if not math.isfinite(sum(e_p.tolist()) + sum(e_d.tolist())) or (
+                est.Theta is not None and not math.isfinite(sum(est.Theta.tolist()))):
             raise ControlError(f"non-finite wrist error or estimate at t = {t}: e_p = "
                                f"{e_p.tolist()}, e_d = {e_d.tolist()}")
         J = np.asarray(self.jacobian(est), dtype=float)

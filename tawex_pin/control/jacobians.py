@@ -144,6 +144,9 @@ class IdentifiedJacobian:
         self._data = model.model.createData()
         self._q = model.q_from(np.zeros(2), np.zeros(6))
         self._fid = model.frame_ids["E2"]
+        self._pin_model = model.model
+        self._q_exo = model.q_exo
+        self._v_exo = model.v_exo
 
     @property
     def fitted(self) -> Any:
@@ -160,10 +163,10 @@ class IdentifiedJacobian:
         """
         if estimate.Theta is None or estimate.theta_e is None:
             raise ControlError("IdentifiedJacobian needs estimate.Theta and estimate.theta_e")
-        m = self.model
         q = self._q
-        q[m.q_exo] = estimate.theta_e
-        J_e = pin.computeFrameJacobian(m.model, self._data, q, self._fid, pin.LOCAL)[:, m.v_exo]
+        q[self._q_exo] = estimate.theta_e
+        J_e = pin.computeFrameJacobian(self._pin_model, self._data, q, self._fid,
+                                       pin.LOCAL)[:, self._v_exo]
         return self._solve(J_e, self._jw(estimate.Theta), estimate.theta_a)
 
 
@@ -299,8 +302,11 @@ def _checked_jacobian(J_eps_u: np.ndarray, min_ratio: float
     """
     if np.shape(J_eps_u) != (2, 2):
         raise ControlError(f"input Jacobian must be 2x2, got shape {np.shape(J_eps_u)}")
-    a, b = float(J_eps_u[0, 0]), float(J_eps_u[0, 1])
-    c, d = float(J_eps_u[1, 0]), float(J_eps_u[1, 1])
+    if type(J_eps_u) is np.ndarray and J_eps_u.dtype == np.float64:
+        a, b, c, d = J_eps_u.ravel().tolist()
+    else:
+        a, b = float(J_eps_u[0, 0]), float(J_eps_u[0, 1])
+        c, d = float(J_eps_u[1, 0]), float(J_eps_u[1, 1])
     if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)):
         raise ControlError("input Jacobian is not finite")
     # singular values of a 2x2 in closed form: s1² + s2² = ||J||_F², s1 s2 = |det J|

@@ -145,19 +145,18 @@ class GravityRegressor:
 
     def evaluate(self, t: float, est: WristEstimate) -> np.ndarray:
         """``X`` (2, 3) (``p`` carries N m)."""
-        tx, ty, tz = (float(v) for v in _theta_of(est))
+        tx, ty, tz = _theta_of(est).tolist()
         cx, sx = math.cos(tx), math.sin(tx)
         cy, sy = math.cos(ty), math.sin(ty)
         cz, sz = math.cos(tz), math.sin(tz)
-        R = np.array(zyx_matrix(cx, sx, cy, sy, cz, sz)).reshape(3, 3)  # R_z R_y R_x (Eq. 4)
+        Rt = zyx_matrix(cx, sx, cy, sy, cz, sz)  # R_z R_y R_x (Eq. 4), row-major 9 floats
         # A1-frame angular velocity per Euler rate: ω = θ̇_x R_z R_y e_x + θ̇_y R_z e_y + θ̇_z e_z
-        ex = R[:, 0]
-        ey = np.array([-sz, cz, 0.0])
-        ez = np.array([0.0, 0.0, 1.0])
+        # (e_x of R is its first column, R_z e_y = [-sz, cz, 0])
         dy_dz, dy_dx = (0.0, 0.0) if self.dtheta_y is None else self.dtheta_y(
             np.array([tx, ty, tz]))
-        J_omega = np.stack([ez + dy_dz * ey, ex + dy_dx * ey])  # (2, 3): rows d/dθ_z, d/dθ_x
-        return J_omega @ (self.skew_up @ R)
+        J_omega = np.array(((-dy_dz * sz, dy_dz * cz, 1.0),
+                            (Rt[0] - dy_dx * sz, Rt[3] + dy_dx * cz, Rt[6])))  # (2, 3)
+        return (J_omega @ self.skew_up) @ np.array(Rt).reshape(3, 3)
 
 
 @dataclass
@@ -262,7 +261,9 @@ class MRACController(PIDController):
                 f = f - tm.leakage * p
             f_prev = self._f_prev[j]
             p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * f_prev)
-            np.clip(p, -tm.bound, tm.bound, out=p)
+            # the box projection (np.clip's result, without its wrapper's overhead)
+            np.minimum(p, tm.bound, out=p)
+            np.maximum(p, -tm.bound, out=p)
             self._p[j] = p
             self._f_prev[j] = f
             tau = tau - X @ p

@@ -116,8 +116,26 @@ class PIDController(WristController):
 
     def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
                            e_d: np.ndarray) -> np.ndarray:
-        """``τ = -k_i ε_i - k_p ε_p - k_d ε_d`` [N m] (Eq. 46 without adaptive terms)."""
+        """``τ = -k_i ε_i - k_p ε_p - k_d ε_d`` [N m] (Eq. 46 without adaptive terms).
+
+        Scalar arithmetic in numpy's order of operations (the same numbers as the array
+        expressions, without their per-call overhead).
+        """
         g = self.gains
-        if g.k_i != 0.0:
-            self._integrate(e_p)
-        return -g.k_i * self._e_int - g.k_p * e_p - g.k_d * e_d
+        p0, p1 = e_p.tolist()
+        d0, d1 = e_d.tolist()
+        kp, kd = g.k_p, g.k_d
+        if g.k_i == 0.0:  # PD: ε_i stays zero
+            return np.array((-kp * p0 - kd * d0, -kp * p1 - kd * d1))
+        i0, i1 = self._e_int.tolist()
+        if self._e_prev is not None:  # trapezoidal ε_i (Eq. 47)
+            q0, q1 = self._e_prev.tolist()
+            c = 0.5 * self.dt
+            i0, i1 = i0 + c * (p0 + q0), i1 + c * (p1 + q1)
+            lim = self.integral_limit
+            if lim is not None:
+                i0, i1 = min(max(i0, -lim), lim), min(max(i1, -lim), lim)
+            self._e_int = np.array((i0, i1))
+        self._e_prev = e_p
+        ki = -g.k_i
+        return np.array((ki * i0 - kp * p0 - kd * d0, ki * i1 - kp * p1 - kd * d1))

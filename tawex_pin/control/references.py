@@ -22,6 +22,10 @@ __all__ = ["ConstantReference", "FunctionReference"]
 
 def _pair(value: Any, what: str) -> np.ndarray:
     """``value`` as a finite 2-vector, or a :class:`ControlError` naming ``what``."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (2,):
+        x0, x1 = value.tolist()  # the real-time path: no conversion
+        if math.isfinite(x0) and math.isfinite(x1):
+            return value
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -79,6 +79,7 @@ class Fault:
 
 
 _MAX_DEPTH = 4  # nesting levels of a measurement that are inspected
+_F64 = np.dtype(np.float64)
 
 
 def _children(v: Any) -> list[Any] | None:
@@ -98,6 +99,20 @@ def _children(v: Any) -> list[Any] | None:
     if slots:
         return [getattr(v, k) for k in slots]
     return None
+
+
+def _estimate_finite(m: WristEstimate) -> bool | None:
+    """Finiteness of a :class:`WristEstimate` of 1-D float64 arrays from one sum of all their
+    entries (NaN and Inf propagate; a sum that overflows, entries near 1e308, also counts as
+    non-finite); ``None`` when a field is not such an array (the general walk decides)."""
+    vals: list[float] = [m.t]
+    for v in (m.theta_a, m.theta_a_dot, m.Theta, m.d_w, m.theta_e):
+        if v is None:
+            continue
+        if type(v) is not np.ndarray or v.dtype is not _F64 or v.ndim != 1:
+            return None
+        vals += v.tolist()
+    return math.isfinite(sum(vals))
 
 
 def _numeric_fields(measurement: Any) -> list[Any]:
@@ -193,7 +208,10 @@ class SafetyLimiter:
             return self._latch(t, "time_not_increasing", f"t = {t}")
         if self._t_prev is not None and t <= self._t_prev:
             return self._latch(t, "time_not_increasing", f"t = {t} after {self._t_prev}")
-        if not _all_finite(_numeric_fields(measurement)):
+        ok = _estimate_finite(measurement) if type(measurement) is WristEstimate else None
+        if ok is None:
+            ok = _all_finite(_numeric_fields(measurement))
+        if not ok:
             return self._latch(t, "non_finite_measurement")
         try:
             stamp = _stamp(measurement)
@@ -214,7 +232,10 @@ class SafetyLimiter:
             u = np.asarray(self.controller.update(t, measurement), dtype=float)
         except Exception as exc:  # any failure of the inner loop: zero torque, latched
             return self._latch(t, "controller_error", f"{type(exc).__name__}: {exc}")
-        if u.shape != (2,) or not np.all(np.isfinite(u)):
+        if u.shape != (2,):
+            return self._latch(t, "non_finite_command", f"u = {u!r}")
+        u0, u1 = u.tolist()
+        if not (math.isfinite(u0) and math.isfinite(u1)):
             return self._latch(t, "non_finite_command", f"u = {u!r}")
         self.raw = u
         period = 1.0 / self.rate_hz
@@ -224,11 +245,11 @@ class SafetyLimiter:
         step = lim.rate_limit * dt
         out = [0.0, 0.0]
         sat = slew = False
-        for i in (0, 1):
-            x = float(u[i])
+        prev = self._u_prev.tolist()
+        for i, x in ((0, u0), (1, u1)):
             s = L if x > L else (-L if x < -L else x)
             sat = sat or s != x
-            p = float(self._u_prev[i])
+            p = prev[i]
             d = s - p
             y = s if abs(d) <= step else (p + step if d > 0 else p - step)
             slew = slew or y != s

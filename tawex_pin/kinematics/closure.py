@@ -115,7 +115,7 @@ class InputJacobianSolver:
     Holds the LAPACK routine and the identity; no other state.
     """
 
-    __slots__ = ("_eye", "_gesv", "_n")
+    __slots__ = ("_eye", "_gesv", "_n", "_rhs")
 
     def __init__(self, n: int = 6) -> None:
         """Args: n: size of ``J_e``."""
@@ -125,6 +125,7 @@ class InputJacobianSolver:
         self._gesv = dgesv
         self._n = n
         self._eye = np.eye(n)
+        self._rhs: dict[int, np.ndarray] = {}  # [· | I] buffers (Fortran order) per width k
 
     def __call__(self, J_e: np.ndarray, J_w: np.ndarray, where: object = None) -> np.ndarray:
         """First two rows of ``J_e^{-1} J_w`` (a fresh ``(2, k)`` array).
@@ -139,7 +140,12 @@ class InputJacobianSolver:
                 ``"not_converged"`` for a non-finite ``J_e`` or ``J_w``.
         """
         n, k = self._n, J_w.shape[1]
-        _, _, x, info = self._gesv(J_e, np.concatenate((J_w, self._eye), axis=1))
+        rhs = self._rhs.get(k)
+        if rhs is None:
+            rhs = self._rhs[k] = np.asfortranarray(np.concatenate((np.zeros((n, k)),
+                                                                   self._eye), axis=1))
+        rhs[:, :k] = J_w  # dgesv copies its inputs (overwrite_b=0): the buffer stays [· | I]
+        _, _, x, info = self._gesv(J_e, rhs)
         if info == 0:
             inv = x[:, k:]
             kappa = math.sqrt(float(np.vdot(J_e, J_e)) * float(np.vdot(inv, inv)))
