@@ -43,7 +43,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     """Run the simulator benchmark.
 
     Args:
-        quick: Shorter runs (0.25 s steps timing, a 2 s real-time run, 1 s passive and
+        quick: Shorter runs (0.1 s step timing, a 1 s real-time run, 0.5 s passive and
             tracking checks) to prove it runs.
 
     Returns:
@@ -62,7 +62,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     rate = 2000.0
     h = 1.0 / rate
     base = hanging_pose()
-    step_s = 0.25 if quick else 1.0
+    step_s = 0.1 if quick else 1.0
     for c_a in C_A_VALUES:
         tm = build_model(load_preset("paper").with_overrides({"wrist.c_a": c_a}))
         q0, v0 = initial_state(tm, *PASSIVE_START, base=base)
@@ -76,7 +76,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                                                       hold_pose=base, progress=False,
                                                       route=route))
                 for route in ("held", "full")}
-        us, mj = _interleaved(sims, q0, v0, mj_step, 200 if quick else 1000, 3 if quick else 5)
+        us, mj = _interleaved(sims, q0, v0, mj_step, 200 if quick else 1000, 2 if quick else 5)
         for route in ("held", "full"):
             figs.append(figure(f"RK4 step in a run, {route} route, c_a = {c_a:g}", us[route],
                                "us", "MuJoCo RK4 step, same assembly", mj,
@@ -84,7 +84,7 @@ def run(quick: bool = False) -> dict[str, Any]:
 
     # real-time factor: 20 s at 2 kHz with logging
     tm = build_model(load_preset("paper"))
-    seconds = 2.0 if quick else 20.0
+    seconds = 1.0 if quick else 20.0
     q0, v0 = initial_state(tm, *PASSIVE_START, base=base)
     log = Simulator(tm, SimulationConfig(duration=seconds, rate=rate, hold_pose=base,
                                          progress=False)).run(q0, v0)
@@ -94,7 +94,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                        ratio=seconds / wall))
 
     # accuracy: passive run (10 s at 1 kHz), held route against the full route
-    dur = 1.0 if quick else 10.0
+    dur = 0.5 if quick else 10.0
     acc = {route: passive(tm, duration=dur, route=route) for route in ("held", "full")}
     details["passive"] = {r: {k: acc[r][k] for k in ("max_closure_residual",
                                                      "energy_drift_relative")} for r in acc}
@@ -106,7 +106,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                        acc["full"]["energy_drift_relative"], "<= 1.6e-9"))
 
     # agreement with MuJoCo on the Fig. 11 tracking run
-    dur = 1.0 if quick else 5.0
+    dur = 0.5 if quick else 5.0
     dev = {}
     for route in ("held", "full"):
         res = compare_tracking(tm, duration=dur, measure_tiny_bodies=False, route=route)

@@ -19,7 +19,8 @@ __all__ = ["run"]
 
 
 def run(quick: bool = False) -> dict[str, Any]:
-    """Run the fit benchmark (``quick``: one wrist, one repeat; else four wrists, three)."""
+    """Run the fit benchmark (``quick``: one recording, one repeat; else the three variants
+    of four wrists, best of three repeats each)."""
     from ..identification.fit import fit_wrist
     from ..identification.synth import random_wrist, training_variants
 
@@ -28,6 +29,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     recs = []
     for _ in range(n_wrists):
         recs += list(training_variants(rng, random_wrist(rng)).values())
+    if quick:
+        recs = recs[:1]
     times: dict[str, list[float]] = {}
     for kind in ("analytic", "2-point"):
         times[kind] = []

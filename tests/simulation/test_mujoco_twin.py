@@ -59,11 +59,24 @@ def test_coupled_wrist_and_tiny_bodies(paper_params) -> None:
     from tawex_pin.model import build_model
 
     tm = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}))
-    res = compare_tracking(tm, duration=1.0)
+    res = compare_tracking(tm, duration=1.0, route="full")
     s = res.summary
-    assert s["pinocchio"]["method"] == "kkt"
+    assert s["pinocchio"]["method"] == "kkt" and s["pinocchio"]["route"] == "full"
     assert s["max_theta_a_deviation_rad"] < 1e-3
     assert s["tiny_body_effect_rad"] < 1e-9
+
+
+def test_held_route_agrees_with_mujoco_like_the_full_route(coupled_model: TawexModel) -> None:
+    """The held route (both bases locked, one closure) against MuJoCo: the same deviation as
+    the full route, to 1e-9 rad, for every c_a (the two routes differ by round-off)."""
+    dev = {}
+    for route in ("held", "full"):
+        res = compare_tracking(coupled_model, duration=0.5, measure_tiny_bodies=False,
+                               route=route)
+        assert res.summary["pinocchio"]["route"] == route
+        dev[route] = res.summary["max_theta_a_deviation_rad"]
+    assert dev["held"] < 1e-3
+    assert abs(dev["held"] - dev["full"]) < 1e-9
 
 
 def test_outputs_and_round_trip(paper_model: TawexModel, tmp_path) -> None:

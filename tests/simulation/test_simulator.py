@@ -49,8 +49,9 @@ def test_passive_energy_closure_and_determinism(paper_model: TawexModel) -> None
 
 
 def test_passive_coupled_wrist_kkt(coupled_model: TawexModel) -> None:
-    """Short passive runs for every c_a (KKT path inside (0, 1)): closures and energy hold."""
-    log = _passive(coupled_model, 1.0, 1000.0)
+    """Short passive runs for every c_a on the full route (KKT path inside (0, 1)): closures
+    and energy hold."""
+    log = _passive(coupled_model, 1.0, 1000.0, route="full")
     s = log.summary()
     assert s["method"] == ("kkt" if 0 < coupled_model.params.wrist.c_a < 1
                            else "constraint_dynamics")
@@ -61,9 +62,71 @@ def test_passive_coupled_wrist_kkt(coupled_model: TawexModel) -> None:
     assert np.max(np.abs(qw - log.theta_a @ S.T)) < 1e-12
 
 
+@pytest.mark.parametrize("integrator", ["rk4", "semi_implicit"])
+def test_held_and_full_routes_agree(coupled_model: TawexModel, integrator: str) -> None:
+    """The held route (bases locked, one closure, vector RK4) and the full route (24
+    coordinates, three welds, Lie-group RK4) integrate the same passive trajectory: every
+    logged array agrees to round-off, for every c_a and both integrators."""
+    tm = coupled_model
+    dur, rate = (0.5, 1000.0) if integrator == "rk4" else (0.05, 4000.0)
+    a = _passive(tm, dur, rate, route="held", integrator=integrator)
+    b = _passive(tm, dur, rate, route="full", integrator=integrator)
+    assert a.meta["route"] == "held" and b.meta["route"] == "full"
+    assert a.meta["method"] == ("constraint_dynamics+coupling"
+                                if 0 < tm.params.wrist.c_a < 1 else "constraint_dynamics")
+    assert np.max(np.abs(a.theta_a - b.theta_a)) < 1e-11
+    assert np.max(np.abs(a.theta_e - b.theta_e)) < 1e-11
+    assert np.max(np.abs(a.q - b.q)) < 1e-11 and np.max(np.abs(a.v - b.v)) < 1e-9
+    assert np.max(np.abs(a.energy - b.energy)) < 1e-12
+    assert np.max(np.abs(a.residual_position - b.residual_position)) < 1e-12
+    # the held route logs the closure E2 = A2: the middle six rows of the full route's
+    assert a.meta["lambda_rows"] == ["fixture_end"]
+    assert b.meta["lambda_rows"] == ["fixture_base", "fixture_end", "forearm_hold"]
+    assert np.max(np.abs(a.lambda_c - b.lambda_c[:, 6:12])) < 1e-9
+    # the locked bases are exactly at rest, and the coupling holds exactly
+    assert np.all(a.v[:, tm.v_forearm] == 0.0) and np.all(a.v[:, tm.v_exo_base] == 0.0)
+    assert np.max(np.abs(a.q[:, tm.q_wrist] - a.theta_a @ tm.S.T)) < 1e-12
+    _assert_no_nan(a)
+
+
+def test_held_route_is_the_default_with_the_forearm_held(paper_model: TawexModel) -> None:
+    """route="auto": held with the forearm held and method="auto", full otherwise; what the
+    user sets is what runs, and contradictory settings are refused."""
+    assert SimulationConfig().resolved_route == "held"
+    assert SimulationConfig(method="kkt").resolved_route == "full"
+    assert SimulationConfig(hold_forearm=False).resolved_route == "full"
+    assert SimulationConfig(route="full").resolved_route == "full"
+    with pytest.raises(SimulationError, match="hold_forearm"):
+        SimulationConfig(route="held", hold_forearm=False)
+    with pytest.raises(SimulationError, match="method 'kkt'"):
+        SimulationConfig(route="held", method="kkt")
+    with pytest.raises(SimulationError, match="route must be"):
+        SimulationConfig(route="fast")
+
+
+def test_held_route_with_inputs_and_controller_matches_full(paper_model: TawexModel) -> None:
+    """Damping, a muscle input, a disturbance and a zero-order-hold controller: both routes
+    sample the inputs identically and integrate the same trajectory."""
+    r0, rd0, _ = augmentation_reference(0.0)
+    q0, v0 = initial_state(paper_model, r0, rd0)
+    logs = {}
+    for route in ("held", "full"):
+        u = MuscleTracking(paper_model, augmentation_reference)
+        cfg = SimulationConfig(duration=0.3, rate=2000.0, progress=False, route=route)
+        logs[route] = Simulator(paper_model, cfg).run(
+            q0, v0, u_a=u, controller=lambda t, m: 0.1 * np.sin(10 * t) * np.ones(2),
+            w=lambda t: np.array([0.01, -0.02]))
+    a, b = logs["held"], logs["full"]
+    for name in ("u_e", "w"):  # functions of time: the same samples
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert np.max(np.abs(a.u_a - b.u_a)) < 1e-8  # feedback on states equal to round-off
+    assert np.max(np.abs(a.theta_a - b.theta_a)) < 1e-10
+    assert a.meta["inputs"] == b.meta["inputs"] == ["u_a", "controller", "w"]
+
+
 def test_kkt_and_constraint_dynamics_trajectories_agree(paper_model: TawexModel) -> None:
     """c_a = 0: both Pinocchio paths integrate to the same trajectory."""
-    a = _passive(paper_model, 0.5, 1000.0)
+    a = _passive(paper_model, 0.5, 1000.0, route="full")
     b = _passive(paper_model, 0.5, 1000.0, method="kkt")
     assert np.max(np.abs(a.theta_a - b.theta_a)) < 1e-10
 

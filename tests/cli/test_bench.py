@@ -1,0 +1,52 @@
+"""``tawex bench``: one quick run through the CLI proves every area runs (no timing asserted)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tawex_pin.bench import AREAS, run_all
+from tawex_pin.cli.main import main
+from tawex_pin.exceptions import ParameterError
+
+
+def test_bench_quick_json_has_every_area_and_figure(capsys) -> None:
+    """One quick run: every area of the explicit list, each figure with its same-run baseline
+    and a finite ratio where it has a baseline."""
+    pytest.importorskip("mujoco")
+    code = main(["bench", "--quick", "--json"])
+    out = capsys.readouterr().out
+    assert code == 0
+    res = json.loads(out)
+    assert res["quick"] is True
+    assert list(res["areas"]) == [name for name, _ in AREAS]
+    assert list(res["areas"]) == ["kinematics", "dynamics", "control", "identification"]
+    names = []
+    for area in res["areas"].values():
+        assert area["seconds"] > 0 and area["figures"]
+        for f in area["figures"]:
+            assert {"name", "value", "unit", "baseline", "baseline_value", "ratio"} <= set(f)
+            assert f["value"] >= 0 and f["baseline_value"] > 0 and f["ratio"] > 0
+            names.append(f["name"])
+    dyn = res["areas"]["dynamics"]["figures"]
+    assert sum("held route, c_a" in f["name"] for f in dyn) == 3  # c_a in {0, 0.37, 1}
+    assert any("real-time" in f.get("goal", "") for f in dyn)
+    ctl = res["areas"]["control"]["figures"]
+    assert [f["name"].split(" update")[0] for f in ctl] == ["PID", "PD + gravity MRAC",
+                                                            "PD + tremor MRAC"]
+    assert len(names) == len(set(names))
+
+
+def test_bench_text_and_bad_area(capsys) -> None:
+    """Text output names the area and the baseline; an unknown area is refused (exit 2 from
+    the parser, ParameterError from the API) before anything runs."""
+    code = main(["bench", "--quick", "--area", "identification"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert out.startswith("identification (") and "finite-difference Jacobian" in out
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "--area", "nope"])
+    assert exc.value.code == 2
+    with pytest.raises(ParameterError, match="unknown benchmark area 'nope'"):
+        run_all(True, ["nope"])

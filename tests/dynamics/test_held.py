@@ -1,0 +1,75 @@
+"""The held-forearm engine (HeldDynamics) against the full-coordinate ConstrainedDynamics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from helpers.dynamics_fixtures import random_closed_state
+
+from tawex_pin.dynamics.engine import ConstrainedDynamics
+from tawex_pin.dynamics.held import HeldDynamics
+from tawex_pin.exceptions import DynamicsError
+from tawex_pin.model import TawexModel
+from tawex_pin.scenarios.dynamics_runs import hanging_pose
+
+
+def test_accelerations_and_closure_forces_match_the_full_model(coupled_model: TawexModel,
+                                                               rng: np.random.Generator
+                                                               ) -> None:
+    """Random closed states and forces, every c_a: the fixed-base chain (one closure, plus the
+    rank-2 coupling update inside (0, 1)) gives the full model's accelerations on its joints and
+    the full model's E2 = A2 closure force; the bases of the full model stay at rest."""
+    tm = coupled_model
+    for _ in range(4):
+        q, v = random_closed_state(tm, rng, True)
+        full = ConstrainedDynamics(tm, True)
+        held = HeldDynamics(tm, q)
+        assert held.coupled == (0.0 < tm.params.wrist.c_a < 1.0)
+        assert held.nv == (10 if held.coupled else 8)
+        tau_r = rng.normal(size=20)
+        a = full(q, v, tau_r)
+        qf, vf = held.split(q, v)
+        af = held(qf, vf, held.force_map() @ tau_r)
+        scale = max(1.0, float(np.max(np.abs(a))))
+        assert np.max(np.abs(af - a[held.iv])) < 1e-10 * scale
+        assert np.max(np.abs(a[tm.v_forearm])) < 1e-8 * scale  # full model: bases at rest
+        assert np.max(np.abs(held.lambda_c - full.lambda_c[6:12])) < 1e-9 * max(
+            1.0, float(np.max(np.abs(full.lambda_c))))
+        pos, rot = held.closure_residual()
+        pos_f, rot_f = full.closure_residual()
+        assert pos <= pos_f + 1e-15 and rot <= rot_f + 1e-15
+
+
+def test_damping_matrix_equals_the_reduced_damping(paper_model: TawexModel,
+                                                   rng: np.random.Generator) -> None:
+    """``-D_f v_f`` is the full model's damping force ``P (PᵀP)⁻¹ (-d ⊙ P⁺ v)`` on the joints
+    of the chain when the bases are at rest."""
+    tm = paper_model
+    q, v = random_closed_state(tm, rng, True)
+    held = HeldDynamics(tm, q)
+    v = v.copy()
+    v[tm.v_forearm] = 0.0
+    v[tm.v_exo_base] = 0.0
+    d = tm.damping_reduced
+    full = ConstrainedDynamics(tm, True)
+    expected = (full.P_force @ (-d * (full.P_pinv @ v)))[held.iv]
+    got = -held.damping_matrix(d) @ v[held.iv]
+    assert np.allclose(got, expected, atol=1e-14)
+
+
+def test_locked_bases_are_those_of_the_initial_state(paper_model: TawexModel,
+                                                     rng: np.random.Generator) -> None:
+    """The forearm is locked where ``q_base`` puts it (here hanging); bad input is refused."""
+    tm = paper_model
+    from tawex_pin.dynamics.reduction import initial_state
+
+    q, _ = initial_state(tm, np.radians([5.0, -10.0]), base=hanging_pose())
+    held = HeldDynamics(tm, q)
+    data = held.model.createData()
+    qf, _ = held.split(q, np.zeros(tm.model.nv))
+    pin.framesForwardKinematics(held.model, data, qf)
+    fid = held.model.getFrameId("A1")
+    assert np.allclose(data.oMf[fid].homogeneous, hanging_pose().homogeneous, atol=1e-12)
+    with pytest.raises(DynamicsError, match="q_base"):
+        HeldDynamics(tm, np.full(tm.model.nq, np.nan))
