@@ -28,6 +28,7 @@ and closure forces) and, through the simulator, against MuJoCo.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -136,6 +137,19 @@ class HeldDynamics:
         return np.asarray(q, float)[self.iq], np.asarray(v, float)[self.iv]
 
     # -- the hot path ----------------------------------------------------------------------
+    def evaluator(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+        """The fastest callable with :meth:`__call__`'s contract (for ``c_a`` ∈ {0, 1} the
+        bare ``pin.constraintDynamics`` call, with :attr:`lambda_c` read off its data)."""
+        if self.coupled:
+            return self.__call__
+        cd, fm, data, cms, cds = (pin.constraintDynamics, self.model, self.data, self._cms,
+                                  self._cds)
+
+        def evaluate(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+            return cd(fm, data, q, v, tau, cms, cds)
+
+        return evaluate
+
     def __call__(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Acceleration ``a_f`` (nv) at ``(q_f, v_f)`` under joint torques ``τ_f`` (nv).
 
@@ -145,7 +159,6 @@ class HeldDynamics:
         fm, data = self.model, self.data
         a = pin.constraintDynamics(fm, data, q, v, tau, self._cms, self._cds)
         if not self.coupled:
-            self._lam = data.lambda_c
             return a
         # X = K⁻¹ [0; Cᵀ] through Pinocchio's factorised KKT matrix K (constraint_chol)
         X = data.constraint_chol.solve(self._B)
@@ -160,7 +173,7 @@ class HeldDynamics:
     @property
     def lambda_c(self) -> np.ndarray:
         """Closure force of the last call (6, Pinocchio's LOCAL rows of E2 = A2) [N, N m]."""
-        return self._lam - self._dlam if self.coupled else self._lam
+        return self._lam - self._dlam if self.coupled else self.data.lambda_c
 
     def closure_residual(self) -> tuple[float, float]:
         """Translational [m] and rotational [rad] error of the closure at the last call."""

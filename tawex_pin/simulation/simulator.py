@@ -418,6 +418,7 @@ class Simulator:
         """
         tm, cfg = self.tm, self.config
         hd = self.held_dynamics(q0)
+        stage = hd.evaluator()
         iq, iv = hd.iq, hd.iv
         F = hd.force_map()
         D = hd.damping_matrix(self._damp) if np.any(self._damp) else None
@@ -430,10 +431,17 @@ class Simulator:
         V_off = (pin.computePotentialEnergy(tm.model, self._edata, q0)
                  - pin.computePotentialEnergy(fm, fdata, qf))  # locked bodies' potential
         h = 1.0 / cfg.rate
-        hh, hh2, h2 = 0.5 * h, 0.25 * h * h, 0.5 * h * h
-        W = np.array([[h * h / 6.0, h * h / 6.0, h * h / 6.0, 0.0],
-                      [h / 6.0, h / 3.0, h / 3.0, h / 6.0]])
-        Ast = np.zeros((4, nv))
+        # classical RK4 for q̇ = v, v̇ = a on the rows Y = [q, v, a1, a2, a3, a4]:
+        # stage 2 (q + h/2 v, v + h/2 a1), stage 3 (q + h/2 v2, v + h/2 a2),
+        # stage 4 (q + h v3, v + h a3); q⁺ = q + h v + h²/6 (a1 + a2 + a3),
+        # v⁺ = v + h/6 (a1 + 2 a2 + 2 a3 + a4)
+        hh = 0.5 * h
+        C2 = np.array([[1.0, hh, 0.0], [0.0, 1.0, hh]])
+        C3 = np.array([[1.0, hh, hh * hh, 0.0], [0.0, 1.0, 0.0, hh]])
+        C4 = np.array([[1.0, h, 0.0, h * hh, 0.0], [0.0, 1.0, 0.0, 0.0, h]])
+        Cn = np.array([[1.0, h, h * h / 6.0, h * h / 6.0, h * h / 6.0, 0.0],
+                       [0.0, 1.0, h / 6.0, h / 3.0, h / 3.0, h / 6.0]])
+        Y = np.zeros((6, nv))
         rk4 = cfg.integrator == "rk4"
         n = cfg.n_steps
         every = int(cfg.log_every)
@@ -464,6 +472,7 @@ class Simulator:
 
             bar = tqdm(total=n, unit="step", desc="simulate", mininterval=0.5, disable=None)
         max_res, max_speed = cfg.max_residual, cfg.max_speed
+        max_speed2 = max_speed * max_speed
         rcond_min = cfg.singular_rcond
         e_lo, e_hi = R_EXO.start, R_EXO.start + 2
         tau_r = np.zeros(20)
@@ -530,7 +539,7 @@ class Simulator:
                         tau_r[A_ORDER] = ua8 + w8
                         tau_r[e_lo:e_hi] += u_e
                         tau_f = F @ tau_r
-                a1 = hd(qf, vf, tau_f if D is None else tau_f - D @ vf)
+                a1 = stage(qf, vf, tau_f if D is None else tau_f - D @ vf)
                 res, rot = hd.closure_residual()
                 if not (res <= max_res and rot <= max_res and math.isfinite(a1 @ a1)):
                     finite = bool(np.isfinite(a1).all())
@@ -542,9 +551,12 @@ class Simulator:
                     Lt[row] = t
                     Lq[row] = qf
                     Lv[row] = vf
-                    Lua[row] = ua8
-                    Lue[row] = u_e
-                    Lw[row] = w8
+                    if u_a is not None:  # (absent inputs stay at their zero rows)
+                        Lua[row] = ua8
+                    if law is not None:
+                        Lue[row] = u_e
+                    if w is not None:
+                        Lw[row] = w8
                     Llam[row] = hd.lambda_c
                     Lres[row] = res
                     Lrot[row] = rot
@@ -554,27 +566,23 @@ class Simulator:
                     row += 1
                 if k >= n:
                     break
-                if rk4:  # q̇ = v, v̇ = a: the stage positions need no Lie-group map
-                    q_h = qf + hh * vf
-                    q_1 = qf + h * vf
-                    v2 = vf + hh * a1
-                    a2 = hd(q_h, v2, tau_f if D is None else tau_f - D @ v2)
-                    v3 = vf + hh * a2
-                    a3 = hd(q_h + hh2 * a1, v3, tau_f if D is None else tau_f - D @ v3)
-                    v4 = vf + h * a3
-                    a4 = hd(q_1 + h2 * a2, v4, tau_f if D is None else tau_f - D @ v4)
-                    Ast[0] = a1
-                    Ast[1] = a2
-                    Ast[2] = a3
-                    Ast[3] = a4
-                    dq, dv = W @ Ast  # q⁺ = q + h v + h²/6 (a1+a2+a3), v⁺ = v + h/6 (a1+2a2+2a3+a4)
-                    q_new = q_1 + dq
-                    v_new = vf + dv
+                if rk4:  # q̇ = v, v̇ = a: every stage state is one product with Y = [q; v; a_i]
+                    Y[0] = qf
+                    Y[1] = vf
+                    Y[2] = a1
+                    Z = C2 @ Y[:3]
+                    Y[3] = stage(Z[0], Z[1], tau_f if D is None else tau_f - D @ Z[1])
+                    Z = C3 @ Y[:4]
+                    Y[4] = stage(Z[0], Z[1], tau_f if D is None else tau_f - D @ Z[1])
+                    Z = C4 @ Y[:5]
+                    Y[5] = stage(Z[0], Z[1], tau_f if D is None else tau_f - D @ Z[1])
+                    q_new, v_new = Cn @ Y
                 else:
                     v_new = vf + h * a1
                     q_new = qf + h * v_new
-                if not (math.isfinite(q_new @ q_new) and max(v_new.max(), -v_new.min())
-                        <= max_speed):
+                # |v_i| <= |v|: the norm decides unless it exceeds the bound (NaN fails both)
+                if not (math.isfinite(q_new @ q_new) and (v_new @ v_new <= max_speed2 or max(
+                        v_new.max(), -v_new.min()) <= max_speed)):
                     raise fail(f"simulation diverged at t = {t + h:.6g} s (state not finite "
                                f"or a speed above {max_speed:g})", k)
                 qf, vf = q_new, v_new
