@@ -175,6 +175,29 @@ class HeldDynamics:
         """Closure force of the last call (6, Pinocchio's LOCAL rows of E2 = A2) [N, N m]."""
         return self._lam - self._dlam if self.coupled else self.data.lambda_c
 
+    @property
+    def closure_data(self) -> pin.RigidConstraintData:
+        """The closure's constraint data (``c1Mc2``: the error placement of the last call)."""
+        return self._cd
+
+    @staticmethod
+    def residuals(translation: np.ndarray, rotation: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """Closure errors of stacked error placements: ``|t|`` [m] and the rotation angle
+        ``atan2(|vee(R - Rᵀ)|, tr R - 1)`` [rad] (the norm of ``log3(R)``, accurate at small
+        and large angles alike).
+
+        Args:
+            translation: ``(n, 3)`` translations of ``c1Mc2``.
+            rotation: ``(n, 3, 3)`` rotations of ``c1Mc2``.
+        """
+        R = np.asarray(rotation, float)
+        w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0],
+                      R[:, 1, 0] - R[:, 0, 1]], axis=-1)
+        tr = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
+        return (np.linalg.norm(np.asarray(translation, float), axis=-1),
+                np.arctan2(np.linalg.norm(w, axis=-1), tr - 1.0))
+
     def closure_residual(self) -> tuple[float, float]:
         """Translational [m] and rotational [rad] error of the closure at the last call."""
         M = self._cd.c1Mc2

@@ -454,8 +454,8 @@ class Simulator:
         Lue = np.zeros((n_rows, 2))
         Lw = np.zeros((n_rows, 8))
         Llam = np.zeros((n_rows, 6))
-        Lres = np.zeros(n_rows)
-        Lrot = np.zeros(n_rows)
+        Lp3 = np.zeros((n_rows, 3))  # closure error placement c1Mc2 (residuals at the end)
+        LR = np.zeros((n_rows, 3, 3))
         LT = np.zeros(n_rows)
         LV = np.zeros(n_rows)
         inputs = [name for name, f in (("u_a", u_a), ("controller", law), ("w", w))
@@ -473,6 +473,9 @@ class Simulator:
             bar = tqdm(total=n, unit="step", desc="simulate", mininterval=0.5, disable=None)
         max_res, max_speed = cfg.max_residual, cfg.max_speed
         max_speed2 = max_speed * max_speed
+        max_res2 = max_res * max_res
+        trace_min = 1.0 + 2.0 * math.cos(min(max_res, math.pi))
+        cdata = hd.closure_data
         rcond_min = cfg.singular_rcond
         e_lo, e_hi = R_EXO.start, R_EXO.start + 2
         tau_r = np.zeros(20)
@@ -496,8 +499,9 @@ class Simulator:
             V = np.zeros((rows, tm.model.nv))
             Q[:, iq] = Lq[:rows]
             V[:, iv] = Lv[:rows]
+            res, rot = hd.residuals(Lp3[:rows], LR[:rows])
             return self._log_from(Lt[:rows], Q, V, Lua[:rows], Lue[:rows], Lw[:rows],
-                                  Llam[:rows], Lres[:rows], Lrot[:rows], LT[:rows],
+                                  Llam[:rows], res, rot, LT[:rows],
                                   LV[:rows] + V_off, steps, t0, info, "constraint_dynamics"
                                   + ("+coupling" if hd.coupled else ""), hd.alpha)
 
@@ -540,8 +544,12 @@ class Simulator:
                         tau_r[e_lo:e_hi] += u_e
                         tau_f = F @ tau_r
                 a1 = stage(qf, vf, tau_f if D is None else tau_f - D @ vf)
-                res, rot = hd.closure_residual()
-                if not (res <= max_res and rot <= max_res and math.isfinite(a1 @ a1)):
+                Mc = cdata.c1Mc2
+                pc, Rc = Mc.translation, Mc.rotation
+                # |t| <= max and angle <= max  <=>  t·t <= max² and tr R >= 1 + 2 cos(max)
+                if not (pc @ pc <= max_res2 and Rc[0, 0] + Rc[1, 1] + Rc[2, 2] >= trace_min
+                        and math.isfinite(a1 @ a1)):
+                    res, rot = hd.closure_residual()
                     finite = bool(np.isfinite(a1).all())
                     raise fail(f"simulation diverged at t = {t:.6g} s (closure error "
                                f"{res:.3g} m, {rot:.3g} rad; accelerations "
@@ -558,8 +566,8 @@ class Simulator:
                     if w is not None:
                         Lw[row] = w8
                     Llam[row] = hd.lambda_c
-                    Lres[row] = res
-                    Lrot[row] = rot
+                    Lp3[row] = pc
+                    LR[row] = Rc
                     energy(fm, fdata, qf, vf)
                     LT[row] = fdata.kinetic_energy
                     LV[row] = fdata.potential_energy

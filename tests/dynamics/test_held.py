@@ -73,3 +73,19 @@ def test_locked_bases_are_those_of_the_initial_state(paper_model: TawexModel,
     assert np.allclose(data.oMf[fid].homogeneous, hanging_pose().homogeneous, atol=1e-12)
     with pytest.raises(DynamicsError, match="q_base"):
         HeldDynamics(tm, np.full(tm.model.nq, np.nan))
+
+
+def test_vectorised_residuals_equal_log3(rng: np.random.Generator) -> None:
+    """The log's closure errors from stacked placements: ``|t|`` and ``|log3(R)|``, from
+    1e-12 rad to nearly π."""
+    angles = np.r_[1e-12, 1e-9, 1e-6, 1e-3, 0.5, 2.0, 3.1]
+    Rs, ts, want = [], [], []
+    for th in angles:
+        axis = rng.normal(size=3)
+        w = th * axis / np.linalg.norm(axis)
+        Rs.append(pin.exp3(w))
+        ts.append(rng.normal(size=3) * th)
+        want.append(np.linalg.norm(pin.log3(Rs[-1])))
+    pos, rot = HeldDynamics.residuals(np.array(ts), np.array(Rs))
+    assert np.allclose(pos, np.linalg.norm(ts, axis=1), rtol=1e-15, atol=0)
+    assert np.allclose(rot, want, rtol=1e-9, atol=1e-15)

@@ -79,6 +79,7 @@ def test_held_and_full_routes_agree(coupled_model: TawexModel, integrator: str) 
     assert np.max(np.abs(a.q - b.q)) < 1e-11 and np.max(np.abs(a.v - b.v)) < 1e-9
     assert np.max(np.abs(a.energy - b.energy)) < 1e-12
     assert np.max(np.abs(a.residual_position - b.residual_position)) < 1e-12
+    assert np.max(np.abs(a.residual_rotation - b.residual_rotation)) < 1e-12
     # the held route logs the closure E2 = A2: the middle six rows of the full route's
     assert a.meta["lambda_rows"] == ["fixture_end"]
     assert b.meta["lambda_rows"] == ["fixture_base", "fixture_end", "forearm_hold"]
