@@ -250,7 +250,8 @@ class MRACController(PIDController):
                            e_d: np.ndarray) -> np.ndarray:
         """``τ = -k_i ε_i - k_p ε_p - k_d ε_d - Σ X_j p̂_j`` with the updated ``p̂_j``."""
         tau = super().generalized_torque(t, est, e_p, e_d)
-        s = self.c_V * e_p + e_d
+        (p0, p1), (d0, d1), c = e_p.tolist(), e_d.tolist(), self.c_V
+        s = np.array((c * p0 + d0, c * p1 + d1))  # c_V ε_p + ε_d on floats
         dt = self.dt
         for j, tm in enumerate(self.terms):
             X = tm.regressor.evaluate(t, est)
