@@ -44,7 +44,8 @@ class SimulationLog:
     residual_rotation: np.ndarray
     """Largest rotational closure error (n) [rad]."""
     lambda_c: np.ndarray
-    """Closure forces (n, 12 or 18), Pinocchio's rows (LOCAL wrenches per weld)."""
+    """Closure forces (n, 12 or 18 on the full route; 6 on the held route, the E2 = A2 weld
+    only), Pinocchio's rows (LOCAL wrenches per weld, in the order of ``meta["lambda_rows"]``)."""
     kinetic: np.ndarray
     """Kinetic energy ``½ vᵀ M v`` (n) [J]."""
     potential: np.ndarray

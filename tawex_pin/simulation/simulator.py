@@ -1,12 +1,24 @@
 """Fixed-step simulation of the closed assembly over Pinocchio's constrained dynamics.
 
+Routes (:class:`SimulationConfig` ``route``):
+
+* ``"held"`` (default with the forearm held): both floating bases locked at the initial
+  state's poses, one closure (E2 = A2) on a fixed-base chain of revolute joints
+  (:class:`~tawex_pin.dynamics.held.HeldDynamics`), integrated as a plain vector ODE with the
+  stage states as products of the stacked ``[q; v; a_i]``; about 3x faster per step than the
+  full route, the same trajectory to round-off (tests). The log's ``lambda_c`` has the 6 rows
+  of that closure.
+* ``"full"``: the 24 coordinates with the three welds (:class:`~tawex_pin.dynamics.
+  ConstrainedDynamics`), needed when the forearm floats, and the reference of the held route.
+
 Integrators (:class:`SimulationConfig` ``integrator``):
 
 * ``"rk4"`` (default, 2 kHz as in the authors' code): classical Runge-Kutta 4 on the Lie group
   of configurations in the Munthe-Kaas form: stages live in the tangent space at ``q_n``
   (``q = q_n ⊕ ξ`` with Pinocchio's ``integrate``) and the free-flyer blocks of the stage
   velocities are mapped by ``dexp⁻¹ = Jlog6(exp6(ξ))``, so the method stays fourth order for
-  rotating floating bases too.
+  rotating floating bases too (full route; on the held route the chart is global and RK4 is
+  the textbook one).
 * ``"semi_implicit"``: symplectic Euler ``v⁺ = v + h a(q, v)``, ``q⁺ = q ⊕ h v⁺`` (one
   dynamics evaluation per step).
 
