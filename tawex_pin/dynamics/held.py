@@ -118,6 +118,11 @@ class HeldDynamics:
             al = self.alpha
             self._C3 = np.ascontiguousarray(np.hstack([C, 2.0 * al * C, al * al * C]))
         self.nv = nv
+        # the singularity measure on the chain: LOCAL Jacobian of E2 on the exo joints
+        self._data_j = fm.createData()
+        self._fid_e2 = fm.getFrameId("E2")
+        exo = list(range(tm.v_exo.start, tm.v_exo.stop))
+        self._exo_cols = np.array([iv.index(i) for i in exo])
         # damping and force maps on the fixed coordinates (v_base = 0 exactly)
         P = tm.P
         self._P_force = (P @ np.linalg.inv(P.T @ P))[self.iv]  # nv x 20
@@ -174,6 +179,15 @@ class HeldDynamics:
     def lambda_c(self) -> np.ndarray:
         """Closure force of the last call (6, Pinocchio's LOCAL rows of E2 = A2) [N, N m]."""
         return self._lam - self._dlam if self.coupled else self.data.lambda_c
+
+    def exo_jacobian_rcond(self, q: np.ndarray) -> float:
+        """``σ_min/σ_max`` of the LOCAL exo Jacobian at E2 on ``θ_e`` at ``q_f`` (the package's
+        singularity measure; equal to :meth:`ConstrainedDynamics.exo_jacobian_rcond` at the
+        full state, the bases being where they are locked)."""
+        J = pin.computeFrameJacobian(self.model, self._data_j, q, self._fid_e2,
+                                     pin.ReferenceFrame.LOCAL)[:, self._exo_cols]
+        s = np.linalg.svd(J, compute_uv=False)
+        return float(s[-1] / s[0]) if s[0] > 0 else 0.0
 
     @property
     def closure_data(self) -> pin.RigidConstraintData:

@@ -530,13 +530,12 @@ class Simulator:
                     changed = varying
                     meas = None
                     if k % ctrl_every == 0:
-                        qq, vv = full_state(qf, vf)
-                        rc = self.dynamics.exo_jacobian_rcond(qq)
+                        rc = hd.exo_jacobian_rcond(qf)
                         if rc < rcond_min:
                             raise fail(f"singular configuration at t = {t:.6g} s (exo "
                                        f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
                         if law is not None:
-                            meas = self.measurement(t, qq, vv)
+                            meas = self.measurement(t, *full_state(qf, vf))
                             u_e = _check_input("controller output u_e", law(t, meas),
                                                (2,), t)
                             changed = True

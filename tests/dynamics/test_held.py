@@ -36,6 +36,8 @@ def test_accelerations_and_closure_forces_match_the_full_model(coupled_model: Ta
         assert np.max(np.abs(a[tm.v_forearm])) < 1e-8 * scale  # full model: bases at rest
         assert np.max(np.abs(held.lambda_c - full.lambda_c[6:12])) < 1e-9 * max(
             1.0, float(np.max(np.abs(full.lambda_c))))
+        assert held.exo_jacobian_rcond(qf) == pytest.approx(full.exo_jacobian_rcond(q),
+                                                            rel=1e-10)
         pos, rot = held.closure_residual()
         pos_f, rot_f = full.closure_residual()
         assert pos <= pos_f + 1e-15 and rot <= rot_f + 1e-15
