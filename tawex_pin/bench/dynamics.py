@@ -66,7 +66,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     for c_a in C_A_VALUES:
         tm = build_model(load_preset("paper").with_overrides({"wrist.c_a": c_a}))
         q0, v0 = initial_state(tm, *PASSIVE_START, base=base)
-        asm = build_mujoco(tm, h)
+        asm = build_mujoco(tm, h, hold_pose=base)
         asm.set_state(q0, v0)
 
         def mj_step(a: Any = asm) -> None:
