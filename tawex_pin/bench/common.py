@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["figure", "median_call_us", "median_us"]
+__all__ = ["figure", "interleaved_call_us", "median_call_us", "median_us"]
 
 
 def median_us(fn: Callable[[], Any], n: int, repeat: int = 5) -> float:
@@ -40,6 +40,34 @@ def median_call_us(fn: Callable[[int], Any], n: int, warmup: int = 50) -> float:
         ts.append(time.perf_counter_ns() - t0)
         k += 1
     return statistics.median(ts) / 1e3
+
+
+def interleaved_call_us(fns: dict[str, Callable[[int], Any]], n: int, rounds: int = 10,
+                        warmup: int = 50) -> dict[str, float]:
+    """Median single-call cost of each ``fn(k)`` [µs], timed in turns.
+
+    Each round times ``n // rounds`` calls of every function in turn, so a change of the
+    machine's load during the measurement hits all of them alike (``k`` increases per
+    function, for time-stamped updates).
+    """
+    ks = dict.fromkeys(fns, 0)
+    for name, fn in fns.items():
+        for _ in range(warmup):
+            fn(ks[name])
+            ks[name] += 1
+    ts: dict[str, list[int]] = {name: [] for name in fns}
+    per = max(n // rounds, 1)
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            k = ks[name]
+            out = ts[name]
+            for _ in range(per):
+                t0 = time.perf_counter_ns()
+                fn(k)
+                out.append(time.perf_counter_ns() - t0)
+                k += 1
+            ks[name] = k
+    return {name: statistics.median(v) / 1e3 for name, v in ts.items()}
 
 
 def figure(name: str, value: float, unit: str, baseline: str | None = None,

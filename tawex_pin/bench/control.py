@@ -10,11 +10,12 @@ is not controller overhead). Also: one Kalman step and one BMFLC step.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from .common import figure, median_call_us
+from .common import figure, interleaved_call_us, median_call_us
 
 __all__ = ["run"]
 
@@ -37,7 +38,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     from ..rotations import euler_zyx_from_matrix
     from ..signals import SensorReading, WristEstimate
 
-    n = 300 if quick else 3000
+    n = 300 if quick else 5000
     tm = build_model("paper")
     params = tm.params
     ta = np.radians([10.0, -20.0])
@@ -54,22 +55,27 @@ def run(quick: bool = False) -> dict[str, Any]:
         return WristEstimate(k * 0.005, est.theta_a, est.theta_a_dot, est.Theta, est.d_w,
                              est.theta_e)
 
-    j_us = median_call_us(lambda k: J(at(k)), n)
-    figs = []
     cases = {"PID": PIDController(PAPER_GAINS, J, ref_aug),
              "PD + gravity MRAC": gravity_mrac(J, ref_aug),
              "PD + tremor MRAC": tremor_mrac(J, ConstantReference())}
-    for name, c in cases.items():
-        safe = SafetyLimiter(c)
+    safe = {name: SafetyLimiter(c) for name, c in cases.items()}
 
-        def update(k: int, s: SafetyLimiter = safe) -> Any:
+    def jac(k: int) -> Any:
+        return J(at(k))
+
+    fns: dict[str, Callable[[int], Any]] = {"J": jac}
+    for name, sl in safe.items():
+        def update(k: int, s: SafetyLimiter = sl) -> Any:
             return s.update(k * 0.005, at(k))
 
-        us = median_call_us(update, n)
-        if safe.fault is not None:
-            raise RuntimeError(f"{name}: the safety layer latched {safe.fault}")
-        figs.append(figure(f"{name} update through the safety layer, J-hat at the pose", us,
-                           "us", "J-hat evaluation alone", j_us, "<= 25 us"))
+        fns[name] = update
+    us = interleaved_call_us(fns, n)
+    for name, sl in safe.items():
+        if sl.fault is not None:
+            raise RuntimeError(f"{name}: the safety layer latched {sl.fault}")
+    j_us = us["J"]
+    figs = [figure(f"{name} update through the safety layer, J-hat at the pose", us[name],
+                   "us", "J-hat evaluation alone", j_us, "<= 25 us") for name in cases]
     kf = PoseKalmanFilter(tm)
     kf.update(0.0, SensorReading(0.0, Theta, d, sol.theta_e))
     kal = median_call_us(lambda k: kf.update((k + 1) * 0.005, SensorReading(

@@ -31,18 +31,20 @@ def run(quick: bool = False) -> dict[str, Any]:
     m = build_model(params)
     q = m.q_from(np.radians([10.0, 20.0]), np.zeros(6))
     data = m.model.createData()
-    fk = median_us(lambda: pin.framesForwardKinematics(m.model, data, q), 2000, 7)
     workspace_map(params, 5.0)  # warm-up
     figs = []
     goals = {1.0: "ratio <= 8", 2.5: "ratio <= 10"}
     for step in (1.0, 2.5):
-        times, n = [], 1
-        for _ in range(1 if quick else 5):
+        times, fks, n = [], [], 1
+        for _ in range(1 if quick else 5):  # FK batch and map in turns (same load)
+            fks.append(median_us(lambda: pin.framesForwardKinematics(m.model, data, q), 2000,
+                                 1))
             t0 = time.perf_counter()
             wm = workspace_map(params, step)
             times.append(time.perf_counter() - t0)
             n = wm.valid.size
         per_point = statistics.median(times) / n * 1e6
         figs.append(figure(f"workspace map {step:g} deg ({n} points), per point", per_point,
-                           "us", "one framesForwardKinematics", fk, goals[step]))
+                           "us", "one framesForwardKinematics", statistics.median(fks),
+                           goals[step]))
     return {"figures": figs, "details": {"population_map": "not available on this branch"}}
