@@ -106,14 +106,6 @@ class PIDController(WristController):
         """The integral error ``ε_i`` [rad s] (Eq. 47), a copy."""
         return self._e_int.copy()
 
-    def _integrate(self, e_p: np.ndarray) -> None:
-        if self._e_prev is not None:
-            self._e_int = self._e_int + 0.5 * self.dt * (e_p + self._e_prev)
-            if self.integral_limit is not None:
-                np.clip(self._e_int, -self.integral_limit, self.integral_limit,
-                        out=self._e_int)
-        self._e_prev = e_p
-
     def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
                            e_d: np.ndarray) -> np.ndarray:
         """``τ = -k_i ε_i - k_p ε_p - k_d ε_d`` [N m] (Eq. 46 without adaptive terms).
