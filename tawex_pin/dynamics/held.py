@@ -100,8 +100,7 @@ class HeldDynamics:
             iv.append(jf.idx_v)
         self.iq = np.array(iq)
         self.iv = np.array(iv)
-        self._lam = np.zeros(6)
-        self._dlam = np.zeros(6)
+        self._d = np.zeros(6)
         # the wrist joints of the fixed model, in q_w order (only meaningful when coupled)
         wq = list(range(tm.q_wrist.start, tm.q_wrist.stop))
         self._w = np.array([iq.index(i) for i in wq if i in iq])
@@ -117,6 +116,7 @@ class HeldDynamics:
             self._BT = np.ascontiguousarray(self._B.T)
             al = self.alpha
             self._C3 = np.ascontiguousarray(np.hstack([C, 2.0 * al * C, al * al * C]))
+            self._z = np.zeros(3 * nv)  # [a; v; q] of one call
         self.nv = nv
         # the singularity measure on the chain: LOCAL Jacobian of E2 on the exo joints
         self._data_j = fm.createData()
@@ -168,17 +168,21 @@ class HeldDynamics:
         # X = K⁻¹ [0; Cᵀ] through Pinocchio's factorised KKT matrix K (constraint_chol)
         X = data.constraint_chol.solve(self._B)
         a00, a01, a10, a11 = (self._BT @ X).ravel().tolist()  # C G Cᵀ (2x2)
-        r0, r1 = (self._C3 @ np.concatenate((a, v, q))).tolist()  # C a_cl + γ_c
+        z = self._z
+        n = self.nv
+        z[:n] = a
+        z[n:2 * n] = v
+        z[2 * n:] = q
+        r0, r1 = (self._C3 @ z).tolist()  # C a_cl + γ_c
         det = a00 * a11 - a01 * a10
         d = X @ np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
-        self._lam = data.lambda_c
-        self._dlam = d[:6]
+        self._d = d  # the closure force moves by d[:6] (read lazily by lambda_c)
         return a + d[6:]
 
     @property
     def lambda_c(self) -> np.ndarray:
         """Closure force of the last call (6, Pinocchio's LOCAL rows of E2 = A2) [N, N m]."""
-        return self._lam - self._dlam if self.coupled else self.data.lambda_c
+        return self.data.lambda_c - self._d[:6] if self.coupled else self.data.lambda_c
 
     def exo_jacobian_rcond(self, q: np.ndarray) -> float:
         """``σ_min/σ_max`` of the LOCAL exo Jacobian at E2 on ``θ_e`` at ``q_f`` (the package's
