@@ -21,7 +21,7 @@ def test_bench_quick_json_has_every_area_and_figure(capsys) -> None:
     res = json.loads(out)
     assert res["quick"] is True
     assert list(res["areas"]) == [name for name, _ in AREAS]
-    assert list(res["areas"]) == ["kinematics", "dynamics", "control", "identification"]
+    assert {"kinematics", "dynamics", "control", "identification"} <= set(res["areas"])
     names = []
     for area in res["areas"].values():
         assert area["seconds"] > 0 and area["figures"]
