@@ -59,7 +59,7 @@ def _median_seconds(fn: Callable[[], Any], repeats: int, inner: int | None = Non
     return statistics.median(vals)
 
 
-def run(quick: bool = False) -> dict[str, Any]:
+def measure(quick: bool = False) -> dict[str, Any]:
     """Run the kinematics benchmark and return its figures with their baselines.
 
     Args:
@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="1 repeat, 20 wrists (proof of run)")
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
     args = ap.parse_args(argv)
-    res = run(args.quick)
+    res = measure(args.quick)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -172,3 +172,26 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """The ``tawex bench`` area: :func:`measure` as figures with their baselines."""
+    from .common import figure
+
+    r = measure(quick)
+    fk = r["fk_us"]
+    figs = [figure(f"1-degree map ({r['map_1deg_points']} points), per point",
+                   r["map_1deg_per_point_us"], "us", "one framesForwardKinematics", fk,
+                   "ratio <= 8"),
+            figure(f"2.5-degree map ({r['map_2p5deg_points']} points), per point",
+                   r["map_2p5deg_per_point_us"], "us", "one framesForwardKinematics", fk,
+                   "ratio <= 10"),
+            figure(f"population map ({r['population_wrists']} wrists at 2.5 deg), per point",
+                   r["population_per_point_us"], "us", "one framesForwardKinematics", fk),
+            figure(f"population map ({r['population_wrists']} wrists at 2.5 deg), total",
+                   r["population_seconds"], "s", goal="<= 4 s for 200 wrists")]
+    if "newton_map_1deg_per_point_us" in r:
+        figs.append(figure("1-degree map by Newton continuation (the old route), per point",
+                           r["newton_map_1deg_per_point_us"], "us",
+                           "one framesForwardKinematics", fk))
+    return {"figures": figs, "details": r}
