@@ -189,7 +189,10 @@ def run(quick: bool = False) -> dict[str, Any]:
             figure(f"population map ({r['population_wrists']} wrists at 2.5 deg), per point",
                    r["population_per_point_us"], "us", "one framesForwardKinematics", fk),
             figure(f"population map ({r['population_wrists']} wrists at 2.5 deg), total",
-                   r["population_seconds"], "s", goal="<= 4 s for 200 wrists")]
+                   r["population_seconds"], "s",
+                   f"{r['population_wrists']} x one 2.5-degree map",
+                   r["population_wrists"] * r["map_2p5deg_ms"] * 1e-3,
+                   "<= 4 s for 200 wrists")]
     if "newton_map_1deg_per_point_us" in r:
         figs.append(figure("1-degree map by Newton continuation (the old route), per point",
                            r["newton_map_1deg_per_point_us"], "us",
