@@ -45,8 +45,8 @@ def test_bench_text_and_bad_area(capsys) -> None:
     out = capsys.readouterr().out
     assert code == 0
     assert out.startswith("identification (") and "finite-difference Jacobian" in out
-    with pytest.raises(SystemExit) as exc:
-        main(["bench", "--area", "nope"])
-    assert exc.value.code == 2
+    assert main(["bench", "--area", "nope"]) == 2  # a one-line usage error, nothing run
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nope" in err[0]
     with pytest.raises(ParameterError, match="unknown benchmark area 'nope'"):
         run_all(True, ["nope"])
