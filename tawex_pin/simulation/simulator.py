@@ -304,7 +304,7 @@ class Simulator:
         law: ControlLaw | None = (controller.update if isinstance(controller, Controller)
                                   else controller)
         if cfg.resolved_route == "held":
-            return self._run_held(q, v, u_a, law, w)
+            return self._warn_range(self._run_held(q, v, u_a, law, w))
         h = 1.0 / cfg.rate
         n = cfg.n_steps
         every = int(cfg.log_every)
@@ -421,8 +421,12 @@ class Simulator:
         finally:
             if bar is not None:
                 bar.close()
-        log = self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info)
-        w_ = tm.params.wrist
+        return self._warn_range(self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info))
+
+    def _warn_range(self, log: SimulationLog) -> SimulationLog:
+        """Warn once when the simulated wrist left the examined range of motion (either
+        route)."""
+        w_ = self.tm.params.wrist
         lo, hi = log.theta_a.min(axis=0), log.theta_a.max(axis=0)
         for ta in (lo, hi):
             if warn_outside_range("the simulated wrist went", ta, w_.rud_range, w_.fe_range):
