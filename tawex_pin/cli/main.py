@@ -18,7 +18,7 @@ import numpy as np
 from .._version import __version__
 from ..exceptions import TawexError
 from ..scenarios.fig5 import check_plottable, fig5_reproduce
-from . import identify, simulate, view
+from . import design, identify, simulate, view
 from .common import (
     common_parser,
     dump_json,
@@ -187,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="coarser grids and shorter runs")
     p.set_defaults(func=_cmd_reproduce)
 
-    for mod in (simulate, identify, view):
+    for mod in (simulate, identify, view, design):
         mod.add_parsers(sub, common)
     return parser
 

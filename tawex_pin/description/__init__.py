@@ -2,7 +2,9 @@
 
 * :mod:`.params`: validated, frozen parameter dataclasses and the presets.
 * :mod:`.urdf`: xacro rendering, validation and writing of the URDFs and the closure file.
-* :mod:`.geometry`: visual (and collision) primitives sized from the parameters.
+* :mod:`.geometry`: visual primitives sized from the parameters.
+* :mod:`.collision`: collision primitives (the visual skin, capsules around the links) written
+  into the URDFs and checked with coal by :mod:`tawex_pin.design`.
 * :mod:`.resources`: where the ``urdf/`` data tree is found.
 """
 

@@ -32,6 +32,7 @@ from .._version import __version__
 from ..exceptions import OutputError, UrdfError
 from ..fileio import ensure_dir
 from ..rotations import rpy_from_matrix
+from .collision import urdf_collision_items
 from .geometry import visual_items
 from .params import BODY_NAMES, EXO_JOINT_AXES, WRIST_JOINT_AXES, Params
 from .resources import urdf_root
@@ -147,6 +148,7 @@ def template_parameters(params: Params) -> dict[str, Any]:
         "base": {"forearm": {"xyz": "0 0 0", "rpy": "0 0 0"},
                  "exo": {"xyz": "0 0 0", "rpy": "0 0 0"}},
         "visuals": visual_items(params),
+        "collisions": urdf_collision_items(params),
     }
 
 

@@ -3,7 +3,8 @@ steps (:data:`STEPS`), each run on the parameters the user gave.
 
 Steps: the URDFs (Sec. 2), Fig. 5 (Sec. 4.1), the dynamics runs and the MuJoCo twin (Sec. 3,
 Fig. 11), the identification study (Sec. 6.1, Fig. 7-9), the control simulations (Sec. 6.2,
-Fig. 12-13) and the five Fig. 2 poses in the 3D view. ``summary.json`` records each step's
+Fig. 12-13), the five Fig. 2 poses in the 3D view and a small design optimisation
+(issue 12). ``summary.json`` records each step's
 status, wall time, preset and headline numbers; it is written only when every step has run, and
 a stale one is removed first, so an interrupted run never leaves a summary claiming success.
 """
@@ -127,6 +128,28 @@ def _poses(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     return doc
 
 
+def _design(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    """A small design optimisation (issue 12) into ``out/design``: quick 12 wrists at 10 deg
+    and budgets 10/8; otherwise 40 wrists at 5 deg, 3 CMA-ES and 3 NSGA-II generations."""
+    from ..design.evaluate import Constraints, EvaluationSettings
+    from ..design.optimise import OptimiseSettings
+    from ..design.populations import Population
+    from ..design.report import optimise_and_report
+    from ..design.space import load_design_space
+
+    pop = Population("random", 12 if quick else 40, seed=0, base=params.wrist)
+    evs = EvaluationSettings(step_deg=10.0 if quick else 5.0)
+    st = (OptimiseSettings(budget=10, popsize=3, pareto_budget=8, pareto_popsize=4) if quick
+          else OptimiseSettings(budget=28, popsize=9, pareto_budget=36, pareto_popsize=12))
+    r = optimise_and_report(params, load_design_space(), pop, evs, Constraints(), st,
+                            "process", 10, out / "design", progress=False)
+    c = r["cmaes"]
+    return {"start_score": c["start"]["robust_score_p5_sigma_ratio_min"],
+            "best_score": c["best"]["robust_score_p5_sigma_ratio_min"],
+            "best_feasible": c["best"]["feasible"], "best_x": c["best_x"],
+            "files": r["files"]}
+
+
 @dataclass(frozen=True)
 class Step:
     """One step of :func:`reproduce`."""
@@ -146,6 +169,7 @@ STEPS: tuple[Step, ...] = (
     Step("identification", _identification, uses_params=False),
     Step("control", _control, uses_params=False),
     Step("viewer", _poses),
+    Step("design", _design),
 )
 """The steps, in order."""
 

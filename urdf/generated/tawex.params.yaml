@@ -498,3 +498,218 @@ visuals:
     material: tawex_axis_z
     rgba: 0.1 0.1 0.9 1.0
     size: 0.002 0.002 0.02
+collisions:
+  forearm:
+  - name: forearm_0
+    shape: cylinder
+    xyz: -0.0063 0.052500000000000005 -0.041
+    rpy: -1.5707963267948966 0 0
+    radius: '0.022490000000000003'
+    length: '0.035699999999999996'
+  - name: forearm_1
+    shape: cylinder
+    xyz: -0.0063 0.017500000000000016 -0.041
+    rpy: -1.5707963267948966 0 0
+    radius: '0.02483'
+    length: '0.035699999999999996'
+  - name: forearm_2
+    shape: cylinder
+    xyz: -0.0063 -0.017499999999999988 -0.041
+    rpy: -1.5707963267948966 0 0
+    radius: '0.026390000000000004'
+    length: '0.035699999999999996'
+  - name: forearm_3
+    shape: cylinder
+    xyz: -0.0063 -0.05249999999999998 -0.041
+    rpy: -1.5707963267948966 0 0
+    radius: '0.027170000000000003'
+    length: '0.035699999999999996'
+  - name: forearm_4
+    shape: cylinder
+    xyz: -0.0063 -0.08749999999999997 -0.041
+    rpy: -1.5707963267948966 0 0
+    radius: '0.027950000000000006'
+    length: '0.035699999999999996'
+  - name: forearm_5
+    shape: cylinder
+    xyz: -0.0063 -0.12249999999999997 -0.041
+    rpy: -1.5707963267948966 0 0
+    radius: '0.028730000000000006'
+    length: '0.035699999999999996'
+  carpal:
+  - name: wrist_0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.0206804'
+  hand:
+  - name: palm
+    shape: box
+    xyz: 0 -0.012999999999999998 -0.021
+    rpy: 0 0 0
+    size: 0.08 0.09 0.03
+  - name: fingers
+    shape: box
+    xyz: 0 0.07100000000000001 -0.020000000000000004
+    rpy: 0 0 0
+    size: 0.074 0.08199999999999999 0.02
+  - name: thumb
+    shape: box
+    xyz: -0.047 -0.018499999999999996 -0.023
+    rpy: 0 0 0
+    size: 0.021999999999999992 0.05500000000000001 0.022
+  exo_base:
+  - name: capsule_bar_0
+    shape: cylinder
+    xyz: -0.034 0.006 0
+    rpy: 0 -1.5707963267948966 -0.1746721990082397
+    radius: '0.004924428900898052'
+    length: '0.06905070600652828'
+  - name: capsule_bar_0_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_0_end1
+    shape: sphere
+    xyz: -0.068 0.012 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: actuator_1
+    shape: cylinder
+    xyz: -0.068 0.012 -0.008
+    rpy: 0 0 0
+    radius: '0.012'
+    length: '0.02'
+  pan:
+  - name: capsule_bar_1
+    shape: cylinder
+    xyz: 0 0 0.01075
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+    length: '0.0215'
+  - name: capsule_bar_1_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_1_end1
+    shape: sphere
+    xyz: 0 0 0.0215
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: actuator_2
+    shape: cylinder
+    xyz: 0 0 0.0215
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    radius: '0.012'
+    length: '0.02'
+  link1:
+  - name: capsule_bar_2
+    shape: cylinder
+    xyz: 0 0.06 0
+    rpy: -1.5707963267948966 0 0
+    radius: '0.004924428900898052'
+    length: '0.12'
+  - name: capsule_bar_2_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_2_end1
+    shape: sphere
+    xyz: 0 0.12 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  link2:
+  - name: capsule_bar_3
+    shape: cylinder
+    xyz: 0 0.06 0
+    rpy: -1.5707963267948966 0 0
+    radius: '0.004924428900898052'
+    length: '0.12'
+  - name: capsule_bar_3_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_3_end1
+    shape: sphere
+    xyz: 0 0.12 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: joint_3
+    shape: cylinder
+    xyz: 0 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    radius: '0.0055'
+    length: '0.014'
+  link3:
+  - name: capsule_bar_4
+    shape: cylinder
+    xyz: 0 0.015 0
+    rpy: -1.5707963267948966 0 0
+    radius: '0.004924428900898052'
+    length: '0.03'
+  - name: capsule_bar_4_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_4_end1
+    shape: sphere
+    xyz: 0 0.03 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: joint_4
+    shape: cylinder
+    xyz: 0 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    radius: '0.0055'
+    length: '0.014'
+  link4:
+  - name: capsule_bar_5
+    shape: cylinder
+    xyz: 0.005 0 0
+    rpy: 1.5707963267948966 0 1.5707963267948966
+    radius: '0.004924428900898052'
+    length: '0.01'
+  - name: capsule_bar_5_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_5_end1
+    shape: sphere
+    xyz: 0.01 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: joint_5
+    shape: cylinder
+    xyz: 0 0 0
+    rpy: -1.5707963267948966 0 0
+    radius: '0.0055'
+    length: '0.014'
+  link_joint:
+  - name: capsule_bar_6
+    shape: cylinder
+    xyz: 0 -0.015 -0.0025
+    rpy: 3.141592653589793 -1.4056476493802699 -1.5707963267948966
+    radius: '0.004924428900898052'
+    length: '0.0304138126514911'
+  - name: capsule_bar_6_end0
+    shape: sphere
+    xyz: 0 0 0
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: capsule_bar_6_end1
+    shape: sphere
+    xyz: 0 -0.03 -0.004999999999999999
+    rpy: 0 0 0
+    radius: '0.004924428900898052'
+  - name: joint_6
+    shape: cylinder
+    xyz: 0 0 0.005600000000000001
+    rpy: 0 0 0
+    radius: '0.0055'
+    length: '0.014'

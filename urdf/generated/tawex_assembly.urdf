@@ -1,5 +1,5 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/assembly.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/assembly.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:58a6ede675c4e3d3. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Forearm-TAWEx assembly of tawex_pin: two floating-base subsystems (paper Sec. 3.1) under
      one world link. The fixtures E1 = A1 and E2 = A2 (Eq. 3) and the optional forearm hold
      (world = A1) are loop closures and live in the closure side file, not in this tree. -->
@@ -115,6 +115,42 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="forearm_0">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.052500000000000005 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.022490000000000003"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_1">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.017500000000000016 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.02483"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_2">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.017499999999999988 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.026390000000000004"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_3">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.05249999999999998 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.027170000000000003"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_4">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.08749999999999997 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.027950000000000006"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_5">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.12249999999999997 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.028730000000000006"/>
+      </geometry>
+    </collision>
   </link>
   <link name="A1"/>
   <joint name="A1_frame" type="fixed">
@@ -154,6 +190,12 @@
         <color rgba="0.93 0.72 0.58 1.0"/>
       </material>
     </visual>
+    <collision name="wrist_0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.0206804"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="wrist_rz2" type="revolute">
     <parent link="carpal"/>
@@ -256,6 +298,24 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="palm">
+      <origin rpy="0 0 0" xyz="0 -0.012999999999999998 -0.021"/>
+      <geometry>
+        <box size="0.08 0.09 0.03"/>
+      </geometry>
+    </collision>
+    <collision name="fingers">
+      <origin rpy="0 0 0" xyz="0 0.07100000000000001 -0.020000000000000004"/>
+      <geometry>
+        <box size="0.074 0.08199999999999999 0.02"/>
+      </geometry>
+    </collision>
+    <collision name="thumb">
+      <origin rpy="0 0 0" xyz="-0.047 -0.018499999999999996 -0.023"/>
+      <geometry>
+        <box size="0.021999999999999992 0.05500000000000001 0.022"/>
+      </geometry>
+    </collision>
   </link>
   <link name="A2"/>
   <joint name="A2_frame" type="fixed">
@@ -319,6 +379,30 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_0">
+      <origin rpy="0 -1.5707963267948966 -0.1746721990082397" xyz="-0.034 0.006 0"/>
+      <geometry>
+        <cylinder length="0.06905070600652828" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_0_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_0_end1">
+      <origin rpy="0 0 0" xyz="-0.068 0.012 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="actuator_1">
+      <origin rpy="0 0 0" xyz="-0.068 0.012 -0.008"/>
+      <geometry>
+        <cylinder length="0.02" radius="0.012"/>
+      </geometry>
+    </collision>
   </link>
   <link name="E1"/>
   <joint name="E1_frame" type="fixed">
@@ -358,6 +442,30 @@
         <color rgba="0.14 0.14 0.16 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_1">
+      <origin rpy="0 0 0" xyz="0 0 0.01075"/>
+      <geometry>
+        <cylinder length="0.0215" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_1_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_1_end1">
+      <origin rpy="0 0 0" xyz="0 0 0.0215"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="actuator_2">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0.0215"/>
+      <geometry>
+        <cylinder length="0.02" radius="0.012"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L1"/>
   <joint name="L1_frame" type="fixed">
@@ -388,6 +496,24 @@
         <color rgba="0.16 0.38 0.82 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_2">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
+      <geometry>
+        <cylinder length="0.12" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_2_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_2_end1">
+      <origin rpy="0 0 0" xyz="0 0.12 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L2"/>
   <joint name="L2_frame" type="fixed">
@@ -427,6 +553,30 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_3">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
+      <geometry>
+        <cylinder length="0.12" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_3_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_3_end1">
+      <origin rpy="0 0 0" xyz="0 0.12 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_3">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L3"/>
   <joint name="L3_frame" type="fixed">
@@ -466,6 +616,30 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_4">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.015 0"/>
+      <geometry>
+        <cylinder length="0.03" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_4_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_4_end1">
+      <origin rpy="0 0 0" xyz="0 0.03 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_4">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L4"/>
   <joint name="L4_frame" type="fixed">
@@ -505,6 +679,30 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_5">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.005 0 0"/>
+      <geometry>
+        <cylinder length="0.01" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_5_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_5_end1">
+      <origin rpy="0 0 0" xyz="0.01 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_5">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L5"/>
   <joint name="L5_frame" type="fixed">
@@ -571,6 +769,30 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_6">
+      <origin rpy="3.141592653589793 -1.4056476493802699 -1.5707963267948966" xyz="0 -0.015 -0.0025"/>
+      <geometry>
+        <cylinder length="0.0304138126514911" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_6_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_6_end1">
+      <origin rpy="0 0 0" xyz="0 -0.03 -0.004999999999999999"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_6">
+      <origin rpy="0 0 0" xyz="0 0 0.005600000000000001"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L6"/>
   <joint name="L6_frame" type="fixed">

@@ -1,5 +1,5 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/exo.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/exo.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:58a6ede675c4e3d3. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Exoskeleton subsystem alone (root: exo_base = E1); load with a free-flyer root joint. -->
 <robot name="tawex_exo">
   <link name="exo_base">
@@ -53,6 +53,30 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_0">
+      <origin rpy="0 -1.5707963267948966 -0.1746721990082397" xyz="-0.034 0.006 0"/>
+      <geometry>
+        <cylinder length="0.06905070600652828" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_0_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_0_end1">
+      <origin rpy="0 0 0" xyz="-0.068 0.012 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="actuator_1">
+      <origin rpy="0 0 0" xyz="-0.068 0.012 -0.008"/>
+      <geometry>
+        <cylinder length="0.02" radius="0.012"/>
+      </geometry>
+    </collision>
   </link>
   <link name="E1"/>
   <joint name="E1_frame" type="fixed">
@@ -92,6 +116,30 @@
         <color rgba="0.14 0.14 0.16 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_1">
+      <origin rpy="0 0 0" xyz="0 0 0.01075"/>
+      <geometry>
+        <cylinder length="0.0215" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_1_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_1_end1">
+      <origin rpy="0 0 0" xyz="0 0 0.0215"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="actuator_2">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0.0215"/>
+      <geometry>
+        <cylinder length="0.02" radius="0.012"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L1"/>
   <joint name="L1_frame" type="fixed">
@@ -122,6 +170,24 @@
         <color rgba="0.16 0.38 0.82 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_2">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
+      <geometry>
+        <cylinder length="0.12" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_2_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_2_end1">
+      <origin rpy="0 0 0" xyz="0 0.12 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L2"/>
   <joint name="L2_frame" type="fixed">
@@ -161,6 +227,30 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_3">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
+      <geometry>
+        <cylinder length="0.12" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_3_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_3_end1">
+      <origin rpy="0 0 0" xyz="0 0.12 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_3">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L3"/>
   <joint name="L3_frame" type="fixed">
@@ -200,6 +290,30 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_4">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0.015 0"/>
+      <geometry>
+        <cylinder length="0.03" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_4_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_4_end1">
+      <origin rpy="0 0 0" xyz="0 0.03 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_4">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L4"/>
   <joint name="L4_frame" type="fixed">
@@ -239,6 +353,30 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_5">
+      <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.005 0 0"/>
+      <geometry>
+        <cylinder length="0.01" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_5_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_5_end1">
+      <origin rpy="0 0 0" xyz="0.01 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_5">
+      <origin rpy="-1.5707963267948966 0 0" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L5"/>
   <joint name="L5_frame" type="fixed">
@@ -305,6 +443,30 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="capsule_bar_6">
+      <origin rpy="3.141592653589793 -1.4056476493802699 -1.5707963267948966" xyz="0 -0.015 -0.0025"/>
+      <geometry>
+        <cylinder length="0.0304138126514911" radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_6_end0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="capsule_bar_6_end1">
+      <origin rpy="0 0 0" xyz="0 -0.03 -0.004999999999999999"/>
+      <geometry>
+        <sphere radius="0.004924428900898052"/>
+      </geometry>
+    </collision>
+    <collision name="joint_6">
+      <origin rpy="0 0 0" xyz="0 0 0.005600000000000001"/>
+      <geometry>
+        <cylinder length="0.014" radius="0.0055"/>
+      </geometry>
+    </collision>
   </link>
   <link name="L6"/>
   <joint name="L6_frame" type="fixed">

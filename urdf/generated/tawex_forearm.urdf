@@ -1,5 +1,5 @@
 <?xml version="1.0" ?>
-<!-- generated from urdf/xacro/forearm.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:6d5eda6d88c47b18. Do not edit: run `tawex urdf -o DIR` -->
+<!-- generated from urdf/xacro/forearm.urdf.xacro with tawex_pin 0.1.0 (xacro), preset 'paper', template parameters sha256:58a6ede675c4e3d3. Do not edit: run `tawex urdf -o DIR` -->
 <!-- Forearm subsystem alone (root: forearm = A1); load with a free-flyer root joint. -->
 <robot name="tawex_forearm">
   <link name="forearm">
@@ -107,6 +107,42 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="forearm_0">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.052500000000000005 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.022490000000000003"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_1">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.017500000000000016 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.02483"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_2">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.017499999999999988 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.026390000000000004"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_3">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.05249999999999998 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.027170000000000003"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_4">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.08749999999999997 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.027950000000000006"/>
+      </geometry>
+    </collision>
+    <collision name="forearm_5">
+      <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.12249999999999997 -0.041"/>
+      <geometry>
+        <cylinder length="0.035699999999999996" radius="0.028730000000000006"/>
+      </geometry>
+    </collision>
   </link>
   <link name="A1"/>
   <joint name="A1_frame" type="fixed">
@@ -146,6 +182,12 @@
         <color rgba="0.93 0.72 0.58 1.0"/>
       </material>
     </visual>
+    <collision name="wrist_0">
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.0206804"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="wrist_rz2" type="revolute">
     <parent link="carpal"/>
@@ -248,6 +290,24 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
+    <collision name="palm">
+      <origin rpy="0 0 0" xyz="0 -0.012999999999999998 -0.021"/>
+      <geometry>
+        <box size="0.08 0.09 0.03"/>
+      </geometry>
+    </collision>
+    <collision name="fingers">
+      <origin rpy="0 0 0" xyz="0 0.07100000000000001 -0.020000000000000004"/>
+      <geometry>
+        <box size="0.074 0.08199999999999999 0.02"/>
+      </geometry>
+    </collision>
+    <collision name="thumb">
+      <origin rpy="0 0 0" xyz="-0.047 -0.018499999999999996 -0.023"/>
+      <geometry>
+        <box size="0.021999999999999992 0.05500000000000001 0.022"/>
+      </geometry>
+    </collision>
   </link>
   <link name="A2"/>
   <joint name="A2_frame" type="fixed">

@@ -3,7 +3,7 @@
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="tawex_macros">
 
   <!-- A link with the mass properties of body B (an entry of P['bodies']). -->
-  <xacro:macro name="tawex_body" params="name B V">
+  <xacro:macro name="tawex_body" params="name B V C">
     <link name="${name}">
       <inertial>
         <origin xyz="${B['com']}" rpy="0 0 0"/>
@@ -12,6 +12,7 @@
                  iyy="${B['iyy']}" iyz="${B['iyz']}" izz="${B['izz']}"/>
       </inertial>
       <xacro:tawex_visuals V="${V}"/>
+      <xacro:tawex_collisions C="${C}"/>
     </link>
   </xacro:macro>
 
@@ -62,5 +63,26 @@
       </geometry>
       <material name="${v['material']}"><color rgba="${v['rgba']}"/></material>
     </visual>
+  </xacro:macro>
+
+  <!-- Collision primitives (tawex_pin.collision_geometry: capsules written as a cylinder and
+       two end spheres). -->
+  <xacro:macro name="tawex_collisions" params="C">
+    <xacro:if value="${len(C) > 0}">
+      <xacro:tawex_collision_item c="${C[0]}"/>
+      <xacro:tawex_collisions C="${C[1:]}"/>
+    </xacro:if>
+  </xacro:macro>
+
+  <xacro:macro name="tawex_collision_item" params="c">
+    <collision name="${c['name']}">
+      <origin xyz="${c['xyz']}" rpy="${c['rpy']}"/>
+      <geometry>
+        <xacro:if value="${c['shape'] == 'box'}"><box size="${c['size']}"/></xacro:if>
+        <xacro:if value="${c['shape'] == 'cylinder'}">
+          <cylinder radius="${c['radius']}" length="${c['length']}"/></xacro:if>
+        <xacro:if value="${c['shape'] == 'sphere'}"><sphere radius="${c['radius']}"/></xacro:if>
+      </geometry>
+    </collision>
   </xacro:macro>
 </robot>

@@ -1,0 +1,113 @@
+"""Executors for population evaluation: serial, a local process pool, or dask.distributed.
+
+Every executor here is a ``concurrent.futures.Executor``; :func:`~.evaluate.evaluate_designs`
+takes any of them (or any other). dask is optional (``pip install 'tawex-pin[dask]'``):
+:func:`dask_executor` connects to a running scheduler (``tawex design ... --scheduler
+ADDRESS``) or starts a ``LocalCluster`` of ``workers`` single-threaded worker processes.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from contextlib import contextmanager
+from typing import Any
+
+from ..exceptions import DependencyError, ParameterError
+
+__all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor"]
+
+
+class SerialExecutor(Executor):
+    """Runs each task at submission, in this process (the reference for the others)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        """Run ``fn(*args, **kwargs)`` now; the returned future holds its result or error."""
+        f: Future = Future()
+        try:
+            f.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # handed to the caller through the future
+            f.set_exception(exc)
+        return f
+
+
+@contextmanager
+def local_executor(workers: int) -> Iterator[Executor]:
+    """A process pool of ``workers`` processes (spawned: no state inherited by fork).
+
+    Raises:
+        ParameterError: ``workers`` < 1.
+    """
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ParameterError("--workers", f"must be an integer >= 1, got {workers}")
+    if workers == 1:
+        yield SerialExecutor()
+        return
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=int(workers), mp_context=ctx)
+    try:
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _import_distributed() -> Any:
+    try:
+        import distributed
+    except ImportError as exc:
+        raise DependencyError("dask execution needs dask.distributed: "
+                              "pip install 'tawex-pin[dask]'") from exc
+    return distributed
+
+
+@contextmanager
+def dask_executor(scheduler: str | None = None, workers: int = 2) -> Iterator[Executor]:
+    """A dask.distributed executor: on ``scheduler`` (an address), else a ``LocalCluster``.
+
+    Args:
+        scheduler: Scheduler address (``tcp://host:8786``); ``None`` starts a LocalCluster.
+        workers: Worker processes of the LocalCluster (one thread each).
+
+    Raises:
+        DependencyError: dask.distributed is not installed.
+        ParameterError: ``workers`` < 1, or a scheduler that cannot be reached.
+    """
+    distributed = _import_distributed()
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ParameterError("--workers", f"must be an integer >= 1, got {workers}")
+    cluster = None
+    try:
+        if scheduler is None:
+            cluster = distributed.LocalCluster(n_workers=int(workers), threads_per_worker=1,
+                                               processes=True, dashboard_address=None)
+            client = distributed.Client(cluster)
+        else:
+            try:
+                client = distributed.Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise ParameterError("--scheduler", f"cannot reach dask scheduler "
+                                                    f"{scheduler!r}: {exc}") from exc
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+@contextmanager
+def executor_for(workers: int = 1, scheduler: str | None = None, dask: bool = False
+                 ) -> Iterator[Executor]:
+    """The executor the CLI options ask for.
+
+    ``scheduler`` or ``dask``: :func:`dask_executor`; otherwise :func:`local_executor` (serial
+    for one worker).
+    """
+    if scheduler is not None or dask:
+        with dask_executor(scheduler, workers) as ex:
+            yield ex
+    else:
+        with local_executor(workers) as ex:
+            yield ex

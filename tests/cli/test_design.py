@@ -1,0 +1,87 @@
+"""``tawex design evaluate|optimise`` end to end, and best.yaml through the other commands."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tawex_pin.cli.main import main
+
+
+def _json_out(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_evaluate_json_and_text(capsys, tmp_path):
+    s = _json_out(capsys, ["design", "evaluate", "--population", "random:2", "--seed", "3",
+                           "--step", "15", "--workers", "1", "--json",
+                           "--per-wrist", str(tmp_path / "w.json")])
+    assert s["n_wrists"] == 2 and s["population"]["seed"] == 3
+    assert set(s["percentiles"]) >= {"sigma_ratio_min", "reach", "clearance", "torque"}
+    per = json.loads((tmp_path / "w.json").read_text())
+    assert len(per["sigma_ratio_min"]) == 2
+    assert main(["design", "evaluate", "--population", "anatomical:2", "--step", "15",
+                 "--workers", "1", "--no-collision"]) == 0
+    assert "robust score" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--population", "random:x"], "size must be an integer"),
+    (["--step", "0.01"], "grid step"),
+    (["--population", "nowhere.json"], "no such"),
+    (["--set", "exo.d_y9=1"], "exo.d_y9"),
+])
+def test_evaluate_bad_input_exits_2(capsys, argv, msg):
+    assert main(["design", "evaluate", "--workers", "1", *argv]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and len(err.strip().splitlines()) == 1
+
+
+def test_optimise_quick_writes_everything_and_best_yaml_is_a_preset(capsys, tmp_path):
+    out = tmp_path / "opt"
+    argv = ["design", "optimise", "--quick", "--population", "random:2", "--step", "15",
+            "--budget", "4", "--pareto-budget", "8", "--workers", "1", "--no-progress",
+            "-o", str(out)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "best design" in text
+    for f in ("best.yaml", "pareto.json", "pareto.png", "fig5_best.png", "report.json",
+              "checkpoint_cmaes.pkl", "checkpoint_nsga2.pkl"):
+        assert (out / f).is_file(), f
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["cmaes"]["evaluations"] == 4
+    # a rerun resumes from the checkpoints: same report
+    assert main(argv) == 0
+    capsys.readouterr()
+    assert json.loads((out / "report.json").read_text())["cmaes"]["history"] == \
+        rep["cmaes"]["history"]
+    best = str(out / "best.yaml")
+    j = _json_out(capsys, ["jacobian", "--preset", best, "--rud", "5", "--fe", "10", "--json"])
+    assert j["gamma"] > 0
+    assert main(["workspace", "--preset", best, "--step", "10", "--json"]) == 0
+    capsys.readouterr()
+    assert main(["urdf", "--preset", best, "-o", str(tmp_path / "u")]) == 0
+    capsys.readouterr()
+    s = _json_out(capsys, ["design", "evaluate", "--preset", best, "--population", "random:2",
+                           "--step", "15", "--workers", "1", "--json"])
+    assert s["design"] == "best"
+    x = rep["cmaes"]["best_x"]
+    # the preset holds the best design's values
+    from tawex_pin.description.params import load_preset
+
+    p = load_preset(best)
+    assert p.exo.d_5[1] == pytest.approx(x["exo.d_y5"], abs=0)
+    assert p.exo.d_6[0] == pytest.approx(x["exo.d_x6"], abs=0)
+
+
+def test_optimise_bad_design_space_exits_2_before_writing(capsys, tmp_path):
+    bad = tmp_path / "space.yaml"
+    bad.write_text("format: tawex-design-space/1\nvariables:\n"
+                   "  - {key: exo.d_y5, lower: 0.05, upper: 0.01}\n")
+    out = tmp_path / "o"
+    assert main(["design", "optimise", "--design-space", str(bad), "-o", str(out),
+                 "--workers", "1"]) == 2
+    assert "lower bound" in capsys.readouterr().err
+    assert not out.exists()
