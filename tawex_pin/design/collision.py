@@ -23,6 +23,13 @@ from ..kinematics.wrist import wrist_carpal_transform, wrist_transform
 
 __all__ = ["Clearance", "body_placements", "min_clearance", "shape_distance"]
 
+CLEARANCE_DECIMALS = 12
+"""The clearance is rounded to 1e-12 m. coal's distance for the same primitives and the same
+transform bytes differs by ~1e-18..1e-16 m between processes (seen on dask workers against the
+parent process: same pair, same pose, same closure bits); the likely cause is Eigen's vectorised
+kernels inside coal taking alignment-dependent paths (heap layout differs per process). The
+rounding keeps the arrays bitwise identical whatever the executor."""
+
 SAMPLE_SPACING = 0.005
 """Spacing of the samples along an exoskeleton primitive's axis for the lower bounds [m]."""
 
@@ -113,7 +120,8 @@ class Clearance:
     """Smallest exoskeleton-to-skin distance over a set of poses."""
 
     distance: float
-    """Smallest signed distance [m] (negative: penetration)."""
+    """Smallest signed distance [m] (negative: penetration), rounded to
+    :data:`CLEARANCE_DECIMALS` decimals."""
     pose_index: int
     """Index of the pose where it occurs."""
     exo_shape: str
@@ -199,5 +207,5 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
                 break
             exact(int(ii[k]), int(jj[k]))
     a, b = pairs[best_at[1]]
-    return Clearance(distance=best, pose_index=best_at[0], exo_shape=f"{a.body}/{a.name}",
+    return Clearance(distance=float(np.round(best, CLEARANCE_DECIMALS)), pose_index=best_at[0], exo_shape=f"{a.body}/{a.name}",
                      human_shape=f"{b.body}/{b.name}", queries=queries)

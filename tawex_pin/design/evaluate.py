@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from ..description.collision import collision_shapes
-from ..description.params import Params, WristParams
+from ..description.params import InertiaParams, Params, WristParams
 from ..exceptions import ClosureError, ParameterError
 from ..kinematics.closure import ClosureGrid, solve_closure_grid
 from ..kinematics.workspace import GAMMA_POOR, envelope_radius, jacobian_metrics
@@ -204,6 +204,23 @@ def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: Evaluat
     return r
 
 
+def _fresh(design: Params) -> Params:
+    """A re-validated copy whose arrays are fresh (owned, aligned) numpy arrays.
+
+    Unpickling restores a dataclass's arrays as they arrived (dask may hand over views of its
+    message frames); rebuilding every block through its constructor (which copies each array)
+    gives every executor the same kind of inputs. Defensive: the one last-bit difference seen
+    between executors came from coal (see :data:`.collision.CLEARANCE_DECIMALS`).
+    """
+    inertia = None
+    if design.inertia is not None:
+        inertia = InertiaParams({k: dataclasses.replace(b) for k, b in
+                                 design.inertia.bodies.items()})
+    return dataclasses.replace(design, exo=dataclasses.replace(design.exo),
+                               wrist=dataclasses.replace(design.wrist), inertia=inertia,
+                               dynamics=dataclasses.replace(design.dynamics))
+
+
 def evaluate_wrists(design: Params, wrists: Sequence[WristParams],
                     settings: EvaluationSettings) -> list[dict[str, Any]]:
     """Per-wrist results of one design (the unit of work an executor runs).
@@ -213,6 +230,8 @@ def evaluate_wrists(design: Params, wrists: Sequence[WristParams],
         wrists: The wrists.
         settings: Evaluation settings.
     """
+    design = _fresh(design)
+    wrists = [dataclasses.replace(w) for w in wrists]
     params_list = [dataclasses.replace(design, wrist=w) for w in wrists]
     rud, fe = settings.grid()
     grids = closure_grids(params_list, rud, fe)
