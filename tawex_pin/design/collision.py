@@ -207,5 +207,6 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
                 break
             exact(int(ii[k]), int(jj[k]))
     a, b = pairs[best_at[1]]
-    return Clearance(distance=float(np.round(best, CLEARANCE_DECIMALS)), pose_index=best_at[0], exo_shape=f"{a.body}/{a.name}",
-                     human_shape=f"{b.body}/{b.name}", queries=queries)
+    return Clearance(distance=float(np.round(best, CLEARANCE_DECIMALS)), pose_index=best_at[0],
+                     exo_shape=f"{a.body}/{a.name}", human_shape=f"{b.body}/{b.name}",
+                     queries=queries)
