@@ -21,7 +21,7 @@ from .._version import __version__
 from ..checks import check_output_path
 from ..exceptions import TawexError, TawexWarning
 from ..scenarios.fig5 import check_plottable, fig5_reproduce
-from . import bench, export, identify, patient, simulate, view
+from . import bench, design, export, identify, patient, simulate, view
 from .common import (
     OneLineParser,
     angle_deg,
@@ -276,7 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="coarser grids and shorter runs")
     p.set_defaults(func=_cmd_reproduce)
 
-    for mod in (simulate, identify, view, export, patient, bench):
+    for mod in (simulate, identify, view, export, design, patient, bench):
         mod.add_parsers(sub, common)
     return parser
 
