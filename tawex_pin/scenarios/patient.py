@@ -64,6 +64,8 @@ __all__ = [
 MIN_EXCITATION_DEG = {"RUD": 8.0, "FE": 15.0}
 #: Largest gap between samples, in sampling periods, before a recording counts as broken.
 MAX_GAP_PERIODS = 1.5
+#: Controllers of the patient's tremor simulation (Fig. 13 set-up; no_control is the reference).
+PATIENT_TREMOR_CONTROLLERS = ("no_control", "passive_pd", "active_mrac")
 #: Angular sectors of the patient's envelope (normalised-radius polar bins).
 ENVELOPE_SECTORS = 24
 
@@ -558,8 +560,10 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
             ta = theta_a_star_from_euler(wrist, np.asarray(trec.theta, float))
             analysis = analyse_tremor(np.asarray(trec.t, float), ta)
             dist = tremor_disturbance(analysis, recommended, cfg.seed)
+        # the plant is the fitted wrist, so its own J_eps_u is the controllers' ("true")
         run = tremor_run(build_model(recommended), quick=cfg.quick, seed=cfg.seed,
-                         disturbance=dist, out_dir=tmp / "tremor")
+                         disturbance=dist, out_dir=tmp / "tremor", jacobian="true",
+                         controllers=PATIENT_TREMOR_CONTROLLERS)
         return {"analysis": None if analysis is None else analysis.summary(),
                 "source": "recording" if analysis is not None else "paper (no recording)",
                 "simulation": {k: run[k] for k in ("duration_s", "t_on_s", "controllers",

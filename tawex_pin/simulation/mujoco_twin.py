@@ -259,6 +259,11 @@ def mujoco_spec(tm: TawexModel, timestep: float, settings: MujocoSettings | None
             b.ipos = [0.0, 0.0, 0.0]
             b.inertia = [st.tiny_inertia] * 3
             tiny.append(b.name)
+    # the URDF's collision primitives (for coal distances, issue 12) join as geoms: no contacts,
+    # as in the package's own simulator (contacts are disabled above as well)
+    for g in spec.geoms:
+        g.contype = 0
+        g.conaffinity = 0
     dyn = tm.params.dynamics
     s2 = float(np.sum(tm.S[:, 0] ** 2))  # (1-c)² + c², the same for both columns
     for j in spec.joints:

@@ -75,7 +75,9 @@ def test_generated_urdfs_load_in_mujoco(stem: str, paper_model) -> None:
     """MuJoCo's own URDF importer loads all three, with geometry, the massless links at the
     documented bounds; its inertia equals Pinocchio's up to those tiny masses."""
     m = mujoco.MjModel.from_xml_path(str(GENERATED / f"{stem}.urdf"))
-    assert m.ngeom > 0 and np.all(m.geom_group == 1)
+    # visuals in group 1, the collision primitives of the design tool in group 0
+    assert np.sum(m.geom_group == 1) > 0 and np.sum(m.geom_group == 0) > 0
+    assert set(np.unique(m.geom_group)) == {0, 1}
     if stem != "tawex_exo":
         for b in ("wrist_rz1_link", "wrist_rz2_link"):
             assert m.body(b).mass[0] == MUJOCO_BOUND_MASS

@@ -118,37 +118,37 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="forearm_0">
+    <collision name="forearm_0_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.052500000000000005 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.022490000000000003"/>
       </geometry>
     </collision>
-    <collision name="forearm_1">
+    <collision name="forearm_1_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.017500000000000016 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.02483"/>
       </geometry>
     </collision>
-    <collision name="forearm_2">
+    <collision name="forearm_2_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.017499999999999988 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.026390000000000004"/>
       </geometry>
     </collision>
-    <collision name="forearm_3">
+    <collision name="forearm_3_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.05249999999999998 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.027170000000000003"/>
       </geometry>
     </collision>
-    <collision name="forearm_4">
+    <collision name="forearm_4_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.08749999999999997 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.027950000000000006"/>
       </geometry>
     </collision>
-    <collision name="forearm_5">
+    <collision name="forearm_5_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.12249999999999997 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.028730000000000006"/>
@@ -193,7 +193,7 @@
         <color rgba="0.93 0.72 0.58 1.0"/>
       </material>
     </visual>
-    <collision name="wrist_0">
+    <collision name="wrist_0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.0206804"/>
@@ -301,19 +301,19 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="palm">
+    <collision name="palm_collision">
       <origin rpy="0 0 0" xyz="0 -0.012999999999999998 -0.021"/>
       <geometry>
         <box size="0.08 0.09 0.03"/>
       </geometry>
     </collision>
-    <collision name="fingers">
+    <collision name="fingers_collision">
       <origin rpy="0 0 0" xyz="0 0.07100000000000001 -0.020000000000000004"/>
       <geometry>
         <box size="0.074 0.08199999999999999 0.02"/>
       </geometry>
     </collision>
-    <collision name="thumb">
+    <collision name="thumb_collision">
       <origin rpy="0 0 0" xyz="-0.047 -0.018499999999999996 -0.023"/>
       <geometry>
         <box size="0.021999999999999992 0.05500000000000001 0.022"/>
@@ -382,25 +382,25 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_0">
+    <collision name="capsule_bar_0_collision">
       <origin rpy="0 -1.5707963267948966 -0.1746721990082397" xyz="-0.034 0.006 0"/>
       <geometry>
         <cylinder length="0.06905070600652828" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_0_end0">
+    <collision name="capsule_bar_0_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_0_end1">
+    <collision name="capsule_bar_0_end1_collision">
       <origin rpy="0 0 0" xyz="-0.068 0.012 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="actuator_1">
+    <collision name="actuator_1_collision">
       <origin rpy="0 0 0" xyz="-0.068 0.012 -0.008"/>
       <geometry>
         <cylinder length="0.02" radius="0.012"/>
@@ -445,25 +445,25 @@
         <color rgba="0.14 0.14 0.16 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_1">
+    <collision name="capsule_bar_1_collision">
       <origin rpy="0 0 0" xyz="0 0 0.01075"/>
       <geometry>
         <cylinder length="0.0215" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_1_end0">
+    <collision name="capsule_bar_1_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_1_end1">
+    <collision name="capsule_bar_1_end1_collision">
       <origin rpy="0 0 0" xyz="0 0 0.0215"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="actuator_2">
+    <collision name="actuator_2_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0.0215"/>
       <geometry>
         <cylinder length="0.02" radius="0.012"/>
@@ -499,19 +499,19 @@
         <color rgba="0.16 0.38 0.82 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_2">
+    <collision name="capsule_bar_2_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
       <geometry>
         <cylinder length="0.12" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_2_end0">
+    <collision name="capsule_bar_2_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_2_end1">
+    <collision name="capsule_bar_2_end1_collision">
       <origin rpy="0 0 0" xyz="0 0.12 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
@@ -556,25 +556,25 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_3">
+    <collision name="capsule_bar_3_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
       <geometry>
         <cylinder length="0.12" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_3_end0">
+    <collision name="capsule_bar_3_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_3_end1">
+    <collision name="capsule_bar_3_end1_collision">
       <origin rpy="0 0 0" xyz="0 0.12 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_3">
+    <collision name="joint_3_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>
@@ -619,25 +619,25 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_4">
+    <collision name="capsule_bar_4_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0.015 0"/>
       <geometry>
         <cylinder length="0.03" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_4_end0">
+    <collision name="capsule_bar_4_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_4_end1">
+    <collision name="capsule_bar_4_end1_collision">
       <origin rpy="0 0 0" xyz="0 0.03 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_4">
+    <collision name="joint_4_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>
@@ -682,25 +682,25 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_5">
+    <collision name="capsule_bar_5_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.005 0 0"/>
       <geometry>
         <cylinder length="0.01" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_5_end0">
+    <collision name="capsule_bar_5_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_5_end1">
+    <collision name="capsule_bar_5_end1_collision">
       <origin rpy="0 0 0" xyz="0.01 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_5">
+    <collision name="joint_5_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0 0"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>
@@ -772,25 +772,25 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_6">
+    <collision name="capsule_bar_6_collision">
       <origin rpy="3.141592653589793 -1.4056476493802699 -1.5707963267948966" xyz="0 -0.015 -0.0025"/>
       <geometry>
         <cylinder length="0.0304138126514911" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_6_end0">
+    <collision name="capsule_bar_6_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_6_end1">
+    <collision name="capsule_bar_6_end1_collision">
       <origin rpy="0 0 0" xyz="0 -0.03 -0.004999999999999999"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_6">
+    <collision name="joint_6_collision">
       <origin rpy="0 0 0" xyz="0 0 0.005600000000000001"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>

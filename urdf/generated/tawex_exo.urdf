@@ -56,25 +56,25 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_0">
+    <collision name="capsule_bar_0_collision">
       <origin rpy="0 -1.5707963267948966 -0.1746721990082397" xyz="-0.034 0.006 0"/>
       <geometry>
         <cylinder length="0.06905070600652828" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_0_end0">
+    <collision name="capsule_bar_0_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_0_end1">
+    <collision name="capsule_bar_0_end1_collision">
       <origin rpy="0 0 0" xyz="-0.068 0.012 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="actuator_1">
+    <collision name="actuator_1_collision">
       <origin rpy="0 0 0" xyz="-0.068 0.012 -0.008"/>
       <geometry>
         <cylinder length="0.02" radius="0.012"/>
@@ -119,25 +119,25 @@
         <color rgba="0.14 0.14 0.16 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_1">
+    <collision name="capsule_bar_1_collision">
       <origin rpy="0 0 0" xyz="0 0 0.01075"/>
       <geometry>
         <cylinder length="0.0215" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_1_end0">
+    <collision name="capsule_bar_1_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_1_end1">
+    <collision name="capsule_bar_1_end1_collision">
       <origin rpy="0 0 0" xyz="0 0 0.0215"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="actuator_2">
+    <collision name="actuator_2_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0.0215"/>
       <geometry>
         <cylinder length="0.02" radius="0.012"/>
@@ -173,19 +173,19 @@
         <color rgba="0.16 0.38 0.82 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_2">
+    <collision name="capsule_bar_2_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
       <geometry>
         <cylinder length="0.12" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_2_end0">
+    <collision name="capsule_bar_2_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_2_end1">
+    <collision name="capsule_bar_2_end1_collision">
       <origin rpy="0 0 0" xyz="0 0.12 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
@@ -230,25 +230,25 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_3">
+    <collision name="capsule_bar_3_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0.06 0"/>
       <geometry>
         <cylinder length="0.12" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_3_end0">
+    <collision name="capsule_bar_3_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_3_end1">
+    <collision name="capsule_bar_3_end1_collision">
       <origin rpy="0 0 0" xyz="0 0.12 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_3">
+    <collision name="joint_3_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>
@@ -293,25 +293,25 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_4">
+    <collision name="capsule_bar_4_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0.015 0"/>
       <geometry>
         <cylinder length="0.03" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_4_end0">
+    <collision name="capsule_bar_4_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_4_end1">
+    <collision name="capsule_bar_4_end1_collision">
       <origin rpy="0 0 0" xyz="0 0.03 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_4">
+    <collision name="joint_4_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0 0 0"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>
@@ -356,25 +356,25 @@
         <color rgba="0.74 0.76 0.8 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_5">
+    <collision name="capsule_bar_5_collision">
       <origin rpy="1.5707963267948966 0 1.5707963267948966" xyz="0.005 0 0"/>
       <geometry>
         <cylinder length="0.01" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_5_end0">
+    <collision name="capsule_bar_5_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_5_end1">
+    <collision name="capsule_bar_5_end1_collision">
       <origin rpy="0 0 0" xyz="0.01 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_5">
+    <collision name="joint_5_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="0 0 0"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>
@@ -446,25 +446,25 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="capsule_bar_6">
+    <collision name="capsule_bar_6_collision">
       <origin rpy="3.141592653589793 -1.4056476493802699 -1.5707963267948966" xyz="0 -0.015 -0.0025"/>
       <geometry>
         <cylinder length="0.0304138126514911" radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_6_end0">
+    <collision name="capsule_bar_6_end0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="capsule_bar_6_end1">
+    <collision name="capsule_bar_6_end1_collision">
       <origin rpy="0 0 0" xyz="0 -0.03 -0.004999999999999999"/>
       <geometry>
         <sphere radius="0.004924428900898052"/>
       </geometry>
     </collision>
-    <collision name="joint_6">
+    <collision name="joint_6_collision">
       <origin rpy="0 0 0" xyz="0 0 0.005600000000000001"/>
       <geometry>
         <cylinder length="0.014" radius="0.0055"/>

@@ -110,37 +110,37 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="forearm_0">
+    <collision name="forearm_0_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.052500000000000005 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.022490000000000003"/>
       </geometry>
     </collision>
-    <collision name="forearm_1">
+    <collision name="forearm_1_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 0.017500000000000016 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.02483"/>
       </geometry>
     </collision>
-    <collision name="forearm_2">
+    <collision name="forearm_2_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.017499999999999988 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.026390000000000004"/>
       </geometry>
     </collision>
-    <collision name="forearm_3">
+    <collision name="forearm_3_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.05249999999999998 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.027170000000000003"/>
       </geometry>
     </collision>
-    <collision name="forearm_4">
+    <collision name="forearm_4_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.08749999999999997 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.027950000000000006"/>
       </geometry>
     </collision>
-    <collision name="forearm_5">
+    <collision name="forearm_5_collision">
       <origin rpy="-1.5707963267948966 0 0" xyz="-0.0063 -0.12249999999999997 -0.041"/>
       <geometry>
         <cylinder length="0.035699999999999996" radius="0.028730000000000006"/>
@@ -185,7 +185,7 @@
         <color rgba="0.93 0.72 0.58 1.0"/>
       </material>
     </visual>
-    <collision name="wrist_0">
+    <collision name="wrist_0_collision">
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <geometry>
         <sphere radius="0.0206804"/>
@@ -293,19 +293,19 @@
         <color rgba="0.1 0.1 0.9 1.0"/>
       </material>
     </visual>
-    <collision name="palm">
+    <collision name="palm_collision">
       <origin rpy="0 0 0" xyz="0 -0.012999999999999998 -0.021"/>
       <geometry>
         <box size="0.08 0.09 0.03"/>
       </geometry>
     </collision>
-    <collision name="fingers">
+    <collision name="fingers_collision">
       <origin rpy="0 0 0" xyz="0 0.07100000000000001 -0.020000000000000004"/>
       <geometry>
         <box size="0.074 0.08199999999999999 0.02"/>
       </geometry>
     </collision>
-    <collision name="thumb">
+    <collision name="thumb_collision">
       <origin rpy="0 0 0" xyz="-0.047 -0.018499999999999996 -0.023"/>
       <geometry>
         <box size="0.021999999999999992 0.05500000000000001 0.022"/>

@@ -85,7 +85,7 @@
   </xacro:macro>
 
   <xacro:macro name="tawex_collision_item" params="c">
-    <collision name="${c['name']}">
+    <collision name="${c['name']}_collision">
       <origin xyz="${c['xyz']}" rpy="${c['rpy']}"/>
       <geometry>
         <xacro:if value="${c['shape'] == 'box'}"><box size="${c['size']}"/></xacro:if>
