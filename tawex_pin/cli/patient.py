@@ -69,7 +69,8 @@ def _cmd_patient(args: argparse.Namespace) -> int:
               f"{s['sigma_ratio_min']:.3f}, clearance {1e3 * s['clearance_m']:.1f} mm, "
               f"holding torque {s['torque_nm']:.2f} N m (patient envelope)")
     rec = doc["recommendation"]
-    print("recommended: " + ", ".join(f"{k} = {v:.4g} m" for k, v in rec["settings"].items()))
+    print("recommended: " + ", ".join(f"{v['name']} {v['now']:.4g} -> {v['recommended']:.4g} m"
+                                      for v in rec["variables"]))
     c = doc["controller_check"]
     print(f"controllers: PID Routh-Hurwitz {c['pid']['routh_hurwitz']}, MRAC Lyapunov "
           f"{c['mrac']['lyapunov']}")

@@ -156,6 +156,44 @@ def load_fitted_wrist(path: str | Path) -> WristParams:
     return m.wrist
 
 
+#: Share of the recording (its end) fitted when the cuff moved during it.
+SETTLED_SHARE = 0.4
+#: Change of the online estimate of the hand-IMU position [mm] or rotation [deg] between the
+#: middle and the end of the recording that counts as a cuff slip.
+DRIFT_MM, DRIFT_DEG = 1.0, 1.5
+
+
+def cuff_drift(rec: Any) -> dict[str, Any]:
+    """Did the cuff move during the recording? The online estimator
+    (:class:`~tawex_pin.identification.online.OnlineWristEstimator`, which follows a changing
+    wrist) runs over the recording; its hand-IMU estimate (``d_S3``, ``R_S3``) at the start of
+    the last :data:`SETTLED_SHARE` is compared with the one at the end.
+
+    Returns:
+        ``moved`` (a change above :data:`DRIFT_MM` or :data:`DRIFT_DEG`), the changes and
+        whether the estimator trusted its estimate at both times.
+    """
+    from ..identification.online import OnlineWristEstimator
+
+    est = OnlineWristEstimator()
+    k_mid = int((1.0 - SETTLED_SHARE) * rec.n_samples)
+    mid = None
+    trusted_mid = False
+    for k in range(rec.n_samples):
+        est.update(rec.theta[k], rec.d_w[k], float(rec.t[k]))
+        if k == k_mid:
+            mid, trusted_mid = est.wrist(), bool(est.trusted)
+    end = est.wrist()
+    assert mid is not None
+    dd = 1e3 * float(np.linalg.norm(np.asarray(end.d_S3) - np.asarray(mid.d_S3)))
+    R = np.asarray(mid.R_S3).T @ np.asarray(end.R_S3)
+    ang = math.degrees(math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0))))
+    both = trusted_mid and bool(est.trusted)
+    return {"moved": bool(both and (dd > DRIFT_MM or ang > DRIFT_DEG)),
+            "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": end.c_a - mid.c_a,
+            "trusted": both, "compared_at_s": [float(rec.t[k_mid]), float(rec.t[-1])]}
+
+
 # --------------------------------------------------------------------------------------------
 # 3. the patient's range of motion
 # --------------------------------------------------------------------------------------------
@@ -248,7 +286,7 @@ def device_metrics(params: Params, env: PatientEnvelope, step_deg: float = 2.5
 
     Returns:
         ``{"patient": {...}, "population": {...}, "maps": {...}}``: per envelope ``reach``,
-        ``sigma_ratio_min``, ``sigma_ratio_p5``, ``gamma_below_0.5_share``, ``kappa1_min``,
+        ``sigma_ratio_min``, ``sigma_ratio_p5``, ``gamma_below_half_share``, ``kappa1_min``,
         ``clearance_m``, ``torque_nm``; ``maps`` holds the grid arrays for the figures.
     """
     from ..design.collision import collision_shapes, min_clearance
@@ -271,7 +309,7 @@ def device_metrics(params: Params, env: PatientEnvelope, step_deg: float = 2.5
         res: dict[str, Any] = {"n_points": n, "reach": float(ok.sum()) / max(n, 1)}
         if not np.any(ok):
             res.update({"sigma_ratio_min": 0.0, "sigma_ratio_p5": 0.0,
-                        "gamma_below_0.5_share": 1.0, "kappa1_min": 0.0,
+                        "gamma_below_half_share": 1.0, "kappa1_min": 0.0,
                         "clearance_m": -math.inf, "torque_nm": math.inf})
             out[name] = res
             continue
@@ -284,7 +322,7 @@ def device_metrics(params: Params, env: PatientEnvelope, step_deg: float = 2.5
         res.update({
             "sigma_ratio_min": float(np.min(m["sigma_ratio"])),
             "sigma_ratio_p5": float(np.percentile(m["sigma_ratio"], 5)),
-            "gamma_below_0.5_share": float(np.mean(m["gamma"] < GAMMA_POOR)),
+            "gamma_below_half_share": float(np.mean(m["gamma"] < GAMMA_POOR)),
             "kappa1_min": float(np.min(m["kappa1"])),
             "clearance_m": float(min_clearance(params, ta, te, shapes).distance),
             "torque_nm": max(torques.values()),
@@ -388,7 +426,7 @@ def _rom_trajectory(rng: np.random.Generator, duration: float, rate: float) -> A
 def synthetic_patient(out_dir: str | Path, seed: int = 0, duration: float = 40.0,
                       tremor_hz: float = 6.0, tremor_deg: float = 1.5) -> dict[str, Any]:
     """Write a synthetic patient's recordings: a random Sec. 6.1 wrist with a drifting cuff
-    (the hand IMU slides 3 mm and turns 4 degrees between 40 % and 90 % of the exercise) doing a
+    (the hand IMU slides 3 mm and turns 4 degrees between 25 % and 55 % of the exercise) doing a
     range-of-motion exercise, with the paper's noise (``rom.npz``), and a 20 s recording of slow
     motion with a ``tremor_hz`` tremor of ``tremor_deg`` amplitude on both axes
     (``tremor.npz``).
@@ -404,7 +442,7 @@ def synthetic_patient(out_dir: str | Path, seed: int = 0, duration: float = 40.0
     rng = np.random.default_rng(np.random.SeedSequence([seed, 14]))
     wrist = random_wrist(rng)
     rate = 200.0
-    spec = DriftSpec(t_start=0.4 * duration, t_end=0.9 * duration,
+    spec = DriftSpec(t_start=0.25 * duration, t_end=0.55 * duration,
                      delta_d_S3=(0.0, 0.003, 0.0), delta_phi_S3=(0.0, 0.0, math.radians(4.0)),
                      delta_c_a=0.0)
     rom = add_noise(render_drift(wrist, _rom_trajectory(rng, duration, rate), spec), rng)
@@ -510,7 +548,13 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
     from ..estimation.tremor import analyse_tremor
     from ..identification.physical import PhysicalWristModel
 
-    fitted = step("fit", lambda: fit_any(rec, cfg.model),
+    drift = step("cuff drift", lambda: cuff_drift(rec),
+                 lambda d: (f"the cuff moved: d_S3 by {d['d_S3_change_mm']:.1f} mm, the hand IMU "
+                            f"by {d['R_S3_change_deg']:.1f} deg; the fit uses the last "
+                            f"{100 * SETTLED_SHARE:.0f} % of the recording")
+                 if d["moved"] else "no cuff drift detected")
+    fit_rec = rec.slice(int((1.0 - SETTLED_SHARE) * rec.n_samples)) if drift["moved"] else rec
+    fitted = step("fit", lambda: fit_any(fit_rec, cfg.model),
                   lambda m: f"{getattr(m, 'kind', 'regression')} model, "
                             f"{m.meta.get('model_choice', {}).get('reason', '')}")
     save_any_model(fitted, tmp / "wrist.json")
@@ -596,7 +640,10 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
         "recording": checked,
         "tremor_recording": None if trec is None else str(trec.source),
         "config": dataclasses.asdict(cfg),
+        "cuff_drift": drift,
         "wrist": {"model": "physical", "c_a": wrist.c_a,
+                  "fitted_on": "last part of the recording" if drift["moved"] else
+                  "whole recording", "n_samples_fitted": int(fit_rec.n_samples),
                   "d_S1_mm": (1e3 * wrist.d_S1).tolist(), "d_S2_mm": (1e3 * wrist.d_S2).tolist(),
                   "d_S3_mm": (1e3 * wrist.d_S3).tolist(),
                   "choice": fitted.meta.get("model_choice", {}),
@@ -604,8 +651,9 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
         "range_of_motion": env.summary(),
         "workspace": {"before": before, "after": after},
         "recommendation": {
-            "settings": dict(zip(space.keys, map(float, opt.x_best), strict=True)),
-            "before": dict(zip(space.keys, map(float, space.initial(params)), strict=True)),
+            "variables": [{"name": k, "now": float(a), "recommended": float(b)}
+                          for k, a, b in zip(space.keys, space.initial(params), opt.x_best,
+                                             strict=True)],
             "score_before": opt.start.robust_score, "score_after": opt.best.robust_score,
             "feasible": opt.best.summary()["feasible"], "evaluations": opt.evaluations,
             "stop": opt.stop},
@@ -713,7 +761,14 @@ def _report_html(doc: dict[str, Any], tmp: Path) -> Path:
                ("rate", "recording.rate_hz", "Hz"),
                ("RUD range (peak to peak)", "recording.range_deg.RUD", "deg"),
                ("FE range (peak to peak)", "recording.range_deg.FE", "deg")])
-    rep.section("Fitted wrist", str(doc["wrist"]["choice"].get("reason", "")))
+    rep.section("Cuff drift", "The online estimator's hand-IMU estimate at the start of the "
+                              "last part of the recording against the end.")
+    rep.table([("cuff moved", "cuff_drift.moved", ""),
+               ("hand-IMU position change", "cuff_drift.d_S3_change_mm", "mm"),
+               ("hand-IMU rotation change", "cuff_drift.R_S3_change_deg", "deg")])
+    rep.section("Fitted wrist", f"Fitted on the {doc['wrist']['fitted_on']} "
+                                f"({doc['wrist']['n_samples_fitted']} samples). "
+                                + str(doc["wrist"]["choice"].get("reason", "")))
     rep.table([("c_a", "wrist.c_a", "-"), ("d_S1 x", "wrist.d_S1_mm.0", "mm"),
                ("d_S1 y", "wrist.d_S1_mm.1", "mm"), ("d_S1 z", "wrist.d_S1_mm.2", "mm"),
                ("d_S3 x", "wrist.d_S3_mm.0", "mm"), ("d_S3 y", "wrist.d_S3_mm.1", "mm"),
@@ -729,7 +784,7 @@ def _report_html(doc: dict[str, Any], tmp: Path) -> Path:
     keys = [("reach (share of the envelope closing)", "reach"),
             ("min sigma_min/sigma_max", "sigma_ratio_min"),
             ("5th percentile sigma_min/sigma_max", "sigma_ratio_p5"),
-            ("share gamma < 0.5", "gamma_below_0.5_share"), ("min |kappa_1|", "kappa1_min"),
+            ("share gamma < 0.5", "gamma_below_half_share"), ("min |kappa_1|", "kappa1_min"),
             ("clearance [m]", "clearance_m"), ("holding torque [N m]", "torque_nm")]
     rep.matrix_table(["before (patient)", "after (patient)", "before (population)",
                       "after (population)"],
@@ -741,8 +796,9 @@ def _report_html(doc: dict[str, Any], tmp: Path) -> Path:
     rep.section("Recommended settings", "CMA-ES of the design tool on this wrist, within the "
                                         "adjustment ranges of design_space.yaml [m].")
     rep.matrix_table(["now", "recommended"],
-                     [(k, [f"recommendation.before.{k}", f"recommendation.settings.{k}"])
-                      for k in doc["recommendation"]["settings"]])
+                     [(v["name"], [f"recommendation.variables.{i}.now",
+                                   f"recommendation.variables.{i}.recommended"])
+                      for i, v in enumerate(doc["recommendation"]["variables"])])
     rep.section("Controller check", "Eq. 48-49 (Routh-Hurwitz) and Eq. 55 (Lyapunov) with "
                                     "kappa_m over the patient's envelope.")
     rep.table([("kappa_m min", "controller_check.kappa_m_min", "1/(kg m^2)"),

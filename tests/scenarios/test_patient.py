@@ -16,17 +16,20 @@ from tawex_pin.exceptions import DataError
 from tawex_pin.scenarios import patient as pt
 from tawex_pin.scenarios.report import format_value, lookup
 
+# the workflow runs once (module fixture): keep its tests on one xdist worker
+pytestmark = pytest.mark.xdist_group("patient")
+
 
 @pytest.fixture(scope="module")
 def synthetic(tmp_path_factory):
     d = tmp_path_factory.mktemp("patient")
-    return d, pt.synthetic_patient(d / "data", seed=3)
+    return d, pt.synthetic_patient(d / "data", seed=3, duration=30.0)
 
 
 @pytest.fixture(scope="module")
 def report(synthetic, paper_params_module):
     d, syn = synthetic
-    cfg = pt.PatientConfig(step_deg=5.0, budget=6, quick=True, seed=1)
+    cfg = pt.PatientConfig(step_deg=5.0, budget=12, quick=True, seed=1)
     lines: list[str] = []
     doc = pt.run_patient(syn["recording"], d / "out", paper_params_module, syn["tremor"], cfg,
                          log=lines.append)
@@ -38,6 +41,15 @@ def paper_params_module():
     from tawex_pin.description.params import load_preset
 
     return load_preset("paper")
+
+
+def _current_wrist(syn):
+    """The synthetic patient's true wrist at the end of the recording (after the cuff slip)."""
+    from tawex_pin.identification.data import load_recording
+    from tawex_pin.identification.drift import true_wrist_at
+
+    rec = load_recording(syn["recording"])
+    return true_wrist_at(rec, float(rec.t[-1]))
 
 
 def test_patient_envelope_contains_what_was_reached():
@@ -53,7 +65,7 @@ def test_patient_envelope_contains_what_was_reached():
 def test_workflow_steps_and_summary_lines(report):
     out, doc, _, lines = report
     names = [ln.split("]")[1].split(":")[0].strip() for ln in lines if ln.endswith(")")]
-    for step in ("check", "fit", "range of motion", "workspace", "recommendation",
+    for step in ("check", "cuff drift", "fit", "range of motion", "workspace", "recommendation",
                  "controller check", "tremor", "export"):
         assert step in names, (step, lines)
     for f in ("report.html", "report.json", "wrist.json", "export/recommended.yaml",
@@ -63,36 +75,36 @@ def test_workflow_steps_and_summary_lines(report):
 
 
 def test_fitted_wrist_is_close_to_the_truth(report):
-    """The report's wrist against the synthetic truth (the identification issue's 3 %
-    tolerance on J_eps_u over the envelope)."""
-    from tawex_pin.description.params import load_preset
-    from tawex_pin.identification.data import wrist_from_dict
-    from tawex_pin.kinematics import solve_closure_grid
-
-    out, doc, syn, _ = report
-    p = load_preset("paper")
-    true_w = wrist_from_dict(syn["wrist"])
-    fit = pt.load_fitted_wrist(out / "wrist.json")
-    rud, fe = np.radians(np.arange(-35.0, 21.0, 5.0)), np.radians(np.arange(-60.0, 61.0, 10.0))
+    """The report's wrist against the synthetic truth after the cuff slip: ``Ĵ_eps_u`` over the
+    envelope within the identification issue's 3 % (relative Frobenius, compared at the same
+    physical poses, so the fit's gauge does not enter)."""
     import dataclasses
 
-    gt = solve_closure_grid(dataclasses.replace(p, wrist=true_w), rud, fe)
-    gf = solve_closure_grid(dataclasses.replace(p, wrist=fit), rud, fe)
-    ok = gt.valid & gf.valid
-    err = np.linalg.norm(gf.J_eps_u[ok] - gt.J_eps_u[ok], axis=(1, 2)) / np.linalg.norm(
-        gt.J_eps_u[ok], axis=(1, 2))
-    assert np.median(err) < 0.03, np.median(err)
+    from tawex_pin.description.params import load_preset
+    from tawex_pin.identification.choice import load_any_model
+    from tawex_pin.identification.robust import jacobian_envelope_error
+    from tawex_pin.kinematics.workspace import envelope_radius
+
+    out, doc, syn, _ = report
+    true_w = _current_wrist(syn)  # after the cuff slip: the wrist the device will see
+    R, F = np.meshgrid(np.radians(np.arange(-40.0, 26.0, 5.0)),
+                       np.radians(np.arange(-65.0, 66.0, 10.0)))
+    inside = envelope_radius(R, F) <= 1.0
+    poses = np.stack([R[inside], F[inside]], axis=-1)
+    err = jacobian_envelope_error(load_any_model(out / "wrist.json"),
+                                  dataclasses.replace(load_preset("paper"), wrist=true_w), poses)
+    assert err["rel_frobenius"] < 0.03, err
     assert doc["tremor"]["analysis"]["FE"]["peak_hz"] == pytest.approx(6.0, abs=0.3)
+    assert doc["cuff_drift"]["moved"] and doc["wrist"]["fitted_on"] == "last part of the recording"
 
 
 def test_recommended_settings_improve_the_true_wrist(report):
     import dataclasses
 
     from tawex_pin.description.params import load_preset
-    from tawex_pin.identification.data import wrist_from_dict
 
     out, doc, syn, _ = report
-    true_w = wrist_from_dict(syn["wrist"])
+    true_w = _current_wrist(syn)
     env = pt.PatientEnvelope(np.array(doc["range_of_motion"]["sector_radius"]),
                              doc["range_of_motion"]["extremes_deg"])
     before = pt.device_metrics(dataclasses.replace(load_preset("paper"), wrist=true_w), env, 5.0)
