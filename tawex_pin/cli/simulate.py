@@ -42,6 +42,10 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                         "code does (default: the c_a of --preset/--set)")
     p.add_argument("--quick", action="store_true",
                    help="augmentation/tremor: the shorter runs of 'reproduce --quick'")
+    p.add_argument("--jacobian", choices=("offline", "online", "true"), default=None,
+                   help="augmentation/tremor: source of the controllers' J-hat: offline (the "
+                        "paper's regression fit, default), online (recursive estimator "
+                        "calibrated on the identification motion, updated in the loop), true")
     p.add_argument("--out", default=None, help="write NPZ/CSV/PNG/JSON into this directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON (SI)")
     p.set_defaults(func=_cmd_simulate)
@@ -70,7 +74,7 @@ def _run_scenario(name: str, model: Any, duration: float | None, rate: float | N
     accepted = inspect.signature(fn).parameters
     kw: dict[str, Any] = {"out_dir": out}
     flags = {"duration": "--duration", "rate": "--rate", "seed": "--seed",
-             "c_a": "--random-c-a", "quick": "--quick"}
+             "c_a": "--random-c-a", "quick": "--quick", "jacobian": "--jacobian"}
     for key, value in (("duration", duration), ("rate", rate), *extra.items()):
         if value is None or value is False:
             continue
@@ -118,7 +122,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         print(f"tawex: note: {note}", file=sys.stderr)
     res = _run_scenario(args.scenario, model, args.duration, args.rate, args.out,
                         seed=seed, c_a="random" if args.random_c_a else None,
-                        quick=args.quick)
+                        quick=args.quick, jacobian=args.jacobian)
     res.setdefault("seconds", time.perf_counter() - t0)
     if args.json:
         dump_json(res)

@@ -150,6 +150,33 @@ def _design(params: Params, out: Path, quick: bool) -> dict[str, Any]:
             "files": r["files"]}
 
 
+def _patient(params: Params, out: Path, quick: bool) -> dict[str, Any]:
+    """The patient workflow on a synthetic patient (a random wrist, a cuff that slips during
+    the recording, a 6 Hz tremor) into ``out/patient``; the report is linked from the summary."""
+    import shutil
+
+    from .patient import PatientConfig, run_patient, synthetic_patient
+
+    d = out / "patient"
+    syn = synthetic_patient(d / "recordings", seed=0, duration=30.0)
+    report = d / "report"
+    if report.exists():  # a previous run's report: this step writes a new one
+        shutil.rmtree(report)
+    cfg = PatientConfig(step_deg=5.0 if quick else 2.5, budget=12 if quick else 24,
+                        quick=quick, seed=0)
+    doc = run_patient(syn["recording"], report, params, syn["tremor"], cfg,
+                      log=lambda s: print(s, flush=True))
+    ws = doc["workspace"]
+    return {"report": str(report / "report.html"), "report_json": str(report / "report.json"),
+            "recordings": {"rom": syn["recording"], "tremor": syn["tremor"]},
+            "true_c_a": syn["wrist"]["c_a"], "fitted_c_a": doc["wrist"]["c_a"],
+            "cuff_drift": doc["cuff_drift"],
+            "sigma_ratio_min_patient": {"before": ws["before"]["patient"]["sigma_ratio_min"],
+                                        "after": ws["after"]["patient"]["sigma_ratio_min"]},
+            "tremor_peak_hz": None if doc["tremor"]["analysis"] is None else
+            doc["tremor"]["analysis"]["FE"]["peak_hz"]}
+
+
 @dataclass(frozen=True)
 class Step:
     """One step of :func:`reproduce`."""
@@ -171,6 +198,7 @@ STEPS: tuple[Step, ...] = (
     Step("control", _control),
     Step("viewer", _poses),
     Step("design", _design),
+    Step("patient", _patient),
 )
 """The steps, in order."""
 
