@@ -50,6 +50,7 @@ __all__ = [
     "cmaes_optimise",
     "design_loss",
     "nsga2_pareto",
+    "pareto_front",
 ]
 
 INFEASIBLE_BASE = 1.0
@@ -367,11 +368,11 @@ def nsga2_pareto(base: Params, space: DesignSpace, population: Population,
     finally:
         if bar is not None:
             bar.close()
-    return ParetoResult(front=_front(state["evaluated"]), evaluated=state["evaluated"],
+    return ParetoResult(front=pareto_front(state["evaluated"]), evaluated=state["evaluated"],
                         generations=state["generation"])
 
 
-def _front(evaluated: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def pareto_front(evaluated: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Feasible non-dominated designs (maximise score, minimise length and torque)."""
     feas = [e for e in evaluated if e["feasible"]]
     out: list[dict[str, Any]] = []

@@ -5,7 +5,7 @@
 
 * ``best.yaml``: the best design as a preset (``--preset DIR/best.yaml`` loads it);
 * ``pareto.json`` / ``pareto.png``: the feasible non-dominated designs (robust score against
-  total bar length and holding torque) and every evaluated one;
+  total bar length and holding torque) among every design evaluated by either optimiser;
 * ``fig5_best.png``: Fig. 5-style maps of the preset and the best design for ``c_a`` = 0, 1;
 * ``report.json``: settings, the start and best evaluations, the CMA-ES history.
 
@@ -24,7 +24,13 @@ import yaml
 from ..description.params import Params
 from ..fileio import atomic_path, ensure_dir, jsonable, write_json
 from .evaluate import Constraints, EvaluationSettings
-from .optimise import OptimiseSettings, cmaes_optimise, design_loss, nsga2_pareto
+from .optimise import (
+    OptimiseSettings,
+    cmaes_optimise,
+    design_loss,
+    nsga2_pareto,
+    pareto_front,
+)
 from .populations import Population
 from .space import DesignSpace
 
@@ -55,6 +61,8 @@ def plot_pareto(front: list[dict[str, Any]], evaluated: list[dict[str, Any]], pa
     for ax, key, label in ((axes[0], "link_length_m", "total bar length [mm]"),
                            (axes[1], "max_torque_nm", "max holding torque [N m]")):
         scale = 1e3 if key == "link_length_m" else 1.0
+        if infeas and key == "max_torque_nm":
+            infeas = [e for e in infeas if e[key] > 0]
         if infeas:
             ax.scatter([e[key] * scale for e in infeas], [e["score"] for e in infeas], s=10,
                        c="0.8", label="infeasible")
@@ -70,6 +78,8 @@ def plot_pareto(front: list[dict[str, Any]], evaluated: list[dict[str, Any]], pa
         if start is not None:
             ax.scatter([start[key] * scale], [start["score"]], marker="*", s=140, c="red",
                        label="start (preset) design")
+        if key == "max_torque_nm":
+            ax.set_xscale("log")
         ax.set_xlabel(label)
         ax.set_ylabel("p5 over wrists of envelope-min $\\sigma_{min}/\\sigma_{max}$")
         ax.grid(alpha=0.3)
@@ -89,6 +99,21 @@ def fig5_best(start: Params, best: Params, path: Path, step: float) -> Path:
             maps[f"{label}, c_a={c:g}"] = workspace_map(p.with_overrides({"wrist.c_a": c}),
                                                         step)
     return plot_fig5(maps, path)
+
+
+def _cma_records(history: list[dict[str, Any]], cons: Constraints, ceiling: float
+                 ) -> list[dict[str, Any]]:
+    """CMA-ES evaluations in the NSGA-II record layout (feasibility of the Pareto problem)."""
+    out = []
+    for h in history:
+        if "error" in h:
+            continue
+        feasible = (h["min_reach"] >= cons.min_reach and h["min_clearance_m"] >= cons.min_clearance
+                    and h["max_torque_nm"] <= ceiling)
+        out.append({"source": "cmaes", "generation": h["generation"], "x": h["x"],
+                    "score": h["score"], "link_length_m": h["link_length_m"],
+                    "max_torque_nm": h["max_torque_nm"], "feasible": bool(feasible)})
+    return out
 
 
 def optimise_and_report(params: Params, space: DesignSpace, population: Population,
@@ -125,12 +150,14 @@ def optimise_and_report(params: Params, space: DesignSpace, population: Populati
         f"{cres.best.robust_score:.4f} (start {cres.start.robust_score:.4f}); feasible "
         f"{best_summary['feasible']}. Load with --preset PATH."))}
     _, start_rec = design_loss(cres.start, cons)
+    pool = pres.evaluated + _cma_records(cres.history, cons, float(params.exo.torque_limit))
+    front = pareto_front(pool)
     files["pareto_json"] = str(write_json(out / "pareto.json", {
         "objectives": ["score (max)", "link_length_m (min)", "max_torque_nm (min)"],
-        "keys": space.keys, "front": pres.front, "evaluated": pres.evaluated,
-        "generations": pres.generations}))
-    files["pareto_png"] = str(plot_pareto(pres.front, pres.evaluated, out / "pareto.png",
-                                          start_rec))
+        "constraints": "full reach, clearance >= min_clearance, torque <= actuator limit",
+        "keys": space.keys, "front": front, "evaluated": pool,
+        "nsga2_generations": pres.generations}))
+    files["pareto_png"] = str(plot_pareto(front, pool, out / "pareto.png", start_rec))
     files["fig5_best"] = str(fig5_best(params, best, out / "fig5_best.png",
                                        max(evs.step_deg, 2.0)))
     files["report"] = str(out / "report.json")
@@ -141,7 +168,8 @@ def optimise_and_report(params: Params, space: DesignSpace, population: Populati
         "cmaes": {"best_x": dict(zip(space.keys, cres.x_best.tolist(), strict=True)),
                   "evaluations": cres.evaluations, "stop": cres.stop,
                   "best": best_summary, "start": start_summary, "history": cres.history},
-        "pareto": {"n_front": len(pres.front), "generations": pres.generations},
+        "pareto": {"n_front": len(front), "n_front_nsga2_only": len(pres.front),
+                   "generations": pres.generations, "n_evaluated": len(pool)},
         "ratio_best_to_start": (cres.best.robust_score / cres.start.robust_score
                                 if cres.start.robust_score > 0 else None),
         "files": files,
