@@ -84,7 +84,8 @@ def plot_pareto(front: list[dict[str, Any]], evaluated: list[dict[str, Any]], pa
         ax.set_ylabel("p5 over wrists of envelope-min $\\sigma_{min}/\\sigma_{max}$")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle("NSGA-II: conditioning vs size and holding torque", fontsize=10)
+    fig.suptitle("Pareto front over the NSGA-II and CMA-ES evaluations: conditioning vs size "
+                 "and holding torque", fontsize=10)
     return save_figure(fig, path)
 
 
