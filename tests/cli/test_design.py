@@ -85,3 +85,18 @@ def test_optimise_bad_design_space_exits_2_before_writing(capsys, tmp_path):
                  "--workers", "1"]) == 2
     assert "lower bound" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_evaluate_on_a_running_dask_scheduler_matches_local(capsys):
+    """--scheduler ADDRESS: a real (LocalCluster) scheduler reached by address."""
+    distributed = pytest.importorskip("distributed")
+    argv = ["design", "evaluate", "--population", "random:2", "--seed", "4", "--step", "15",
+            "--json"]
+    local = _json_out(capsys, [*argv, "--workers", "1"])
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = _json_out(capsys, [*argv, "--scheduler", cluster.scheduler_address])
+    assert remote["percentiles"] == local["percentiles"]
+    assert main(["design", "evaluate", "--scheduler", "tcp://127.0.0.1:1", "--population",
+                 "random:1", "--step", "15"]) == 2
+    assert "cannot reach dask scheduler" in capsys.readouterr().err
