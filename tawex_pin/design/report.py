@@ -142,8 +142,8 @@ def optimise_and_report(params: Params, space: DesignSpace, population: Populati
     pres = nsga2_pareto(params, space, population, evs, cons, st, executor, chunk_size,
                         out / "checkpoint_nsga2.pkl", progress)
     best = space.apply(params, cres.x_best, name="best")
-    best_summary = cres.best.summary(cons)
-    start_summary = cres.start.summary(cons)
+    best_summary = {**cres.best.summary(cons), "design": "best"}
+    start_summary = {**cres.start.summary(cons), "design": f"start ({params.name})"}
     files = {"best": str(write_preset(
         best, out / "best.yaml",
         f"tawex design optimise: best design ({space.name}) of CMA-ES over "
