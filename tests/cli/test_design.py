@@ -39,6 +39,7 @@ def test_evaluate_bad_input_exits_2(capsys, argv, msg):
     assert msg in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_optimise_quick_writes_everything_and_best_yaml_is_a_preset(capsys, tmp_path):
     out = tmp_path / "opt"
     argv = ["design", "optimise", "--quick", "--population", "random:2", "--step", "15",
@@ -87,6 +88,7 @@ def test_optimise_bad_design_space_exits_2_before_writing(capsys, tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_evaluate_on_a_running_dask_scheduler_matches_local(capsys):
     """--scheduler ADDRESS: a real (LocalCluster) scheduler reached by address."""
     distributed = pytest.importorskip("distributed")

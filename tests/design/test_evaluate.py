@@ -34,6 +34,7 @@ def _identical(a, b):
         assert a.arrays[k].tobytes() == b.arrays[k].tobytes(), k
 
 
+@pytest.mark.slow
 def test_process_pool_and_dask_local_cluster_give_identical_arrays(paper_params, serial):
     with local_executor(2) as pool:
         _identical(serial, evaluate_design(paper_params, POP, SETTINGS, pool, chunk_size=2))

@@ -19,6 +19,7 @@ def _hist(r):
     return [(h["x"], h["loss"]) for h in r.history]
 
 
+@pytest.mark.slow
 def test_cmaes_is_reproducible_and_resumes(tmp_path, paper_params):
     sp = load_design_space()
     st = OptimiseSettings(budget=7, popsize=3, seed=4)
@@ -47,6 +48,7 @@ def test_cmaes_is_reproducible_and_resumes(tmp_path, paper_params):
                for h in full.history)
 
 
+@pytest.mark.slow
 def test_nsga2_front_is_non_dominated_and_resumes(tmp_path, paper_params):
     sp = load_design_space()
     st = OptimiseSettings(pareto_budget=12, pareto_popsize=4, seed=1)
