@@ -77,3 +77,18 @@ def test_best_yaml_is_a_preset(tmp_path, paper_params):
     path = write_preset(best, tmp_path / "best.yaml", "test")
     again = load_preset(path)
     assert again.to_dict() | {"name": "best"} == best.to_dict()
+
+
+def test_the_shipped_optimised_design_is_a_preset():
+    """urdf/design/optimised_200.yaml (issue 12's headline design) loads as a preset and differs
+    from the paper's design where the optimiser moved it."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from tawex_pin.description.params import load_preset
+
+    path = Path(__file__).resolve().parents[2] / "urdf" / "design" / "optimised_200.yaml"
+    p, paper = load_preset(path), load_preset("paper")
+    assert p.name == "design-optimised-200"
+    assert p.exo.d_5[1] > paper.exo.d_5[1] and not np.allclose(p.exo.d_7, paper.exo.d_7)
