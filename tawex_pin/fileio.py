@@ -22,7 +22,8 @@ import numpy as np
 
 from .exceptions import DataError, OutputError
 
-__all__ = ["atomic_path", "ensure_dir", "jsonable", "load_npz", "save_npz", "write_json"]
+__all__ = ["atomic_path", "ensure_dir", "jsonable", "load_npz", "read_json", "save_npz",
+           "write_json"]
 
 
 def ensure_dir(path: str | Path) -> Path:
@@ -127,14 +128,35 @@ def jsonable(obj: Any) -> Any:
     return obj
 
 
-def write_json(path: str | Path, obj: Any) -> Path:
+def write_json(path: str | Path, obj: Any, exact: bool = False) -> Path:
     """Write ``obj`` as indented JSON (atomically: temp file then rename).
+
+    Args:
+        path: The file.
+        obj: The document; numpy values are converted and non-finite floats become ``null``
+            (:func:`jsonable`), unless ``exact``: then ``obj`` must be JSON-ready already and
+            ``Infinity``/``NaN`` are kept (model files whose round trip must be exact).
 
     Raises:
         OutputError: if the file cannot be written.
     """
     p = Path(path)
-    text = json.dumps(jsonable(obj), indent=2) + "\n"
+    text = json.dumps(obj if exact else jsonable(obj), indent=2) + "\n"
     with atomic_path(p) as tmp:
         tmp.write_text(text)
     return p
+
+
+def read_json(path: str | Path, what: str = "JSON") -> Any:
+    """Read a JSON file written by :func:`write_json`.
+
+    Raises:
+        DataError: a missing file, or one that is not JSON (named as ``what``).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise DataError(f"{p}: no such {what} file")
+    try:
+        return json.loads(p.read_text())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DataError(f"{p}: not a JSON {what} file: {exc}") from exc

@@ -18,7 +18,6 @@ both (files without the key are regressions, as written before the key existed).
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import DataError, IdentificationError, ParameterError
+from ..fileio import read_json
 from .data import Recording
 from .fit import FittedWristModel, fit_wrist, save_model
 from .models import ConstraintModel, TranslationModel
@@ -160,12 +160,7 @@ def load_any_model(path: str | Path) -> Any:
         DataError: missing or malformed file, or an unknown model kind.
     """
     p = Path(path)
-    if not p.is_file():
-        raise DataError(f"{p}: no such model file")
-    try:
-        d = json.loads(p.read_text())
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise DataError(f"{p}: not a JSON model file: {exc}") from exc
+    d = read_json(p, "model")
     kind = d.get("model", "regression") if isinstance(d, dict) else None
     if kind == MODEL_KIND:
         return PhysicalWristModel.from_dict(d, source=str(p))

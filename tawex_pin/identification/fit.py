@@ -30,7 +30,6 @@ The prediction is then exact but ``p_Θ,1[2]`` is not determined, and the verdic
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -43,7 +42,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..exceptions import DataError, IdentificationError, ParameterError
-from ..fileio import atomic_path
+from ..fileio import read_json, write_json
 from ..progress import Progress
 from ..rotations import matrix_from_euler_zyx
 from .data import Recording
@@ -611,11 +610,7 @@ def save_model(model: FittedWristModel, path: str | Path) -> Path:
     Raises:
         OutputError: the path cannot be written.
     """
-    p = Path(path)
-    text = json.dumps(model.to_dict(), indent=2) + "\n"
-    with atomic_path(p) as tmp:
-        tmp.write_text(text)
-    return p
+    return write_json(path, model.to_dict(), exact=True)
 
 
 def load_model(path: str | Path) -> FittedWristModel:
@@ -624,14 +619,7 @@ def load_model(path: str | Path) -> FittedWristModel:
     Raises:
         DataError: missing or malformed file.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise DataError(f"{p}: no such model file")
-    try:
-        d = json.loads(p.read_text())
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise DataError(f"{p}: not a JSON model file: {exc}") from exc
-    return FittedWristModel.from_dict(d, source=str(p))
+    return FittedWristModel.from_dict(read_json(path, "model"), source=str(path))
 
 
 def fit_wrist(rec: Recording, translation: TranslationModel | None = None,

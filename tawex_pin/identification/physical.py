@@ -44,7 +44,6 @@ The fitted :class:`PhysicalWristModel` predicts in the controllers' coordinates
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
 from collections.abc import Mapping
@@ -57,7 +56,7 @@ from scipy.optimize import least_squares
 
 from ..description.params import ExoParams, WristParams
 from ..exceptions import DataError, IdentificationError, ParameterError
-from ..fileio import atomic_path
+from ..fileio import write_json
 from ..kinematics.wrist import wrist_jacobian, wrist_transform
 from ..rotations import (
     euler_zyx_from_matrix,
@@ -874,11 +873,7 @@ def save_physical(model: PhysicalWristModel, path: str | Path) -> Path:
     Raises:
         OutputError: the path cannot be written.
     """
-    p = Path(path)
-    text = json.dumps(model.to_dict(), indent=2) + "\n"
-    with atomic_path(p) as tmp:
-        tmp.write_text(text)
-    return p
+    return write_json(path, model.to_dict(), exact=True)
 
 
 def rotation_error_deg(R_a: np.ndarray, R_b: np.ndarray) -> float:
