@@ -164,7 +164,7 @@ def rescale_bars(base: Params, new: Params, density: float) -> Params:
         b = bodies[name]
         m0, c0, I0 = _rod(d0, density)
         m1, c1, I1 = _rod(d1, density)
-        m, c, I = _combine([(b.mass, np.asarray(b.com), np.asarray(b.inertia)),
+        m, c, I = _combine([(b.mass, np.asarray(b.com_body), np.asarray(b.inertia_body)),
                             (-m0, c0, -I0), (m1, c1, I1)])
         I = _physical(I)
         if m <= 0:

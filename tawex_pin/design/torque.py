@@ -82,11 +82,11 @@ def holding_torque(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, g: 
     # wrist side: hand (frame A2) and carpal body
     R_h, p_h = wrist_transform(w, theta_a)
     J_w = wrist_jacobian(w, theta_a)  # (N, 6, 2) LOCAL at A2
-    c_h = np.asarray(params.inertia["hand"].com)
+    c_h = np.asarray(params.inertia["hand"].com_body)
     dp_h = R_h @ (J_w[..., :3, :] - _skew(np.broadcast_to(c_h, p_h.shape)) @ J_w[..., 3:, :])
     G_a = -params.inertia["hand"].mass * np.einsum("nij,i->nj", dp_h, g)
     R_c, _ = wrist_carpal_transform(w, theta_a)
-    rc = R_c @ np.asarray(params.inertia["carpal"].com)  # COM offset from the stage-1 centre
+    rc = R_c @ np.asarray(params.inertia["carpal"].com_body)  # COM offset from the stage-1 centre
     q = wrist_joint_angles(w, theta_a)
     a0 = np.broadcast_to(w.R_S1[:, 2], rc.shape)
     a1 = (w.R_S1 @ rot_z(q[..., 0]))[..., :, 0]
@@ -99,7 +99,7 @@ def holding_torque(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, g: 
     G_e = np.zeros(theta_e.shape)
     for k, name in enumerate(_EXO_CHAIN):
         b = params.inertia[name]
-        pk = p_L[:, k] + R_L[:, k] @ np.asarray(b.com)
+        pk = p_L[:, k] + R_L[:, k] @ np.asarray(b.com_body)
         for j in range(k + 1):
             G_e[:, j] -= b.mass * np.einsum("ni,i->n", np.cross(axes[:, j], pk - p_L[:, j]), g)
     J_e = exo_jacobian(exo, theta_e)

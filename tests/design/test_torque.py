@@ -14,11 +14,15 @@ from tawex_pin.kinematics.closure import solve_closure
 from tawex_pin.model import build_model
 
 
+@pytest.mark.parametrize("preset", ["paper", "authors-code"])
 @pytest.mark.parametrize("orientation", list(ORIENTATIONS))
-def test_holding_torque_matches_rnea(paper_params, rng, orientation):
-    """u_e = J_eps_u^-T (S^T g_wrist + (J_e^-1 J_w)^T g_exo) with g = rnea(q, 0, 0)."""
+def test_holding_torque_matches_rnea(preset, rng, orientation):
+    """u_e = J_eps_u^-T (S^T g_wrist + (J_e^-1 J_w)^T g_exo) with g = rnea(q, 0, 0); the
+    authors-code preset has its hand inertia in a frame turned by -10 deg (BodyInertia.frame)."""
+    from tawex_pin.description.params import load_preset
+
     for _ in range(3):
-        params = paper_params.with_overrides({"exo.d_y5": rng.uniform(0, 0.04)})
+        params = load_preset(preset).with_overrides({"exo.d_y5": rng.uniform(0, 0.04)})
         params = dataclasses.replace(params, wrist=random_wrist(rng))
         tm = build_model(params)
         g = gravity_vector(params, orientation)
