@@ -622,6 +622,9 @@ class Params:
                     "mass": b.mass,
                     "com": [float(x) for x in b.com],
                     "inertia": [[float(x) for x in r] for r in b.inertia],
+                    # the data frame only where the source gives one (a saved preset is exact)
+                    **({} if np.array_equal(b.frame, np.eye(3))
+                       else {"frame": _rotation_to_spec(b.frame)}),
                 }
                 for n, b in self.inertia.bodies.items()
             }

@@ -88,3 +88,18 @@ def test_hand_inertia_stays_in_its_coded_frame(authors_params):
     np.testing.assert_allclose(got.mass, expected.mass, atol=1e-12)
     np.testing.assert_allclose(got.lever, expected.lever, atol=1e-12)
     np.testing.assert_allclose(got.inertia, expected.inertia, atol=1e-12)
+
+
+def test_saved_presets_keep_the_hand_inertia_frame(authors_params, tmp_path):
+    """``tawex params --save`` and ``export --format preset`` write the data frame, so the saved
+    preset builds the same Pinocchio inertias (a lost frame would turn the hand's by 10 deg)."""
+    from tawex_pin.description.export import export_preset
+    from tawex_pin.description.params import load_preset
+
+    path = export_preset(authors_params, tmp_path / "a.yaml")
+    back = load_preset(path)
+    np.testing.assert_allclose(back.inertia["hand"].frame, RZ_M10, atol=1e-15)
+    a, b = build_model(authors_params), build_model(back)
+    for x, y in zip(a.model.inertias, b.model.inertias, strict=True):
+        np.testing.assert_allclose(y.inertia, x.inertia, atol=1e-15)
+        np.testing.assert_allclose(y.lever, x.lever, atol=1e-15)
