@@ -79,7 +79,8 @@ class PatientConfig:
     step_deg: float = 2.5
     """Workspace grid step [deg]."""
     budget: int = 24
-    """Design evaluations of the recommendation (CMA-ES)."""
+    """Design evaluations of the recommendation (CMA-ES, population ``max(4, min(10,
+    budget // 3))``)."""
     seed: int = 0
     """Seed of the optimiser and of the paper's tremor when no tremor recording is given."""
     quick: bool = False
@@ -93,9 +94,9 @@ class PatientConfig:
                                           f"{self.model!r}")
         if not (isinstance(self.step_deg, (int, float)) and 0.5 <= self.step_deg <= 10.0):
             raise ParameterError("step", f"must lie in [0.5, 10] deg, got {self.step_deg!r}")
-        if not (isinstance(self.budget, int) and 4 <= self.budget <= 2000):
-            raise ParameterError("budget", f"must be an integer in [4, 2000], got "
-                                           f"{self.budget!r}")
+        if not (isinstance(self.budget, int) and 8 <= self.budget <= 2000):
+            raise ParameterError("budget", f"must be an integer in [8, 2000] (two CMA-ES "
+                                           f"generations of 4), got {self.budget!r}")
         if not (isinstance(self.seed, int) and self.seed >= 0):
             raise ParameterError("seed", f"must be an integer >= 0, got {self.seed!r}")
 
@@ -582,12 +583,19 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
     def recommend() -> Any:
         pop = Population.from_wrists([wrist], source="patient")
         return cmaes_optimise(params, space, pop, EvaluationSettings(step_deg=cfg.step_deg),
-                              Constraints(), OptimiseSettings(budget=cfg.budget, seed=cfg.seed),
+                              Constraints(),
+                              # a population of a few designs, so that even a small budget
+                              # runs several CMA-ES generations
+                              OptimiseSettings(budget=cfg.budget, seed=cfg.seed,
+                                               popsize=max(4, min(10, cfg.budget // 3))),
                               executor="serial", progress=False)
 
     opt = step("recommendation", recommend,
-               lambda r: f"min sigma ratio {r.start.robust_score:.3f} -> "
-                         f"{r.best.robust_score:.3f} ({r.evaluations} evaluations)")
+               lambda r: f"design score (min sigma ratio over the Sec. 4.1 envelope) "
+                         f"{r.start.robust_score:.3f} -> {r.best.robust_score:.3f}, "
+                         f"constraints (reach, clearance >= 2 mm, torque <= 1.2 N m) "
+                         f"{'met' if r.best.summary()['feasible'] else 'NOT met'} "
+                         f"({r.evaluations} evaluations)")
     recommended = dataclasses.replace(opt.best.design, wrist=wrist, name="patient-recommended")
     after = device_metrics(recommended, env, cfg.step_deg)
     ctl = step("controller check", lambda: controller_check(recommended, env),
