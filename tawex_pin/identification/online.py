@@ -547,8 +547,6 @@ class OnlineJacobian:
             EstimationError: no valid sample absorbed yet.
             ClosureError: where the exoskeleton Jacobian is singular.
         """
-        import pinocchio as pin
-
         Theta = getattr(estimate, "Theta", None)
         d_w = getattr(estimate, "d_w", None)
         theta_e = getattr(estimate, "theta_e", None)
@@ -558,12 +556,24 @@ class OnlineJacobian:
         self.status = self.estimator.update(Theta, d_w, getattr(estimate, "t", None))
         if not self.estimator.trusted and self.fallback is not None:
             return np.asarray(self.fallback(estimate))
+        return self.current(estimate)
+
+    def current(self, estimate: Any) -> np.ndarray:
+        """``Ĵ_eps_u`` (2, 2) of the current estimate at ``estimate.theta_e``, without absorbing
+        the estimate (and without the fallback).
+
+        Raises:
+            EstimationError: no valid sample absorbed yet.
+            ClosureError: where the exoskeleton Jacobian is singular.
+        """
+        import pinocchio as pin
+
         if self.estimator.a is None:
             raise EstimationError("OnlineJacobian: no valid sample absorbed yet (non-finite "
                                   "measurements)")
         m = self.model
         q = self._q
-        q[m.q_exo] = theta_e
+        q[m.q_exo] = estimate.theta_e
         J_e = pin.computeFrameJacobian(m.model, self._data, q, self._fid, pin.LOCAL)[:, m.v_exo]
         return self._solve(J_e, self.estimator.wrist_jacobian_euler(),
                            np.asarray(getattr(estimate, "theta_a", np.zeros(2))))

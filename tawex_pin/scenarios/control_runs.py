@@ -262,7 +262,7 @@ class JacobianSource:
                                       Theta=euler_zyx_from_matrix(R), d_w=d,
                                       theta_e=sol.theta_e)
                     J = true(e)
-                    Jo = p._solve(*_online_terms(p, e))
+                    Jo = p.current(e)
                     errs["online"].append(float(np.linalg.norm(Jo - J) / np.linalg.norm(J)))
                     errs["offline"].append(float(np.linalg.norm(offline(e) - J)
                                                  / np.linalg.norm(J)))
@@ -274,17 +274,6 @@ class JacobianSource:
             }
             out["offline_median_relative_error_J"] = float(np.median(errs["offline"]))
         return out
-
-
-def _online_terms(p: Any, e: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(J_e, Ĵ_w, θ_a)`` of an :class:`OnlineJacobian` at an estimate, without updating it."""
-    import pinocchio as pin
-
-    m = p.model
-    q = p._q
-    q[m.q_exo] = e.theta_e
-    J_e = pin.computeFrameJacobian(m.model, p._data, q, p._fid, pin.LOCAL)[:, m.v_exo]
-    return J_e, p.estimator.wrist_jacobian_euler(), np.asarray(e.theta_a)
 
 
 def workspace_kappas(tm: TawexModel, hold_forearm: bool,
