@@ -59,6 +59,7 @@ __all__ = [
     "evaluate_design",
     "evaluate_designs",
     "evaluate_wrists",
+    "region_metrics",
 ]
 
 PERCENTILES = (0, 5, 50, 95, 100)
@@ -169,9 +170,28 @@ def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: Evaluat
     if isinstance(grid, ClosureError):
         return _worst(settings)
     RUD, FE = np.meshgrid(grid.rud, grid.fe)
-    env = envelope_radius(RUD, FE) <= 1.0
-    ok = env & grid.valid
-    n_env = int(env.sum())
+    return region_metrics(p, grid, envelope_radius(RUD, FE) <= 1.0, settings)
+
+
+def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
+                   settings: EvaluationSettings) -> dict[str, Any]:
+    """The per-wrist measures of a design over the grid points of ``region`` (the Sec. 4.1
+    envelope for a population; a patient's own envelope in :mod:`tawex_pin.scenarios.patient`).
+
+    Args:
+        p: Parameters (design with the wrist).
+        grid: Closure grid of ``p``.
+        region: Boolean mask of the grid (shape of ``grid.valid``).
+        settings: Evaluation settings (collision, orientations).
+
+    Returns:
+        :data:`PER_WRIST_FIELDS`: reach (share of the region that closes), conditioning,
+        clearance and holding torque over the closed points of the region; the explicit worst
+        values when none closes.
+    """
+    RUD, FE = np.meshgrid(grid.rud, grid.fe)
+    ok = region & grid.valid
+    n_region = int(region.sum())
     if not np.any(ok):
         return {**_worst(settings), "closed": True}
     m = jacobian_metrics(grid.J_eps_u[ok])
@@ -180,7 +200,7 @@ def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: Evaluat
     theta_e = grid.theta_e[ok]
     r: dict[str, Any] = {
         "closed": True,
-        "reach": float(ok.sum()) / n_env,
+        "reach": float(ok.sum()) / n_region,
         "sigma_ratio_min": float(np.min(ratio)),
         "sigma_ratio_p5": float(np.percentile(ratio, 5, method="inverted_cdf")),
         "gamma_below_share": float(np.mean(m["gamma"] < GAMMA_POOR)),

@@ -48,6 +48,7 @@ from .._version import __version__
 from ..description.params import Params, WristParams
 from ..exceptions import DataError, OutputError, ParameterError, TawexError
 from ..fileio import write_json
+from ..model import TawexModel, build_model
 
 __all__ = [
     "PatientConfig",
@@ -175,6 +176,7 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
         whether the estimator trusted its estimate at both times.
     """
     from ..identification.online import OnlineWristEstimator
+    from ..identification.physical import rotation_error_deg
 
     est = OnlineWristEstimator()
     k_mid = int((1.0 - SETTLED_SHARE) * rec.n_samples)
@@ -187,8 +189,7 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
     end = est.wrist()
     assert mid is not None
     dd = 1e3 * float(np.linalg.norm(np.asarray(end.d_S3) - np.asarray(mid.d_S3)))
-    R = np.asarray(mid.R_S3).T @ np.asarray(end.R_S3)
-    ang = math.degrees(math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0))))
+    ang = rotation_error_deg(mid.R_S3, end.R_S3)
     both = trusted_mid and bool(est.trusted)
     return {"moved": bool(both and (dd > DRIFT_MM or ang > DRIFT_DEG)),
             "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": end.c_a - mid.c_a,
@@ -283,53 +284,38 @@ def _grid(step_deg: float, env: PatientEnvelope) -> tuple[np.ndarray, np.ndarray
 def device_metrics(params: Params, env: PatientEnvelope, step_deg: float = 2.5
                    ) -> dict[str, Any]:
     """The device ``params`` (with the patient's wrist) over the patient's envelope and over the
-    population envelope: conditioning (Eq. 34), reach, clearance, holding torque.
+    population envelope: conditioning (Eq. 34), reach, clearance, holding torque
+    (:func:`tawex_pin.design.evaluate.region_metrics`, the design tool's per-wrist measures).
 
     Returns:
-        ``{"patient": {...}, "population": {...}, "maps": {...}}``: per envelope ``reach``,
-        ``sigma_ratio_min``, ``sigma_ratio_p5``, ``gamma_below_half_share``, ``kappa1_min``,
-        ``clearance_m``, ``torque_nm``; ``maps`` holds the grid arrays for the figures.
+        ``{"patient": {...}, "population": {...}, "maps": {...}}``: per envelope ``n_points``,
+        ``reach``, ``sigma_ratio_min``, ``sigma_ratio_p5``, ``gamma_below_half_share``,
+        ``kappa1_min``, ``clearance_m``, ``torque_nm``, ``torque_by_orientation_nm``; ``maps``
+        holds the grid arrays for the figures.
     """
-    from ..design.collision import collision_shapes, min_clearance
-    from ..design.torque import ORIENTATIONS, gravity_vector, holding_torque
+    from ..design.evaluate import EvaluationSettings, region_metrics
+    from ..design.torque import ORIENTATIONS
     from ..kinematics.closure import solve_closure_grid
-    from ..kinematics.workspace import GAMMA_POOR, envelope_radius, jacobian_metrics
+    from ..kinematics.workspace import envelope_radius, jacobian_metrics
 
     rud, fe = _grid(step_deg, env)
     g = solve_closure_grid(params, rud, fe)
     RUD, FE = np.meshgrid(g.rud, g.fe)
     m_all = jacobian_metrics(np.where(g.valid[..., None, None], g.J_eps_u, np.eye(2)))
     ratio = np.where(g.valid, m_all["sigma_ratio"], np.nan)
-    shapes = collision_shapes(params)
+    settings = EvaluationSettings(step_deg=step_deg)
     out: dict[str, Any] = {"maps": {"rud": g.rud, "fe": g.fe, "sigma_ratio": ratio,
                                     "valid": g.valid}}
     for name, mask in (("patient", env.contains(RUD, FE)),
                        ("population", envelope_radius(RUD, FE) <= 1.0)):
-        ok = mask & g.valid
-        n = int(mask.sum())
-        res: dict[str, Any] = {"n_points": n, "reach": float(ok.sum()) / max(n, 1)}
-        if not np.any(ok):
-            res.update({"sigma_ratio_min": 0.0, "sigma_ratio_p5": 0.0,
-                        "gamma_below_half_share": 1.0, "kappa1_min": 0.0,
-                        "clearance_m": -math.inf, "torque_nm": math.inf})
-            out[name] = res
-            continue
-        m = jacobian_metrics(g.J_eps_u[ok])
-        ta = np.stack([RUD[ok], FE[ok]], axis=-1)
-        te = g.theta_e[ok]
-        torques = {o: float(np.max(np.abs(holding_torque(params, ta, te,
-                                                          gravity_vector(params, o)))))
-                   for o in ORIENTATIONS}
-        res.update({
-            "sigma_ratio_min": float(np.min(m["sigma_ratio"])),
-            "sigma_ratio_p5": float(np.percentile(m["sigma_ratio"], 5)),
-            "gamma_below_half_share": float(np.mean(m["gamma"] < GAMMA_POOR)),
-            "kappa1_min": float(np.min(m["kappa1"])),
-            "clearance_m": float(min_clearance(params, ta, te, shapes).distance),
-            "torque_nm": max(torques.values()),
-            "torque_by_orientation_nm": torques,
-        })
-        out[name] = res
+        r = region_metrics(params, g, mask, settings)
+        out[name] = {
+            "n_points": int(mask.sum()), "reach": r["reach"],
+            "sigma_ratio_min": r["sigma_ratio_min"], "sigma_ratio_p5": r["sigma_ratio_p5"],
+            "gamma_below_half_share": r["gamma_below_share"], "kappa1_min": r["kappa1_min"],
+            "clearance_m": r["clearance"], "torque_nm": r["torque"],
+            "torque_by_orientation_nm": {o: r[f"torque_{o}"] for o in ORIENTATIONS},
+        }
     return out
 
 
@@ -338,16 +324,15 @@ def device_metrics(params: Params, env: PatientEnvelope, step_deg: float = 2.5
 # --------------------------------------------------------------------------------------------
 
 
-def controller_check(params: Params, env: PatientEnvelope, n_points: int = 30
+def controller_check(tm: TawexModel, env: PatientEnvelope, n_points: int = 30
                      ) -> dict[str, Any]:
     """Routh-Hurwitz (Eq. 48-49) and Lyapunov (Eq. 55) margins of the paper's PID gains and of
     the MRAC's PD (``c_V = 0.5``) with ``κ_m`` (Eq. 27) over the patient's envelope."""
     from ..control import PAPER_GAINS, check_gains, kappa_m
     from ..dynamics.error_system import wrist_error_system
     from ..kinematics.closure import solve_closure
-    from ..model import build_model
 
-    tm = build_model(params)
+    params = tm.params
     rud, fe = _grid(10.0, env)
     RUD, FE = np.meshgrid(rud, fe)
     inside = env.contains(RUD, FE)
@@ -378,16 +363,15 @@ def controller_check(params: Params, env: PatientEnvelope, n_points: int = 30
 # --------------------------------------------------------------------------------------------
 
 
-def tremor_disturbance(analysis: Any, params: Params, seed: int) -> Any:
+def tremor_disturbance(analysis: Any, tm: TawexModel, seed: int) -> Any:
     """A 17-tone disturbance over the recorded band whose torque on each axis produces the
     recorded tremor amplitude through the linearised wrist error dynamics (Eq. 23, 29) at the
     neutral pose."""
     from ..dynamics.error_system import wrist_error_system
     from ..kinematics.closure import solve_closure
-    from ..model import build_model
     from .control_runs import TremorDisturbance
 
-    tm = build_model(params)
+    params = tm.params
     sol = solve_closure(params, np.zeros(2))
     M = wrist_error_system(tm, tm.q_from(np.zeros(2), sol.theta_e), hold_forearm=False).M_eps
     K, B = params.dynamics.human_stiffness, params.dynamics.human_damping
@@ -598,12 +582,12 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
                          f"({r.evaluations} evaluations)")
     recommended = dataclasses.replace(opt.best.design, wrist=wrist, name="patient-recommended")
     after = device_metrics(recommended, env, cfg.step_deg)
-    ctl = step("controller check", lambda: controller_check(recommended, env),
+    tm_rec = build_model(recommended)  # built once: controller check, tremor, its simulation
+    ctl = step("controller check", lambda: controller_check(tm_rec, env),
                lambda c: f"PID Routh-Hurwitz {'ok' if c['pid']['routh_hurwitz'] else 'FAILS'}, "
                          f"MRAC Lyapunov {'ok' if c['mrac']['lyapunov'] else 'FAILS'}")
 
     def tremor() -> dict[str, Any]:
-        from ..model import build_model
         from .control_runs import tremor as tremor_run
 
         analysis = None
@@ -611,9 +595,9 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
         if trec is not None:
             ta = theta_a_star_from_euler(wrist, np.asarray(trec.theta, float))
             analysis = analyse_tremor(np.asarray(trec.t, float), ta)
-            dist = tremor_disturbance(analysis, recommended, cfg.seed)
+            dist = tremor_disturbance(analysis, tm_rec, cfg.seed)
         # the plant is the fitted wrist, so its own J_eps_u is the controllers' ("true")
-        run = tremor_run(build_model(recommended), quick=cfg.quick, seed=cfg.seed,
+        run = tremor_run(tm_rec, quick=cfg.quick, seed=cfg.seed,
                          disturbance=dist, out_dir=tmp / "tremor", jacobian="true",
                          controllers=PATIENT_TREMOR_CONTROLLERS)
         return {"analysis": None if analysis is None else analysis.summary(),
