@@ -96,6 +96,17 @@ class HtmlReport:
     """The JSON document every number of the page is read from (saved as ``report.json``)."""
     parts: list[str] = field(default_factory=list)
 
+    def _cell(self, key: str, spec: str) -> str:
+        """One number cell: the JSON value at ``key`` in ``data-value``, formatted as text.
+
+        Raises:
+            KeyError: a key that is not in the document.
+        """
+        v = lookup(self.doc, key)
+        value = html.escape(json.dumps(jsonable(v)), quote=True)
+        return (f"<td class=\"num\" data-key=\"{key}\" data-value=\"{value}\">"
+                f"{format_value(v, spec)}</td>")
+
     def section(self, title: str, text: str | None = None) -> None:
         """A new section with an optional paragraph."""
         self.parts.append(f"<h2>{html.escape(title)}</h2>")
@@ -113,11 +124,8 @@ class HtmlReport:
         out = ["<table>", "<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header)
                + "</tr>"]
         for label, key, unit in rows:
-            v = lookup(self.doc, key)
-            out.append(
-                f"<tr><td>{html.escape(label)}</td><td class=\"num\" data-key=\"{key}\" "
-                f"data-value=\"{html.escape(json.dumps(jsonable(v)), quote=True)}\">"
-                f"{format_value(v, spec)}</td><td>{html.escape(unit)}</td></tr>")
+            out.append(f"<tr><td>{html.escape(label)}</td>{self._cell(key, spec)}"
+                       f"<td>{html.escape(unit)}</td></tr>")
         out.append("</table>")
         self.parts.append("\n".join(out))
 
@@ -128,13 +136,8 @@ class HtmlReport:
         out = ["<table>", "<tr><th></th>" + "".join(f"<th>{html.escape(h)}</th>"
                                                      for h in title_cols) + "</tr>"]
         for label, keys in rows:
-            cells = []
-            for key in keys:
-                v = lookup(self.doc, key)
-                cells.append(f"<td class=\"num\" data-key=\"{key}\" data-value=\""
-                             f"{html.escape(json.dumps(jsonable(v)), quote=True)}\">"
-                             f"{format_value(v, spec)}</td>")
-            out.append(f"<tr><td>{html.escape(label)}</td>{''.join(cells)}</tr>")
+            cells = "".join(self._cell(key, spec) for key in keys)
+            out.append(f"<tr><td>{html.escape(label)}</td>{cells}</tr>")
         out.append("</table>")
         self.parts.append("\n".join(out))
 
