@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers.guards import API_GUARD_S, HANG_GUARD_S
 
 from tawex_pin.cli.main import main
 
@@ -101,7 +102,7 @@ def test_bad_input_is_one_line_exit_2_fast_and_leaves_nothing(
     assert len(lines) == 1 and lines[0].startswith("tawex: error: "), out.err
     assert needle in lines[0], lines[0]
     assert "Traceback" not in out.err and out.out == ""
-    assert dt < 10.0, f"{argv}: {dt:.1f} s"
+    assert dt < HANG_GUARD_S, f"{argv}: {dt:.1f} s"
     assert _snapshot(tmp_path) == before, "an output was left behind"
 
 
@@ -114,11 +115,11 @@ def test_console_process_exits_2_with_one_line_and_no_traceback(argv: str, tmp_p
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "tawex_pin", *argv.split()], cwd=tmp_path,
-                       env=env, capture_output=True, text=True, timeout=30)
+                       env=env, capture_output=True, text=True, timeout=2 * HANG_GUARD_S)
     dt = time.perf_counter() - t0
     assert r.returncode == 2 and len(r.stderr.splitlines()) == 1, r.stderr
     assert "Traceback" not in r.stderr and r.stderr.startswith("tawex: error: ")
-    assert dt < 10.0 and list(tmp_path.iterdir()) == []
+    assert dt < HANG_GUARD_S and list(tmp_path.iterdir()) == []
 
 
 def test_api_refuses_a_far_closure_at_once(paper_params) -> None:
@@ -132,7 +133,7 @@ def test_api_refuses_a_far_closure_at_once(paper_params) -> None:
         t0 = time.perf_counter()
         with pytest.raises(ClosureError, match=r"outside \[-3.142, 3.142\] rad .*degrees given"):
             solve_closure(paper_params, np.array(ta))
-        assert time.perf_counter() - t0 < 0.1
+        assert time.perf_counter() - t0 < API_GUARD_S
 
 
 def test_usage_errors_are_one_line(capsys) -> None:

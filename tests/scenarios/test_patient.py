@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 import pytest
+from helpers.guards import HANG_GUARD_S
 
 from tawex_pin.cli.main import main
 from tawex_pin.exceptions import DataError
@@ -157,7 +158,7 @@ def test_frozen_wrist_stops_at_the_first_step(tmp_path, capsys):
     t0 = time.perf_counter()
     code = main(["patient", str(path), "-o", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and time.perf_counter() - t0 < 10
+    assert code == 2 and time.perf_counter() - t0 < HANG_GUARD_S
     assert len([ln for ln in err if ln.startswith("tawex: error")]) == 1
     assert "RUD axis moves" in err[-1] and "frozen" in err[-1]
     assert not (tmp_path / "out").exists()
