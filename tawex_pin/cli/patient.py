@@ -37,7 +37,10 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
                    help="design evaluations of the recommendation (CMA-ES)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the optimiser and of the paper's tremor (default 0)")
-    p.add_argument("--quick", action="store_true", help="shorter tremor simulation")
+    p.add_argument("--quick", action="store_true",
+                   help="shorter tremor simulation (11 s instead of 20 s)")
+    p.add_argument("--tremor-duration", type=positive_float, default=None, metavar="S",
+                   help="simulated time of the tremor run [s], 4..600 (overrides --quick's)")
     p.add_argument("--no-view", action="store_true", help="leave the 3D view out of the report")
     p.add_argument("--json", action="store_true", help="print the report document as JSON")
     p.set_defaults(func=_cmd_patient)
@@ -55,7 +58,8 @@ def _cmd_patient(args: argparse.Namespace) -> int:
         raise ParameterError("--wrist", "tawex patient fits the wrist from the recording; "
                                         "use --wrist with the other commands")
     cfg = PatientConfig(model=args.model, step_deg=args.step, budget=args.budget,
-                        seed=args.seed, quick=args.quick, view=not args.no_view)
+                        seed=args.seed, quick=args.quick,
+                        tremor_duration=args.tremor_duration, view=not args.no_view)
     device = params_from_args(args)
     doc = run_patient(args.recording, args.out, device, args.tremor, cfg)
     if args.json:

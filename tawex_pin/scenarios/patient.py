@@ -85,7 +85,11 @@ class PatientConfig:
     seed: int = 0
     """Seed of the optimiser and of the paper's tremor when no tremor recording is given."""
     quick: bool = False
-    """Shorter tremor simulation (11 s instead of 20 s)."""
+    """Shorter tremor simulation (11 s instead of 20 s) unless :attr:`tremor_duration` is
+    given."""
+    tremor_duration: float | None = None
+    """Simulated time of the tremor run [s], in [4, 600] (default 20 s, 11 s with
+    :attr:`quick`)."""
     view: bool = True
     """Embed the 3D view in the report."""
 
@@ -100,6 +104,10 @@ class PatientConfig:
                                            f"generations of 4), got {self.budget!r}")
         if not (isinstance(self.seed, int) and self.seed >= 0):
             raise ParameterError("seed", f"must be an integer >= 0, got {self.seed!r}")
+        d = self.tremor_duration
+        if d is not None and not (isinstance(d, (int, float)) and not isinstance(d, bool)
+                                  and 4.0 <= d <= 600.0):
+            raise ParameterError("tremor duration", f"must lie in [4, 600] s, got {d!r}")
 
 
 # --------------------------------------------------------------------------------------------
@@ -597,7 +605,9 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
             analysis = analyse_tremor(np.asarray(trec.t, float), ta)
             dist = tremor_disturbance(analysis, tm_rec, cfg.seed)
         # the plant is the fitted wrist, so its own J_eps_u is the controllers' ("true")
-        run = tremor_run(tm_rec, quick=cfg.quick, seed=cfg.seed,
+        run = tremor_run(tm_rec, seed=cfg.seed,
+                         **({"quick": cfg.quick} if cfg.tremor_duration is None
+                            else {"duration": float(cfg.tremor_duration)}),
                          disturbance=dist, out_dir=tmp / "tremor", jacobian="true",
                          controllers=PATIENT_TREMOR_CONTROLLERS)
         return {"analysis": None if analysis is None else analysis.summary(),

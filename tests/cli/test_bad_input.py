@@ -44,6 +44,8 @@ CASES = [
     ("duration", "simulate tremor --duration 0 --out {t}/sim", "--duration: 0 s outside (0"),
     ("duration", "validate --duration -1 --out {t}/val", "--duration: -1 s outside"),
     ("duration", "identify synth -o {t}/r.csv --duration 1e12", "--duration: 1e12 s outside"),
+    ("duration", "patient {t}/degrees.csv -o {t}/p --tremor-duration 1",
+     "tremor duration: must lie in [4, 600] s, got 1.0"),
     ("rate", "simulate tracking --rate 1e12 --out {t}/sim", "--rate: 1e12 Hz outside"),
     ("rate", "identify synth -o {t}/r.csv --rate 1e9", "--rate: 1e9 Hz outside"),
     ("grid step", "workspace --step 1e-6 --png {t}/w.png", "--step: 1e-6 deg outside [0.1"),

@@ -30,7 +30,7 @@ def synthetic(tmp_path_factory):
 @pytest.fixture(scope="module")
 def report(synthetic, paper_params_module):
     d, syn = synthetic
-    cfg = pt.PatientConfig(step_deg=5.0, budget=12, quick=True, seed=1)
+    cfg = pt.PatientConfig(step_deg=5.0, budget=12, tremor_duration=4.0, seed=1)
     lines: list[str] = []
     doc = pt.run_patient(syn["recording"], d / "out", paper_params_module, syn["tremor"], cfg,
                          log=lines.append)
