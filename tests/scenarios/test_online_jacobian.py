@@ -12,7 +12,7 @@ from tawex_pin.scenarios.control_runs import tremor
 
 @pytest.mark.slow
 def test_online_jacobian_suppresses_tremor_as_well_as_the_offline_fit(paper_model):
-    kw = dict(duration=8.0, controllers=("active_mrac",), seed=2, progress=False)
+    kw = dict(duration=8.0, rate=1000.0, controllers=("active_mrac",), seed=2, progress=False)
     off = tremor(paper_model, jacobian="offline", **kw)
     on = tremor(paper_model, jacobian="online", **kw)
     r_off = off["controllers"]["active_mrac"]["tremor_rms_reduction_percent"]
