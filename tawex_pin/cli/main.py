@@ -20,7 +20,6 @@ import numpy as np
 from .._version import __version__
 from ..checks import check_output_path
 from ..exceptions import TawexError, TawexWarning
-from ..scenarios.fig5 import check_plottable, fig5_reproduce
 from . import bench, design, export, identify, patient, simulate, view
 from .common import (
     OneLineParser,
@@ -128,6 +127,8 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
                              f"--set {', '.join(fixed)} would be replaced; map that value "
                              "without --fig5")
         out = Path(args.png).parent if args.png else None
+        from ..scenarios.fig5 import fig5_reproduce  # the scenarios package is heavy to import
+
         doc = fig5_reproduce(params, out, args.step, png=args.png, method=args.method)
         if args.json:
             dump_json(doc)
@@ -145,6 +146,8 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     m = workspace_map(params, args.step, method=args.method)
     s = m.summary()
     if args.png:
+        from ..scenarios.fig5 import check_plottable
+
         check_plottable(m, args.step)
         w, e = params.wrist, params.exo
         plot_workspace(m, args.png, title=f"{params.name}\n$c_a$ = {w.c_a:g}, $d_{{y,5}}$ = "

@@ -39,7 +39,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from ..exceptions import EstimationError
 from ..signals import WristEstimate
@@ -91,6 +90,8 @@ class BMFLC:
             if not (0 < highpass_hz < f_lo):
                 raise EstimationError(f"high-pass cut-off {highpass_hz} Hz must lie below the "
                                       f"band ({f_lo} Hz)")
+            from scipy import signal  # scipy.signal costs ~1-2.6 s to import: only when used
+
             self._sos = signal.butter(highpass_order, highpass_hz, "highpass", fs=rate_hz,
                                       output="sos")
             _, H = signal.sosfreqz(self._sos, worN=self.frequencies_hz, fs=rate_hz)

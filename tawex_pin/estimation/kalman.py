@@ -34,7 +34,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
-from scipy import stats
 
 from ..checks import finite_vector
 from ..description.params import ExoParams, Params
@@ -590,6 +589,8 @@ def consistency_check(model: TawexModel | Params, n_runs: int = 30, n_steps: int
             nees[i, k] = err @ np.linalg.solve(kf.P, err)
     anees = nees.mean(axis=0)
     anis = nis[:, 1:].mean(axis=0)
+    from scipy import stats  # scipy.stats costs ~1-2.6 s to import: only when used
+
     lo, hi = stats.chi2.ppf([0.025, 0.975], 12 * n_runs) / n_runs
     b = (float(lo), float(hi))
     sel_e = anees[skip:]

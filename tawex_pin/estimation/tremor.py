@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from ..exceptions import DataError
 
@@ -124,6 +123,8 @@ def analyse_tremor(t: np.ndarray, theta_a: np.ndarray,
     if x.shape[0] < 2 * nseg:
         raise DataError(f"tremor recording of {x.shape[0] / rate:.3g} s is too short: at least "
                         f"{2 * segment_s:g} s are needed for the spectrum")
+    from scipy import signal  # scipy.signal costs ~1-2.6 s to import: only when used
+
     hp = signal.butter(4, 2.0, "highpass", fs=rate, output="sos")
     xh = signal.sosfiltfilt(hp, x, axis=0)
     f, P = signal.welch(xh, fs=rate, nperseg=nseg, axis=0)
