@@ -41,6 +41,8 @@ __all__ = [
 #: below an eigenvalue-modulus ratio of 0.05; singular values are the honest measure).
 MIN_JACOBIAN_RATIO = 0.02
 
+_F64 = np.dtype(np.float64)
+
 
 class ConstantJacobian:
     """A fixed input Jacobian (tests, or a device linearised at one pose)."""
@@ -124,9 +126,22 @@ class IdentifiedJacobian:
     ``estimate.Theta`` and ``estimate.theta_e`` (e.g. from
     :class:`~tawex_pin.estimation.sensors.ImuView` or the Kalman filter).
 
-    Built for the control rate: the fitted model's constants are computed once at construction
-    (:class:`~tawex_pin.identification.jacobian.SinglePoseWristJacobian`) and the solve skips the
-    SVD (:class:`~tawex_pin.kinematics.InputJacobianSolver`), ~16 µs per call (was ~160 µs).
+    Built for the control rate, every call evaluates the fitted model at the estimate's pose
+    (nothing is tabulated or kept between calls). The fused route of :meth:`entries` (~7 µs,
+    was ~16 µs; ~160 µs through the batched functions):
+
+    * ``Ĵ_w`` on floats (:meth:`SinglePoseWristJacobian.rows
+      <tawex_pin.identification.jacobian.SinglePoseWristJacobian.rows>`);
+    * ``J_E2`` of the exoskeleton chain alone (a reduced Pinocchio model with every other joint
+      locked: the LOCAL Jacobian of E2 depends on exo joints only, the same numbers bit for bit);
+    * the first two rows of ``J_E2^{-1}`` from one LU, regular by a determinant bound
+      (:meth:`~tawex_pin.kinematics.InputJacobianSolver.leading_inverse_rows`), times ``Ĵ_w``.
+
+    Where that bound does not decide (near a singular pose), or for inputs other than float64
+    arrays, :meth:`generic` (the route of ``SinglePoseWristJacobian`` and
+    :class:`~tawex_pin.kinematics.InputJacobianSolver`, with the SVD verdict) gives the answer.
+    Both routes agree to round-off (a test pins them to 1e-12 relative) and have the same
+    singularity verdict.
     """
 
     def __init__(self, fitted: Any, model: TawexModel) -> None:
@@ -147,6 +162,13 @@ class IdentifiedJacobian:
         self._pin_model = model.model
         self._q_exo = model.q_exo
         self._v_exo = model.v_exo
+        # the exo chain alone (configuration θ_e): every joint but exo joints 1..6 locked
+        m = model.model
+        lock = [j for j in range(1, m.njoints)
+                if not self._q_exo.start <= m.joints[j].idx_q < self._q_exo.stop]
+        self._exo_model = pin.buildReducedModel(m, lock, self._q)
+        self._exo_data = self._exo_model.createData()
+        self._exo_fid = self._exo_model.getFrameId("E2")
 
     @property
     def fitted(self) -> Any:
@@ -154,12 +176,53 @@ class IdentifiedJacobian:
         return self._fitted
 
     def __call__(self, estimate: WristEstimate) -> np.ndarray:
-        """``Ĵ_eps_u`` (2, 2), a fresh array.
+        """``Ĵ_eps_u`` (2, 2), a fresh array (:meth:`entries`).
 
         Raises:
             ControlError: without ``Theta`` or ``theta_e`` in the estimate.
             IdentificationError: where the fitted constraint does not determine θy.
             ClosureError: ``reason="singular"`` where the exoskeleton Jacobian is singular.
+        """
+        a, b, c, d = self.entries(estimate)
+        return np.array(((a, b), (c, d)))
+
+    def entries(self, estimate: WristEstimate) -> tuple[float, float, float, float]:
+        """``Ĵ_eps_u`` as its entries ``(J11, J12, J21, J22)`` (the fused route).
+
+        Raises:
+            ControlError: without ``Theta`` or ``theta_e`` in the estimate.
+            IdentificationError: where the fitted constraint does not determine θy.
+            ClosureError: ``reason="singular"`` where the exoskeleton Jacobian is singular.
+        """
+        Theta, th_e = estimate.Theta, estimate.theta_e
+        if Theta is None or th_e is None:
+            raise ControlError("IdentifiedJacobian needs estimate.Theta and estimate.theta_e")
+        if (type(Theta) is np.ndarray and Theta.dtype is _F64 and Theta.shape == (3,)
+                and type(th_e) is np.ndarray and th_e.dtype is _F64 and th_e.shape == (6,)):
+            tx, ty, tz = Theta.tolist()
+            if math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz):
+                w = self._jw.rows(tx, ty, tz)  # Ĵ_w, row-major
+                Y = self._solve.leading_inverse_rows(pin.computeFrameJacobian(
+                    self._exo_model, self._exo_data, th_e, self._exo_fid, pin.LOCAL))
+                if Y is not None:  # rows k of Y: (J_E2^{-1})[0, k], (J_E2^{-1})[1, k]
+                    (y0, z0), (y1, z1), (y2, z2), (y3, z3), (y4, z4), (y5, z5) = Y
+                    w0, v0, w1, v1, w2, v2, w3, v3, w4, v4, w5, v5 = w
+                    a = y0 * w0 + y1 * w1 + y2 * w2 + y3 * w3 + y4 * w4 + y5 * w5
+                    b = y0 * v0 + y1 * v1 + y2 * v2 + y3 * v3 + y4 * v4 + y5 * v5
+                    c = z0 * w0 + z1 * w1 + z2 * w2 + z3 * w3 + z4 * w4 + z5 * w5
+                    d = z0 * v0 + z1 * v1 + z2 * v2 + z3 * v3 + z4 * v4 + z5 * v5
+                    if math.isfinite(a + b + c + d):
+                        return a, b, c, d
+        a, b, c, d = self.generic(estimate).ravel().tolist()
+        return a, b, c, d
+
+    def generic(self, estimate: WristEstimate) -> np.ndarray:
+        """``Ĵ_eps_u`` (2, 2) by the general route: ``SinglePoseWristJacobian`` (numpy input
+        checks) and :class:`~tawex_pin.kinematics.InputJacobianSolver` on the full model's
+        ``J_E2`` (singularity verdict of the SVD test). The fallback of :meth:`entries`.
+
+        Raises:
+            as :meth:`__call__`.
         """
         if estimate.Theta is None or estimate.theta_e is None:
             raise ControlError("IdentifiedJacobian needs estimate.Theta and estimate.theta_e")

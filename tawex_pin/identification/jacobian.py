@@ -125,13 +125,18 @@ class SinglePoseWristJacobian:
     kernels with the batched code. About 8 µs per call instead of ~150 µs.
     """
 
-    __slots__ = ("_constraint", "_model", "_translation")
+    __slots__ = ("_ball", "_constraint", "_model", "_translation")
 
     def __init__(self, model: FittedWristModel) -> None:
         """Args: model: Fitted wrist model (its parameters are read once, here)."""
         self._model = model
         self._translation = model.translation.single_pose(model.p_d)
         self._constraint = model.constraint.single_pose(model.p_theta)
+        # F_d = F_d,1 only (Eq. 40, the paper's c_d = 0): p_d,2 for the short form of rows()
+        self._ball: tuple[float, float, float] | None = None
+        if model.translation.n_params == 6:
+            p2 = np.asarray(model.p_d, dtype=float)[3:6].tolist()
+            self._ball = (p2[0], p2[1], p2[2])
 
     @property
     def model(self) -> FittedWristModel:
@@ -165,6 +170,43 @@ class SinglePoseWristJacobian:
                          T[8] + T[7] * j0, T[6] + T[7] * j1, E[2] + E[1] * j0, E[0] + E[1] * j1,
                          E[5] + E[4] * j0, E[3] + E[4] * j1, E[8] + E[7] * j0, E[6] + E[7] * j1]
                         ).reshape(6, 2)
+
+    def rows(self, tx: float, ty: float, tz: float) -> tuple[float, ...]:
+        """``Ĵ_w`` at finite Euler angles ``[θx, θy, θz]`` [rad] as 12 floats, row-major.
+
+        The fused real-time path of :class:`~tawex_pin.control.IdentifiedJacobian` (the caller
+        checks the angles). For ``F_d = F_d,1`` (Eq. 40, the paper's model) the top block
+        ``R_Θ^T J_F,d J_Θ,a = R_Θ^T (-R_Θ [p_d,2]× E) J_Θ,a`` is evaluated as
+        ``(E J_Θ,a) × p_d,2`` (``R_Θ^T R_Θ = I``): the numbers of :meth:`__call__` to round-off
+        (a test pins them to 1e-13), three 3×3 products fewer. The bottom block ``E J_Θ,a`` is
+        :meth:`__call__`'s. With the supplemental terms of Eq. 39 the top block is
+        :meth:`__call__`'s too.
+
+        Raises:
+            IdentificationError: where the fitted constraint does not determine θy.
+        """
+        cx, sx, cy, sy = math.cos(tx), math.sin(tx), math.cos(ty), math.sin(ty)
+        cz, sz = math.cos(tz), math.sin(tz)
+        R = zyx_matrix(cx, sx, cy, sy, cz, sz)
+        E = zyx_rate_matrix(cx, sx, cy, sy)
+        j0, j1 = self._constraint.rate_jacobian(R, E)  # J_F,Θ
+        if not (math.isfinite(j0) and math.isfinite(j1)):
+            raise IdentificationError(_DEGENERATE)
+        # W = E J_Θ,a, J_Θ,a = [[0, 1], [J_F,Θ], [1, 0]]: __call__'s bottom rows
+        w00, w01 = E[2] + E[1] * j0, E[0] + E[1] * j1
+        w10, w11 = E[5] + E[4] * j0, E[3] + E[4] * j1
+        w20, w21 = E[8] + E[7] * j0, E[6] + E[7] * j1
+        ball = self._ball
+        if ball is None:
+            T = _tmatmul3(R, self._translation.theta_jacobian((tx, ty, tz), (sx, sy, sz),
+                                                              (cx, cy, cz), R, E))
+            return (T[2] + T[1] * j0, T[0] + T[1] * j1, T[5] + T[4] * j0, T[3] + T[4] * j1,
+                    T[8] + T[7] * j0, T[6] + T[7] * j1, w00, w01, w10, w11, w20, w21)
+        # -[p]× w = w × p, per column of W
+        px, py, pz = ball
+        return (w10 * pz - w20 * py, w11 * pz - w21 * py, w20 * px - w00 * pz,
+                w21 * px - w01 * pz, w00 * py - w10 * px, w01 * py - w11 * px,
+                w00, w01, w10, w11, w20, w21)
 
 
 def estimated_input_jacobian(model: FittedWristModel, exo: ExoParams, theta: np.ndarray,

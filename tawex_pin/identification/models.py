@@ -801,14 +801,95 @@ class ConstraintPose:
     def rate_jacobian(self, R: Mat3, E: Mat3) -> tuple[float, float]:
         """``J_F,Θ = -(∂F/∂θy)^{-1} [∂F/∂θz, ∂F/∂θx]`` at one pose (Eq. 38) [-].
 
+        Without the extension term (``c_q = 0``, the paper's model) this is
+        :meth:`_rate_jacobian_plain`, the same operations in the same order as
+        :meth:`theta_gradient` without the quaternion terms only the extension needs (the same
+        numbers; a test pins both routes bit for bit).
+
         Returns:
             ``(nan, nan)`` where the fitted constraint does not determine θy (the rule of
             :meth:`ConstraintModel.rate_jacobian`).
         """
+        if self._c_q == 0:
+            return self._rate_jacobian_plain(R, E)
+        return self._rate_jacobian_general(R, E)
+
+    def _rate_jacobian_general(self, R: Mat3, E: Mat3) -> tuple[float, float]:
+        """:meth:`rate_jacobian` through :meth:`theta_gradient` (any model)."""
         try:
             g0, g1, g2 = self.theta_gradient(R, E)
         except ZeroDivisionError:
             return math.nan, math.nan
-        if g1 == 0.0 or abs(g1) <= DEGENERATE_RTOL * math.sqrt(g0 * g0 + g1 * g1 + g2 * g2):
+        return _rate_from_gradient(g0, g1, g2)
+
+    def _rate_jacobian_plain(self, R: Mat3, E: Mat3) -> tuple[float, float]:
+        """:meth:`rate_jacobian` of a model without the extension term, in one function.
+
+        :meth:`theta_gradient` inlined (Eq. 42, 41, 44, ``E(Φ)^{-1} E(Θ)``), keeping its order
+        of operations, and computing of ``∂ξ_Φ/∂Φ`` only the row of ``ξ_y`` (``F_Θ,1 = -ξ_y``).
+        """
+        a0, a1, a2, a3, a4, a5, a6, a7, a8 = self._RpT
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = R
+        # Φ of R_Φ = R_p^T R_Θ (Eq. 42), as zyx_angles
+        r20 = a6 * r0 + a7 * r3 + a8 * r6
+        px = math.atan2(a6 * r1 + a7 * r4 + a8 * r7, a6 * r2 + a7 * r5 + a8 * r8)
+        py = math.asin(min(max(-r20, -1.0), 1.0))
+        pz = math.atan2(a3 * r0 + a4 * r3 + a5 * r6, a0 * r0 + a1 * r3 + a2 * r6)
+        hx, hy, hz = 0.5 * px, 0.5 * py, 0.5 * pz
+        cx, cy, cz = math.cos(hx), math.cos(hy), math.cos(hz)
+        sx, sy, sz = math.sin(hx), math.sin(hy), math.sin(hz)
+        # ∂ξ_y/∂Φ (the third row of _quat_zyx_halves' derivatives)
+        czcy, szsy, czsy, szcy = cz * cy, sz * sy, cz * sy, sz * cy
+        dqx = 0.5 * (szcy * cx - czsy * sx)
+        dqy = 0.5 * (czcy * cx - szsy * sx)
+        dqz = 0.5 * (czcy * sx - szsy * cx)
+        # p_Θ,2.. · ∂G/∂Φ: the columns of _eq44_columns in their order
+        sx_ = sz_ = 0.0
+        coef = self._coef
+        c2, c3, c4 = self._c_theta
+        k = 0
+        if c2 > 0:  # F_Θ,2
+            p = coef[k]
+            sx_ += p * (c2 * (0.5 * cx * sz))
+            sz_ += p * (c2 * (0.5 * sx * cz))
+            p = coef[k + 1]
+            sx_ += p * (c2 * (-0.5 * sx * cz))
+            sz_ += p * (c2 * (-0.5 * cx * sz))
+            k += 2
+        if c3 > 0:  # F_Θ,3
+            qx2 = 0.5 * (1.0 - cx)
+            p = coef[k]
+            sx_ += p * (c3 * (0.25 * sx * sz))
+            sz_ += p * (c3 * (0.5 * qx2 * cz))
+            p = coef[k + 1]
+            sx_ += p * (c3 * (0.25 * sx * cz))
+            sz_ += p * (c3 * (-0.5 * qx2 * sz))
+            k += 2
+        if c4 > 0:  # F_Θ,4
+            qz2 = 0.5 * (1.0 - cz)
+            p = coef[k]
+            sx_ += p * (c4 * (0.5 * qz2 * cx))
+            sz_ += p * (c4 * (0.25 * sz * sx))
+            p = coef[k + 1]
+            sx_ += p * (c4 * (-0.5 * qz2 * sx))
+            sz_ += p * (c4 * (0.25 * sz * cx))
+        # ∂F/∂Φ, then a E(Φ)^{-1} (_row_times_rate_inv_parts) and the product with E(Θ)
+        f0, f1, f2 = -dqx + sx_, -dqy + 0.0, -dqz + sz_
+        cpx, spx, cpy, tpy = math.cos(px), math.sin(px), math.cos(py), math.tan(py)
+        try:
+            b0 = f0
+            b1 = f0 * spx * tpy + f1 * cpx + f2 * spx / cpy
+            b2 = f0 * cpx * tpy - f1 * spx + f2 * cpx / cpy
+        except ZeroDivisionError:
             return math.nan, math.nan
-        return -g2 / g1, -g0 / g1
+        e0, e1, e2, e3, e4, e5, e6, e7, e8 = E
+        return _rate_from_gradient(b0 * e0 + b1 * e3 + b2 * e6, b0 * e1 + b1 * e4 + b2 * e7,
+                                   b0 * e2 + b1 * e5 + b2 * e8)
+
+
+def _rate_from_gradient(g0: float, g1: float, g2: float) -> tuple[float, float]:
+    """``J_F,Θ = -[g_z, g_x] / g_y`` from ``∂F_Θ/∂Θ = (g_x, g_y, g_z)``; ``nan`` where degenerate
+    (:data:`DEGENERATE_RTOL`)."""
+    if g1 == 0.0 or abs(g1) <= DEGENERATE_RTOL * math.sqrt(g0 * g0 + g1 * g1 + g2 * g2):
+        return math.nan, math.nan
+    return -g2 / g1, -g0 / g1

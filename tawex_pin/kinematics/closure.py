@@ -134,7 +134,7 @@ class InputJacobianSolver:
     Holds the LAPACK routine and the identity; no other state.
     """
 
-    __slots__ = ("_eye", "_gesv", "_n", "_rhs")
+    __slots__ = ("_e01", "_eye", "_gej", "_gesv", "_n", "_rhs")
 
     def __init__(self, n: int = 6) -> None:
         """Args: n: size of ``J_e``."""
@@ -145,6 +145,38 @@ class InputJacobianSolver:
         self._n = n
         self._eye = np.eye(n)
         self._rhs: dict[int, np.ndarray] = {}  # [· | I] buffers (Fortran order) per width k
+        self._e01 = np.asfortranarray(self._eye[:, :2])
+        self._gej = float(n - 1) ** (0.5 * (n - 1))  # (n-1)^((n-1)/2) of leading_inverse_rows
+
+    def leading_inverse_rows(self, J_e: np.ndarray) -> list[list[float]] | None:
+        """The first two rows of ``J_e^{-1}``, transposed (``n`` pairs of floats), when a cheap
+        bound proves ``J_e`` regular; ``None`` otherwise (then :meth:`__call__` decides).
+
+        One LU solve of ``J_e^T Y = [e_1 e_2]``. The bound (Guggenheimer, Edelman & Johnson
+        1995): with ``σ_1 >= ... >= σ_n``, ``σ_n = |det J_e| / (σ_1 ... σ_{n-1})`` and, by the
+        AM-GM inequality, ``σ_1 ... σ_{n-1} <= (||J_e||_F² / (n-1))^{(n-1)/2}``; with
+        ``σ_1 <= ||J_e||_F``:
+
+        ``σ_min/σ_max >= |det J_e| (n-1)^{(n-1)/2} / ||J_e||_F^n``,
+
+        ``|det J_e|`` from the LU's diagonal. Regular is declared when this lower bound is at
+        least twice ``SINGULAR_RATIO`` (the margin covers the rounding of the LU, whose backward
+        error is ~1e-15 of ``||J_e||``); so it never says regular where the SVD test says
+        singular. On the paper's workspace the bound is ~1e-4 against 1e-8: the SVD runs only
+        near singular poses. ``None`` also for an exact zero pivot or non-finite numbers.
+        """
+        lu, _, y, info = self._gesv(J_e.T, self._e01)
+        if info != 0:
+            return None
+        det = 1.0
+        for v in lu.diagonal().tolist():
+            det *= v
+        fro2 = float(np.vdot(J_e, J_e))
+        if not (fro2 < 1e30 and  # (no overflow below; False for nan)
+                abs(det) * self._gej >= 2.0 * SINGULAR_RATIO * fro2 ** (0.5 * self._n)):
+            return None
+        rows: list[list[float]] = y.tolist()
+        return rows
 
     def __call__(self, J_e: np.ndarray, J_w: np.ndarray, where: object = None) -> np.ndarray:
         """First two rows of ``J_e^{-1} J_w`` (a fresh ``(2, k)`` array).
