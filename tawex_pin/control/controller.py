@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,19 +19,63 @@ import numpy as np
 from ..exceptions import ControlError
 from ..signals import Controller, WristEstimate, as_estimate
 from .interfaces import ReferenceProvider, StateEstimator
-from .jacobians import MIN_JACOBIAN_RATIO, _checked_jacobian, _inverse_transpose_times
+from .jacobians import (
+    MIN_JACOBIAN_RATIO,
+    IdentifiedJacobian,
+    _checked_entries,
+    _checked_jacobian,
+    _inverse_transpose_times,
+)
 
 __all__ = ["SwitchOn", "WristController", "ZeroController"]
 
 
-@dataclass
 class _Log:
-    """The last step's internals, for logging and tests (overwritten each update)."""
+    """The last step's internals, for logging and tests (a new one each update).
 
-    e_p: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    e_d: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    tau: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    J: np.ndarray = field(default_factory=lambda: np.eye(2))
+    Kept as floats (or the arrays of the generic route); the array attributes are built when
+    read, so the control loop does not pay for them.
+    """
+
+    __slots__ = ("_J", "_e_d", "_e_p", "_tau")
+
+    def __init__(self, e_p: Any = (0.0, 0.0), e_d: Any = (0.0, 0.0), tau: Any = (0.0, 0.0),
+                 J: Any = ((1.0, 0.0), (0.0, 1.0))) -> None:
+        self._e_p, self._e_d, self._tau, self._J = e_p, e_d, tau, J
+
+    @property
+    def e_p(self) -> np.ndarray:
+        """``ε_p`` (2,) [rad]."""
+        return np.array(self._e_p, dtype=float)
+
+    @property
+    def e_d(self) -> np.ndarray:
+        """``ε_d`` (2,) [rad/s]."""
+        return np.array(self._e_d, dtype=float)
+
+    @property
+    def tau(self) -> np.ndarray:
+        """``τ`` (2,) [N m]."""
+        return np.array(self._tau, dtype=float)
+
+    @property
+    def J(self) -> np.ndarray:
+        """The input Jacobian used (2, 2)."""
+        J = self._J
+        if len(J) == 4:  # entries (J11, J12, J21, J22)
+            return np.array(((J[0], J[1]), (J[2], J[3])))
+        return np.array(J, dtype=float)
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _pair_floats(v: Any) -> tuple[float, float] | None:
+    """The two floats of a float64 (2,) array, ``None`` for anything else."""
+    if type(v) is np.ndarray and v.dtype is _F64 and v.shape == (2,):
+        a, b = v.tolist()
+        return a, b
+    return None
 
 
 class WristController:
@@ -116,6 +159,44 @@ class WristController:
         else:
             est = as_estimate(measurement, t)
         r, dr = self.reference(t, est)
+        ta, tad, rr, rd = (_pair_floats(est.theta_a), _pair_floats(est.theta_a_dot),
+                           _pair_floats(r), _pair_floats(dr))
+        if ta is None or tad is None or rr is None or rd is None:
+            return self._update_arrays(t, est, r, dr)
+        # the real-time route: the same steps on floats (numpy's elementwise operations)
+        p0, p1 = ta[0] - rr[0], ta[1] - rr[1]
+        d0, d1 = tad[0] - rd[0], tad[1] - rd[1]
+        if not math.isfinite((p0 + p1) + (d0 + d1)) or (
+                est.Theta is not None and not math.isfinite(sum(est.Theta.tolist()))):
+            raise ControlError(f"non-finite wrist error or estimate at t = {t}: e_p = "
+                               f"{[p0, p1]}, e_d = {[d0, d1]}")
+        jac = self.jacobian
+        if type(jac) is IdentifiedJacobian:  # its entries, without the array
+            Jv: Any = jac.entries(est)
+            checked = _checked_entries(*Jv, self.min_jacobian_ratio)
+        else:
+            Jv = np.asarray(self.jacobian(est), dtype=float)
+            checked = _checked_jacobian(Jv, self.min_jacobian_ratio)
+        tau = self._torque(t, est, p0, p1, d0, d1)
+        a, b, c, d, det = checked
+        t0, t1 = tau
+        self.last = _Log((p0, p1), (d0, d1), tau, Jv)
+        return np.array(((d * t0 - c * t1) / det, (a * t1 - b * t0) / det))  # u_e = J^{-T} τ
+
+    def _torque(self, t: float, est: WristEstimate, p0: float, p1: float, d0: float,
+                d1: float) -> tuple[float, float]:
+        """:meth:`generalized_torque` on floats (``ε_p``, ``ε_d`` in, ``τ`` out). Subclasses
+        with a float implementation override this; by default it calls
+        :meth:`generalized_torque`."""
+        tau = np.asarray(self.generalized_torque(t, est, np.array((p0, p1)),
+                                                 np.array((d0, d1))), dtype=float)
+        if tau.shape != (2,):
+            raise ControlError(f"generalized_torque must return 2 numbers, got {tau!r}")
+        t0, t1 = tau.tolist()
+        return t0, t1
+
+    def _update_arrays(self, t: float, est: WristEstimate, r: Any, dr: Any) -> np.ndarray:
+        """:meth:`update` for estimates or references that are not float64 (2,) arrays."""
         e_p = est.theta_a - r
         e_d = est.theta_a_dot - dr
         if not math.isfinite(sum(e_p.tolist()) + sum(e_d.tolist())) or (

@@ -370,6 +370,12 @@ def _checked_jacobian(J_eps_u: np.ndarray, min_ratio: float
     else:
         a, b = float(J_eps_u[0, 0]), float(J_eps_u[0, 1])
         c, d = float(J_eps_u[1, 0]), float(J_eps_u[1, 1])
+    return _checked_entries(a, b, c, d, min_ratio)
+
+
+def _checked_entries(a: float, b: float, c: float, d: float, min_ratio: float
+                     ) -> tuple[float, float, float, float, float]:
+    """:func:`_checked_jacobian` of the entries ``[[a, b], [c, d]]``."""
     if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)):
         raise ControlError("input Jacobian is not finite")
     # singular values of a 2x2 in closed form: s1² + s2² = ||J||_F², s1 s2 = |det J|

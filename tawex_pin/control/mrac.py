@@ -51,6 +51,7 @@ from ..exceptions import ControlError
 from ..rotations import hat, zyx_matrix
 from ..signals import WristEstimate
 from .interfaces import ReferenceProvider, StateEstimator
+from .controller import WristController
 from .pid import PIDController, PIDGains
 from .stability import check_gains
 
@@ -101,16 +102,25 @@ class TremorRegressor:
         self._omega = 2 * np.pi * f
         self._X = np.zeros((2, self.n_params))
         self._arg = np.empty(f.size)
+        self._b = np.empty(2 * f.size)
 
     def evaluate(self, t: float, est: WristEstimate | None = None) -> np.ndarray:
         """``X(t)`` (2, 4η) (internal buffer)."""
         n = self.eta
-        np.multiply(self._omega, t, out=self._arg)
         X = self._X
-        np.sin(self._arg, out=X[0, :n])
-        np.cos(self._arg, out=X[0, n:2 * n])
+        X[0, :2 * n] = self.basis(t)
         X[1, 2 * n:] = X[0, :2 * n]
         return X
+
+    def basis(self, t: float) -> np.ndarray:
+        """``b(t) = [sin(ω_i t)..., cos(ω_i t)...]`` (2η,), the nonzero block of each row of
+        ``X`` (internal buffer, valid until the next call)."""
+        n = self.eta
+        np.multiply(self._omega, t, out=self._arg)
+        b = self._b
+        np.sin(self._arg, out=b[:n])
+        np.cos(self._arg, out=b[n:])
+        return b
 
 
 def _theta_of(est: WristEstimate) -> np.ndarray:
@@ -140,23 +150,41 @@ class GravityRegressor:
         nrm = float(np.linalg.norm(u))
         if not nrm > 0:
             raise ControlError("GravityRegressor: 'up' must be a non-zero vector")
-        self.skew_up = hat(u / nrm)
+        u0, u1, u2 = (u / nrm).tolist()
+        self._up = (u0, u1, u2)
+        self._skew_up = hat(np.array(self._up))
         self.dtheta_y = dtheta_y
 
+    @property
+    def skew_up(self) -> np.ndarray:
+        """``skew(e_up)`` (3, 3) [-], a copy."""
+        return self._skew_up.copy()
+
     def evaluate(self, t: float, est: WristEstimate) -> np.ndarray:
-        """``X`` (2, 3) (``p`` carries N m)."""
+        """``X`` (2, 3) (``p`` carries N m): :meth:`rows` as an array."""
+        return np.array(self.rows(t, est)).reshape(2, 3)
+
+    def rows(self, t: float, est: WristEstimate) -> tuple[float, ...]:
+        """``X`` as 6 floats, row-major (the real-time path of :class:`MRACController`)."""
         tx, ty, tz = _theta_of(est).tolist()
         cx, sx = math.cos(tx), math.sin(tx)
         cy, sy = math.cos(ty), math.sin(ty)
         cz, sz = math.cos(tz), math.sin(tz)
-        Rt = zyx_matrix(cx, sx, cy, sy, cz, sz)  # R_z R_y R_x (Eq. 4), row-major 9 floats
+        R = zyx_matrix(cx, sx, cy, sy, cz, sz)  # R_z R_y R_x (Eq. 4), row-major 9 floats
         # A1-frame angular velocity per Euler rate: ω = θ̇_x R_z R_y e_x + θ̇_y R_z e_y + θ̇_z e_z
         # (e_x of R is its first column, R_z e_y = [-sz, cz, 0])
         dy_dz, dy_dx = (0.0, 0.0) if self.dtheta_y is None else self.dtheta_y(
             np.array([tx, ty, tz]))
-        J_omega = np.array(((-dy_dz * sz, dy_dz * cz, 1.0),
-                            (Rt[0] - dy_dx * sz, Rt[3] + dy_dx * cz, Rt[6])))  # (2, 3)
-        return (J_omega @ self.skew_up) @ np.array(Rt).reshape(3, 3)
+        a0, a1, a2 = -dy_dz * sz, dy_dz * cz, 1.0  # rows of J_ω,Θ J_Θ,y (2, 3)
+        b0, b1, b2 = R[0] - dy_dx * sz, R[3] + dy_dx * cz, R[6]
+        # a^T skew(u) = (a × u)^T, then times R_Θ
+        u0, u1, u2 = self._up
+        m0, m1, m2 = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
+        n0, n1, n2 = b1 * u2 - b2 * u1, b2 * u0 - b0 * u2, b0 * u1 - b1 * u0
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = R
+        return (m0 * r0 + m1 * r3 + m2 * r6, m0 * r1 + m1 * r4 + m2 * r7,
+                m0 * r2 + m1 * r5 + m2 * r8, n0 * r0 + n1 * r3 + n2 * r6,
+                n0 * r1 + n1 * r4 + n2 * r7, n0 * r2 + n1 * r5 + n2 * r8)
 
 
 @dataclass
@@ -233,42 +261,124 @@ class MRACController(PIDController):
         if kappas is not None:
             self.stability = check_gains(gains.k_i, gains.k_p, gains.k_d, kappas, c_V=c_V,
                                          on_violation=on_violation)
-        self._p = [np.zeros(tm.regressor.n_params) for tm in self.terms]
-        self._f_prev: list[np.ndarray | None] = [None] * len(self.terms)
+        self._p: list[Any] = [np.zeros(tm.regressor.n_params) for tm in self.terms]
+        self._f_prev: list[Any] = [None] * len(self.terms)  # arrays or tuples of floats
 
     def _reset_state(self) -> None:
         super()._reset_state()
-        self._p = [np.zeros(tm.regressor.n_params) for tm in self.terms]
+        self._p: list[Any] = [np.zeros(tm.regressor.n_params) for tm in self.terms]
         self._f_prev = [None] * len(self.terms)
 
     @property
     def parameters(self) -> list[np.ndarray]:
         """Current estimates ``p̂_j`` (copies), in the order of ``terms``."""
-        return [p.copy() for p in self._p]
+        return [np.array(p, dtype=float) for p in self._p]
 
     def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
                            e_d: np.ndarray) -> np.ndarray:
         """``τ = -k_i ε_i - k_p ε_p - k_d ε_d - Σ X_j p̂_j`` with the updated ``p̂_j``."""
-        tau = super().generalized_torque(t, est, e_p, e_d)
-        (p0, p1), (d0, d1), c = e_p.tolist(), e_d.tolist(), self.c_V
-        s = np.array((c * p0 + d0, c * p1 + d1))  # c_V ε_p + ε_d on floats
-        dt = self.dt
+        p0, p1 = np.asarray(e_p, dtype=float).tolist()
+        d0, d1 = np.asarray(e_d, dtype=float).tolist()
+        return np.array(self._mrac_torque(t, est, p0, p1, d0, d1))
+
+    def _torque(self, t: float, est: WristEstimate, p0: float, p1: float, d0: float,
+                d1: float) -> tuple[float, float]:
+        if type(self).generalized_torque is not MRACController.generalized_torque:
+            return WristController._torque(self, t, est, p0, p1, d0, d1)  # a subclass's law
+        return self._mrac_torque(t, est, p0, p1, d0, d1)
+
+    def _mrac_torque(self, t: float, est: WristEstimate, p0: float, p1: float, d0: float,
+                     d1: float) -> tuple[float, float]:
+        """:meth:`generalized_torque` on floats: the PID part, then per term the update law
+        (Eq. 53, two-step Adams-Bashforth, box projection) and ``- X_j p̂_j``.
+
+        Three routes of the same law: floats for :class:`GravityRegressor` (3 parameters),
+        the nonzero blocks of ``X`` for :class:`TremorRegressor`, and the (2, n) ``X`` for any
+        other regressor or a matrix gain.
+        """
+        t0, t1 = self._pid_torque(p0, p1, d0, d1)
+        c = self.c_V
+        s0, s1 = c * p0 + d0, c * p1 + d1  # c_V ε_p + ε_d
         for j, tm in enumerate(self.terms):
-            X = tm.regressor.evaluate(t, est)
-            g = s @ X  # X^T s, (n,)
-            f = tm.gain @ g if tm.gain.ndim == 2 else tm.gain * g
-            p = self._p[j]
-            if tm.leakage:
-                f = f - tm.leakage * p
-            f_prev = self._f_prev[j]
-            p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * f_prev)
-            # the box projection (np.clip's result, without its wrapper's overhead)
-            np.minimum(p, tm.bound, out=p)
-            np.maximum(p, -tm.bound, out=p)
-            self._p[j] = p
-            self._f_prev[j] = f
-            tau = tau - X @ p
-        return tau
+            reg = tm.regressor
+            diagonal = tm.gain.ndim == 1
+            if type(reg) is GravityRegressor and diagonal:
+                x0, x1 = self._step_floats(j, tm, reg.rows(t, est), s0, s1)
+            elif type(reg) is TremorRegressor and diagonal:
+                x0, x1 = self._step_tremor(j, tm, reg.basis(t), s0, s1)
+            else:
+                x0, x1 = self._step_array(j, tm, reg.evaluate(t, est), s0, s1)
+            t0, t1 = t0 - x0, t1 - x1
+        return t0, t1
+
+    def _step_array(self, j: int, tm: AdaptiveTerm, X: np.ndarray, s0: float, s1: float
+                    ) -> tuple[float, float]:
+        """The update law of term ``j`` with ``X`` (2, n); returns ``X p̂`` (2 floats)."""
+        g = np.array((s0, s1)) @ X  # X^T s, (n,)
+        f = tm.gain @ g if tm.gain.ndim == 2 else tm.gain * g
+        p = np.asarray(self._p[j], dtype=float)
+        if tm.leakage:
+            f = f - tm.leakage * p
+        f_prev = self._f_prev[j]
+        dt = self.dt
+        p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * np.asarray(f_prev))
+        # the box projection (np.clip's result, without its wrapper's overhead)
+        np.minimum(p, tm.bound, out=p)
+        np.maximum(p, -tm.bound, out=p)
+        self._p[j] = p
+        self._f_prev[j] = f
+        x0, x1 = (X @ p).tolist()
+        return x0, x1
+
+    def _step_tremor(self, j: int, tm: AdaptiveTerm, b: np.ndarray, s0: float, s1: float
+                     ) -> tuple[float, float]:
+        """:meth:`_step_array` for ``X = [[b, 0], [0, b]]`` (Eq. 51): ``X^T s = [s0 b, s1 b]``
+        and ``X p̂ = [b · p̂_1, b · p̂_2]`` (the halves of ``p̂``), without the zero blocks."""
+        m = b.size
+        g = np.empty(2 * m)
+        np.multiply(b, s0, out=g[:m])
+        np.multiply(b, s1, out=g[m:])
+        f = tm.gain * g
+        p = np.asarray(self._p[j], dtype=float)
+        if tm.leakage:
+            f = f - tm.leakage * p
+        f_prev = self._f_prev[j]
+        dt = self.dt
+        p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * np.asarray(f_prev))
+        np.minimum(p, tm.bound, out=p)
+        np.maximum(p, -tm.bound, out=p)
+        self._p[j] = p
+        self._f_prev[j] = f
+        x0, x1 = (p.reshape(2, m) @ b).tolist()
+        return x0, x1
+
+    def _step_floats(self, j: int, tm: AdaptiveTerm, X: tuple[float, ...], s0: float,
+                     s1: float) -> tuple[float, float]:
+        """:meth:`_step_array` on floats for a small ``X`` (row-major floats)."""
+        n = len(X) // 2
+        gain = tm.gain.tolist()
+        p = self._p[j]
+        p_old = p.tolist() if isinstance(p, np.ndarray) else p
+        fp = self._f_prev[j]
+        f_old = fp.tolist() if isinstance(fp, np.ndarray) else fp
+        leak, B, dt = tm.leakage, tm.bound, self.dt
+        f_new = []
+        p_new = []
+        x0 = x1 = 0.0
+        for k in range(n):
+            xa, xb = X[k], X[n + k]
+            f = gain[k] * (s0 * xa + s1 * xb)
+            if leak:
+                f = f - leak * p_old[k]
+            q = p_old[k] + dt * f if f_old is None else p_old[k] + dt * (1.5 * f - 0.5 * f_old[k])
+            q = max(min(q, B), -B)
+            f_new.append(f)
+            p_new.append(q)
+            x0 += xa * q
+            x1 += xb * q
+        self._p[j] = tuple(p_new)
+        self._f_prev[j] = tuple(f_new)
+        return x0, x1
 
 
 def gravity_mrac(jacobian: Callable[[WristEstimate], np.ndarray],

@@ -94,40 +94,50 @@ class PIDController(WristController):
         if kappas is not None:
             self.stability = check_gains(gains.k_i, gains.k_p, gains.k_d, kappas,
                                          on_violation=on_violation)
-        self._e_int = np.zeros(2)
-        self._e_prev: np.ndarray | None = None
+        self._e_int = (0.0, 0.0)  # ε_i [rad s]
+        self._e_prev: tuple[float, float] | None = None  # the previous ε_p
 
     def _reset_state(self) -> None:
-        self._e_int = np.zeros(2)
+        self._e_int = (0.0, 0.0)
         self._e_prev = None
 
     @property
     def integral(self) -> np.ndarray:
         """The integral error ``ε_i`` [rad s] (Eq. 47), a copy."""
-        return self._e_int.copy()
+        return np.array(self._e_int)
 
     def generalized_torque(self, t: float, est: WristEstimate, e_p: np.ndarray,
                            e_d: np.ndarray) -> np.ndarray:
         """``τ = -k_i ε_i - k_p ε_p - k_d ε_d`` [N m] (Eq. 46 without adaptive terms).
 
-        Scalar arithmetic in numpy's order of operations (the same numbers as the array
-        expressions, without their per-call overhead).
+        Advances ``ε_i`` (the trapezoid from the previous ``ε_p``).
         """
+        p0, p1 = np.asarray(e_p, dtype=float).tolist()
+        d0, d1 = np.asarray(e_d, dtype=float).tolist()
+        return np.array(self._pid_torque(p0, p1, d0, d1))
+
+    def _torque(self, t: float, est: WristEstimate, p0: float, p1: float, d0: float,
+                d1: float) -> tuple[float, float]:
+        if type(self).generalized_torque is not PIDController.generalized_torque:
+            return super()._torque(t, est, p0, p1, d0, d1)  # a subclass's own law
+        return self._pid_torque(p0, p1, d0, d1)
+
+    def _pid_torque(self, p0: float, p1: float, d0: float, d1: float) -> tuple[float, float]:
+        """:meth:`generalized_torque` on floats, in numpy's order of operations."""
         g = self.gains
-        p0, p1 = e_p.tolist()
-        d0, d1 = e_d.tolist()
         kp, kd = g.k_p, g.k_d
         if g.k_i == 0.0:  # PD: ε_i stays zero
-            return np.array((-kp * p0 - kd * d0, -kp * p1 - kd * d1))
-        i0, i1 = self._e_int.tolist()
-        if self._e_prev is not None:  # trapezoidal ε_i (Eq. 47)
-            q0, q1 = self._e_prev.tolist()
+            return -kp * p0 - kd * d0, -kp * p1 - kd * d1
+        i0, i1 = self._e_int
+        prev = self._e_prev
+        if prev is not None:  # trapezoidal ε_i (Eq. 47)
+            q0, q1 = prev
             c = 0.5 * self.dt
             i0, i1 = i0 + c * (p0 + q0), i1 + c * (p1 + q1)
             lim = self.integral_limit
             if lim is not None:
                 i0, i1 = min(max(i0, -lim), lim), min(max(i1, -lim), lim)
-            self._e_int = np.array((i0, i1))
-        self._e_prev = e_p
+            self._e_int = (i0, i1)
+        self._e_prev = (p0, p1)
         ki = -g.k_i
-        return np.array((ki * i0 - kp * p0 - kd * d0, ki * i1 - kp * p1 - kd * d1))
+        return ki * i0 - kp * p0 - kd * d0, ki * i1 - kp * p1 - kd * d1
