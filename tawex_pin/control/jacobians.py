@@ -169,6 +169,7 @@ class IdentifiedJacobian:
         self._exo_model = pin.buildReducedModel(m, lock, self._q)
         self._exo_data = self._exo_model.createData()
         self._exo_fid = self._exo_model.getFrameId("E2")
+        self._fro2 = _revolute_chain_frobenius_bound(self._exo_model, self._exo_fid)
 
     @property
     def fitted(self) -> Any:
@@ -203,7 +204,7 @@ class IdentifiedJacobian:
             if math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz):
                 w = self._jw.rows(tx, ty, tz)  # Ĵ_w, row-major
                 Y = self._solve.leading_inverse_rows(pin.computeFrameJacobian(
-                    self._exo_model, self._exo_data, th_e, self._exo_fid, pin.LOCAL))
+                    self._exo_model, self._exo_data, th_e, self._exo_fid, pin.LOCAL), self._fro2)
                 if Y is not None:  # rows k of Y: (J_E2^{-1})[0, k], (J_E2^{-1})[1, k]
                     (y0, z0), (y1, z1), (y2, z2), (y3, z3), (y4, z4), (y5, z5) = Y
                     w0, v0, w1, v1, w2, v2, w3, v3, w4, v4, w5, v5 = w
@@ -231,6 +232,31 @@ class IdentifiedJacobian:
         J_e = pin.computeFrameJacobian(self._pin_model, self._data, q, self._fid,
                                        pin.LOCAL)[:, self._v_exo]
         return self._solve(J_e, self._jw(estimate.Theta), estimate.theta_a)
+
+
+_REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ")
+
+
+def _revolute_chain_frobenius_bound(model: pin.Model, frame_id: int) -> float | None:
+    """An upper bound on ``||J||_F²`` of the LOCAL frame Jacobian of a chain of revolute joints,
+    valid for every configuration; ``None`` when the chain has other joints.
+
+    Column ``j`` is ``[ω_j × r_j; ω_j]`` in the frame's axes, ``|ω_j| = 1`` and ``r_j`` the
+    vector from joint ``j``'s origin (on its axis) to the frame's origin, so
+    ``|column j|² <= 1 + D_j²`` with ``D_j`` the sum of the placement offsets from joint ``j``
+    to the frame (triangle inequality; joint rotations keep lengths).
+    """
+    jid = model.frames[frame_id].parentJoint
+    chain = [j for j in model.supports[jid] if j > 0]
+    if len(chain) != model.nv or any(model.joints[j].shortname() not in _REVOLUTE
+                                     for j in chain):
+        return None
+    d = float(np.linalg.norm(model.frames[frame_id].placement.translation))
+    total = 0.0
+    for j in reversed(chain):  # D_j, from the frame back to joint 1
+        total += 1.0 + d * d
+        d += float(np.linalg.norm(model.jointPlacements[j].translation))
+    return total * (1.0 + 1e-12)  # (round-off of the norms)
 
 
 class TabulatedJacobian:

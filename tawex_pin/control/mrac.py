@@ -302,7 +302,7 @@ class MRACController(PIDController):
         for j, tm in enumerate(self.terms):
             reg = tm.regressor
             diagonal = tm.gain.ndim == 1
-            if type(reg) is GravityRegressor and diagonal:
+            if type(reg) is GravityRegressor and diagonal and reg.n_params == 3:
                 x0, x1 = self._step_floats(j, tm, reg.rows(t, est), s0, s1)
             elif type(reg) is TremorRegressor and diagonal:
                 x0, x1 = self._step_tremor(j, tm, reg.basis(t), s0, s1)
@@ -335,9 +335,7 @@ class MRACController(PIDController):
         """:meth:`_step_array` for ``X = [[b, 0], [0, b]]`` (Eq. 51): ``X^T s = [s0 b, s1 b]``
         and ``X p̂ = [b · p̂_1, b · p̂_2]`` (the halves of ``p̂``), without the zero blocks."""
         m = b.size
-        g = np.empty(2 * m)
-        np.multiply(b, s0, out=g[:m])
-        np.multiply(b, s1, out=g[m:])
+        g = np.multiply(b, np.array(((s0,), (s1,)))).ravel()  # [s0 b, s1 b]
         f = tm.gain * g
         p = np.asarray(self._p[j], dtype=float)
         if tm.leakage:
@@ -354,31 +352,32 @@ class MRACController(PIDController):
 
     def _step_floats(self, j: int, tm: AdaptiveTerm, X: tuple[float, ...], s0: float,
                      s1: float) -> tuple[float, float]:
-        """:meth:`_step_array` on floats for a small ``X`` (row-major floats)."""
-        n = len(X) // 2
-        gain = tm.gain.tolist()
+        """:meth:`_step_array` on floats for the (2, 3) ``X`` of :class:`GravityRegressor`
+        (row-major floats)."""
+        xa0, xa1, xa2, xb0, xb1, xb2 = X
+        g0, g1, g2 = tm.gain.tolist()
         p = self._p[j]
-        p_old = p.tolist() if isinstance(p, np.ndarray) else p
+        q0, q1, q2 = p.tolist() if type(p) is np.ndarray else p
+        # f = Γ^{-1} X^T s (- σ p̂)
+        f0, f1, f2 = g0 * (s0 * xa0 + s1 * xb0), g1 * (s0 * xa1 + s1 * xb1), \
+            g2 * (s0 * xa2 + s1 * xb2)
+        leak = tm.leakage
+        if leak:
+            f0, f1, f2 = f0 - leak * q0, f1 - leak * q1, f2 - leak * q2
         fp = self._f_prev[j]
-        f_old = fp.tolist() if isinstance(fp, np.ndarray) else fp
-        leak, B, dt = tm.leakage, tm.bound, self.dt
-        f_new = []
-        p_new = []
-        x0 = x1 = 0.0
-        for k in range(n):
-            xa, xb = X[k], X[n + k]
-            f = gain[k] * (s0 * xa + s1 * xb)
-            if leak:
-                f = f - leak * p_old[k]
-            q = p_old[k] + dt * f if f_old is None else p_old[k] + dt * (1.5 * f - 0.5 * f_old[k])
-            q = max(min(q, B), -B)
-            f_new.append(f)
-            p_new.append(q)
-            x0 += xa * q
-            x1 += xb * q
-        self._p[j] = tuple(p_new)
-        self._f_prev[j] = tuple(f_new)
-        return x0, x1
+        dt = self.dt
+        if fp is None:
+            q0, q1, q2 = q0 + dt * f0, q1 + dt * f1, q2 + dt * f2
+        else:
+            e0, e1, e2 = fp.tolist() if type(fp) is np.ndarray else fp
+            q0 = q0 + dt * (1.5 * f0 - 0.5 * e0)
+            q1 = q1 + dt * (1.5 * f1 - 0.5 * e1)
+            q2 = q2 + dt * (1.5 * f2 - 0.5 * e2)
+        B = tm.bound
+        q0, q1, q2 = max(min(q0, B), -B), max(min(q1, B), -B), max(min(q2, B), -B)
+        self._p[j] = (q0, q1, q2)
+        self._f_prev[j] = (f0, f1, f2)
+        return xa0 * q0 + xa1 * q1 + xa2 * q2, xb0 * q0 + xb1 * q1 + xb2 * q2
 
 
 def gravity_mrac(jacobian: Callable[[WristEstimate], np.ndarray],

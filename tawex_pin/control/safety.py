@@ -105,14 +105,14 @@ def _estimate_finite(m: WristEstimate) -> bool | None:
     """Finiteness of a :class:`WristEstimate` of 1-D float64 arrays from one sum of all their
     entries (NaN and Inf propagate; a sum that overflows, entries near 1e308, also counts as
     non-finite); ``None`` when a field is not such an array (the general walk decides)."""
-    vals: list[float] = [m.t]
+    total = 0 + m.t  # the sum of [t, *theta_a, ...] from the left, as sum() of one list
     for v in (m.theta_a, m.theta_a_dot, m.Theta, m.d_w, m.theta_e):
         if v is None:
             continue
         if type(v) is not np.ndarray or v.dtype is not _F64 or v.ndim != 1:
             return None
-        vals += v.tolist()
-    return math.isfinite(sum(vals))
+        total = sum(v.tolist(), total)
+    return math.isfinite(total)
 
 
 def _numeric_fields(measurement: Any) -> list[Any]:
@@ -167,7 +167,7 @@ class SafetyLimiter:
         self.controller = controller
         self.limits = SafetyLimits() if limits is None else limits
         self.rate_hz = float(controller.rate_hz)
-        self._u_prev = np.zeros(2)
+        self._u_prev = (0.0, 0.0)  # the previous output [N m]
         self._t_prev: float | None = None
         self.fault: Fault | None = None
         self.saturated = False
@@ -180,7 +180,7 @@ class SafetyLimiter:
     def reset(self) -> None:
         """Clear the fault latch and the limiter state, and reset the inner controller."""
         self.controller.reset()
-        self._u_prev = np.zeros(2)
+        self._u_prev = (0.0, 0.0)  # the previous output [N m]
         self._t_prev = None
         self.fault = None
         self.saturated = False
@@ -190,7 +190,7 @@ class SafetyLimiter:
     def _latch(self, t: float, reason: str, detail: str = "") -> np.ndarray:
         if self.fault is None:
             self.fault = Fault(t=t, reason=reason, detail=detail)
-        self._u_prev = np.zeros(2)
+        self._u_prev = (0.0, 0.0)  # the previous output [N m]
         self.saturated = False
         self.rate_limited = False
         return np.zeros(2)
@@ -209,16 +209,21 @@ class SafetyLimiter:
         if self._t_prev is not None and t <= self._t_prev:
             return self._latch(t, "time_not_increasing", f"t = {t} after {self._t_prev}")
         ok = _estimate_finite(measurement) if type(measurement) is WristEstimate else None
-        if ok is None:
-            ok = _all_finite(_numeric_fields(measurement))
-        if not ok:
+        stamp: float | None
+        if ok:  # the real-time route: a WristEstimate of arrays, its t in the finite sum
+            stamp = float(measurement.t)
+        elif ok is not None:
             return self._latch(t, "non_finite_measurement")
-        try:
-            stamp = _stamp(measurement)
-        except (TypeError, ValueError):
-            return self._latch(t, "non_finite_measurement", "time stamp is not a number")
-        if stamp is not None and not math.isfinite(stamp):
-            return self._latch(t, "non_finite_measurement", f"time stamp {stamp}")
+        else:
+            ok = _all_finite(_numeric_fields(measurement))
+            if not ok:
+                return self._latch(t, "non_finite_measurement")
+            try:
+                stamp = _stamp(measurement)
+            except (TypeError, ValueError):
+                return self._latch(t, "non_finite_measurement", "time stamp is not a number")
+            if stamp is not None and not math.isfinite(stamp):
+                return self._latch(t, "non_finite_measurement", f"time stamp {stamp}")
         if stamp is None:
             if lim.require_timestamp:
                 return self._latch(t, "stale_measurement", "no time stamp")
@@ -229,7 +234,9 @@ class SafetyLimiter:
             return self._latch(t, "stale_measurement", f"age {t - stamp:.4g} s > max_age "
                                                        f"{lim.max_age:g} s")
         try:
-            u = np.asarray(self.controller.update(t, measurement), dtype=float)
+            u = self.controller.update(t, measurement)
+            if type(u) is not np.ndarray or u.dtype is not _F64:
+                u = np.asarray(u, dtype=float)
         except Exception as exc:  # any failure of the inner loop: zero torque, latched
             return self._latch(t, "controller_error", f"{type(exc).__name__}: {exc}")
         if u.shape != (2,):
@@ -238,27 +245,23 @@ class SafetyLimiter:
         if not (math.isfinite(u0) and math.isfinite(u1)):
             return self._latch(t, "non_finite_command", f"u = {u!r}")
         self.raw = u
+        t_prev = self._t_prev
         period = 1.0 / self.rate_hz
-        dt = period if self._t_prev is None else min(t - self._t_prev, period)
+        dt = period if t_prev is None else min(t - t_prev, period)
         # per component, scalar math (same results as saturate() and rate_limit())
         L = lim.torque_limit
         step = lim.rate_limit * dt
-        out = [0.0, 0.0]
-        sat = slew = False
-        prev = self._u_prev.tolist()
-        for i, x in ((0, u0), (1, u1)):
-            s = L if x > L else (-L if x < -L else x)
-            sat = sat or s != x
-            p = prev[i]
-            d = s - p
-            y = s if abs(d) <= step else (p + step if d > 0 else p - step)
-            slew = slew or y != s
-            out[i] = y
-        self.saturated = sat
-        self.rate_limited = slew
-        u_out = np.array(out)
-        self._u_prev = u_out
+        q0, q1 = self._u_prev
+        s0 = L if u0 > L else (-L if u0 < -L else u0)
+        s1 = L if u1 > L else (-L if u1 < -L else u1)
+        d = s0 - q0
+        y0 = s0 if abs(d) <= step else (q0 + step if d > 0 else q0 - step)
+        d = s1 - q1
+        y1 = s1 if abs(d) <= step else (q1 + step if d > 0 else q1 - step)
+        self.saturated = s0 != u0 or s1 != u1
+        self.rate_limited = y0 != s0 or y1 != s1
+        self._u_prev = (y0, y1)
         self._t_prev = t
-        return u_out
+        return np.array((y0, y1))
 
     __call__ = update

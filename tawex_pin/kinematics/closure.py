@@ -148,7 +148,8 @@ class InputJacobianSolver:
         self._e01 = np.asfortranarray(self._eye[:, :2])
         self._gej = float(n - 1) ** (0.5 * (n - 1))  # (n-1)^((n-1)/2) of leading_inverse_rows
 
-    def leading_inverse_rows(self, J_e: np.ndarray) -> list[list[float]] | None:
+    def leading_inverse_rows(self, J_e: np.ndarray, fro2: float | None = None
+                             ) -> list[list[float]] | None:
         """The first two rows of ``J_e^{-1}``, transposed (``n`` pairs of floats), when a cheap
         bound proves ``J_e`` regular; ``None`` otherwise (then :meth:`__call__` decides).
 
@@ -164,6 +165,12 @@ class InputJacobianSolver:
         error is ~1e-15 of ``||J_e||``); so it never says regular where the SVD test says
         singular. On the paper's workspace the bound is ~1e-4 against 1e-8: the SVD runs only
         near singular poses. ``None`` also for an exact zero pivot or non-finite numbers.
+
+        Args:
+            J_e: ``(n, n)`` exoskeleton Jacobian.
+            fro2: An upper bound on ``||J_e||_F²`` valid for every configuration (e.g. from the
+                chain's geometry), used instead of computing it; any upper bound keeps the
+                verdict (a larger one only decides fewer poses).
         """
         lu, _, y, info = self._gesv(J_e.T, self._e01)
         if info != 0:
@@ -171,7 +178,8 @@ class InputJacobianSolver:
         det = 1.0
         for v in lu.diagonal().tolist():
             det *= v
-        fro2 = float(np.vdot(J_e, J_e))
+        if fro2 is None:
+            fro2 = float(np.vdot(J_e, J_e))
         if not (fro2 < 1e30 and  # (no overflow below; False for nan)
                 abs(det) * self._gej >= 2.0 * SINGULAR_RATIO * fro2 ** (0.5 * self._n)):
             return None
