@@ -26,6 +26,7 @@ from .jacobians import (
     _checked_jacobian,
     _inverse_transpose_times,
 )
+from .references import ConstantReference, FunctionReference
 
 __all__ = ["SwitchOn", "WristController", "ZeroController"]
 
@@ -156,16 +157,28 @@ class WristController:
         """
         if self.estimator is not None:
             est = self.estimator.update(t, measurement)
+        elif type(measurement) is WristEstimate:
+            est = measurement
         else:
             est = as_estimate(measurement, t)
-        r, dr = self.reference(t, est)
-        ta, tad, rr, rd = (_pair_floats(est.theta_a), _pair_floats(est.theta_a_dot),
-                           _pair_floats(r), _pair_floats(dr))
-        if ta is None or tad is None or rr is None or rd is None:
-            return self._update_arrays(t, est, r, dr)
+        ref = self.reference
+        if type(ref) is FunctionReference or type(ref) is ConstantReference:
+            r0, r1, v0, v1 = ref.floats(t)
+        else:
+            r, dr = ref(t, est)
+            rr, rd = _pair_floats(r), _pair_floats(dr)
+            if rr is None or rd is None:
+                return self._update_arrays(t, est, r, dr)
+            (r0, r1), (v0, v1) = rr, rd
+        ta, tad = est.theta_a, est.theta_a_dot
+        if not (type(ta) is np.ndarray and ta.dtype is _F64 and ta.shape == (2,)
+                and type(tad) is np.ndarray and tad.dtype is _F64 and tad.shape == (2,)):
+            return self._update_arrays(t, est, np.array((r0, r1)), np.array((v0, v1)))
         # the real-time route: the same steps on floats (numpy's elementwise operations)
-        p0, p1 = ta[0] - rr[0], ta[1] - rr[1]
-        d0, d1 = tad[0] - rd[0], tad[1] - rd[1]
+        a0, a1 = ta.tolist()
+        b0, b1 = tad.tolist()
+        p0, p1 = a0 - r0, a1 - r1
+        d0, d1 = b0 - v0, b1 - v1
         if not math.isfinite((p0 + p1) + (d0 + d1)) or (
                 est.Theta is not None and not math.isfinite(sum(est.Theta.tolist()))):
             raise ControlError(f"non-finite wrist error or estimate at t = {t}: e_p = "

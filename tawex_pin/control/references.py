@@ -37,6 +37,16 @@ def _pair(value: Any, what: str) -> np.ndarray:
     return a
 
 
+def _pair_values(value: Any, what: str) -> tuple[float, float]:
+    """:func:`_pair` as two floats."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (2,):
+        x0, x1 = value.tolist()
+        if math.isfinite(x0) and math.isfinite(x1):
+            return x0, x1
+    x0, x1 = _pair(value, what).tolist()
+    return x0, x1
+
+
 class ConstantReference:
     """A constant reference (e.g. the default pose held in the tremor runs)."""
 
@@ -55,6 +65,11 @@ class ConstantReference:
     def __call__(self, t: float, estimate: WristEstimate) -> tuple[np.ndarray, np.ndarray]:
         """``(θ_r, 0)``."""
         return self._r, self._zero
+
+    def floats(self, t: float) -> tuple[float, float, float, float]:
+        """``(θ_r, θ̇_r)`` as four floats (the controllers' real-time path)."""
+        r0, r1 = self._r.tolist()
+        return r0, r1, 0.0, 0.0
 
 
 class FunctionReference:
@@ -85,3 +100,19 @@ class FunctionReference:
             raise ControlError(f"FunctionReference: fn(t) must return (r, dr, ...), got "
                                f"{out!r}") from exc
         return _pair(r, "reference r(t)"), _pair(dr, "reference rate dr(t)")
+
+    def floats(self, t: float) -> tuple[float, float, float, float]:
+        """:meth:`__call__` as four floats ``(θ_r, θ̇_r)`` (the controllers' real-time path).
+
+        Raises:
+            ControlError: as :meth:`__call__`.
+        """
+        out = self._fn(t)
+        try:
+            r, dr = out[0], out[1]
+        except (TypeError, IndexError, KeyError) as exc:
+            raise ControlError(f"FunctionReference: fn(t) must return (r, dr, ...), got "
+                               f"{out!r}") from exc
+        r0, r1 = _pair_values(r, "reference r(t)")
+        v0, v1 = _pair_values(dr, "reference rate dr(t)")
+        return r0, r1, v0, v1
