@@ -186,7 +186,8 @@ class WristController:
         jac = self.jacobian
         if type(jac) is IdentifiedJacobian:  # its entries, without the array
             Jv: Any = jac.entries(est)
-            checked = _checked_entries(*Jv, self.min_jacobian_ratio)
+            j11, j12, j21, j22 = Jv
+            checked = _checked_entries(j11, j12, j21, j22, self.min_jacobian_ratio)
         else:
             Jv = np.asarray(self.jacobian(est), dtype=float)
             checked = _checked_jacobian(Jv, self.min_jacobian_ratio)

@@ -50,8 +50,8 @@ import numpy as np
 from ..exceptions import ControlError
 from ..rotations import hat, zyx_matrix
 from ..signals import WristEstimate
-from .interfaces import ReferenceProvider, StateEstimator
 from .controller import WristController
+from .interfaces import ReferenceProvider, StateEstimator
 from .pid import PIDController, PIDGains
 from .stability import check_gains
 
@@ -263,10 +263,11 @@ class MRACController(PIDController):
                                          on_violation=on_violation)
         self._p: list[Any] = [np.zeros(tm.regressor.n_params) for tm in self.terms]
         self._f_prev: list[Any] = [None] * len(self.terms)  # arrays or tuples of floats
+        self._tremor_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _reset_state(self) -> None:
         super()._reset_state()
-        self._p: list[Any] = [np.zeros(tm.regressor.n_params) for tm in self.terms]
+        self._p = [np.zeros(tm.regressor.n_params) for tm in self.terms]
         self._f_prev = [None] * len(self.terms)
 
     @property
@@ -335,8 +336,14 @@ class MRACController(PIDController):
         """:meth:`_step_array` for ``X = [[b, 0], [0, b]]`` (Eq. 51): ``X^T s = [s0 b, s1 b]``
         and ``X p̂ = [b · p̂_1, b · p̂_2]`` (the halves of ``p̂``), without the zero blocks."""
         m = b.size
-        g = np.multiply(b, np.array(((s0,), (s1,)))).ravel()  # [s0 b, s1 b]
-        f = tm.gain * g
+        buf = self._tremor_buffers.get(m)
+        if buf is None:
+            buf = self._tremor_buffers[m] = (np.empty((2, 1)), np.empty((2, m)))
+        sc, G = buf
+        sc[0, 0] = s0
+        sc[1, 0] = s1
+        np.multiply(b, sc, out=G)  # [s0 b; s1 b]
+        f = tm.gain * G.ravel()
         p = np.asarray(self._p[j], dtype=float)
         if tm.leakage:
             f = f - tm.leakage * p
@@ -347,7 +354,7 @@ class MRACController(PIDController):
         np.maximum(p, -tm.bound, out=p)
         self._p[j] = p
         self._f_prev[j] = f
-        x0, x1 = (p.reshape(2, m) @ b).tolist()
+        x0, x1 = np.dot(p.reshape(2, m), b).tolist()
         return x0, x1
 
     def _step_floats(self, j: int, tm: AdaptiveTerm, X: tuple[float, ...], s0: float,

@@ -125,13 +125,14 @@ class SinglePoseWristJacobian:
     kernels with the batched code. About 8 µs per call instead of ~150 µs.
     """
 
-    __slots__ = ("_ball", "_constraint", "_model", "_translation")
+    __slots__ = ("_ball", "_constraint", "_model", "_rate_jacobian", "_translation")
 
     def __init__(self, model: FittedWristModel) -> None:
         """Args: model: Fitted wrist model (its parameters are read once, here)."""
         self._model = model
         self._translation = model.translation.single_pose(model.p_d)
         self._constraint = model.constraint.single_pose(model.p_theta)
+        self._rate_jacobian = self._constraint.rate_kernel()
         # F_d = F_d,1 only (Eq. 40, the paper's c_d = 0): p_d,2 for the short form of rows()
         self._ball: tuple[float, float, float] | None = None
         if model.translation.n_params == 6:
@@ -189,7 +190,7 @@ class SinglePoseWristJacobian:
         cz, sz = math.cos(tz), math.sin(tz)
         R = zyx_matrix(cx, sx, cy, sy, cz, sz)
         E = zyx_rate_matrix(cx, sx, cy, sy)
-        j0, j1 = self._constraint.rate_jacobian(R, E)  # J_F,Θ
+        j0, j1 = self._rate_jacobian(R, E)  # J_F,Θ
         if not (math.isfinite(j0) and math.isfinite(j1)):
             raise IdentificationError(_DEGENERATE)
         # W = E J_Θ,a, J_Θ,a = [[0, 1], [J_F,Θ], [1, 0]]: __call__'s bottom rows

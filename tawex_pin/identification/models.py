@@ -814,6 +814,11 @@ class ConstraintPose:
             return self._rate_jacobian_plain(R, E)
         return self._rate_jacobian_general(R, E)
 
+    def rate_kernel(self) -> Any:
+        """The function :meth:`rate_jacobian` dispatches to for this model (``(R, E) -> J_F,Θ``),
+        for callers that evaluate it at many poses."""
+        return self._rate_jacobian_plain if self._c_q == 0 else self._rate_jacobian_general
+
     def _rate_jacobian_general(self, R: Mat3, E: Mat3) -> tuple[float, float]:
         """:meth:`rate_jacobian` through :meth:`theta_gradient` (any model)."""
         try:

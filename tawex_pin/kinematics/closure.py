@@ -175,9 +175,11 @@ class InputJacobianSolver:
         lu, _, y, info = self._gesv(J_e.T, self._e01)
         if info != 0:
             return None
-        det = 1.0
-        for v in lu.diagonal().tolist():
-            det *= v
+        if self._n == 6:
+            d0, d1, d2, d3, d4, d5 = lu.diagonal().tolist()
+            det = d0 * d1 * d2 * d3 * d4 * d5
+        else:
+            det = math.prod(lu.diagonal().tolist())
         if fro2 is None:
             fro2 = float(np.vdot(J_e, J_e))
         if not (fro2 < 1e30 and  # (no overflow below; False for nan)
