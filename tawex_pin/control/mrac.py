@@ -55,6 +55,8 @@ from .interfaces import ReferenceProvider, StateEstimator
 from .pid import PIDController, PIDGains
 from .stability import check_gains
 
+_F64 = np.dtype(np.float64)
+
 __all__ = [
     "AdaptiveTerm",
     "GravityRegressor",
@@ -263,7 +265,7 @@ class MRACController(PIDController):
                                          on_violation=on_violation)
         self._p: list[Any] = [np.zeros(tm.regressor.n_params) for tm in self.terms]
         self._f_prev: list[Any] = [None] * len(self.terms)  # arrays or tuples of floats
-        self._tremor_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._tremor_ws: dict[int, tuple[Any, ...]] = {}  # _step_tremor's buffers per term
 
     def _reset_state(self) -> None:
         super()._reset_state()
@@ -334,24 +336,44 @@ class MRACController(PIDController):
     def _step_tremor(self, j: int, tm: AdaptiveTerm, b: np.ndarray, s0: float, s1: float
                      ) -> tuple[float, float]:
         """:meth:`_step_array` for ``X = [[b, 0], [0, b]]`` (Eq. 51): ``X^T s = [s0 b, s1 b]``
-        and ``X p̂ = [b · p̂_1, b · p̂_2]`` (the halves of ``p̂``), without the zero blocks."""
+        and ``X p̂ = [b · p̂_1, b · p̂_2]`` (the halves of ``p̂``), without the zero blocks.
+
+        The same elementwise operations as :meth:`_step_array`, into preallocated buffers
+        (``p̂`` in place, ``f`` alternating between two): numpy's per-call cost dominates at
+        68 parameters.
+        """
         m = b.size
-        buf = self._tremor_buffers.get(m)
-        if buf is None:
-            buf = self._tremor_buffers[m] = (np.empty((2, 1)), np.empty((2, m)))
-        sc, G = buf
+        n = 2 * m
+        dt, B = self.dt, tm.bound
+        ws = self._tremor_ws.get(j)
+        if ws is None or ws[0] != (n, dt, B):
+            ws = self._tremor_ws[j] = ((n, dt, B), np.empty((2, 1)), np.empty((2, m)),
+                                       np.empty(n), np.empty(n), np.empty(n), np.empty(n),
+                                       np.full(n, 1.5), np.full(n, 0.5), np.full(n, dt),
+                                       np.full(n, B), np.full(n, -B))
+        _, sc, G, fa, fb, tmp, tmp2, c15, c05, cdt, cB, cnB = ws
         sc[0, 0] = s0
         sc[1, 0] = s1
-        np.multiply(b, sc, out=G)  # [s0 b; s1 b]
-        f = tm.gain * G.ravel()
-        p = np.asarray(self._p[j], dtype=float)
-        if tm.leakage:
-            f = f - tm.leakage * p
+        np.multiply(b, sc, out=G)  # [s0 b; s1 b] = X^T s
         f_prev = self._f_prev[j]
-        dt = self.dt
-        p = p + dt * f if f_prev is None else p + dt * (1.5 * f - 0.5 * np.asarray(f_prev))
-        np.minimum(p, tm.bound, out=p)
-        np.maximum(p, -tm.bound, out=p)
+        f = fb if f_prev is fa else fa
+        np.multiply(tm.gain, G.reshape(n), out=f)
+        p = self._p[j]
+        if type(p) is not np.ndarray or p.dtype is not _F64 or p.shape != (n,):
+            p = np.array(p, dtype=float)
+        if tm.leakage:
+            np.multiply(p, tm.leakage, out=tmp2)
+            np.subtract(f, tmp2, out=f)
+        if f_prev is None:
+            np.multiply(f, cdt, out=tmp)
+        else:
+            np.multiply(f, c15, out=tmp)
+            np.multiply(f_prev, c05, out=tmp2)
+            np.subtract(tmp, tmp2, out=tmp)
+            np.multiply(tmp, cdt, out=tmp)
+        np.add(p, tmp, out=p)  # p̂ + Δt (3/2 f - 1/2 f_prev)
+        np.minimum(p, cB, out=p)  # the box projection
+        np.maximum(p, cnB, out=p)
         self._p[j] = p
         self._f_prev[j] = f
         x0, x1 = np.dot(p.reshape(2, m), b).tolist()
