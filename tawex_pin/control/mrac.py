@@ -57,6 +57,22 @@ from .stability import check_gains
 
 _F64 = np.dtype(np.float64)
 
+def _clip_ufunc() -> Any:
+    """The ufunc behind ``np.clip`` (the function adds ~1 µs of argument handling), if any."""
+    import importlib
+
+    for name in ("numpy._core.umath", "numpy.core.umath"):
+        try:
+            f = getattr(importlib.import_module(name), "clip", None)
+        except ImportError:  # pragma: no cover - other numpy layouts
+            continue
+        if isinstance(f, np.ufunc):
+            return f
+    return None  # pragma: no cover
+
+
+_clip = _clip_ufunc()
+
 __all__ = [
     "AdaptiveTerm",
     "GravityRegressor",
@@ -372,8 +388,11 @@ class MRACController(PIDController):
             np.subtract(tmp, tmp2, out=tmp)
             np.multiply(tmp, cdt, out=tmp)
         np.add(p, tmp, out=p)  # p̂ + Δt (3/2 f - 1/2 f_prev)
-        np.minimum(p, cB, out=p)  # the box projection
-        np.maximum(p, cnB, out=p)
+        if _clip is not None:  # the box projection: max(min(p̂, B), -B) for -B < B
+            _clip(p, cnB, cB, out=p)
+        else:  # pragma: no cover - numpy without the clip ufunc
+            np.minimum(p, cB, out=p)
+            np.maximum(p, cnB, out=p)
         self._p[j] = p
         self._f_prev[j] = f
         x0, x1 = np.dot(p.reshape(2, m), b).tolist()
