@@ -110,7 +110,12 @@ class WristController:
         self.dt = 1.0 / self.rate_hz
         self.estimator = estimator
         self.min_jacobian_ratio = min_jacobian_ratio
-        self.last = _Log()
+        self._last: tuple[Any, Any, Any, Any] | None = None
+
+    @property
+    def last(self) -> _Log:
+        """The last step's ``e_p``, ``e_d``, ``tau`` and ``J`` (arrays, built when read)."""
+        return _Log() if self._last is None else _Log(*self._last)
 
     def reset(self) -> None:
         """Reset the estimator, the reference, the Jacobian warm start and the subclass state."""
@@ -120,7 +125,7 @@ class WristController:
         reset = getattr(self.jacobian, "reset", None)
         if callable(reset):
             reset()
-        self.last = _Log()
+        self._last = None
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -155,6 +160,12 @@ class WristController:
                 :class:`~tawex_pin.control.safety.SafetyLimiter` to turn these into a latched
                 zero-torque fault).
         """
+        u0, u1 = self._update_pair(t, measurement)
+        return np.array((u0, u1))
+
+    def _update_pair(self, t: float, measurement: Any) -> tuple[float, float]:
+        """:meth:`update` returning ``u_e`` as two floats (for :class:`SafetyLimiter
+        <tawex_pin.control.safety.SafetyLimiter>`, which works on floats)."""
         if self.estimator is not None:
             est = self.estimator.update(t, measurement)
         elif type(measurement) is WristEstimate:
@@ -168,12 +179,15 @@ class WristController:
             r, dr = ref(t, est)
             rr, rd = _pair_floats(r), _pair_floats(dr)
             if rr is None or rd is None:
-                return self._update_arrays(t, est, r, dr)
+                x0, x1 = self._update_arrays(t, est, r, dr).tolist()
+                return x0, x1
             (r0, r1), (v0, v1) = rr, rd
         ta, tad = est.theta_a, est.theta_a_dot
         if not (type(ta) is np.ndarray and ta.dtype is _F64 and ta.shape == (2,)
                 and type(tad) is np.ndarray and tad.dtype is _F64 and tad.shape == (2,)):
-            return self._update_arrays(t, est, np.array((r0, r1)), np.array((v0, v1)))
+            x0, x1 = self._update_arrays(t, est, np.array((r0, r1)),
+                                         np.array((v0, v1))).tolist()
+            return x0, x1
         # the real-time route: the same steps on floats (numpy's elementwise operations)
         a0, a1 = ta.tolist()
         b0, b1 = tad.tolist()
@@ -194,8 +208,8 @@ class WristController:
         tau = self._torque(t, est, p0, p1, d0, d1)
         a, b, c, d, det = checked
         t0, t1 = tau
-        self.last = _Log((p0, p1), (d0, d1), tau, Jv)
-        return np.array(((d * t0 - c * t1) / det, (a * t1 - b * t0) / det))  # u_e = J^{-T} τ
+        self._last = ((p0, p1), (d0, d1), tau, Jv)
+        return (d * t0 - c * t1) / det, (a * t1 - b * t0) / det  # u_e = J^{-T} τ (Eq. 30)
 
     def _torque(self, t: float, est: WristEstimate, p0: float, p1: float, d0: float,
                 d1: float) -> tuple[float, float]:
@@ -221,7 +235,7 @@ class WristController:
         checked = _checked_jacobian(J, self.min_jacobian_ratio)
         tau = self.generalized_torque(t, est, e_p, e_d)
         u = _inverse_transpose_times(checked, tau)  # u_e = J^{-T} τ (Eq. 30)
-        self.last = _Log(e_p=e_p, e_d=e_d, tau=tau, J=J)
+        self._last = (e_p, e_d, tau, J)
         return u
 
     __call__ = update

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..exceptions import ControlError
 from ..signals import Controller, WristEstimate
+from .controller import WristController
 
 __all__ = ["Fault", "SafetyLimiter", "SafetyLimits", "rate_limit", "saturate"]
 
@@ -174,8 +175,13 @@ class SafetyLimiter:
         """True when the last command was clipped by the torque limit."""
         self.rate_limited = False
         """True when the last command was slowed by the rate limit."""
-        self.raw = np.zeros(2)
-        """The inner controller's last command (before limiting)."""
+        self._raw: Any = (0.0, 0.0)  # the inner controller's last command: array or floats
+
+    @property
+    def raw(self) -> np.ndarray:
+        """The inner controller's last command (before limiting) [N m]."""
+        r = self._raw
+        return r if type(r) is np.ndarray else np.array(r)
 
     def reset(self) -> None:
         """Clear the fault latch and the limiter state, and reset the inner controller."""
@@ -185,7 +191,7 @@ class SafetyLimiter:
         self.fault = None
         self.saturated = False
         self.rate_limited = False
-        self.raw = np.zeros(2)
+        self._raw = (0.0, 0.0)
 
     def _latch(self, t: float, reason: str, detail: str = "") -> np.ndarray:
         if self.fault is None:
@@ -233,18 +239,25 @@ class SafetyLimiter:
         elif t - stamp > lim.max_age:
             return self._latch(t, "stale_measurement", f"age {t - stamp:.4g} s > max_age "
                                                        f"{lim.max_age:g} s")
+        ctrl = self.controller
         try:
-            u = self.controller.update(t, measurement)
-            if type(u) is not np.ndarray or u.dtype is not _F64:
-                u = np.asarray(u, dtype=float)
+            if isinstance(ctrl, WristController) and type(ctrl).update is WristController.update:
+                u0, u1 = ctrl._update_pair(t, measurement)  # floats, no array in between
+                raw: Any = (u0, u1)
+            else:
+                u = ctrl.update(t, measurement)
+                if type(u) is not np.ndarray or u.dtype is not _F64:
+                    u = np.asarray(u, dtype=float)
+                raw = u
         except Exception as exc:  # any failure of the inner loop: zero torque, latched
             return self._latch(t, "controller_error", f"{type(exc).__name__}: {exc}")
-        if u.shape != (2,):
-            return self._latch(t, "non_finite_command", f"u = {u!r}")
-        u0, u1 = u.tolist()
+        if type(raw) is not tuple:
+            if u.shape != (2,):
+                return self._latch(t, "non_finite_command", f"u = {u!r}")
+            u0, u1 = u.tolist()
         if not (math.isfinite(u0) and math.isfinite(u1)):
-            return self._latch(t, "non_finite_command", f"u = {u!r}")
-        self.raw = u
+            return self._latch(t, "non_finite_command", f"u = {np.array(raw)!r}")
+        self._raw = raw
         t_prev = self._t_prev
         period = 1.0 / self.rate_hz
         dt = period if t_prev is None else min(t - t_prev, period)
