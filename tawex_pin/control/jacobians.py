@@ -42,6 +42,7 @@ __all__ = [
 MIN_JACOBIAN_RATIO = 0.02
 
 _F64 = np.dtype(np.float64)
+_isfinite = math.isfinite
 
 
 class ConstantJacobian:
@@ -201,18 +202,37 @@ class IdentifiedJacobian:
         if (type(Theta) is np.ndarray and Theta.dtype is _F64 and Theta.shape == (3,)
                 and type(th_e) is np.ndarray and th_e.dtype is _F64 and th_e.shape == (6,)):
             tx, ty, tz = Theta.tolist()
-            if math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz):
-                w = self._jw.rows(tx, ty, tz)  # Ĵ_w, row-major
+            if _isfinite(tx) and _isfinite(ty) and _isfinite(tz):
+                jw = self._jw
+                ball = jw.ball
+                if ball is not None:  # Ĵ_w = [W × p_d,2; W], W = E J_Θ,a (3x2)
+                    w00, w01, w10, w11, w20, w21 = jw.angular_rows(tx, ty, tz)
+                else:
+                    w = jw.rows(tx, ty, tz)  # Ĵ_w, row-major
                 Y = self._solve.leading_inverse_rows(pin.computeFrameJacobian(
                     self._exo_model, self._exo_data, th_e, self._exo_fid, pin.LOCAL), self._fro2)
                 if Y is not None:  # rows k of Y: (J_E2^{-1})[0, k], (J_E2^{-1})[1, k]
                     (y0, z0), (y1, z1), (y2, z2), (y3, z3), (y4, z4), (y5, z5) = Y
-                    w0, v0, w1, v1, w2, v2, w3, v3, w4, v4, w5, v5 = w
-                    a = y0 * w0 + y1 * w1 + y2 * w2 + y3 * w3 + y4 * w4 + y5 * w5
-                    b = y0 * v0 + y1 * v1 + y2 * v2 + y3 * v3 + y4 * v4 + y5 * v5
-                    c = z0 * w0 + z1 * w1 + z2 * w2 + z3 * w3 + z4 * w4 + z5 * w5
-                    d = z0 * v0 + z1 * v1 + z2 * v2 + z3 * v3 + z4 * v4 + z5 * v5
-                    if math.isfinite(a + b + c + d):
+                    if ball is not None:
+                        # y_top · (w × p) + y_bot · w = w · (y_bot + p × y_top)
+                        q0, q1, q2 = ball
+                        u0 = y3 + q1 * y2 - q2 * y1
+                        u1 = y4 + q2 * y0 - q0 * y2
+                        u2 = y5 + q0 * y1 - q1 * y0
+                        v0 = z3 + q1 * z2 - q2 * z1
+                        v1 = z4 + q2 * z0 - q0 * z2
+                        v2 = z5 + q0 * z1 - q1 * z0
+                        a = u0 * w00 + u1 * w10 + u2 * w20
+                        b = u0 * w01 + u1 * w11 + u2 * w21
+                        c = v0 * w00 + v1 * w10 + v2 * w20
+                        d = v0 * w01 + v1 * w11 + v2 * w21
+                    else:
+                        w0, x0, w1, x1, w2, x2, w3, x3, w4, x4, w5, x5 = w
+                        a = y0 * w0 + y1 * w1 + y2 * w2 + y3 * w3 + y4 * w4 + y5 * w5
+                        b = y0 * x0 + y1 * x1 + y2 * x2 + y3 * x3 + y4 * x4 + y5 * x5
+                        c = z0 * w0 + z1 * w1 + z2 * w2 + z3 * w3 + z4 * w4 + z5 * w5
+                        d = z0 * x0 + z1 * x1 + z2 * x2 + z3 * x3 + z4 * x4 + z5 * x5
+                    if _isfinite(a + b + c + d):
                         return a, b, c, d
         a, b, c, d = self.generic(estimate).ravel().tolist()
         return a, b, c, d

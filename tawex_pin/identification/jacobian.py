@@ -73,6 +73,8 @@ def _kinematics() -> Any:
     return kinematics
 
 
+_cos, _sin, _isfinite = math.cos, math.sin, math.isfinite
+
 _DEGENERATE = ("the fitted constraint F_Θ does not determine θy at some poses "
                "(∂F_Θ/∂θy = 0); the model cannot be used there")
 
@@ -171,6 +173,28 @@ class SinglePoseWristJacobian:
                          T[8] + T[7] * j0, T[6] + T[7] * j1, E[2] + E[1] * j0, E[0] + E[1] * j1,
                          E[5] + E[4] * j0, E[3] + E[4] * j1, E[8] + E[7] * j0, E[6] + E[7] * j1]
                         ).reshape(6, 2)
+
+    @property
+    def ball(self) -> tuple[float, float, float] | None:
+        """``p_d,2`` [m] when ``F_d = F_d,1`` (Eq. 40), else ``None``: then the top block of
+        ``Ĵ_w`` is ``(E J_Θ,a) × p_d,2`` (:meth:`rows`)."""
+        return self._ball
+
+    def angular_rows(self, tx: float, ty: float, tz: float) -> tuple[float, ...]:
+        """The angular block ``E(Θ) J_Θ,a`` of ``Ĵ_w`` (rows 4-6) as 6 floats, row-major: the
+        numbers of :meth:`rows` (and :meth:`__call__`) at finite ``[θx, θy, θz]`` [rad].
+
+        Raises:
+            IdentificationError: where the fitted constraint does not determine θy.
+        """
+        cx, sx, cy, sy = _cos(tx), _sin(tx), _cos(ty), _sin(ty)
+        cz, sz = _cos(tz), _sin(tz)
+        E = zyx_rate_matrix(cx, sx, cy, sy)
+        j0, j1 = self._rate_jacobian(zyx_matrix(cx, sx, cy, sy, cz, sz), E)  # J_F,Θ
+        if not (_isfinite(j0) and _isfinite(j1)):
+            raise IdentificationError(_DEGENERATE)
+        return (E[2] + E[1] * j0, E[0] + E[1] * j1, E[5] + E[4] * j0, E[3] + E[4] * j1,
+                E[8] + E[7] * j0, E[6] + E[7] * j1)
 
     def rows(self, tx: float, ty: float, tz: float) -> tuple[float, ...]:
         """``Ĵ_w`` at finite Euler angles ``[θx, θy, θz]`` [rad] as 12 floats, row-major.

@@ -118,6 +118,9 @@ def _params_array(p: np.ndarray, n: int, name: str) -> np.ndarray:
     return a
 
 
+_atan2, _asin, _cos, _sin, _tan, _sqrt = (math.atan2, math.asin, math.cos, math.sin, math.tan,
+                                          math.sqrt)
+
 #: ``|∂F_Θ/∂θy| <= DEGENERATE_RTOL |∇F_Θ|``: the fitted constraint does not determine θy there.
 DEGENERATE_RTOL = 1e-10
 
@@ -837,12 +840,12 @@ class ConstraintPose:
         r0, r1, r2, r3, r4, r5, r6, r7, r8 = R
         # Φ of R_Φ = R_p^T R_Θ (Eq. 42), as zyx_angles
         r20 = a6 * r0 + a7 * r3 + a8 * r6
-        px = math.atan2(a6 * r1 + a7 * r4 + a8 * r7, a6 * r2 + a7 * r5 + a8 * r8)
-        py = math.asin(min(max(-r20, -1.0), 1.0))
-        pz = math.atan2(a3 * r0 + a4 * r3 + a5 * r6, a0 * r0 + a1 * r3 + a2 * r6)
+        px = _atan2(a6 * r1 + a7 * r4 + a8 * r7, a6 * r2 + a7 * r5 + a8 * r8)
+        py = _asin(min(max(-r20, -1.0), 1.0))
+        pz = _atan2(a3 * r0 + a4 * r3 + a5 * r6, a0 * r0 + a1 * r3 + a2 * r6)
         hx, hy, hz = 0.5 * px, 0.5 * py, 0.5 * pz
-        cx, cy, cz = math.cos(hx), math.cos(hy), math.cos(hz)
-        sx, sy, sz = math.sin(hx), math.sin(hy), math.sin(hz)
+        cx, cy, cz = _cos(hx), _cos(hy), _cos(hz)
+        sx, sy, sz = _sin(hx), _sin(hy), _sin(hz)
         # ∂ξ_y/∂Φ (the third row of _quat_zyx_halves' derivatives)
         czcy, szsy, czsy, szcy = cz * cy, sz * sy, cz * sy, sz * cy
         dqx = 0.5 * (szcy * cx - czsy * sx)
@@ -880,7 +883,7 @@ class ConstraintPose:
             sz_ += p * (c4 * (0.25 * sz * cx))
         # ∂F/∂Φ, then a E(Φ)^{-1} (_row_times_rate_inv_parts) and the product with E(Θ)
         f0, f1, f2 = -dqx + sx_, -dqy + 0.0, -dqz + sz_
-        cpx, spx, cpy, tpy = math.cos(px), math.sin(px), math.cos(py), math.tan(py)
+        cpx, spx, cpy, tpy = _cos(px), _sin(px), _cos(py), _tan(py)
         try:
             b0 = f0
             b1 = f0 * spx * tpy + f1 * cpx + f2 * spx / cpy
@@ -888,8 +891,12 @@ class ConstraintPose:
         except ZeroDivisionError:
             return math.nan, math.nan
         e0, e1, e2, e3, e4, e5, e6, e7, e8 = E
-        return _rate_from_gradient(b0 * e0 + b1 * e3 + b2 * e6, b0 * e1 + b1 * e4 + b2 * e7,
-                                   b0 * e2 + b1 * e5 + b2 * e8)
+        g0, g1, g2 = b0 * e0 + b1 * e3 + b2 * e6, b0 * e1 + b1 * e4 + b2 * e7, \
+            b0 * e2 + b1 * e5 + b2 * e8
+        # _rate_from_gradient
+        if g1 == 0.0 or abs(g1) <= DEGENERATE_RTOL * _sqrt(g0 * g0 + g1 * g1 + g2 * g2):
+            return math.nan, math.nan
+        return -g2 / g1, -g0 / g1
 
 
 def _rate_from_gradient(g0: float, g1: float, g2: float) -> tuple[float, float]:
