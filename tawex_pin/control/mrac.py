@@ -121,6 +121,7 @@ class TremorRegressor:
         self._X = np.zeros((2, self.n_params))
         self._arg = np.empty(f.size)
         self._b = np.empty(2 * f.size)
+        self._b_sin, self._b_cos = self._b[:f.size], self._b[f.size:]  # views of _b
 
     def evaluate(self, t: float, est: WristEstimate | None = None) -> np.ndarray:
         """``X(t)`` (2, 4η) (internal buffer)."""
@@ -133,12 +134,11 @@ class TremorRegressor:
     def basis(self, t: float) -> np.ndarray:
         """``b(t) = [sin(ω_i t)..., cos(ω_i t)...]`` (2η,), the nonzero block of each row of
         ``X`` (internal buffer, valid until the next call)."""
-        n = self.eta
-        np.multiply(self._omega, t, out=self._arg)
-        b = self._b
-        np.sin(self._arg, out=b[:n])
-        np.cos(self._arg, out=b[n:])
-        return b
+        arg = self._arg
+        np.multiply(self._omega, t, out=arg)
+        np.sin(arg, out=self._b_sin)
+        np.cos(arg, out=self._b_cos)
+        return self._b
 
 
 def _theta_of(est: WristEstimate) -> np.ndarray:
@@ -363,20 +363,23 @@ class MRACController(PIDController):
         dt, B = self.dt, tm.bound
         ws = self._tremor_ws.get(j)
         if ws is None or ws[0] != (n, dt, B):
-            ws = self._tremor_ws[j] = ((n, dt, B), np.empty((2, 1)), np.empty((2, m)),
+            G = np.empty((2, m))
+            ws = self._tremor_ws[j] = ((n, dt, B), np.empty((2, 1)), G, G.reshape(n),
                                        np.empty(n), np.empty(n), np.empty(n), np.empty(n),
                                        np.full(n, 1.5), np.full(n, 0.5), np.full(n, dt),
-                                       np.full(n, B), np.full(n, -B))
-        _, sc, G, fa, fb, tmp, tmp2, c15, c05, cdt, cB, cnB = ws
+                                       np.full(n, B), np.full(n, -B), [None, None])
+        _, sc, G, g, fa, fb, tmp, tmp2, c15, c05, cdt, cB, cnB, view = ws
         sc[0, 0] = s0
         sc[1, 0] = s1
-        np.multiply(b, sc, out=G)  # [s0 b; s1 b] = X^T s
+        np.multiply(b, sc, out=G)  # [s0 b; s1 b] = X^T s (g is its flat view)
         f_prev = self._f_prev[j]
         f = fb if f_prev is fa else fa
-        np.multiply(tm.gain, G.reshape(n), out=f)
+        np.multiply(tm.gain, g, out=f)
         p = self._p[j]
-        if type(p) is not np.ndarray or p.dtype is not _F64 or p.shape != (n,):
-            p = np.array(p, dtype=float)
+        if view[0] is not p:  # a new p̂ (start, reset, another route): check it, view it
+            if type(p) is not np.ndarray or p.dtype is not _F64 or p.shape != (n,):
+                p = np.array(p, dtype=float)
+            view[0], view[1] = p, p.reshape(2, m)
         if tm.leakage:
             np.multiply(p, tm.leakage, out=tmp2)
             np.subtract(f, tmp2, out=f)
@@ -395,7 +398,7 @@ class MRACController(PIDController):
             np.maximum(p, cnB, out=p)
         self._p[j] = p
         self._f_prev[j] = f
-        x0, x1 = np.dot(p.reshape(2, m), b).tolist()
+        x0, x1 = np.dot(view[1], b).tolist()
         return x0, x1
 
     def _step_floats(self, j: int, tm: AdaptiveTerm, X: tuple[float, ...], s0: float,
