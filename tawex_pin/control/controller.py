@@ -69,6 +69,7 @@ class _Log:
 
 
 _F64 = np.dtype(np.float64)
+_isfinite = math.isfinite
 
 
 def _pair_floats(v: Any) -> tuple[float, float] | None:
@@ -193,8 +194,8 @@ class WristController:
         b0, b1 = tad.tolist()
         p0, p1 = a0 - r0, a1 - r1
         d0, d1 = b0 - v0, b1 - v1
-        if not math.isfinite((p0 + p1) + (d0 + d1)) or (
-                est.Theta is not None and not math.isfinite(sum(est.Theta.tolist()))):
+        if not _isfinite((p0 + p1) + (d0 + d1)) or (
+                est.Theta is not None and not _isfinite(sum(est.Theta.tolist()))):
             raise ControlError(f"non-finite wrist error or estimate at t = {t}: e_p = "
                                f"{[p0, p1]}, e_d = {[d0, d1]}")
         jac = self.jacobian

@@ -42,7 +42,7 @@ __all__ = [
 MIN_JACOBIAN_RATIO = 0.02
 
 _F64 = np.dtype(np.float64)
-_isfinite = math.isfinite
+_isfinite, _sqrt = math.isfinite, math.sqrt
 
 
 class ConstantJacobian:
@@ -422,13 +422,13 @@ def _checked_jacobian(J_eps_u: np.ndarray, min_ratio: float
 def _checked_entries(a: float, b: float, c: float, d: float, min_ratio: float
                      ) -> tuple[float, float, float, float, float]:
     """:func:`_checked_jacobian` of the entries ``[[a, b], [c, d]]``."""
-    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)):
+    if not (_isfinite(a) and _isfinite(b) and _isfinite(c) and _isfinite(d)):
         raise ControlError("input Jacobian is not finite")
     # singular values of a 2x2 in closed form: s1² + s2² = ||J||_F², s1 s2 = |det J|
     det = a * d - b * c
     fro2 = a * a + b * b + c * c + d * d
-    disc = math.sqrt(max(fro2 * fro2 - 4.0 * det * det, 0.0))
-    s_max = math.sqrt(0.5 * (fro2 + disc))
+    disc = _sqrt(max(fro2 * fro2 - 4.0 * det * det, 0.0))
+    s_max = _sqrt(0.5 * (fro2 + disc))
     s_min = abs(det) / s_max if s_max > 0 else 0.0
     if not s_max > 0 or s_min < min_ratio * s_max:
         raise ControlError(f"input Jacobian too badly conditioned (sigma_min/sigma_max = "

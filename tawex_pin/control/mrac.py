@@ -56,6 +56,7 @@ from .pid import PIDController, PIDGains
 from .stability import check_gains
 
 _F64 = np.dtype(np.float64)
+_cos, _sin = math.cos, math.sin
 
 def _clip_ufunc() -> Any:
     """The ufunc behind ``np.clip`` (the function adds ~1 µs of argument handling), if any."""
@@ -185,9 +186,9 @@ class GravityRegressor:
     def rows(self, t: float, est: WristEstimate) -> tuple[float, ...]:
         """``X`` as 6 floats, row-major (the real-time path of :class:`MRACController`)."""
         tx, ty, tz = _theta_of(est).tolist()
-        cx, sx = math.cos(tx), math.sin(tx)
-        cy, sy = math.cos(ty), math.sin(ty)
-        cz, sz = math.cos(tz), math.sin(tz)
+        cx, sx = _cos(tx), _sin(tx)
+        cy, sy = _cos(ty), _sin(ty)
+        cz, sz = _cos(tz), _sin(tz)
         R = zyx_matrix(cx, sx, cy, sy, cz, sz)  # R_z R_y R_x (Eq. 4), row-major 9 floats
         # A1-frame angular velocity per Euler rate: ω = θ̇_x R_z R_y e_x + θ̇_y R_z e_y + θ̇_z e_z
         # (e_x of R is its first column, R_z e_y = [-sz, cz, 0])
@@ -424,8 +425,10 @@ class MRACController(PIDController):
             q0 = q0 + dt * (1.5 * f0 - 0.5 * e0)
             q1 = q1 + dt * (1.5 * f1 - 0.5 * e1)
             q2 = q2 + dt * (1.5 * f2 - 0.5 * e2)
-        B = tm.bound
-        q0, q1, q2 = max(min(q0, B), -B), max(min(q1, B), -B), max(min(q2, B), -B)
+        B = tm.bound  # the box projection, max(min(q, B), -B) (nan stays nan)
+        q0 = B if q0 > B else (-B if q0 < -B else q0)
+        q1 = B if q1 > B else (-B if q1 < -B else q1)
+        q2 = B if q2 > B else (-B if q2 < -B else q2)
         self._p[j] = (q0, q1, q2)
         self._f_prev[j] = (f0, f1, f2)
         return xa0 * q0 + xa1 * q1 + xa2 * q2, xb0 * q0 + xb1 * q1 + xb2 * q2

@@ -81,6 +81,7 @@ class Fault:
 
 _MAX_DEPTH = 4  # nesting levels of a measurement that are inspected
 _F64 = np.dtype(np.float64)
+_isfinite = math.isfinite
 
 
 def _children(v: Any) -> list[Any] | None:
@@ -113,7 +114,7 @@ def _estimate_finite(m: WristEstimate) -> bool | None:
         if type(v) is not np.ndarray or v.dtype is not _F64 or v.ndim != 1:
             return None
         total = sum(v.tolist(), total)
-    return math.isfinite(total)
+    return _isfinite(total)
 
 
 def _numeric_fields(measurement: Any) -> list[Any]:
@@ -210,7 +211,7 @@ class SafetyLimiter:
             t = float(t)
         except (TypeError, ValueError):
             return self._latch(math.nan, "time_not_increasing", f"t = {t!r} is not a number")
-        if not math.isfinite(t):
+        if not _isfinite(t):
             return self._latch(t, "time_not_increasing", f"t = {t}")
         if self._t_prev is not None and t <= self._t_prev:
             return self._latch(t, "time_not_increasing", f"t = {t} after {self._t_prev}")
@@ -228,7 +229,7 @@ class SafetyLimiter:
                 stamp = _stamp(measurement)
             except (TypeError, ValueError):
                 return self._latch(t, "non_finite_measurement", "time stamp is not a number")
-            if stamp is not None and not math.isfinite(stamp):
+            if stamp is not None and not _isfinite(stamp):
                 return self._latch(t, "non_finite_measurement", f"time stamp {stamp}")
         if stamp is None:
             if lim.require_timestamp:
@@ -255,7 +256,7 @@ class SafetyLimiter:
             if u.shape != (2,):
                 return self._latch(t, "non_finite_command", f"u = {u!r}")
             u0, u1 = u.tolist()
-        if not (math.isfinite(u0) and math.isfinite(u1)):
+        if not (_isfinite(u0) and _isfinite(u1)):
             return self._latch(t, "non_finite_command", f"u = {np.array(raw)!r}")
         self._raw = raw
         t_prev = self._t_prev
