@@ -85,6 +85,13 @@ class WristController:
 
     Subclasses implement :meth:`generalized_torque`. The error is Eq. 24:
     ``ε_p = θ_a - θ_r,a``, ``ε_d = θ̇_a - θ̇_r,a``.
+
+    The update has a real-time route for float64 (2,) estimates and references (issue 11,
+    item 4): the same steps on Python floats (elementwise, so the errors are numpy's bit for
+    bit), the entries of an :class:`~tawex_pin.control.jacobians.IdentifiedJacobian` without an
+    array, and the torque from :meth:`_torque`, the float twin of :meth:`generalized_torque`
+    (PID and MRAC implement it; for any other subclass it calls :meth:`generalized_torque`).
+    Other inputs take the array route of the same steps.
     """
 
     def __init__(self, jacobian: Callable[[WristEstimate], np.ndarray],
