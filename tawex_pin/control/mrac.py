@@ -58,6 +58,7 @@ from .stability import check_gains
 _F64 = np.dtype(np.float64)
 _cos, _sin = math.cos, math.sin
 
+
 def _clip_ufunc() -> Any:
     """The ufunc behind ``np.clip`` (the function adds ~1 µs of argument handling), if any."""
     import importlib

@@ -184,6 +184,10 @@ class SafetyLimiter:
         r = self._raw
         return r if type(r) is np.ndarray else np.array(r)
 
+    @raw.setter
+    def raw(self, value: Any) -> None:
+        self._raw = np.asarray(value, dtype=float)
+
     def reset(self) -> None:
         """Clear the fault latch and the limiter state, and reset the inner controller."""
         self.controller.reset()
