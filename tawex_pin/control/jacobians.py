@@ -43,6 +43,7 @@ MIN_JACOBIAN_RATIO = 0.02
 
 _F64 = np.dtype(np.float64)
 _isfinite, _sqrt = math.isfinite, math.sqrt
+_frame_jacobian, _LOCAL = pin.computeFrameJacobian, pin.LOCAL
 
 
 class ConstantJacobian:
@@ -171,6 +172,10 @@ class IdentifiedJacobian:
         self._exo_data = self._exo_model.createData()
         self._exo_fid = self._exo_model.getFrameId("E2")
         self._fro2 = _revolute_chain_frobenius_bound(self._exo_model, self._exo_fid)
+        ball = self._jw.ball
+        self._fused = (self._jw.rows if ball is None else self._jw.angular_rows, ball,
+                       self._solve.leading_inverse_rows, self._exo_model, self._exo_data,
+                       self._exo_fid, self._fro2)  # what entries() reads, in one tuple
 
     @property
     def fitted(self) -> Any:
@@ -203,14 +208,12 @@ class IdentifiedJacobian:
                 and type(th_e) is np.ndarray and th_e.dtype is _F64 and th_e.shape == (6,)):
             tx, ty, tz = Theta.tolist()
             if _isfinite(tx) and _isfinite(ty) and _isfinite(tz):
-                jw = self._jw
-                ball = jw.ball
+                jw_rows, ball, inverse_rows, model, data, fid, fro2 = self._fused
                 if ball is not None:  # Ĵ_w = [W × p_d,2; W], W = E J_Θ,a (3x2)
-                    w00, w01, w10, w11, w20, w21 = jw.angular_rows(tx, ty, tz)
+                    w00, w01, w10, w11, w20, w21 = jw_rows(tx, ty, tz)
                 else:
-                    w = jw.rows(tx, ty, tz)  # Ĵ_w, row-major
-                Y = self._solve.leading_inverse_rows(pin.computeFrameJacobian(
-                    self._exo_model, self._exo_data, th_e, self._exo_fid, pin.LOCAL), self._fro2)
+                    w = jw_rows(tx, ty, tz)  # Ĵ_w, row-major
+                Y = inverse_rows(_frame_jacobian(model, data, th_e, fid, _LOCAL), fro2)
                 if Y is not None:  # rows k of Y: (J_E2^{-1})[0, k], (J_E2^{-1})[1, k]
                     (y0, z0), (y1, z1), (y2, z2), (y3, z3), (y4, z4), (y5, z5) = Y
                     if ball is not None:
