@@ -131,7 +131,9 @@ class InputJacobianSolver:
     ``J_e^{-1}``, and ``κ_F = ||J_e||_F ||J_e^{-1}||_F`` brackets ``κ_2 = σ_max/σ_min`` by
     ``κ_2 <= κ_F <= n κ_2``. Only where the bracket (with a factor-2 margin for rounding)
     cannot decide, or the LU fails, does the SVD run, so the verdict is the SVD test's.
-    Holds the LAPACK routine and the identity; no other state.
+    :meth:`leading_inverse_rows` is the cheaper test of the fused route of
+    :class:`~tawex_pin.control.IdentifiedJacobian`. Holds the LAPACK routine, the identity and
+    work buffers; no other state.
     """
 
     __slots__ = ("_e01", "_eye", "_gej", "_gesv", "_n", "_rhs")
@@ -182,7 +184,7 @@ class InputJacobianSolver:
             det = math.prod(lu.diagonal().tolist())
         if fro2 is None:
             fro2 = float(np.vdot(J_e, J_e))
-        if not (fro2 < 1e30 and  # (no overflow below; False for nan)
+        if not (fro2 < 1e30 and math.isfinite(det) and  # (no overflow below; False for nan)
                 abs(det) * self._gej >= 2.0 * SINGULAR_RATIO * fro2 ** (0.5 * self._n)):
             return None
         rows: list[list[float]] = y.tolist()

@@ -179,6 +179,9 @@ def test_determinant_bound_never_overrules_the_svd() -> None:
     assert decided > 100
     assert solve.leading_inverse_rows(np.zeros((6, 6))) is None
     assert solve.leading_inverse_rows(np.full((6, 6), np.nan)) is None
+    J_inf = _with_ratio(rng, 0.1)
+    J_inf[2, 3] = np.inf
+    assert solve.leading_inverse_rows(J_inf, 10.0) is None
 
 
 def test_singularity_verdict_near_the_threshold(fits, paper_model: TawexModel) -> None:
