@@ -85,8 +85,10 @@ def test_fused_jacobian_equals_the_generic_route(fits, poses, paper_model: Tawex
             assert fused.shape == (2, 2) and fused.flags.c_contiguous
             assert _rel(fused, generic) <= 1e-12, name
             assert provider.entries(est) == tuple(fused.ravel().tolist())
-        if name == "paper":  # its bound decides every pose: the fused route was taken
-            assert provider._fro2 is not None
+            # the determinant bound decided: the fused route, not its fallback, gave `fused`
+            J_e = pin.computeFrameJacobian(provider._exo_model, provider._exo_data, th_e,
+                                           provider._exo_fid, pin.LOCAL)
+            assert provider._solve.leading_inverse_rows(J_e, provider._fro2) is not None
 
 
 def test_identified_wrist_jacobian_rows_equal_the_array_route(fits, rng) -> None:
