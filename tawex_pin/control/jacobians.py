@@ -41,6 +41,10 @@ __all__ = [
 #: below an eigenvalue-modulus ratio of 0.05; singular values are the honest measure).
 MIN_JACOBIAN_RATIO = 0.02
 
+_F64 = np.dtype(np.float64)
+_isfinite, _sqrt = math.isfinite, math.sqrt
+_frame_jacobian, _LOCAL = pin.computeFrameJacobian, pin.LOCAL
+
 
 class ConstantJacobian:
     """A fixed input Jacobian (tests, or a device linearised at one pose)."""
@@ -124,9 +128,22 @@ class IdentifiedJacobian:
     ``estimate.Theta`` and ``estimate.theta_e`` (e.g. from
     :class:`~tawex_pin.estimation.sensors.ImuView` or the Kalman filter).
 
-    Built for the control rate: the fitted model's constants are computed once at construction
-    (:class:`~tawex_pin.identification.jacobian.SinglePoseWristJacobian`) and the solve skips the
-    SVD (:class:`~tawex_pin.kinematics.InputJacobianSolver`), ~16 µs per call (was ~160 µs).
+    Built for the control rate, every call evaluates the fitted model at the estimate's pose
+    (nothing is tabulated or kept between calls). The fused route of :meth:`entries` (~7 µs,
+    was ~16 µs; ~160 µs through the batched functions):
+
+    * ``Ĵ_w`` on floats (:meth:`SinglePoseWristJacobian.rows
+      <tawex_pin.identification.jacobian.SinglePoseWristJacobian.rows>`);
+    * ``J_E2`` of the exoskeleton chain alone (a reduced Pinocchio model with every other joint
+      locked: the LOCAL Jacobian of E2 depends on exo joints only, the same numbers bit for bit);
+    * the first two rows of ``J_E2^{-1}`` from one LU, regular by a determinant bound
+      (:meth:`~tawex_pin.kinematics.InputJacobianSolver.leading_inverse_rows`), times ``Ĵ_w``.
+
+    Where that bound does not decide (near a singular pose), or for inputs other than float64
+    arrays, :meth:`generic` (the route of ``SinglePoseWristJacobian`` and
+    :class:`~tawex_pin.kinematics.InputJacobianSolver`, with the SVD verdict) gives the answer.
+    Both routes agree to round-off (a test pins them to 1e-12 relative) and have the same
+    singularity verdict.
     """
 
     def __init__(self, fitted: Any, model: TawexModel) -> None:
@@ -147,6 +164,18 @@ class IdentifiedJacobian:
         self._pin_model = model.model
         self._q_exo = model.q_exo
         self._v_exo = model.v_exo
+        # the exo chain alone (configuration θ_e): every joint but exo joints 1..6 locked
+        m = model.model
+        lock = [j for j in range(1, m.njoints)
+                if not self._q_exo.start <= m.joints[j].idx_q < self._q_exo.stop]
+        self._exo_model = pin.buildReducedModel(m, lock, self._q)
+        self._exo_data = self._exo_model.createData()
+        self._exo_fid = self._exo_model.getFrameId("E2")
+        self._fro2 = _revolute_chain_frobenius_bound(self._exo_model, self._exo_fid)
+        ball = self._jw.ball
+        self._fused = (self._jw.rows if ball is None else self._jw.angular_rows, ball,
+                       self._solve.leading_inverse_rows, self._exo_model, self._exo_data,
+                       self._exo_fid, self._fro2)  # what entries() reads, in one tuple
 
     @property
     def fitted(self) -> Any:
@@ -154,12 +183,70 @@ class IdentifiedJacobian:
         return self._fitted
 
     def __call__(self, estimate: WristEstimate) -> np.ndarray:
-        """``Ĵ_eps_u`` (2, 2), a fresh array.
+        """``Ĵ_eps_u`` (2, 2), a fresh array (:meth:`entries`).
 
         Raises:
             ControlError: without ``Theta`` or ``theta_e`` in the estimate.
             IdentificationError: where the fitted constraint does not determine θy.
             ClosureError: ``reason="singular"`` where the exoskeleton Jacobian is singular.
+        """
+        a, b, c, d = self.entries(estimate)
+        return np.array(((a, b), (c, d)))
+
+    def entries(self, estimate: WristEstimate) -> tuple[float, float, float, float]:
+        """``Ĵ_eps_u`` as its entries ``(J11, J12, J21, J22)`` (the fused route).
+
+        Raises:
+            ControlError: without ``Theta`` or ``theta_e`` in the estimate.
+            IdentificationError: where the fitted constraint does not determine θy.
+            ClosureError: ``reason="singular"`` where the exoskeleton Jacobian is singular.
+        """
+        Theta, th_e = estimate.Theta, estimate.theta_e
+        if Theta is None or th_e is None:
+            raise ControlError("IdentifiedJacobian needs estimate.Theta and estimate.theta_e")
+        if (type(Theta) is np.ndarray and Theta.dtype is _F64 and Theta.shape == (3,)
+                and type(th_e) is np.ndarray and th_e.dtype is _F64 and th_e.shape == (6,)):
+            tx, ty, tz = Theta.tolist()
+            if _isfinite(tx) and _isfinite(ty) and _isfinite(tz):
+                jw_rows, ball, inverse_rows, model, data, fid, fro2 = self._fused
+                if ball is not None:  # Ĵ_w = [W × p_d,2; W], W = E J_Θ,a (3x2)
+                    w00, w01, w10, w11, w20, w21 = jw_rows(tx, ty, tz)
+                else:
+                    w = jw_rows(tx, ty, tz)  # Ĵ_w, row-major
+                Y = inverse_rows(_frame_jacobian(model, data, th_e, fid, _LOCAL), fro2)
+                if Y is not None:  # rows k of Y: (J_E2^{-1})[0, k], (J_E2^{-1})[1, k]
+                    (y0, z0), (y1, z1), (y2, z2), (y3, z3), (y4, z4), (y5, z5) = Y
+                    if ball is not None:
+                        # y_top · (w × p) + y_bot · w = w · (y_bot + p × y_top)
+                        q0, q1, q2 = ball
+                        u0 = y3 + q1 * y2 - q2 * y1
+                        u1 = y4 + q2 * y0 - q0 * y2
+                        u2 = y5 + q0 * y1 - q1 * y0
+                        v0 = z3 + q1 * z2 - q2 * z1
+                        v1 = z4 + q2 * z0 - q0 * z2
+                        v2 = z5 + q0 * z1 - q1 * z0
+                        a = u0 * w00 + u1 * w10 + u2 * w20
+                        b = u0 * w01 + u1 * w11 + u2 * w21
+                        c = v0 * w00 + v1 * w10 + v2 * w20
+                        d = v0 * w01 + v1 * w11 + v2 * w21
+                    else:
+                        w0, x0, w1, x1, w2, x2, w3, x3, w4, x4, w5, x5 = w
+                        a = y0 * w0 + y1 * w1 + y2 * w2 + y3 * w3 + y4 * w4 + y5 * w5
+                        b = y0 * x0 + y1 * x1 + y2 * x2 + y3 * x3 + y4 * x4 + y5 * x5
+                        c = z0 * w0 + z1 * w1 + z2 * w2 + z3 * w3 + z4 * w4 + z5 * w5
+                        d = z0 * x0 + z1 * x1 + z2 * x2 + z3 * x3 + z4 * x4 + z5 * x5
+                    if _isfinite(a + b + c + d):
+                        return a, b, c, d
+        a, b, c, d = self.generic(estimate).ravel().tolist()
+        return a, b, c, d
+
+    def generic(self, estimate: WristEstimate) -> np.ndarray:
+        """``Ĵ_eps_u`` (2, 2) by the general route: ``SinglePoseWristJacobian`` (numpy input
+        checks) and :class:`~tawex_pin.kinematics.InputJacobianSolver` on the full model's
+        ``J_E2`` (singularity verdict of the SVD test). The fallback of :meth:`entries`.
+
+        Raises:
+            as :meth:`__call__`.
         """
         if estimate.Theta is None or estimate.theta_e is None:
             raise ControlError("IdentifiedJacobian needs estimate.Theta and estimate.theta_e")
@@ -168,6 +255,31 @@ class IdentifiedJacobian:
         J_e = pin.computeFrameJacobian(self._pin_model, self._data, q, self._fid,
                                        pin.LOCAL)[:, self._v_exo]
         return self._solve(J_e, self._jw(estimate.Theta), estimate.theta_a)
+
+
+_REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ")
+
+
+def _revolute_chain_frobenius_bound(model: pin.Model, frame_id: int) -> float | None:
+    """An upper bound on ``||J||_F²`` of the LOCAL frame Jacobian of a chain of revolute joints,
+    valid for every configuration; ``None`` when the chain has other joints.
+
+    Column ``j`` is ``[ω_j × r_j; ω_j]`` in the frame's axes, ``|ω_j| = 1`` and ``r_j`` the
+    vector from joint ``j``'s origin (on its axis) to the frame's origin, so
+    ``|column j|² <= 1 + D_j²`` with ``D_j`` the sum of the placement offsets from joint ``j``
+    to the frame (triangle inequality; joint rotations keep lengths).
+    """
+    jid = model.frames[frame_id].parentJoint
+    chain = [j for j in model.supports[jid] if j > 0]
+    if len(chain) != model.nv or any(model.joints[j].shortname() not in _REVOLUTE
+                                     for j in chain):
+        return None
+    d = float(np.linalg.norm(model.frames[frame_id].placement.translation))
+    total = 0.0
+    for j in reversed(chain):  # D_j, from the frame back to joint 1
+        total += 1.0 + d * d
+        d += float(np.linalg.norm(model.jointPlacements[j].translation))
+    return total * (1.0 + 1e-12)  # (round-off of the norms)
 
 
 class TabulatedJacobian:
@@ -307,13 +419,19 @@ def _checked_jacobian(J_eps_u: np.ndarray, min_ratio: float
     else:
         a, b = float(J_eps_u[0, 0]), float(J_eps_u[0, 1])
         c, d = float(J_eps_u[1, 0]), float(J_eps_u[1, 1])
-    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)):
+    return _checked_entries(a, b, c, d, min_ratio)
+
+
+def _checked_entries(a: float, b: float, c: float, d: float, min_ratio: float
+                     ) -> tuple[float, float, float, float, float]:
+    """:func:`_checked_jacobian` of the entries ``[[a, b], [c, d]]``."""
+    if not (_isfinite(a) and _isfinite(b) and _isfinite(c) and _isfinite(d)):
         raise ControlError("input Jacobian is not finite")
     # singular values of a 2x2 in closed form: s1² + s2² = ||J||_F², s1 s2 = |det J|
     det = a * d - b * c
     fro2 = a * a + b * b + c * c + d * d
-    disc = math.sqrt(max(fro2 * fro2 - 4.0 * det * det, 0.0))
-    s_max = math.sqrt(0.5 * (fro2 + disc))
+    disc = _sqrt(max(fro2 * fro2 - 4.0 * det * det, 0.0))
+    s_max = _sqrt(0.5 * (fro2 + disc))
     s_min = abs(det) / s_max if s_max > 0 else 0.0
     if not s_max > 0 or s_min < min_ratio * s_max:
         raise ControlError(f"input Jacobian too badly conditioned (sigma_min/sigma_max = "
