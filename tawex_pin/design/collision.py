@@ -4,9 +4,14 @@ The primitives are those written into the URDFs (:mod:`tawex_pin.collision_geome
 placements come from the batched kinematics (Table 1 chain for the exoskeleton, Eq. 31-33 for
 the wrist) in the forearm frame A1 = E1, and every distance is ``coal.distance`` (signed:
 negative is a penetration depth). To keep the number of exact queries small, each
-(pose, primitive pair) gets the lower bound ``|c_a - c_b| - r_a - r_b`` of its bounding spheres;
-the pairs are queried in increasing order of the bound and the search stops when the bound
-exceeds the smallest distance found, so the minimum is exact.
+(pose, primitive pair) gets a lower bound: that of the bounding spheres
+``|c_a - c_b| - r_a - r_b`` for all of them (vectorised over every pair and pose at once), then,
+where it does not exclude the pair, the separation bound along a direction found by alternating
+projections (support functions of the primitives, see :func:`_separation_bound`), which is
+within ~1e-5 m of the distance. The pairs are queried in increasing order of the bound and the
+search stops when the bound exceeds the smallest distance found, so the minimum is exactly
+coal's minimum over all pairs and poses (typically a handful of queries per wrist instead of
+the ~10^5 (pose, pair) combinations).
 """
 
 from __future__ import annotations
@@ -30,8 +35,14 @@ parent process: same pair, same pose, same closure bits); the likely cause is Ei
 kernels inside coal taking alignment-dependent paths (heap layout differs per process). The
 rounding keeps the arrays bitwise identical whatever the executor."""
 
-SAMPLE_SPACING = 0.005
-"""Spacing of the samples along an exoskeleton primitive's axis for the lower bounds [m]."""
+REFINE_STEPS = 2
+"""Alternating projections that aim the separation bound of the (pose, pair) combinations the
+first one (one projection) does not exclude: tighter bounds, fewer exact queries."""
+
+BOUND_MARGIN = 1e-5
+"""Safety margin [m] subtracted from every lower bound before it prunes an exact query: it
+covers coal's own tolerance (GJK/EPA stop at a relative 1e-6; cylinder-box distances were seen
+~3e-8 m above the true one), so a pruned pair can never hold coal's minimum."""
 
 _EXO_CHAIN = ("pan", "link1", "link2", "link3", "link4", "link_joint")
 
@@ -61,46 +72,82 @@ def body_placements(params: Params, theta_a: np.ndarray, theta_e: np.ndarray
     return out
 
 
-def _axis_segment(s: CollisionShape) -> tuple[float, float]:
-    """Half-length of the axis segment and radius of the ball swept along it, covering ``s``."""
-    if s.shape in ("capsule", "cylinder"):
-        return 0.5 * s.length, s.radius
-    return 0.0, s.bounding_radius()
+def _shape_terms(s: CollisionShape) -> tuple[float, float, float, float, float]:
+    """``(h_x, h_y, h_z, r, ρ)`` of ``s`` as a Minkowski sum box ⊕ ball ⊕ disk about its centre.
 
-
-def _point_distance(s: CollisionShape, R: np.ndarray, p: np.ndarray, X: np.ndarray
-                    ) -> np.ndarray:
-    """Lower bound of the distance from points ``X (N, k, 3)`` to the placed primitive ``s``.
-
-    Exact for a box and a sphere; the distance to the capsule containing a cylinder.
+    Box: half edges; sphere: ball ``r``; capsule: segment ``h_z`` ⊕ ball ``r``; cylinder:
+    segment ``h_z`` ⊕ disk ``ρ`` in the local x-y plane. Every primitive is convex and
+    symmetric about its centre, with support function (unit ``n``, ``m = Rᵀn``)
+    ``h(n) = Σ h_i |m_i| + r + ρ √(m_x² + m_y²)`` and a closed-form projection.
     """
-    Rs = R @ s.rotation  # (N, 3, 3)
-    c = p + R @ s.translation  # (N, 3)
-    local = (X - c[:, None, :]) @ Rs  # X in the primitive frame
     if s.shape == "box":
         assert s.size is not None
-        q = np.abs(local) - 0.5 * s.size
-        return np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-    if s.shape in ("cylinder", "capsule"):
-        z = np.clip(local[..., 2], -0.5 * s.length, 0.5 * s.length)
-        d = local.copy()
-        d[..., 2] -= z
-        return np.linalg.norm(d, axis=-1) - s.radius
-    return np.linalg.norm(local, axis=-1) - s.bounding_radius()
+        hx, hy, hz = (0.5 * float(x) for x in s.size)
+        return hx, hy, hz, 0.0, 0.0
+    if s.shape == "sphere":
+        return 0.0, 0.0, 0.0, s.radius, 0.0
+    if s.shape == "capsule":
+        return 0.0, 0.0, 0.5 * s.length, s.radius, 0.0
+    return 0.0, 0.0, 0.5 * s.length, 0.0, s.radius
 
 
-def _lower_bound(a: CollisionShape, pose_a: tuple[np.ndarray, np.ndarray], b: CollisionShape,
-                 pose_b: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    """Per pose a lower bound of the distance between ``a`` (sampled) and ``b`` [m]."""
-    half, r = _axis_segment(a)
-    k = max(1, int(np.ceil(2.0 * half / SAMPLE_SPACING)) + 1)
-    t = np.linspace(-half, half, k) if k > 1 else np.zeros(1)
-    h = 2.0 * half / (k - 1) if k > 1 else 0.0
-    R, p = pose_a
-    axis = (R @ a.rotation)[..., :, 2]  # (N, 3)
-    c = p + R @ a.translation
-    X = c[:, None, :] + t[None, :, None] * axis[:, None, :]
-    return np.min(_point_distance(b, *pose_b, X), axis=-1) - 0.5 * h - r
+def _project(T: np.ndarray, E: np.ndarray, c: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Closest points to ``x (3, M)`` in placed primitives: the exact Euclidean projection.
+
+    Args:
+        T: ``(5, M)`` :func:`_shape_terms` per column.
+        E: ``(3, 3, M)`` world axes (``E[:, j]`` is local axis ``j``).
+        c: ``(3, M)`` world centres.
+        x: ``(3, M)`` points.
+    """
+    loc = np.einsum("ijm,im->jm", E, x - c)
+    q = np.minimum(np.maximum(loc, -T[:3]), T[:3])
+    d = loc - q
+    nd = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    nxy = np.sqrt(d[0] * d[0] + d[1] * d[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_ball = np.where(nd > T[3], T[3] / nd, 1.0)
+        s_disk = np.where(nxy > T[4], T[4] / nxy, 1.0)
+    q += d * np.where(T[3] > 0.0, s_ball, 0.0)
+    q[:2] += d[:2] * np.where(T[4] > 0.0, s_disk, 0.0)
+    return c + np.einsum("ijm,jm->im", E, q)
+
+
+def _support(T: np.ndarray, E: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Support function ``max_{x in shape} n·(x - c)`` of centred primitives for unit ``n``
+    (``(3, M)``; ``T``, ``E`` as in :func:`_project`)."""
+    m = np.einsum("ijm,im->jm", E, n)
+    return (T[0] * np.abs(m[0]) + T[1] * np.abs(m[1]) + T[2] * np.abs(m[2]) + T[3]
+            + T[4] * np.sqrt(m[0] * m[0] + m[1] * m[1]))
+
+
+def _separation_bound(Ta: np.ndarray, Ea: np.ndarray, ca: np.ndarray, Tb: np.ndarray,
+                      Eb: np.ndarray, cb: np.ndarray, steps: int = 0) -> np.ndarray:
+    """Lower bound of the signed distance between placed primitive pairs (one per column) [m].
+
+    For any unit ``n``, ``n·(c_b - c_a) - h_a(n) - h_b(n)`` is a lower bound of the signed
+    distance of two convex sets (separated: the gap of their projections on ``n``; overlapping:
+    minus the overlap along ``n``, at least minus the penetration depth). ``n`` comes from
+    the projection of ``c_a`` on ``b`` followed by ``steps`` alternating projections (towards the
+    closest points, where the bound is the distance itself); the centre direction where they
+    meet. Arrays as in :func:`_project`, ``a`` then ``b``.
+    """
+    a = ca
+    for _ in range(steps):
+        b = _project(Tb, Eb, cb, a)
+        a = _project(Ta, Ea, ca, b)
+    n = _project(Tb, Eb, cb, a) - a
+    norm = np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    met = norm < 1e-12
+    if np.any(met):
+        n[:, met] = (cb - ca)[:, met]
+        norm[met] = np.sqrt(np.sum(n[:, met] ** 2, axis=0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n = n / norm
+        g = cb - ca
+        lb = (n[0] * g[0] + n[1] * g[1] + n[2] * g[2]) - _support(Ta, Ea, n) \
+            - _support(Tb, Eb, n)
+    return np.where(np.isfinite(lb), lb, -np.inf)  # coincident centres: no bound
 
 
 def shape_distance(a: CollisionShape, Ra: np.ndarray, pa: np.ndarray, b: CollisionShape,
@@ -132,15 +179,45 @@ class Clearance:
     """Number of exact ``coal`` queries made."""
 
 
+def _placed(pl: dict[str, tuple[np.ndarray, np.ndarray]], shapes: list[CollisionShape]
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """World axes ``(9, S * N)`` (row ``3 i + j``: component ``i`` of local axis ``j``) and
+    centres ``(3, S, N)`` of the primitives, column ``k N + pose`` for primitive ``k`` (for
+    the bounds only; the exact queries build their transforms pose by pose)."""
+    n = next(iter(pl.values()))[1].shape[0]
+    E = np.empty((3, 3, len(shapes), n))
+    C = np.empty((3, len(shapes), n))
+    flat: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for k, s in enumerate(shapes):
+        if s.body not in flat:
+            R, p = pl[s.body]
+            flat[s.body] = (np.ascontiguousarray(np.broadcast_to(R, (n, 3, 3))).reshape(3 * n, 3),
+                            p)
+        R2, p = flat[s.body]
+        E[:, :, k] = (R2 @ s.rotation).reshape(n, 3, 3).transpose(1, 2, 0)
+        C[:, k] = (p + (R2 @ s.translation).reshape(n, 3)).T
+    return E.reshape(9, -1), C
+
+
 def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
-                  shapes: dict[str, list[CollisionShape]] | None = None) -> Clearance:
+                  shapes: dict[str, list[CollisionShape]] | None = None,
+                  placements: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
+                  ) -> Clearance:
     """Smallest distance between exoskeleton and skin primitives over ``N`` closed poses.
+
+    Every (pose, primitive pair) gets a lower bound: first that of the bounding spheres,
+    then, where that does not exclude the pair, the separation bound of
+    :func:`_separation_bound` (within ~1e-5 m of the distance for separated primitives). The
+    exact ``coal`` queries run in increasing order of the bound (minus :data:`BOUND_MARGIN`)
+    and stop when the bound exceeds the smallest distance found, so the result is coal's
+    minimum over all pairs and poses (a brute-force test checks it).
 
     Args:
         params: Parameters (geometry of the primitives and kinematics).
         theta_a: ``(N, 2)`` wrist configurations [rad], ``N >= 1``.
         theta_e: ``(N, 6)`` closed exoskeleton angles [rad].
         shapes: Primitives (default :func:`collision_shapes` of ``params``).
+        placements: :func:`body_placements` of these poses, if already computed.
 
     Raises:
         ValueError: no poses (a programming error; callers check first).
@@ -151,9 +228,19 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
     if theta_a.shape[0] == 0:
         raise ValueError("min_clearance needs at least one pose")
     sh = shapes if shapes is not None else collision_shapes(params)
-    pl = body_placements(params, theta_a, theta_e)
+    pl = placements if placements is not None else body_placements(params, theta_a, theta_e)
     pairs: list[tuple[CollisionShape, CollisionShape]] = [
         (a, b) for be, bh in CHECKED_PAIRS for a in sh[be] for b in sh[bh]]
+    exo: dict[int, int] = {}
+    hum: dict[int, int] = {}
+    for a, b in pairs:
+        exo.setdefault(id(a), len(exo))
+        hum.setdefault(id(b), len(hum))
+    ia = np.array([exo[id(a)] for a, _ in pairs])
+    ib = np.array([hum[id(b)] for _, b in pairs])
+    prims = list({id(a): a for a, _ in pairs}.values()) + list({id(b): b for _, b in pairs}
+                                                                 .values())
+    ne = len(exo)
     geoms: dict[int, Any] = {}
     req = coal.DistanceRequest()
     res = coal.DistanceResult()
@@ -177,35 +264,42 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
         if d < best:
             best, best_at = d, (i, j)
 
-    # 1) bounding spheres: a crude bound, and a first exact distance (an upper bound of the min)
-    centres = {id(s): pl[s.body][1] + pl[s.body][0] @ s.translation
-               for be, bh in CHECKED_PAIRS for s in (*sh[be], *sh[bh])}
-    crude = np.stack([np.linalg.norm(centres[id(a)] - centres[id(b)], axis=-1)
-                      - a.bounding_radius() - b.bounding_radius() for a, b in pairs], axis=-1)
-    for flat in np.argsort(crude, axis=None, kind="stable")[:4]:
-        exact(*divmod(int(flat), len(pairs)))
-    # 2) sampled bounds where the crude one does not exclude the pair
-    cand_lb, cand_i, cand_j = [], [], []
-    for j, (a, b) in enumerate(pairs):
-        rows = np.flatnonzero(crude[:, j] <= best)
-        if rows.size == 0:
-            continue
-        pa = (pl[a.body][0][rows], pl[a.body][1][rows])
-        pb = (pl[b.body][0][rows], pl[b.body][1][rows])
-        lbj = _lower_bound(a, pa, b, pb)
-        keep = lbj <= best
-        cand_lb.append(lbj[keep])
-        cand_i.append(rows[keep])
-        cand_j.append(np.full(int(keep.sum()), j))
+    # 1) bounding spheres for every (pair, pose), and a first exact distance (an upper bound)
+    E, C = _placed(pl, prims)
+    n = theta_a.shape[0]
+    radius = np.array([s.bounding_radius() for s in prims])
+    Ce, Ch = C[:, :ne], C[:, ne:]
+    d2 = (np.einsum("ien,ien->en", Ce, Ce)[:, None] + np.einsum("ihn,ihn->hn", Ch, Ch)[None]
+          - 2.0 * np.einsum("ien,ihn->ehn", Ce, Ch))
+    crude = (np.sqrt(np.maximum(d2[ia, ib], 0.0))
+             - (radius[ia] + radius[ne + ib])[:, None]).ravel()  # index j * n + pose
+    first = np.argpartition(crude, 3)[:4] if crude.size > 4 else np.arange(crude.size)
+    for flat in first[np.argsort(crude[first], kind="stable")]:
+        exact(int(flat) % n, int(flat) // n)
+    # 2) separation bounds where the spheres do not exclude the pair: one projection (and an
+    #    exact query at the smallest bounds, a better upper bound), then REFINE_STEPS more
+    #    where that does not exclude the pair either
+    terms = np.array([_shape_terms(s) for s in prims]).T
+    sel = np.flatnonzero(crude - BOUND_MARGIN <= best)
+    lb = crude[sel] - BOUND_MARGIN
+    ii, jj = sel % n, sel // n
+    for steps in (0, REFINE_STEPS):
+        ka, kb = ia[jj], ne + ib[jj]
+        sep = _separation_bound(terms[:, ka], E[:, ka * n + ii].reshape(3, 3, -1),
+                                C[:, ka, ii], terms[:, kb],
+                                E[:, kb * n + ii].reshape(3, 3, -1), C[:, kb, ii], steps)
+        lb = np.maximum(lb, sep - BOUND_MARGIN)
+        if steps == 0 and lb.size:
+            few = np.argpartition(lb, min(3, lb.size - 1))[:4]
+            for k in few[np.argsort(lb[few], kind="stable")]:
+                exact(int(ii[k]), int(jj[k]))
+        keep = lb <= best
+        lb, ii, jj = lb[keep], ii[keep], jj[keep]
     # 3) exact distances in increasing order of the bound, until the bound exceeds the min
-    if cand_lb:
-        lb = np.concatenate(cand_lb)
-        ii = np.concatenate(cand_i)
-        jj = np.concatenate(cand_j)
-        for k in np.argsort(lb, kind="stable"):
-            if lb[k] > best:
-                break
-            exact(int(ii[k]), int(jj[k]))
+    for k in np.argsort(lb, kind="stable"):
+        if lb[k] > best:
+            break
+        exact(int(ii[k]), int(jj[k]))
     a, b = pairs[best_at[1]]
     return Clearance(distance=float(np.round(best, CLEARANCE_DECIMALS)), pose_index=best_at[0],
                      exo_shape=f"{a.body}/{a.name}", human_shape=f"{b.body}/{b.name}",
