@@ -23,8 +23,7 @@ import numpy as np
 
 from ..description.collision import CHECKED_PAIRS, CollisionShape, collision_shapes
 from ..description.params import Params
-from ..kinematics.exo import exo_joint_frames
-from ..kinematics.wrist import wrist_carpal_transform, wrist_transform
+from .torque import PoseKinematics, pose_kinematics
 
 __all__ = ["Clearance", "body_placements", "min_clearance", "shape_distance"]
 
@@ -47,7 +46,8 @@ covers coal's own tolerance (GJK/EPA stop at a relative 1e-6; cylinder-box dista
 _EXO_CHAIN = ("pan", "link1", "link2", "link3", "link4", "link_joint")
 
 
-def body_placements(params: Params, theta_a: np.ndarray, theta_e: np.ndarray
+def body_placements(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
+                    kin: PoseKinematics | None = None
                     ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Placements in A1 (= E1) of the ten bodies at closed poses.
 
@@ -55,18 +55,20 @@ def body_placements(params: Params, theta_a: np.ndarray, theta_e: np.ndarray
         params: Parameters.
         theta_a: ``(N, 2)`` wrist configurations [rad].
         theta_e: ``(N, 6)`` closed exoskeleton joint angles [rad].
+        kin: :func:`~.torque.pose_kinematics` of these poses, if already computed.
 
     Returns:
         ``{body: (R (N, 3, 3), p (N, 3) [m])}``.
     """
     theta_a = np.asarray(theta_a, float)
+    kin = kin if kin is not None else pose_kinematics(params, theta_a, theta_e)
     n = theta_a.shape[0]
     eye = np.broadcast_to(np.eye(3), (n, 3, 3))
     zero = np.zeros((n, 3))
     out = {"forearm": (eye, zero), "exo_base": (eye, zero)}
-    out["carpal"] = wrist_carpal_transform(params.wrist, theta_a)
-    out["hand"] = wrist_transform(params.wrist, theta_a)
-    R_L, p_L, _, _ = exo_joint_frames(params.exo, np.asarray(theta_e, float))
+    out["carpal"] = kin.carpal
+    out["hand"] = kin.hand
+    R_L, p_L, _, _ = kin.exo_frames
     for k, name in enumerate(_EXO_CHAIN):
         out[name] = (R_L[:, k], p_L[:, k])
     return out

@@ -44,10 +44,16 @@ from ..description.params import InertiaParams, Params, WristParams
 from ..exceptions import ClosureError, ParameterError
 from ..kinematics.closure import ClosureGrid, solve_closure_grid
 from ..kinematics.workspace import GAMMA_POOR, envelope_radius, jacobian_metrics
-from .collision import min_clearance
+from .collision import body_placements, min_clearance
 from .populations import Population
 from .space import exo_mass, link_length
-from .torque import ORIENTATIONS, gravity_vector, holding_torque
+from .torque import (
+    ORIENTATIONS,
+    gravity_vector,
+    holding_statics,
+    pose_kinematics,
+    torques_for,
+)
 
 __all__ = [
     "PERCENTILES",
@@ -206,12 +212,16 @@ def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
         "gamma_below_share": float(np.mean(m["gamma"] < GAMMA_POOR)),
         "kappa1_min": float(np.min(m["kappa1"])),
     }
-    r["clearance"] = (min_clearance(p, theta_a, theta_e, collision_shapes(p)).distance
+    kin = pose_kinematics(p, theta_a, theta_e)
+    r["clearance"] = (min_clearance(p, theta_a, theta_e, collision_shapes(p),
+                                    body_placements(p, theta_a, theta_e, kin)).distance
                       if settings.collision else math.inf)
+    statics = holding_statics(p, theta_a, theta_e, kin) if settings.orientations else None
     worst = 0.0
     for o in ORIENTATIONS:
         if o in settings.orientations:
-            u = holding_torque(p, theta_a, theta_e, gravity_vector(p, o))
+            assert statics is not None
+            u = torques_for(statics, gravity_vector(p, o))
             t = float(np.max(np.abs(u)))
             if not math.isfinite(t):
                 raise ClosureError(f"non-finite holding torque ({o}) for {p.name}",

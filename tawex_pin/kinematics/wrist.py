@@ -18,7 +18,13 @@ import numpy as np
 from ..description.params import WRIST_JOINT_AXES, WristParams
 from ..rotations import rot_x, rot_z
 
-__all__ = ["WRIST_JOINT_AXES", "wrist_jacobian", "wrist_joint_angles", "wrist_transform"]
+__all__ = [
+    "WRIST_JOINT_AXES",
+    "wrist_jacobian",
+    "wrist_joint_angles",
+    "wrist_kinematics",
+    "wrist_transform",
+]
 
 
 def wrist_joint_angles(wrist: WristParams, theta_a: np.ndarray) -> np.ndarray:
@@ -72,7 +78,10 @@ def wrist_jacobian(wrist: WristParams, theta_a: np.ndarray) -> np.ndarray:
     Rows are the LOCAL twist of A2 ``[v; ω]`` expressed in A2 (Pinocchio's LOCAL convention),
     columns ``∂/∂θ_1, ∂/∂θ_2``. This is ``J_λ,a,s`` of Eq. 11 up to the frame choice.
     """
-    R_a2, p_a2, axes, origins, *_ = _chain(wrist, theta_a)
+    return _jacobian_from_chain(wrist, *_chain(wrist, theta_a)[:4])
+
+
+def _jacobian_from_chain(wrist: WristParams, R_a2, p_a2, axes, origins) -> np.ndarray:
     w = axes  # (..., 4, 3) in A1
     v = np.cross(w, p_a2[..., None, :] - origins)
     Rt = np.swapaxes(R_a2, -1, -2)
@@ -80,3 +89,17 @@ def wrist_jacobian(wrist: WristParams, theta_a: np.ndarray) -> np.ndarray:
     w_loc = np.einsum("...ij,...kj->...ik", Rt, w)
     J4 = np.concatenate([v_loc, w_loc], axis=-2)  # (..., 6, 4)
     return J4 @ wrist.coupling
+
+
+def wrist_kinematics(wrist: WristParams, theta_a: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Hand pose, carpal pose and Jacobian from one pass down the chain (Eq. 31-33).
+
+    The same numbers as :func:`wrist_transform`, :func:`wrist_carpal_transform` and
+    :func:`wrist_jacobian` (same operations), for callers that need all three.
+
+    Returns:
+        ``(R_w, d_w, R_carpal, p_carpal, J)`` as those three functions return them.
+    """
+    R_a2, p_a2, axes, origins, R2, p1 = _chain(wrist, theta_a)
+    return R_a2, p_a2, R2, p1, _jacobian_from_chain(wrist, R_a2, p_a2, axes, origins)
