@@ -22,6 +22,7 @@ distance does not change with the pose.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Any
 
@@ -120,13 +121,17 @@ def _from_visual(body: str, it: dict[str, str]) -> CollisionShape:
                           length=float(it.get("length", 0.0)))
 
 
-def collision_shapes(params: Params) -> dict[str, list[CollisionShape]]:
+def collision_shapes(params: Params, bodies: Collection[str] | None = None
+                     ) -> dict[str, list[CollisionShape]]:
     """Collision primitives per body (capsules whole), see the module docstring.
 
     Args:
         params: Parameters; the wrist and exoskeleton geometry set the sizes.
+        bodies: Only these bodies' primitives (the others are empty lists); default all
+            (:data:`HUMAN_BODIES` depend on the wrist only, :data:`EXO_BODIES` on the
+            exoskeleton only).
     """
-    vis = visual_items(params)
+    vis = visual_items(params, bodies)
     out: dict[str, list[CollisionShape]] = {name: [] for name in BODY_NAMES}
     for body in HUMAN_BODIES:
         out[body] = [_from_visual(body, it) for it in vis[body]

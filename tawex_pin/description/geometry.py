@@ -31,6 +31,7 @@ constants below, close to the real device and an adult hand.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from typing import Any
 
 import numpy as np
@@ -284,19 +285,25 @@ def _exo(params: Params) -> dict[str, list[dict[str, str]]]:
     return out
 
 
-def visual_items(params: Params) -> dict[str, list[dict[str, str]]]:
+def visual_items(params: Params, bodies: Collection[str] | None = None
+                 ) -> dict[str, list[dict[str, str]]]:
     """Visual items per body name (see :data:`~tawex_pin.params.BODY_NAMES`).
 
     Args:
         params: Parameters; the wrist and exoskeleton geometry set the sizes.
+        bodies: Only these bodies' items (the others are empty lists); default all. The
+            forearm, carpal and hand items depend on the wrist only, the exoskeleton's on
+            ``params.exo`` only.
 
     Returns:
         ``{body: [item, ...]}`` with every value a string (SI units), in the form the
         ``tawex_visual_item`` xacro macro reads.
     """
+    want = set(BODY_NAMES) if bodies is None else set(bodies)
     out: dict[str, list[dict[str, str]]] = {name: [] for name in BODY_NAMES}
-    out["forearm"] = _forearm(params)
-    out["carpal"] = _carpal(params)
-    out["hand"] = _hand(params)
-    out.update(_exo(params))
+    for name, build in (("forearm", _forearm), ("carpal", _carpal), ("hand", _hand)):
+        if name in want:
+            out[name] = build(params)
+    exo = _exo(params) if want - {"forearm", "carpal", "hand"} else {}
+    out.update({k: v for k, v in exo.items() if k in want})
     return out

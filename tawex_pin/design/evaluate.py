@@ -39,7 +39,12 @@ from typing import Any
 
 import numpy as np
 
-from ..description.collision import collision_shapes
+from ..description.collision import (
+    EXO_BODIES,
+    HUMAN_BODIES,
+    CollisionShape,
+    collision_shapes,
+)
 from ..description.params import InertiaParams, Params, WristParams
 from ..exceptions import ClosureError, ParameterError
 from ..kinematics.closure import ClosureGrid, solve_closure_grid
@@ -171,16 +176,17 @@ def _worst(settings: EvaluationSettings) -> dict[str, Any]:
     return r
 
 
-def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: EvaluationSettings
-                  ) -> dict[str, Any]:
+def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: EvaluationSettings,
+                  exo_shapes: dict[str, list[CollisionShape]] | None = None) -> dict[str, Any]:
     if isinstance(grid, ClosureError):
         return _worst(settings)
     RUD, FE = np.meshgrid(grid.rud, grid.fe)
-    return region_metrics(p, grid, envelope_radius(RUD, FE) <= 1.0, settings)
+    return region_metrics(p, grid, envelope_radius(RUD, FE) <= 1.0, settings, exo_shapes)
 
 
 def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
-                   settings: EvaluationSettings) -> dict[str, Any]:
+                   settings: EvaluationSettings,
+                   exo_shapes: dict[str, list[CollisionShape]] | None = None) -> dict[str, Any]:
     """The per-wrist measures of a design over the grid points of ``region`` (the Sec. 4.1
     envelope for a population; a patient's own envelope in :mod:`tawex_pin.scenarios.patient`).
 
@@ -189,6 +195,8 @@ def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
         grid: Closure grid of ``p``.
         region: Boolean mask of the grid (shape of ``grid.valid``).
         settings: Evaluation settings (collision, orientations).
+        exo_shapes: ``collision_shapes(p, EXO_BODIES)``, if already built (they depend on the
+            design only, so one set serves every wrist of a design).
 
     Returns:
         :data:`PER_WRIST_FIELDS`: reach (share of the region that closes), conditioning,
@@ -213,9 +221,14 @@ def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
         "kappa1_min": float(np.min(m["kappa1"])),
     }
     kin = pose_kinematics(p, theta_a, theta_e)
-    r["clearance"] = (min_clearance(p, theta_a, theta_e, collision_shapes(p),
-                                    body_placements(p, theta_a, theta_e, kin)).distance
-                      if settings.collision else math.inf)
+    if settings.collision:
+        shapes = (collision_shapes(p) if exo_shapes is None else
+                  {**collision_shapes(p, HUMAN_BODIES),
+                   **{b: exo_shapes[b] for b in EXO_BODIES}})
+        r["clearance"] = min_clearance(p, theta_a, theta_e, shapes,
+                                       body_placements(p, theta_a, theta_e, kin)).distance
+    else:
+        r["clearance"] = math.inf
     statics = holding_statics(p, theta_a, theta_e, kin) if settings.orientations else None
     worst = 0.0
     for o in ORIENTATIONS:
@@ -265,7 +278,9 @@ def evaluate_wrists(design: Params, wrists: Sequence[WristParams],
     params_list = [dataclasses.replace(design, wrist=w) for w in wrists]
     rud, fe = settings.grid()
     grids = closure_grids(params_list, rud, fe)
-    return [_wrist_result(p, g, settings) for p, g in zip(params_list, grids, strict=True)]
+    exo_shapes = collision_shapes(design, EXO_BODIES) if settings.collision else None
+    return [_wrist_result(p, g, settings, exo_shapes)
+            for p, g in zip(params_list, grids, strict=True)]
 
 
 @dataclass(frozen=True, eq=False)
