@@ -152,6 +152,23 @@ def _separation_bound(Ta: np.ndarray, Ea: np.ndarray, ca: np.ndarray, Tb: np.nda
     return np.where(np.isfinite(lb), lb, -np.inf)  # coincident centres: no bound
 
 
+def _segment_box_bound(Ta: np.ndarray, ua: np.ndarray, ca: np.ndarray, Tb: np.ndarray,
+                       Eb: np.ndarray, cb: np.ndarray) -> np.ndarray:
+    """:func:`_separation_bound` with ``steps=0`` for a segment-type ``a`` (capsule or
+    cylinder: ``h_x = h_y = 0``, world axis ``ua (3, M)``) and a box ``b``, in fewer
+    operations (the same bound); NaN where ``c_a`` lies inside the box (no direction)."""
+    loc = np.einsum("ijm,im->jm", Eb, ca - cb)  # c_a in the box frame
+    dl = loc - np.minimum(np.maximum(loc, -Tb[:3]), Tb[:3])  # from the box's closest point
+    nd = np.sqrt(dl[0] * dl[0] + dl[1] * dl[1] + dl[2] * dl[2])
+    u = np.einsum("ijm,im->jm", Eb, ua)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m = (u[0] * dl[0] + u[1] * dl[1] + u[2] * dl[2]) / nd  # a's axis along -n
+        gap = ((dl[0] * loc[0] + dl[1] * loc[1] + dl[2] * loc[2])
+               - (Tb[0] * np.abs(dl[0]) + Tb[1] * np.abs(dl[1]) + Tb[2] * np.abs(dl[2]))) / nd
+        lb = gap - Ta[2] * np.abs(m) - Ta[3] - Ta[4] * np.sqrt(np.maximum(1.0 - m * m, 0.0))
+    return np.where(nd > 1e-12, lb, np.nan)
+
+
 def shape_distance(a: CollisionShape, Ra: np.ndarray, pa: np.ndarray, b: CollisionShape,
                    Rb: np.ndarray, pb: np.ndarray) -> float:
     """Signed ``coal`` distance [m] between two primitives placed by their bodies' poses."""
@@ -285,11 +302,29 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
     sel = np.flatnonzero(crude - BOUND_MARGIN <= best)
     lb = crude[sel] - BOUND_MARGIN
     ii, jj = sel % n, sel // n
+    box = np.array([s.shape == "box" for s in prims])
+    segment = np.array([s.shape in ("capsule", "cylinder") for s in prims])
+    C = C.reshape(3, -1)  # column k * n + pose, like E
+
+    def cols(X: np.ndarray, k: np.ndarray, i: np.ndarray) -> np.ndarray:
+        return np.take(X, k * n + i, axis=1)
+
     for steps in (0, REFINE_STEPS):
         ka, kb = ia[jj], ne + ib[jj]
-        sep = _separation_bound(terms[:, ka], E[:, ka * n + ii].reshape(3, 3, -1),
-                                C[:, ka, ii], terms[:, kb],
-                                E[:, kb * n + ii].reshape(3, 3, -1), C[:, kb, ii], steps)
+        sep = np.full(ka.size, np.nan)
+        fast = np.flatnonzero(box[kb] & segment[ka]) if steps == 0 else np.zeros(0, int)
+        if fast.size:
+            fa, fb, fi = ka[fast], kb[fast], ii[fast]
+            sep[fast] = _segment_box_bound(np.take(terms, fa, axis=1), cols(E[2::3], fa, fi),
+                                           cols(C, fa, fi), np.take(terms, fb, axis=1),
+                                           cols(E, fb, fi).reshape(3, 3, -1), cols(C, fb, fi))
+        rest = np.flatnonzero(np.isnan(sep))
+        if rest.size:
+            ra, rb, ri = ka[rest], kb[rest], ii[rest]
+            sep[rest] = _separation_bound(
+                np.take(terms, ra, axis=1), cols(E, ra, ri).reshape(3, 3, -1), cols(C, ra, ri),
+                np.take(terms, rb, axis=1), cols(E, rb, ri).reshape(3, 3, -1), cols(C, rb, ri),
+                steps)
         lb = np.maximum(lb, sep - BOUND_MARGIN)
         if steps == 0 and lb.size:
             few = np.argpartition(lb, min(3, lb.size - 1))[:4]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -121,3 +122,104 @@ def test_bar_capsules_follow_the_link_lengths(paper_params):
     cap = [s for s in collision_shapes(long)["link1"] if s.shape == "capsule"]
     assert len(cap) == 1 and cap[0].length == pytest.approx(0.15)
     assert cap[0].radius == pytest.approx(BAR_CAPSULE_RADIUS)
+
+
+def _random_shape(rng, name: str) -> CollisionShape:
+    """A primitive of each kind with a random orientation and size (centred at the origin)."""
+    kind = ["box", "sphere", "capsule", "cylinder"][rng.integers(4)]
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    R = q * np.sign(np.linalg.det(q))
+    if kind == "box":
+        return CollisionShape(name, "link1", "box", R, np.zeros(3),
+                              size=rng.uniform(0.002, 0.08, 3))
+    return CollisionShape(name, "link1", kind, R, np.zeros(3), radius=rng.uniform(0.002, 0.02),
+                          length=rng.uniform(0.002, 0.1) if kind != "sphere" else 0.0)
+
+
+def _columns(shapes, Rs, ps):
+    """Terms, axes and centres of placed primitives as the bounds take them (one column each)."""
+    from tawex_pin.design.collision import _shape_terms
+
+    T = np.array([_shape_terms(s) for s in shapes]).T
+    E = np.stack([R @ s.rotation for s, R in zip(shapes, Rs, strict=True)], axis=-1)
+    c = np.stack([p + R @ s.translation for s, R, p in zip(shapes, Rs, ps, strict=True)], axis=-1)
+    return T, E, c
+
+
+def test_separation_bounds_never_exceed_coal_distance(rng):
+    """Every bound the pruning uses is below coal's signed distance (separated, touching and
+    overlapping primitives of every kind), within BOUND_MARGIN; the segment-box shortcut gives
+    the same bound as the general route; and the refined bound of separated pairs is close."""
+    from tawex_pin.design.collision import (
+        BOUND_MARGIN,
+        _segment_box_bound,
+        _separation_bound,
+    )
+
+    m = 400
+    a = [_random_shape(rng, f"a{k}") for k in range(m)]
+    b = [_random_shape(rng, f"b{k}") for k in range(m)]
+    I = [np.eye(3)] * m
+    pa = [np.zeros(3)] * m
+    pb = [rng.normal(size=3) * rng.uniform(0.0, 0.12) for _ in range(m)]
+    d = np.array([shape_distance(a[k], I[k], pa[k], b[k], I[k], pb[k]) for k in range(m)])
+    assert np.sum(d < 0) > 40 and np.sum(d > 0) > 40  # both regimes are exercised
+    Ta, Ea, ca = _columns(a, I, pa)
+    Tb, Eb, cb = _columns(b, I, pb)
+    for steps in (0, 2):
+        lb = _separation_bound(Ta, Ea, ca, Tb, Eb, cb, steps)
+        assert np.all(lb - BOUND_MARGIN <= d), steps
+    refined = _separation_bound(Ta, Ea, ca, Tb, Eb, cb, 8)
+    far = d > 0.005
+    assert np.median(d[far] - refined[far]) < 1e-4
+    seg = np.array([s.shape in ("capsule", "cylinder") for s in a])
+    box = np.array([s.shape == "box" for s in b])
+    k = np.flatnonzero(seg & box)
+    fast = _segment_box_bound(Ta[:, k], Ea[:, 2, k], ca[:, k], Tb[:, k], Eb[:, :, k], cb[:, k])
+    ok = ~np.isnan(fast)
+    assert ok.sum() > 10
+    np.testing.assert_allclose(fast[ok], _separation_bound(Ta, Ea, ca, Tb, Eb, cb, 0)[k][ok],
+                               rtol=0, atol=1e-12)
+
+
+def _brute_force_cached(params, ta, te):
+    """Every checked primitive pair at every pose through coal.distance, geometry built once."""
+    import coal
+
+    sh = collision_shapes(params)
+    pl = body_placements(params, ta, te)
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    best = np.inf
+    for be, bh in CHECKED_PAIRS:
+        for a in sh[be]:
+            for b in sh[bh]:
+                ga, gb = a.coal_geometry(), b.coal_geometry()
+                (Ra, pa), (Rb, pb) = pl[a.body], pl[b.body]
+                for i in range(ta.shape[0]):
+                    Ta = coal.Transform3s(Ra[i] @ a.rotation, pa[i] + Ra[i] @ a.translation)
+                    Tb = coal.Transform3s(Rb[i] @ b.rotation, pb[i] + Rb[i] @ b.translation)
+                    res.clear()
+                    best = min(best, coal.distance(ga, Ta, gb, Tb, req, res))
+    return best
+
+
+def test_pruned_minimum_equals_brute_force_over_an_envelope(rng):
+    """The same check over 40 closed envelope poses of random wrists (some penetrate)."""
+    from tawex_pin.description.params import load_preset
+    from tawex_pin.design.populations import Population
+
+    base = load_preset("paper")
+    seen_negative = False
+    for w in Population("random", 200, seed=2026).members([0, 3]):
+        p = dataclasses.replace(base, wrist=w)
+        poses = [(rng.uniform(-35, 22), rng.uniform(-60, 60)) for _ in range(40)]
+        sols = [_closed(p, q) for q in poses]
+        ta = np.array([s[0] for s in sols])
+        te = np.array([s[1] for s in sols])
+        brute = _brute_force_cached(p, ta, te)
+        c = min_clearance(p, ta, te)
+        assert c.distance == np.round(brute, 12)
+        assert c.queries < 0.05 * 40 * sum(len(collision_shapes(p)[e]) * len(
+            collision_shapes(p)[h]) for e, h in CHECKED_PAIRS)
+        seen_negative |= brute < 0
+    assert seen_negative
