@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..exceptions import ParameterError
-from . import control, dynamics, identification, kinematics
+from . import control, design, dynamics, identification, kinematics
 from .common import figure, format_figure
 
 __all__ = ["AREAS", "figure", "format_figure", "run_all"]
@@ -24,6 +24,7 @@ AREAS: tuple[tuple[str, Callable[[bool], dict[str, Any]]], ...] = (
     ("dynamics", dynamics.run),
     ("control", control.run),
     ("identification", identification.run),
+    ("design", design.run),
 )
 
 
