@@ -19,9 +19,9 @@ conditioning 0, clearance ``-inf``, torque ``+inf``; ``closed`` False). Percenti
 wrists use ``numpy.percentile(..., method="inverted_cdf")``: always one wrist's value (the 5th
 percentile of 200 wrists is the 10th smallest), defined with infinite values too.
 
-The closures of all wrists come from one function, :func:`closure_grids`, written against the
-per-wrist :func:`~tawex_pin.kinematics.solve_closure_grid`; a batched population solver can
-replace its body without touching the rest.
+The closures of all wrists of a chunk come from one function, :func:`closure_grids`: one
+batched closed-form call for the wrists of a design (the same grids, bitwise, as the per-wrist
+:func:`~tawex_pin.kinematics.solve_closure_grid`; a test compares them).
 
 Population evaluation runs in chunks of wrists on any ``concurrent.futures.Executor``
 (:mod:`.executors`); chunks are fixed by ``chunk_size`` alone and every wrist is computed on
@@ -47,7 +47,12 @@ from ..description.collision import (
 )
 from ..description.params import InertiaParams, Params, WristParams
 from ..exceptions import ClosureError, ParameterError
-from ..kinematics.closure import ClosureGrid, solve_closure_grid
+from ..kinematics.closure import (
+    ClosureGrid,
+    closed_form_grids,
+    resolve_closure_method,
+    solve_closure_grid,
+)
 from ..kinematics.workspace import GAMMA_POOR, envelope_radius, jacobian_metrics
 from .collision import body_placements, min_clearance
 from .populations import Population
@@ -154,17 +159,32 @@ def closure_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray
                   ) -> list[ClosureGrid | ClosureError]:
     """Closure grids of several parameter sets on one grid (the single switch point).
 
-    Today one :func:`~tawex_pin.kinematics.solve_closure_grid` per parameter set; a batched
-    population map can replace this body. A set whose neutral pose does not close gives its
-    :class:`~tawex_pin.exceptions.ClosureError` in its place.
+    The same grids as one :func:`~tawex_pin.kinematics.solve_closure_grid` per parameter set
+    (bitwise: a test compares them), but the members that share one exoskeleton with the
+    closed-form structure (the wrists of one design) are solved together by one
+    :func:`~tawex_pin.kinematics.closed_form.closure_batch` call; the others one by one. A set
+    whose grid has no closing point gives its :class:`~tawex_pin.exceptions.ClosureError` in
+    its place (the one ``solve_closure_grid`` raises).
     """
-    out: list[ClosureGrid | ClosureError] = []
-    for p in params_list:
-        try:
-            out.append(solve_closure_grid(p, rud, fe))
-        except ClosureError as exc:
-            out.append(exc)
-    return out
+    out: list[ClosureGrid | ClosureError | None] = [None] * len(params_list)
+    groups: dict[int, list[int]] = {}
+    for k, p in enumerate(params_list):
+        if resolve_closure_method(p, "auto") == "closed_form":
+            groups.setdefault(id(p.exo), []).append(k)
+    for ks in groups.values():
+        for k, g in zip(ks, closed_form_grids([params_list[k] for k in ks], rud, fe),
+                        strict=True):
+            out[k] = g if np.any(g.valid) else ClosureError(
+                "no point of the grid closes (closed form): the exoskeleton cannot reach the "
+                "hand IMU with these parameters", residual=float(np.min(g.residual)),
+                reason="unreachable")
+    for k, p in enumerate(params_list):
+        if out[k] is None:
+            try:
+                out[k] = solve_closure_grid(p, rud, fe)
+            except ClosureError as exc:
+                out[k] = exc
+    return [g for g in out if g is not None]
 
 
 def _worst(settings: EvaluationSettings) -> dict[str, Any]:

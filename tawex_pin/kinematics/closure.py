@@ -13,6 +13,7 @@ convergence). The elbow-raised branch is selected by starting from the authors' 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,6 +38,7 @@ __all__ = [
     "ClosureGrid",
     "ClosureSolution",
     "InputJacobianSolver",
+    "closed_form_grids",
     "closure_residual",
     "input_jacobian",
     "resolve_closure_method",
@@ -461,6 +463,39 @@ def _closed_form_grid(params: Params, rud: np.ndarray, fe: np.ndarray) -> Closur
     return ClosureGrid(rud=rud, fe=fe, theta_e=b.theta_e[0].reshape(*shape, 6),
                        residual=b.residual[0].reshape(shape), valid=b.valid[0].reshape(shape),
                        J_eps_u=b.J_eps_u[0].reshape(*shape, 2, 2))
+
+
+def closed_form_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray
+                      ) -> list[ClosureGrid]:
+    """Closed-form closure grids of several parameter sets in one batched call.
+
+    Each grid is the one :func:`solve_closure_grid` gives with ``method="closed_form"``
+    (:func:`.closed_form.closure_batch` over all members at once; one exoskeleton shared when
+    every member has the same one, e.g. the wrists of one design). Unlike
+    :func:`solve_closure_grid`, a member none of whose points closes gets its all-invalid
+    grid (no error).
+
+    Raises:
+        ParameterError: bad grid axes, an empty list, or a member outside the closed-form
+            structure.
+    """
+    rud = _grid_axis("rud", rud)
+    fe = _grid_axis("fe", fe)
+    if not params_list:
+        raise ParameterError("params_list", "no parameter sets")
+    for p in params_list:
+        resolve_closure_method(p, "closed_form")  # raises outside the structure
+    exos = [params_list[0].exo] if all(p.exo is params_list[0].exo for p in params_list) \
+        else [p.exo for p in params_list]
+    TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
+    b = _cf.closure_batch(_cf.StackedExo.from_params(exos),
+                          _cf.StackedWrist.from_params([p.wrist for p in params_list]),
+                          TA.reshape(-1, 2))
+    shape = TA.shape[:2]
+    return [ClosureGrid(rud=rud, fe=fe, theta_e=b.theta_e[m].reshape(*shape, 6),
+                        residual=b.residual[m].reshape(shape), valid=b.valid[m].reshape(shape),
+                        J_eps_u=b.J_eps_u[m].reshape(*shape, 2, 2))
+            for m in range(len(params_list))]
 
 
 def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,

@@ -95,3 +95,37 @@ def test_bad_settings_raise():
         EvaluationSettings(step_deg=0.0)
     with pytest.raises(ParameterError, match="orientations"):
         EvaluationSettings(orientations=("upside_down",))
+
+
+def test_batched_closure_grids_equal_the_per_wrist_grids_bitwise(paper_params):
+    """closure_grids solves a design's wrists in one batched call: the same bytes as one
+    solve_closure_grid per wrist at the 2.5-degree grid; a design that cannot reach gives the
+    ClosureError solve_closure_grid raises."""
+    import dataclasses
+
+    from tawex_pin.design.evaluate import closure_grids
+    from tawex_pin.exceptions import ClosureError
+    from tawex_pin.kinematics.closure import solve_closure_grid
+
+    rud, fe = EvaluationSettings(step_deg=2.5).grid()
+    wrists = Population("random", 200, seed=2026).members([0, 1, 2, 65, 193])
+    far = paper_params.with_overrides({"exo.d_y3": 0.02, "exo.d_y4": 0.02})
+    members = [dataclasses.replace(paper_params, wrist=w) for w in wrists]
+    members.insert(2, dataclasses.replace(far, wrist=wrists[0]))
+    grids = closure_grids(members, rud, fe)
+    assert isinstance(grids[2], ClosureError) and grids[2].reason == "unreachable"
+    with pytest.raises(ClosureError):
+        solve_closure_grid(members[2], rud, fe)
+    for p, g in zip(members, grids, strict=True):
+        if p is members[2]:
+            continue
+        ref = solve_closure_grid(p, rud, fe)
+        for name in ("theta_e", "residual", "valid", "J_eps_u", "rud", "fe"):
+            assert getattr(g, name).tobytes() == getattr(ref, name).tobytes(), name
+
+
+def test_chunk_size_does_not_change_the_arrays(paper_params, serial):
+    """Chunks are solved in one batched closure call: any chunk size gives the same bytes."""
+    for chunk in (1, 3, 4):
+        _identical(serial, evaluate_design(paper_params, POP, SETTINGS, executor=None,
+                                           chunk_size=chunk))
