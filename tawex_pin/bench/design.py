@@ -87,8 +87,8 @@ def _part_costs(design: Any, wrists: list[Any], settings: Any) -> dict[str, floa
 def run(quick: bool = False) -> dict[str, Any]:
     """Time one design over the population with 1 and 2 workers (see the module docstring)."""
     from ..description.params import load_preset
-    from ..design.evaluate import EvaluationSettings, evaluate_design
-    from ..design.executors import local_executor, warm_up
+    from ..design.evaluate import EvaluationSettings, evaluate_design, warm_up
+    from ..design.executors import local_executor
     from ..design.populations import Population
 
     n, step, chunk, repeats = (4, 5.0, 1, 1) if quick else (200, 2.5, 10, 3)

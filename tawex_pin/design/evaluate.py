@@ -76,6 +76,7 @@ __all__ = [
     "evaluate_designs",
     "evaluate_wrists",
     "region_metrics",
+    "warm_up",
 ]
 
 PERCENTILES = (0, 5, 50, 95, 100)
@@ -361,6 +362,36 @@ class DesignEvaluation:
             "violations": viol,
             "feasible": not any(v > 0 for v in viol.values()),
         }
+
+
+def _worker_ready() -> int:
+    """The pid of the worker running it (its first task imports the evaluation)."""
+    import os
+
+    import coal  # noqa: F401  (imported lazily by the clearance: load it now)
+
+    return os.getpid()  # unpickling this function imported this module, and so the rest
+
+
+def warm_up(executor: Executor, workers: int, rounds: int = 5) -> int:
+    """Start an executor's worker processes and import the evaluation in each, before work
+    that is timed (spawned workers import numpy, the package and coal on their first task).
+
+    Args:
+        executor: Any executor (a serial one answers from this process).
+        workers: Worker processes expected.
+        rounds: Batches of ``workers`` tasks tried until that many distinct workers answered.
+
+    Returns:
+        Number of distinct worker processes that answered.
+    """
+    seen: set[int] = set()
+    for _ in range(max(1, rounds)):
+        futures = [executor.submit(_worker_ready) for _ in range(workers)]
+        seen |= {f.result() for f in futures}
+        if len(seen) >= workers:
+            break
+    return len(seen)
 
 
 def _cpus() -> int:

@@ -16,7 +16,7 @@ from typing import Any
 
 from ..exceptions import DependencyError, ParameterError
 
-__all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor", "warm_up"]
+__all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor"]
 
 
 class SerialExecutor(Executor):
@@ -50,36 +50,6 @@ def local_executor(workers: int) -> Iterator[Executor]:
         yield pool
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _worker_ready() -> int:
-    """Import the evaluation (numpy, Pinocchio, coal) in this process; return its pid."""
-    import os
-
-    from . import evaluate  # noqa: F401  (the import is the point)
-
-    return os.getpid()
-
-
-def warm_up(executor: Executor, workers: int, rounds: int = 5) -> int:
-    """Start an executor's worker processes and import the evaluation in each, before work
-    that is timed (spawned workers import numpy, Pinocchio and coal on their first task).
-
-    Args:
-        executor: Any executor (a serial one returns at once).
-        workers: Worker processes expected.
-        rounds: Batches of ``workers`` tasks tried until that many distinct workers answered.
-
-    Returns:
-        Number of distinct worker processes that answered.
-    """
-    seen: set[int] = set()
-    for _ in range(max(1, rounds)):
-        futures = [executor.submit(_worker_ready) for _ in range(workers)]
-        seen |= {f.result() for f in futures}
-        if len(seen) >= workers:
-            break
-    return len(seen)
 
 
 def _import_distributed() -> Any:
