@@ -9,6 +9,8 @@ the shipped designs: some wrists penetrate). Figures, all measured in this proce
   timing: its start-up is its own figure) against 1 worker (in this process, the
   ``--workers 1`` route); runs alternate 1, 2, 1, 2, ... so both see the same load, medians;
 - the speed-up of 2 workers against 1, against the ideal 2;
+- the CPU time of the 1-worker runs against their wall-clock time (CPU time depends less on the
+  machine's load: half of it is what 2 free cores would need);
 - the start-up of the 2-worker pool (spawned workers import numpy, Pinocchio and coal);
 - per wrist, the cost of each part (closure grid, the pose kinematics shared by clearance and
   torque, clearance, holding torque) against the whole evaluation per wrist with 1 worker
@@ -97,6 +99,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     st = EvaluationSettings(step_deg=step)
     load_before = os.getloadavg()
     times: dict[int, list[float]] = {1: [], 2: []}
+    cpu: list[float] = []
     results = {}
     t0 = time.perf_counter()
     with local_executor(2) as pool:
@@ -107,9 +110,11 @@ def run(quick: bool = False) -> dict[str, Any]:
             evaluate_design(design, pop, st, one, chunk_size=chunk, indices=[0])  # warm-up
             for _ in range(repeats):
                 for workers, ex in ((1, one), (2, pool)):
-                    t0 = time.perf_counter()
+                    c0, t0 = time.process_time(), time.perf_counter()
                     results[workers] = evaluate_design(design, pop, st, ex, chunk_size=chunk)
                     times[workers].append(time.perf_counter() - t0)
+                    if workers == 1:
+                        cpu.append(time.process_time() - c0)
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
     parts = _part_costs(design, pop.members(list(range(min(n, PART_WRISTS)))), st)
     per_wrist = 1e3 * t1 / n
@@ -118,6 +123,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         figure(f"{label}, 2 workers (warm pool)", t2, "s", "1 worker (in process)", t1,
                goal=f"<= {GOAL_SECONDS:g} s" if not quick else None),
         figure("speed-up of 2 workers against 1", t1 / t2, "x", "ideal", 2.0),
+        figure(f"{label}, 1 worker, CPU time", statistics.median(cpu), "s",
+               "1 worker, wall-clock", t1),
         figure("start-up of the 2-worker pool (spawn, imports)", startup, "s",
                "2-worker evaluation", t2),
     ]
@@ -131,6 +138,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     details = {
         "n_wrists": n, "step_deg": step, "chunk_size": chunk, "repeats": repeats,
         "design": design.name, "seconds_1_worker": times[1], "seconds_2_workers": times[2],
+        "cpu_seconds_1_worker": cpu,
         "pool_workers_started": started, "identical_arrays_1_vs_2_workers": identical,
         "robust_score": results[1].robust_score, "part_wrists": min(n, PART_WRISTS),
         "load_average_before": list(load_before), "load_average_after": list(os.getloadavg()),
