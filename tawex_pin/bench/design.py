@@ -12,9 +12,9 @@ the shipped designs: some wrists penetrate). Figures, all measured in this proce
 - the CPU time of the 1-worker runs against their wall-clock time (CPU time depends less on the
   machine's load: half of it is what 2 free cores would need);
 - the start-up of the 2-worker pool (spawned workers import numpy, Pinocchio and coal);
-- per wrist, the cost of each part (closure grid, the pose kinematics shared by clearance and
-  torque, clearance, holding torque) against the whole evaluation per wrist with 1 worker
-  (parts timed one after another on the first ``PART_WRISTS`` wrists).
+- per wrist, the CPU time of each part (closure grid, the pose kinematics shared by clearance
+  and torque, clearance, holding torque) against the CPU time of the whole evaluation per
+  wrist with 1 worker (parts timed one after another on the first ``PART_WRISTS`` wrists).
 
 The machine is shared (other jobs take cores): the 2-worker figures depend on its load, which
 the details give (``os.getloadavg`` before and after). ``quick``: 4 wrists at 5 degrees, one
@@ -43,8 +43,8 @@ PART_WRISTS = 20
 
 
 def _part_costs(design: Any, wrists: list[Any], settings: Any) -> dict[str, float]:
-    """Per wrist [ms]: the steps of :func:`~tawex_pin.design.evaluate.region_metrics`, timed
-    one after another (same calls, same order)."""
+    """Per wrist, CPU time [ms]: the steps of :func:`~tawex_pin.design.evaluate.region_metrics`,
+    timed one after another (same calls, same order; CPU time, as the machine is shared)."""
     from ..description.collision import EXO_BODIES, HUMAN_BODIES, collision_shapes
     from ..design.collision import body_placements, min_clearance
     from ..design.evaluate import closure_grids
@@ -60,9 +60,9 @@ def _part_costs(design: Any, wrists: list[Any], settings: Any) -> dict[str, floa
     params = [dataclasses.replace(design, wrist=w) for w in wrists]
     rud, fe = settings.grid()
     t: dict[str, float] = dict.fromkeys(("closure", "kinematics", "clearance", "torque"), 0.0)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     grids = closure_grids(params, rud, fe)
-    t["closure"] = time.perf_counter() - t0
+    t["closure"] = time.process_time() - t0
     exo_shapes = collision_shapes(design, EXO_BODIES)
     for p, g in zip(params, grids, strict=True):
         if isinstance(g, Exception):
@@ -70,16 +70,16 @@ def _part_costs(design: Any, wrists: list[Any], settings: Any) -> dict[str, floa
         RUD, FE = np.meshgrid(g.rud, g.fe)
         ok = (envelope_radius(RUD, FE) <= 1.0) & g.valid
         ta, te = np.stack([RUD[ok], FE[ok]], axis=-1), g.theta_e[ok]
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         kin = pose_kinematics(p, ta, te)
-        t1 = time.perf_counter()
+        t1 = time.process_time()
         shapes = {**collision_shapes(p, HUMAN_BODIES), **{b: exo_shapes[b] for b in EXO_BODIES}}
         min_clearance(p, ta, te, shapes, body_placements(p, ta, te, kin))
-        t2 = time.perf_counter()
+        t2 = time.process_time()
         st = holding_statics(p, ta, te, kin)
         for o in ORIENTATIONS:
             torques_for(st, gravity_vector(p, o))
-        t3 = time.perf_counter()
+        t3 = time.process_time()
         t["kinematics"] += t1 - t0
         t["clearance"] += t2 - t1
         t["torque"] += t3 - t2
@@ -117,7 +117,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                         cpu.append(time.process_time() - c0)
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
     parts = _part_costs(design, pop.members(list(range(min(n, PART_WRISTS)))), st)
-    per_wrist = 1e3 * t1 / n
+    cpu_per_wrist = 1e3 * statistics.median(cpu) / n
     label = f"one design over {n} wrists at {step:g} deg"
     figs = [
         figure(f"{label}, 2 workers (warm pool)", t2, "s", "1 worker (in process)", t1,
@@ -131,8 +131,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     names = {"closure": "closure grid", "kinematics": "pose kinematics (shared)",
              "clearance": "clearance (coal, pruned)", "torque": "holding torque (2 orientations)"}
     for k, name in names.items():
-        figs.append(figure(f"{name} per wrist", parts[k], "ms",
-                           "whole evaluation per wrist, 1 worker", per_wrist))
+        figs.append(figure(f"{name} per wrist, CPU time", parts[k], "ms",
+                           "whole evaluation per wrist, 1 worker, CPU time", cpu_per_wrist))
     identical = all(np.array_equal(results[1].arrays[k], results[2].arrays[k])
                     for k in results[1].arrays)
     details = {
