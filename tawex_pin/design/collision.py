@@ -330,6 +330,7 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
             few = np.argpartition(lb, min(3, lb.size - 1))[:4]
             for k in few[np.argsort(lb[few], kind="stable")]:
                 exact(int(ii[k]), int(jj[k]))
+            lb[few] = np.inf  # known exactly now
         keep = lb <= best
         lb, ii, jj = lb[keep], ii[keep], jj[keep]
     # 3) exact distances in increasing order of the bound, until the bound exceeds the min
