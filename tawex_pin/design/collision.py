@@ -38,6 +38,10 @@ REFINE_STEPS = 2
 """Alternating projections that aim the separation bound of the (pose, pair) combinations the
 first one (one projection) does not exclude: tighter bounds, fewer exact queries."""
 
+REFINE_BATCH = 256
+"""Those combinations are refined in batches of this many, in increasing order of the first
+bound, until the bounds exceed the smallest distance found (usually after the first batch)."""
+
 BOUND_MARGIN = 1e-5
 """Safety margin [m] subtracted from every lower bound before it prunes an exact query: it
 covers coal's own tolerance (GJK/EPA stop at a relative 1e-6; cylinder-box distances were seen
@@ -295,9 +299,8 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
     first = np.argpartition(crude, 3)[:4] if crude.size > 4 else np.arange(crude.size)
     for flat in first[np.argsort(crude[first], kind="stable")]:
         exact(int(flat) % n, int(flat) // n)
-    # 2) separation bounds where the spheres do not exclude the pair: one projection (and an
-    #    exact query at the smallest bounds, a better upper bound), then REFINE_STEPS more
-    #    where that does not exclude the pair either
+    # 2) separation bounds (one projection) where the spheres do not exclude the pair, and
+    #    exact queries at the smallest of them (a better upper bound)
     terms = np.array([_shape_terms(s) for s in prims]).T
     sel = np.flatnonzero(crude - BOUND_MARGIN <= best)
     lb = crude[sel] - BOUND_MARGIN
@@ -309,35 +312,46 @@ def min_clearance(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
     def cols(X: np.ndarray, k: np.ndarray, i: np.ndarray) -> np.ndarray:
         return np.take(X, k * n + i, axis=1)
 
-    for steps in (0, REFINE_STEPS):
-        ka, kb = ia[jj], ne + ib[jj]
-        sep = np.full(ka.size, np.nan)
-        fast = np.flatnonzero(box[kb] & segment[ka]) if steps == 0 else np.zeros(0, int)
-        if fast.size:
-            fa, fb, fi = ka[fast], kb[fast], ii[fast]
-            sep[fast] = _segment_box_bound(np.take(terms, fa, axis=1), cols(E[2::3], fa, fi),
-                                           cols(C, fa, fi), np.take(terms, fb, axis=1),
-                                           cols(E, fb, fi).reshape(3, 3, -1), cols(C, fb, fi))
-        rest = np.flatnonzero(np.isnan(sep))
-        if rest.size:
-            ra, rb, ri = ka[rest], kb[rest], ii[rest]
-            sep[rest] = _separation_bound(
-                np.take(terms, ra, axis=1), cols(E, ra, ri).reshape(3, 3, -1), cols(C, ra, ri),
-                np.take(terms, rb, axis=1), cols(E, rb, ri).reshape(3, 3, -1), cols(C, rb, ri),
-                steps)
-        lb = np.maximum(lb, sep - BOUND_MARGIN)
-        if steps == 0 and lb.size:
-            few = np.argpartition(lb, min(3, lb.size - 1))[:4]
-            for k in few[np.argsort(lb[few], kind="stable")]:
-                exact(int(ii[k]), int(jj[k]))
-            lb[few] = np.inf  # known exactly now
-        keep = lb <= best
-        lb, ii, jj = lb[keep], ii[keep], jj[keep]
-    # 3) exact distances in increasing order of the bound, until the bound exceeds the min
-    for k in np.argsort(lb, kind="stable"):
-        if lb[k] > best:
+    def bound(rows: np.ndarray, steps: int) -> np.ndarray:
+        """:func:`_separation_bound` of the candidates ``rows``."""
+        ra, rb, ri = ia[jj[rows]], ne + ib[jj[rows]], ii[rows]
+        return _separation_bound(
+            np.take(terms, ra, axis=1), cols(E, ra, ri).reshape(3, 3, -1), cols(C, ra, ri),
+            np.take(terms, rb, axis=1), cols(E, rb, ri).reshape(3, 3, -1), cols(C, rb, ri),
+            steps)
+
+    ka, kb = ia[jj], ne + ib[jj]
+    sep = np.full(ka.size, np.nan)
+    fast = np.flatnonzero(box[kb] & segment[ka])
+    if fast.size:
+        fa, fb, fi = ka[fast], kb[fast], ii[fast]
+        sep[fast] = _segment_box_bound(np.take(terms, fa, axis=1), cols(E[2::3], fa, fi),
+                                       cols(C, fa, fi), np.take(terms, fb, axis=1),
+                                       cols(E, fb, fi).reshape(3, 3, -1), cols(C, fb, fi))
+    rest = np.flatnonzero(np.isnan(sep))
+    if rest.size:
+        sep[rest] = bound(rest, 0)
+    lb = np.maximum(lb, sep - BOUND_MARGIN)
+    if lb.size:
+        few = np.argpartition(lb, min(3, lb.size - 1))[:4]
+        for k in few[np.argsort(lb[few], kind="stable")]:
+            exact(int(ii[k]), int(jj[k]))
+        lb[few] = np.inf  # known exactly now
+    # 3) in increasing order of that bound, batches of REFINE_BATCH get REFINE_STEPS more
+    #    projections; exact distances in order of the refined bound, until the bounds exceed
+    #    the smallest distance found
+    cand = np.flatnonzero(lb <= best)
+    order = cand[np.argsort(lb[cand], kind="stable")]
+    for start in range(0, order.size, REFINE_BATCH):
+        batch = order[start:start + REFINE_BATCH]
+        batch = batch[lb[batch] <= best]
+        if batch.size == 0:
             break
-        exact(int(ii[k]), int(jj[k]))
+        fine = np.maximum(lb[batch], bound(batch, REFINE_STEPS) - BOUND_MARGIN)
+        for k in np.argsort(fine, kind="stable"):
+            if fine[k] > best:
+                break
+            exact(int(ii[batch[k]]), int(jj[batch[k]]))
     a, b = pairs[best_at[1]]
     return Clearance(distance=float(np.round(best, CLEARANCE_DECIMALS)), pose_index=best_at[0],
                      exo_shape=f"{a.body}/{a.name}", human_shape=f"{b.body}/{b.name}",
