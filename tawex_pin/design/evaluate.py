@@ -19,9 +19,9 @@ conditioning 0, clearance ``-inf``, torque ``+inf``; ``closed`` False). Percenti
 wrists use ``numpy.percentile(..., method="inverted_cdf")``: always one wrist's value (the 5th
 percentile of 200 wrists is the 10th smallest), defined with infinite values too.
 
-The closures of all wrists come from one function, :func:`closure_grids`, written against the
-per-wrist :func:`~tawex_pin.kinematics.solve_closure_grid`; a batched population solver can
-replace its body without touching the rest.
+The closures of all wrists of a chunk come from one function, :func:`closure_grids`: one
+batched closed-form call for the wrists of a design (the same grids, bitwise, as the per-wrist
+:func:`~tawex_pin.kinematics.solve_closure_grid`; a test compares them).
 
 Population evaluation runs in chunks of wrists on any ``concurrent.futures.Executor``
 (:mod:`.executors`); chunks are fixed by ``chunk_size`` alone and every wrist is computed on
@@ -39,15 +39,31 @@ from typing import Any
 
 import numpy as np
 
-from ..description.collision import collision_shapes
+from ..description.collision import (
+    EXO_BODIES,
+    HUMAN_BODIES,
+    CollisionShape,
+    collision_shapes,
+)
 from ..description.params import InertiaParams, Params, WristParams
 from ..exceptions import ClosureError, ParameterError
-from ..kinematics.closure import ClosureGrid, solve_closure_grid
+from ..kinematics.closure import (
+    ClosureGrid,
+    closed_form_grids,
+    resolve_closure_method,
+    solve_closure_grid,
+)
 from ..kinematics.workspace import GAMMA_POOR, envelope_radius, jacobian_metrics
-from .collision import min_clearance
+from .collision import body_placements, min_clearance
 from .populations import Population
 from .space import exo_mass, link_length
-from .torque import ORIENTATIONS, gravity_vector, holding_torque
+from .torque import (
+    ORIENTATIONS,
+    gravity_vector,
+    holding_statics,
+    pose_kinematics,
+    torques_for,
+)
 
 __all__ = [
     "PERCENTILES",
@@ -60,6 +76,7 @@ __all__ = [
     "evaluate_designs",
     "evaluate_wrists",
     "region_metrics",
+    "warm_up",
 ]
 
 PERCENTILES = (0, 5, 50, 95, 100)
@@ -143,17 +160,32 @@ def closure_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray
                   ) -> list[ClosureGrid | ClosureError]:
     """Closure grids of several parameter sets on one grid (the single switch point).
 
-    Today one :func:`~tawex_pin.kinematics.solve_closure_grid` per parameter set; a batched
-    population map can replace this body. A set whose neutral pose does not close gives its
-    :class:`~tawex_pin.exceptions.ClosureError` in its place.
+    The same grids as one :func:`~tawex_pin.kinematics.solve_closure_grid` per parameter set
+    (bitwise: a test compares them), but the members that share one exoskeleton with the
+    closed-form structure (the wrists of one design) are solved together by one
+    :func:`~tawex_pin.kinematics.closed_form.closure_batch` call; the others one by one. A set
+    whose grid has no closing point gives its :class:`~tawex_pin.exceptions.ClosureError` in
+    its place (the one ``solve_closure_grid`` raises).
     """
-    out: list[ClosureGrid | ClosureError] = []
-    for p in params_list:
-        try:
-            out.append(solve_closure_grid(p, rud, fe))
-        except ClosureError as exc:
-            out.append(exc)
-    return out
+    out: list[ClosureGrid | ClosureError | None] = [None] * len(params_list)
+    groups: dict[int, list[int]] = {}
+    for k, p in enumerate(params_list):
+        if resolve_closure_method(p, "auto") == "closed_form":
+            groups.setdefault(id(p.exo), []).append(k)
+    for ks in groups.values():
+        for k, g in zip(ks, closed_form_grids([params_list[k] for k in ks], rud, fe),
+                        strict=True):
+            out[k] = g if np.any(g.valid) else ClosureError(
+                "no point of the grid closes (closed form): the exoskeleton cannot reach the "
+                "hand IMU with these parameters", residual=float(np.min(g.residual)),
+                reason="unreachable")
+    for k, p in enumerate(params_list):
+        if out[k] is None:
+            try:
+                out[k] = solve_closure_grid(p, rud, fe)
+            except ClosureError as exc:
+                out[k] = exc
+    return [g for g in out if g is not None]
 
 
 def _worst(settings: EvaluationSettings) -> dict[str, Any]:
@@ -165,16 +197,17 @@ def _worst(settings: EvaluationSettings) -> dict[str, Any]:
     return r
 
 
-def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: EvaluationSettings
-                  ) -> dict[str, Any]:
+def _wrist_result(p: Params, grid: ClosureGrid | ClosureError, settings: EvaluationSettings,
+                  exo_shapes: dict[str, list[CollisionShape]] | None = None) -> dict[str, Any]:
     if isinstance(grid, ClosureError):
         return _worst(settings)
     RUD, FE = np.meshgrid(grid.rud, grid.fe)
-    return region_metrics(p, grid, envelope_radius(RUD, FE) <= 1.0, settings)
+    return region_metrics(p, grid, envelope_radius(RUD, FE) <= 1.0, settings, exo_shapes)
 
 
 def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
-                   settings: EvaluationSettings) -> dict[str, Any]:
+                   settings: EvaluationSettings,
+                   exo_shapes: dict[str, list[CollisionShape]] | None = None) -> dict[str, Any]:
     """The per-wrist measures of a design over the grid points of ``region`` (the Sec. 4.1
     envelope for a population; a patient's own envelope in :mod:`tawex_pin.scenarios.patient`).
 
@@ -183,6 +216,8 @@ def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
         grid: Closure grid of ``p``.
         region: Boolean mask of the grid (shape of ``grid.valid``).
         settings: Evaluation settings (collision, orientations).
+        exo_shapes: ``collision_shapes(p, EXO_BODIES)``, if already built (they depend on the
+            design only, so one set serves every wrist of a design).
 
     Returns:
         :data:`PER_WRIST_FIELDS`: reach (share of the region that closes), conditioning,
@@ -206,12 +241,21 @@ def region_metrics(p: Params, grid: ClosureGrid, region: np.ndarray,
         "gamma_below_share": float(np.mean(m["gamma"] < GAMMA_POOR)),
         "kappa1_min": float(np.min(m["kappa1"])),
     }
-    r["clearance"] = (min_clearance(p, theta_a, theta_e, collision_shapes(p)).distance
-                      if settings.collision else math.inf)
+    kin = pose_kinematics(p, theta_a, theta_e)
+    if settings.collision:
+        shapes = (collision_shapes(p) if exo_shapes is None else
+                  {**collision_shapes(p, HUMAN_BODIES),
+                   **{b: exo_shapes[b] for b in EXO_BODIES}})
+        r["clearance"] = min_clearance(p, theta_a, theta_e, shapes,
+                                       body_placements(p, theta_a, theta_e, kin)).distance
+    else:
+        r["clearance"] = math.inf
+    statics = holding_statics(p, theta_a, theta_e, kin) if settings.orientations else None
     worst = 0.0
     for o in ORIENTATIONS:
         if o in settings.orientations:
-            u = holding_torque(p, theta_a, theta_e, gravity_vector(p, o))
+            assert statics is not None
+            u = torques_for(statics, gravity_vector(p, o))
             t = float(np.max(np.abs(u)))
             if not math.isfinite(t):
                 raise ClosureError(f"non-finite holding torque ({o}) for {p.name}",
@@ -255,7 +299,9 @@ def evaluate_wrists(design: Params, wrists: Sequence[WristParams],
     params_list = [dataclasses.replace(design, wrist=w) for w in wrists]
     rud, fe = settings.grid()
     grids = closure_grids(params_list, rud, fe)
-    return [_wrist_result(p, g, settings) for p, g in zip(params_list, grids, strict=True)]
+    exo_shapes = collision_shapes(design, EXO_BODIES) if settings.collision else None
+    return [_wrist_result(p, g, settings, exo_shapes)
+            for p, g in zip(params_list, grids, strict=True)]
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,6 +362,36 @@ class DesignEvaluation:
             "violations": viol,
             "feasible": not any(v > 0 for v in viol.values()),
         }
+
+
+def _worker_ready() -> int:
+    """The pid of the worker running it (its first task imports the evaluation)."""
+    import os
+
+    import coal  # noqa: F401  (imported lazily by the clearance: load it now)
+
+    return os.getpid()  # unpickling this function imported this module, and so the rest
+
+
+def warm_up(executor: Executor, workers: int, rounds: int = 5) -> int:
+    """Start an executor's worker processes and import the evaluation in each, before work
+    that is timed (spawned workers import numpy, the package and coal on their first task).
+
+    Args:
+        executor: Any executor (a serial one answers from this process).
+        workers: Worker processes expected.
+        rounds: Batches of ``workers`` tasks tried until that many distinct workers answered.
+
+    Returns:
+        Number of distinct worker processes that answered.
+    """
+    seen: set[int] = set()
+    for _ in range(max(1, rounds)):
+        futures = [executor.submit(_worker_ready) for _ in range(workers)]
+        seen |= {f.result() for f in futures}
+        if len(seen) >= workers:
+            break
+    return len(seen)
 
 
 def _cpus() -> int:
