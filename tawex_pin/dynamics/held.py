@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import eigenpy
 import numpy as np
 import pinocchio as pin
 
@@ -100,7 +101,7 @@ class HeldDynamics:
             iv.append(jf.idx_v)
         self.iq = np.array(iq)
         self.iv = np.array(iv)
-        self._d = np.zeros(6)
+        self._d = np.zeros(6)  # closure-force correction of the last call (coupled: nv + 6)
         # the wrist joints of the fixed model, in q_w order (only meaningful when coupled)
         wq = list(range(tm.q_wrist.start, tm.q_wrist.stop))
         self._w = np.array([iq.index(i) for i in wq if i in iq])
@@ -117,12 +118,19 @@ class HeldDynamics:
             al = self.alpha
             self._C3 = np.ascontiguousarray(np.hstack([C, 2.0 * al * C, al * al * C]))
             self._z = np.zeros(3 * nv)  # [a; v; q] of one call
+            self._d = np.zeros(nv + 6)
         self.nv = nv
         # the singularity measure on the chain: LOCAL Jacobian of E2 on the exo joints
         self._data_j = fm.createData()
         self._fid_e2 = fm.getFrameId("E2")
         exo = list(range(tm.v_exo.start, tm.v_exo.stop))
         self._exo_cols = np.array([iv.index(i) for i in exo])
+        c0 = int(self._exo_cols[0])
+        self._exo_slice: slice | np.ndarray = (
+            slice(c0, c0 + 6) if list(self._exo_cols) == list(range(c0, c0 + 6))
+            else self._exo_cols)
+        self._llt = eigenpy.LLT(6)
+        self._eye6 = np.eye(6)
         # damping and force maps on the fixed coordinates (v_base = 0 exactly)
         P = tm.P
         self._P_force = (P @ np.linalg.inv(P.T @ P))[self.iv]  # nv x 20
@@ -176,8 +184,73 @@ class HeldDynamics:
         r0, r1 = (self._C3 @ z).tolist()  # C a_cl + γ_c
         det = a00 * a11 - a01 * a10
         d = X @ np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
-        self._d = d  # the closure force moves by d[:6] (read lazily by lambda_c)
+        self._d[:] = d  # the closure force moves by d[:6] (read lazily by lambda_c)
         return a + d[6:]
+
+    def drift_rows(self) -> np.ndarray:
+        """``R`` (2 x 2nv) with ``R [q; v] = α² Nᵀ q_w + 2α Nᵀ v_w``: the Baumgarte part of the
+        coupling rows' right-hand side ``γ_c`` (Eq. 33); zero rows when not :attr:`coupled`."""
+        if not self.coupled:
+            return np.zeros((2, 2 * self.nv))
+        al = self.alpha
+        return np.hstack([al * al * self._C, 2.0 * al * self._C])
+
+    def stage_kernel(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, r: np.ndarray,
+                     out: np.ndarray) -> Callable[[], None]:
+        """A zero-argument evaluation bound to fixed arrays: the fast path of the simulator.
+
+        Each call reads ``(q, v, τ)`` from the given arrays (``q``, ``v``, ``tau``: nv each)
+        and writes :meth:`__call__`'s acceleration into ``out`` (nv), in place; the arrays are
+        views into the caller's buffers, so one RK4 stage costs one matrix product of the
+        caller and this call. When :attr:`coupled`, ``r`` (2) must hold
+        ``drift_rows() @ [q; v]`` (the caller computes it in the same product as the stage
+        state), and the coupling's rank-2 update runs on floats with preallocated results;
+        otherwise ``r`` is not read. Equal to :meth:`__call__` to round-off (tests); the
+        closure force of the last call is :attr:`lambda_c`, its correction stays in a
+        preallocated vector.
+
+        Args:
+            q: Stage configuration (nv), read at each call.
+            v: Stage velocity (nv).
+            tau: Stage joint torques (nv).
+            r: Coupling drift terms (2), read when coupled.
+            out: Destination of the acceleration (nv).
+        """
+        for name, x, n in (("q", q, self.nv), ("v", v, self.nv), ("tau", tau, self.nv),
+                           ("out", out, self.nv), ("r", r, 2)):
+            if x.shape != (n,) or x.dtype != np.float64:
+                raise DynamicsError(f"stage_kernel: {name} must be a float64 array of shape "
+                                    f"({n},), got {x.dtype} {x.shape}")
+        cd, fm, data, cms, cds = (pin.constraintDynamics, self.model, self.data, self._cms,
+                                  self._cds)
+        if not self.coupled:
+
+            def evaluate() -> None:
+                out[:] = cd(fm, data, q, v, tau, cms, cds)
+
+            return evaluate
+        solve = data.constraint_chol.solve
+        B, BT, C = self._B, self._BT, self._C
+        d = self._d  # the closure-force correction of the last call (lambda_c)
+        d_low = d[6:]
+        mu = np.zeros(2)
+        dot, add = np.dot, np.add
+
+        def evaluate_coupled() -> None:
+            a = cd(fm, data, q, v, tau, cms, cds)
+            X = solve(B)  # K⁻¹ [0; Cᵀ]
+            (a00, a01), (a10, a11) = dot(BT, X).tolist()  # C G Cᵀ
+            c0, c1 = dot(C, a).tolist()
+            g0, g1 = r.tolist()
+            r0 = c0 + g0
+            r1 = c1 + g1
+            det = a00 * a11 - a01 * a10
+            mu[0] = (a01 * r1 - a11 * r0) / det
+            mu[1] = (a10 * r0 - a00 * r1) / det
+            dot(X, mu, out=d)
+            add(a, d_low, out=out)
+
+        return evaluate_coupled
 
     @property
     def lambda_c(self) -> np.ndarray:
@@ -192,6 +265,31 @@ class HeldDynamics:
                                      pin.ReferenceFrame.LOCAL)[:, self._exo_cols]
         s = np.linalg.svd(J, compute_uv=False)
         return float(s[-1] / s[0]) if s[0] > 0 else 0.0
+
+    def exo_jacobian_regular(self, q: np.ndarray, rcond_min: float) -> bool:
+        """True when :meth:`exo_jacobian_rcond` at ``q_f`` is certainly at least ``rcond_min``.
+
+        A cheap sufficient test for the simulator's singularity guard, instead of an SVD: with
+        ``J`` the exo Jacobian of :meth:`exo_jacobian_rcond` and ``τ = max(2 rcond_min, 1e-6)``,
+        a successful Cholesky factorisation of ``JᵀJ - τ² ‖J‖_F² I`` proves
+        ``σ_min² > τ² ‖J‖_F² - O(ε ‖J‖_F²) ≥ rcond_min² σ_max²`` (``σ_max ≤ ‖J‖_F``; the floor
+        1e-6 keeps the rounding of ``JᵀJ`` and of the factorisation, about 1e-14 ‖J‖_F², far
+        below the shift). False means "not proven" (near-singular or not finite): the caller
+        then decides with :meth:`exo_jacobian_rcond`.
+
+        Args:
+            q: Configuration of the fixed model (nv).
+            rcond_min: The bound on ``σ_min/σ_max`` (in [0, 1)).
+        """
+        J = pin.computeFrameJacobian(self.model, self._data_j, q, self._fid_e2,
+                                     pin.ReferenceFrame.LOCAL)[:, self._exo_slice]
+        A = J.T.dot(J)
+        fro2 = float(A.trace())  # ‖J‖_F²; NaN or inf when J is not finite
+        if not (math.isfinite(fro2) and fro2 > 0.0):
+            return False
+        tau = max(2.0 * rcond_min, 1e-6)
+        self._llt.compute(A - (tau * tau * fro2) * self._eye6)
+        return bool(self._llt.info() == eigenpy.ComputationInfo.Success)
 
     @property
     def closure_data(self) -> pin.RigidConstraintData:

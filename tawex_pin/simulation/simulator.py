@@ -445,50 +445,81 @@ class Simulator:
                   law: ControlLaw | None, w: Disturbance | None) -> SimulationLog:
         """The held route: both bases locked at ``q0``'s poses, vector RK4 on the chain.
 
-        The same sampling of the inputs as the full route; the loop allocates only the small
-        stage vectors and logs into preallocated arrays, expanded to the full coordinates
-        once at the end.
+        The same sampling of the inputs as the full route. Every quantity of a step lives in
+        one flat buffer ``Y = [q; v; a1; a2; a3; a4; τ_f]`` (7 nv): each RK4 stage's state,
+        damped torque and coupling drift is one product ``G_k Y`` into a preallocated stage
+        buffer, and :meth:`HeldDynamics.stage_kernel` writes the stage's acceleration into
+        its slot of ``Y``, so a step allocates almost nothing. The log goes into preallocated
+        arrays, expanded to the full coordinates once at the end.
         """
         tm, cfg = self.tm, self.config
         hd = self.held_dynamics(q0)
-        stage = hd.evaluator()
         iq, iv = hd.iq, hd.iv
         F = hd.force_map()
-        D = hd.damping_matrix(self._damp) if np.any(self._damp) else None
         nv = hd.nv
-        qf, vf = q0[iq].copy(), v0[iv].copy()
+        D = hd.damping_matrix(self._damp) if np.any(self._damp) else np.zeros((nv, nv))
         q_tmpl = q0.copy()
         v_tmpl = np.zeros(tm.model.nv)  # the locked bases do not move
         fm = hd.model
         fdata = fm.createData()
+        cdd = hd.data
+        qf0 = q0[iq].copy()
         V_off = (pin.computePotentialEnergy(tm.model, self._edata, q0)
-                 - pin.computePotentialEnergy(fm, fdata, qf))  # locked bodies' potential
+                 - pin.computePotentialEnergy(fm, fdata, qf0))  # locked bodies' potential
         h = 1.0 / cfg.rate
-        # classical RK4 for q̇ = v, v̇ = a on the rows Y = [q, v, a1, a2, a3, a4]:
-        # stage 2 (q + h/2 v, v + h/2 a1), stage 3 (q + h/2 v2, v + h/2 a2),
-        # stage 4 (q + h v3, v + h a3); q⁺ = q + h v + h²/6 (a1 + a2 + a3),
-        # v⁺ = v + h/6 (a1 + 2 a2 + 2 a3 + a4)
         hh = 0.5 * h
-        C2 = np.array([[1.0, hh, 0.0], [0.0, 1.0, hh]])
-        C3 = np.array([[1.0, hh, hh * hh, 0.0], [0.0, 1.0, 0.0, hh]])
-        C4 = np.array([[1.0, h, 0.0, h * hh, 0.0], [0.0, 1.0, 0.0, 0.0, h]])
+        # classical RK4 for q̇ = v, v̇ = a, with the coefficients of [q, v, a1, a2, a3, a4]:
+        # stage 2 (q + h/2 v, v + h/2 a1), stage 3 (q + h/2 v2, v + h/2 a2) with
+        # v2 = v + h/2 a1, stage 4 (q + h v3, v + h a3); q⁺ = q + h v + h²/6 (a1 + a2 + a3),
+        # v⁺ = v + h/6 (a1 + 2 a2 + 2 a3 + a4)
+        coef = [np.array([[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, 0.0, 0.0]]),
+                np.array([[1.0, hh, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, hh, 0.0, 0.0, 0.0]]),
+                np.array([[1.0, hh, hh * hh, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, hh, 0.0, 0.0]]),
+                np.array([[1.0, h, 0.0, h * hh, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, h, 0.0]])]
         Cn = np.array([[1.0, h, h * h / 6.0, h * h / 6.0, h * h / 6.0, 0.0],
                        [0.0, 1.0, h / 6.0, h / 3.0, h / 3.0, h / 6.0]])
-        Y = np.zeros((6, nv))
+        eye = np.eye(nv)
+        Rd = hd.drift_rows()  # coupling drift (2 x 2nv) on [q_s; v_s]
+        Y = np.zeros(7 * nv)
+        Yq, Yv, Yqv, Yt = Y[:nv], Y[nv:2 * nv], Y[:2 * nv], Y[6 * nv:]
+        Ya = [Y[(2 + i) * nv:(3 + i) * nv] for i in range(4)]
+        G: list[np.ndarray] = []  # stage k: [q_s; v_s; τ_f - D v_s; R [q_s; v_s]] = G[k] Y
+        Sbuf: list[np.ndarray] = []
+        kernels = []
+        for i, c in enumerate(coef):
+            qv = np.hstack([np.kron(c, eye), np.zeros((2 * nv, nv))])
+            tr = np.hstack([-np.kron(c[1:2], D), eye])
+            Gk = np.vstack([qv, tr, Rd @ qv])
+            if i == 0:  # stage 1 is at (q, v) itself: only the torque and drift rows
+                Gk = Gk[2 * nv:]
+            G.append(np.ascontiguousarray(Gk))
+            Sk = np.zeros(Gk.shape[0])
+            Sbuf.append(Sk)
+            o = 0 if i == 0 else 2 * nv
+            sq, sv = (Yq, Yv) if i == 0 else (Sk[:nv], Sk[nv:2 * nv])
+            kernels.append(hd.stage_kernel(sq, sv, Sk[o:o + nv], Sk[o + nv:], Ya[i]))
+        G1, G2, G3, G4 = G
+        S1, S2, S3, S4 = Sbuf
+        f1, f2, f3, f4 = kernels
+        Gn = np.ascontiguousarray(np.hstack([np.kron(Cn, eye), np.zeros((2 * nv, nv))]))
+        Ynew = np.zeros(2 * nv)
+        qn, vn = Ynew[:nv], Ynew[nv:]
+        a1 = Ya[0]
+        Yq[:] = qf0
+        Yv[:] = v0[iv]
         rk4 = cfg.integrator == "rk4"
         n = cfg.n_steps
         every = int(cfg.log_every)
         ctrl_every = round(cfg.rate / cfg.controller_rate)
         n_rows = n // every + 1
-        Lt = np.zeros(n_rows)
-        Lq = np.zeros((n_rows, nv))
-        Lv = np.zeros((n_rows, nv))
+        Lqv = np.zeros((n_rows, 2 * nv))
         Lua = np.zeros((n_rows, 8))
         Lue = np.zeros((n_rows, 2))
         Lw = np.zeros((n_rows, 8))
         Llam = np.zeros((n_rows, 6))
-        Lp3 = np.zeros((n_rows, 3))  # closure error placement c1Mc2 (residuals at the end)
-        LR = np.zeros((n_rows, 3, 3))
+        Ld = np.zeros((n_rows, 6)) if hd.coupled else None  # the coupling's force correction
+        d6 = hd._d[:6]
+        LH = np.zeros((n_rows, 4, 4))  # closure error placement c1Mc2 (residuals at the end)
         LT = np.zeros(n_rows)
         LV = np.zeros(n_rows)
         inputs = [name for name, f in (("u_a", u_a), ("controller", law), ("w", w))
@@ -512,12 +543,13 @@ class Simulator:
         rcond_min = cfg.singular_rcond
         e_lo, e_hi = R_EXO.start, R_EXO.start + 2
         tau_r = np.zeros(20)
-        tau_f = np.zeros(nv)
         u_e = np.zeros(2)
         ua8 = np.zeros(8)
         w8 = np.zeros(8)
         varying = u_a is not None or w is not None
         energy = pin.computeMechanicalEnergy
+        regular = hd.exo_jacobian_regular
+        dot = np.dot
         row = 0
         t0 = time.perf_counter()
 
@@ -530,11 +562,13 @@ class Simulator:
         def make_log(rows: int, steps: int) -> SimulationLog:
             Q = np.repeat(q_tmpl[None, :], rows, axis=0)
             V = np.zeros((rows, tm.model.nv))
-            Q[:, iq] = Lq[:rows]
-            V[:, iv] = Lv[:rows]
-            res, rot = hd.residuals(Lp3[:rows], LR[:rows])
-            return self._log_from(Lt[:rows], Q, V, Lua[:rows], Lue[:rows], Lw[:rows],
-                                  Llam[:rows], res, rot, LT[:rows],
+            Q[:, iq] = Lqv[:rows, :nv]
+            V[:, iv] = Lqv[:rows, nv:]
+            res, rot = hd.residuals(LH[:rows, :3, 3], LH[:rows, :3, :3])
+            lam = Llam[:rows] if Ld is None else Llam[:rows] - Ld[:rows]
+            t = (np.arange(rows) * every) * h  # k h at the logged steps k
+            return self._log_from(t, Q, V, Lua[:rows], Lue[:rows], Lw[:rows],
+                                  lam, res, rot, LT[:rows],
                                   LV[:rows] + V_off, steps, t0, info, "constraint_dynamics"
                                   + ("+coupling" if hd.coupled else ""), hd.alpha)
 
@@ -548,21 +582,22 @@ class Simulator:
             while True:
                 t = k * h
                 if k < n:
-                    changed = varying
+                    changed = varying or k == 0
                     meas = None
                     if k % ctrl_every == 0:
-                        rc = hd.exo_jacobian_rcond(qf)
-                        if rc < rcond_min:
-                            raise fail(f"singular configuration at t = {t:.6g} s (exo "
-                                       f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
+                        if not regular(Yq, rcond_min):  # not proven regular: the SVD decides
+                            rc = hd.exo_jacobian_rcond(Yq)
+                            if rc < rcond_min:
+                                raise fail(f"singular configuration at t = {t:.6g} s (exo "
+                                           f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
                         if law is not None:
-                            meas = self.measurement(t, *full_state(qf, vf))
+                            meas = self.measurement(t, *full_state(Yq, Yv))
                             u_e = _check_input("controller output u_e", law(t, meas),
                                                (2,), t)
                             changed = True
                     if u_a is not None:
                         if meas is None:
-                            meas = self.measurement(t, *full_state(qf, vf))
+                            meas = self.measurement(t, *full_state(Yq, Yv))
                         x = _check_input("muscle input u_a", u_a(t, meas), (2, 8), t)
                         ua8[:] = 0.0
                         ua8[:x.size] = x
@@ -574,13 +609,14 @@ class Simulator:
                         tau_r[:] = 0.0
                         tau_r[A_ORDER] = ua8 + w8
                         tau_r[e_lo:e_hi] += u_e
-                        tau_f = F @ tau_r
-                a1 = stage(qf, vf, tau_f if D is None else tau_f - D @ vf)
-                Mc = cdata.c1Mc2
-                pc, Rc = Mc.translation, Mc.rotation
+                        dot(F, tau_r, out=Yt)
+                dot(G1, Y, out=S1)
+                f1()
+                Hc = cdata.c1Mc2.homogeneous  # the closure's error placement
+                (r00, _, _, p0), (_, r11, _, p1), (_, _, r22, p2), _ = Hc.tolist()
                 # |t| <= max and angle <= max  <=>  t·t <= max² and tr R >= 1 + 2 cos(max)
-                if not (pc @ pc <= max_res2 and Rc[0, 0] + Rc[1, 1] + Rc[2, 2] >= trace_min
-                        and math.isfinite(a1 @ a1)):
+                if not (p0 * p0 + p1 * p1 + p2 * p2 <= max_res2
+                        and r00 + r11 + r22 >= trace_min and math.isfinite(a1.dot(a1))):
                     res, rot = hd.closure_residual()
                     finite = bool(np.isfinite(a1).all())
                     raise fail(f"simulation diverged at t = {t:.6g} s (closure error "
@@ -588,44 +624,40 @@ class Simulator:
                                f"{'finite' if finite else 'not finite'}): "
                                "singular configuration or too large a step", k)
                 if k % every == 0:
-                    Lt[row] = t
-                    Lq[row] = qf
-                    Lv[row] = vf
+                    Lqv[row] = Yqv
                     if u_a is not None:  # (absent inputs stay at their zero rows)
                         Lua[row] = ua8
                     if law is not None:
                         Lue[row] = u_e
                     if w is not None:
                         Lw[row] = w8
-                    Llam[row] = hd.lambda_c
-                    Lp3[row] = pc
-                    LR[row] = Rc
-                    energy(fm, fdata, qf, vf)
+                    Llam[row] = cdd.lambda_c
+                    if Ld is not None:
+                        Ld[row] = d6
+                    LH[row] = Hc
+                    energy(fm, fdata, Yq, Yv)
                     LT[row] = fdata.kinetic_energy
                     LV[row] = fdata.potential_energy
                     row += 1
                 if k >= n:
                     break
-                if rk4:  # q̇ = v, v̇ = a: every stage state is one product with Y = [q; v; a_i]
-                    Y[0] = qf
-                    Y[1] = vf
-                    Y[2] = a1
-                    Z = C2 @ Y[:3]
-                    Y[3] = stage(Z[0], Z[1], tau_f if D is None else tau_f - D @ Z[1])
-                    Z = C3 @ Y[:4]
-                    Y[4] = stage(Z[0], Z[1], tau_f if D is None else tau_f - D @ Z[1])
-                    Z = C4 @ Y[:5]
-                    Y[5] = stage(Z[0], Z[1], tau_f if D is None else tau_f - D @ Z[1])
-                    q_new, v_new = Cn @ Y
+                if rk4:  # q̇ = v, v̇ = a: each stage is one product G_k Y and one kernel call
+                    dot(G2, Y, out=S2)
+                    f2()
+                    dot(G3, Y, out=S3)
+                    f3()
+                    dot(G4, Y, out=S4)
+                    f4()
+                    dot(Gn, Y, out=Ynew)
                 else:
-                    v_new = vf + h * a1
-                    q_new = qf + h * v_new
+                    vn[:] = Yv + h * a1
+                    qn[:] = Yq + h * vn
                 # |v_i| <= |v|: the norm decides unless it exceeds the bound (NaN fails both)
-                if not (math.isfinite(q_new @ q_new) and (v_new @ v_new <= max_speed2 or max(
-                        v_new.max(), -v_new.min()) <= max_speed)):
+                if not (math.isfinite(qn.dot(qn)) and (vn.dot(vn) <= max_speed2 or max(
+                        vn.max(), -vn.min()) <= max_speed)):
                     raise fail(f"simulation diverged at t = {t + h:.6g} s (state not finite "
                                f"or a speed above {max_speed:g})", k)
-                qf, vf = q_new, v_new
+                Yqv[:] = Ynew
                 k += 1
                 if bar is not None and k % 500 == 0:
                     bar.update(500)
