@@ -501,13 +501,23 @@ class Simulator:
         G1, G2, G3, G4 = G
         S1, S2, S3, S4 = Sbuf
         f1, f2, f3, f4 = kernels
-        Gn = np.ascontiguousarray(np.hstack([np.kron(Cn, eye), np.zeros((2 * nv, nv))]))
-        Ynew = np.zeros(2 * nv)
-        qn, vn = Ynew[:nv], Ynew[nv:]
+        Gn = np.hstack([np.kron(Cn, eye), np.zeros((2 * nv, nv))])
+        rk4 = cfg.integrator == "rk4"
+        varying = u_a is not None or w is not None
+        # with constant inputs, the step's product also gives the next step's stage-1 rows
+        # (torque and drift at the new state): G1 applied to Y with [q; v] replaced by Gn Y
+        fused = rk4 and not varying
+        Tn = np.eye(7 * nv)
+        Tn[:2 * nv] = Gn
+        Gn = np.ascontiguousarray(np.vstack([Gn, G1 @ Tn]) if fused else Gn)
+        Ynew = np.zeros(Gn.shape[0])
+        qn, vn, Ynew_qv = Ynew[:nv], Ynew[nv:2 * nv], Ynew[:2 * nv]
+        if fused:
+            S1 = Ynew[2 * nv:]  # stage 1 reads its torque and drift rows from there
+            f1 = hd.stage_kernel(Yq, Yv, S1[:nv], S1[nv:], Ya[0])
         a1 = Ya[0]
         Yq[:] = qf0
         Yv[:] = v0[iv]
-        rk4 = cfg.integrator == "rk4"
         n = cfg.n_steps
         every = int(cfg.log_every)
         ctrl_every = round(cfg.rate / cfg.controller_rate)
@@ -546,7 +556,6 @@ class Simulator:
         u_e = np.zeros(2)
         ua8 = np.zeros(8)
         w8 = np.zeros(8)
-        varying = u_a is not None or w is not None
         energy = pin.computeMechanicalEnergy
         regular = hd.exo_jacobian_regular
         dot = np.dot
@@ -581,6 +590,7 @@ class Simulator:
         try:
             while True:
                 t = k * h
+                stale = not fused or k == 0  # stage 1's torque and drift rows need G1 Y
                 if k < n:
                     changed = varying or k == 0
                     meas = None
@@ -610,7 +620,9 @@ class Simulator:
                         tau_r[A_ORDER] = ua8 + w8
                         tau_r[e_lo:e_hi] += u_e
                         dot(F, tau_r, out=Yt)
-                dot(G1, Y, out=S1)
+                        stale = True
+                if stale:
+                    dot(G1, Y, out=S1)
                 f1()
                 Hc = cdata.c1Mc2.homogeneous  # the closure's error placement
                 (r00, _, _, p0), (_, r11, _, p1), (_, _, r22, p2), _ = Hc.tolist()
@@ -657,7 +669,7 @@ class Simulator:
                         vn.max(), -vn.min()) <= max_speed)):
                     raise fail(f"simulation diverged at t = {t + h:.6g} s (state not finite "
                                f"or a speed above {max_speed:g})", k)
-                Yqv[:] = Ynew
+                Yqv[:] = Ynew_qv
                 k += 1
                 if bar is not None and k % 500 == 0:
                     bar.update(500)

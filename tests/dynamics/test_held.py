@@ -91,3 +91,68 @@ def test_vectorised_residuals_equal_log3(rng: np.random.Generator) -> None:
     pos, rot = HeldDynamics.residuals(np.array(ts), np.array(Rs))
     assert np.allclose(pos, np.linalg.norm(ts, axis=1), rtol=1e-15, atol=0)
     assert np.allclose(rot, want, rtol=1e-9, atol=1e-15)
+
+
+def test_stage_kernel_equals_the_call(coupled_model: TawexModel,
+                                      rng: np.random.Generator) -> None:
+    """The simulator's fast path (``stage_kernel``: arrays bound once, acceleration written in
+    place, the coupling drift supplied by the caller) gives ``__call__``'s acceleration and
+    closure force, for every c_a, also off the coupling manifold (drift terms active)."""
+    tm = coupled_model
+    q, _ = random_closed_state(tm, rng, True)
+    held = HeldDynamics(tm, q)
+    nv = held.nv
+    buf = np.zeros(3 * nv + 2)
+    qb, vb, tb, rb = buf[:nv], buf[nv:2 * nv], buf[2 * nv:3 * nv], buf[3 * nv:]
+    out = np.zeros(nv)
+    kernel = held.stage_kernel(qb, vb, tb, rb, out)
+    R = held.drift_rows()
+    assert R.shape == (2, 2 * nv) and (np.any(R) == held.coupled)
+    for _ in range(4):
+        q, v = random_closed_state(tm, rng, True)
+        qf, vf = held.split(q, v)
+        qf = qf + 1e-6 * rng.normal(size=nv)  # slightly off the closure and the coupling
+        tau = held.force_map() @ rng.normal(size=20)
+        qb[:], vb[:], tb[:] = qf, vf, tau
+        rb[:] = R @ np.r_[qf, vf]
+        kernel()
+        lam = held.lambda_c.copy()
+        want = held(qf, vf, tau)
+        scale = max(1.0, float(np.max(np.abs(want))))
+        assert np.max(np.abs(out - want)) < 1e-12 * scale
+        assert np.max(np.abs(lam - held.lambda_c)) < 1e-11 * max(
+            1.0, float(np.max(np.abs(lam))))
+    with pytest.raises(DynamicsError, match="stage_kernel: q"):
+        held.stage_kernel(np.zeros(nv + 1), vb, tb, rb, out)
+    with pytest.raises(DynamicsError, match="stage_kernel: r"):
+        held.stage_kernel(qb, vb, tb, np.zeros(3), out)
+
+
+def test_exo_regularity_proof_agrees_with_the_svd(paper_params, paper_model: TawexModel,
+                                                   rng: np.random.Generator) -> None:
+    """``exo_jacobian_regular`` (one Cholesky factorisation) never claims a regular exo
+    Jacobian that the SVD measure puts below the bound; it proves regular states at the
+    simulator's default bound, and not the singular configuration or a non-finite state."""
+    from helpers.dynamics_fixtures import singular_model
+
+    from tawex_pin.kinematics.exo import SINGULAR_RATIO
+
+    tm = paper_model
+    q, _ = random_closed_state(tm, rng, True)
+    held = HeldDynamics(tm, q)
+    for _ in range(6):
+        q, _ = random_closed_state(tm, rng, True)
+        qf, _ = held.split(q, np.zeros(tm.model.nv))
+        rc = held.exo_jacobian_rcond(qf)
+        assert held.exo_jacobian_regular(qf, SINGULAR_RATIO)
+        for bound in (1e-3, 0.3 * rc, 0.9 * rc, rc, 1.1 * rc, 0.99):
+            if held.exo_jacobian_regular(qf, bound):
+                assert rc >= bound
+        assert not held.exo_jacobian_regular(qf, min(0.99, 1.01 * rc))
+    assert not held.exo_jacobian_regular(np.full(held.nv, np.nan), SINGULAR_RATIO)
+    stm, theta_e = singular_model(paper_params)
+    qs = stm.q_from(np.zeros(2), theta_e)
+    sheld = HeldDynamics(stm, qs)
+    qsf, _ = sheld.split(qs, np.zeros(stm.model.nv))
+    assert sheld.exo_jacobian_rcond(qsf) < SINGULAR_RATIO
+    assert not sheld.exo_jacobian_regular(qsf, SINGULAR_RATIO)

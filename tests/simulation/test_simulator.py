@@ -90,6 +90,76 @@ def test_held_and_full_routes_agree(coupled_model: TawexModel, integrator: str) 
     _assert_no_nan(a)
 
 
+@pytest.mark.parametrize("case", ["passive", "passive-semi_implicit", "controller", "w"])
+def test_held_loop_is_the_textbook_scheme_on_held_dynamics(coupled_model: TawexModel,
+                                                           case: str) -> None:
+    """The held route's loop (one product ``G_k Y`` per stage into bound buffers, stage-1
+    rows carried over from the previous step's product when the inputs are constant) is the
+    plain RK4 / symplectic Euler on ``HeldDynamics.__call__`` with ``τ_f = F τ_r - D_f v_f``:
+    states, closure forces and energy to round-off, with damping, for every c_a, passive,
+    with a zero-order-hold controller and with a disturbance sampled every step."""
+    from tawex_pin.dynamics.coordinates import A_ORDER
+    from tawex_pin.dynamics.held import HeldDynamics
+    from tawex_pin.model import R_EXO
+
+    tm = coupled_model
+    base = hanging_pose()
+    q0, v0 = initial_state(tm, *PASSIVE_START, base=base)
+    integrator = "semi_implicit" if case.endswith("semi_implicit") else "rk4"
+    cfg = SimulationConfig(duration=0.05, rate=2000.0, controller_rate=200.0, hold_pose=base,
+                           progress=False, integrator=integrator)
+
+    def law(t: float, m: Measurement) -> np.ndarray:
+        return 0.2 * np.sin(40.0 * t) * np.array([1.0, -0.5])
+
+    def w(t: float) -> np.ndarray:
+        return np.array([0.02 * np.cos(50.0 * t), -0.01])
+
+    kw = {"controller": {"controller": law}, "w": {"w": w}}.get(case, {})
+    log = Simulator(tm, cfg).run(q0, v0, **kw)
+    assert log.meta["route"] == "held"
+    hd = HeldDynamics(tm, q0, cfg.baumgarte)
+    D = hd.damping_matrix(tm.damping_reduced)
+    F = hd.force_map()
+    h = 1.0 / cfg.rate
+    q, v = hd.split(q0, v0)
+    u_e, w8 = np.zeros(2), np.zeros(8)
+    for k in range(cfg.n_steps + 1):
+        if k < cfg.n_steps:  # (the final row keeps the last held inputs)
+            if case == "controller" and k % 10 == 0:
+                u_e = law(k * h, None)  # type: ignore[arg-type]
+            if case == "w":
+                w8[:2] = w(k * h)
+        tau_r = np.zeros(20)
+        tau_r[A_ORDER] = w8
+        tau_r[R_EXO.start:R_EXO.start + 2] += u_e
+        tau = F @ tau_r
+
+        def acc(qs: np.ndarray, vs: np.ndarray, tau: np.ndarray = tau) -> np.ndarray:
+            return hd(qs, vs, tau - D @ vs)
+
+        a1 = acc(q, v)
+        scale = 1.0 + float(np.max(np.abs(v)))
+        assert np.max(np.abs(log.q[k, hd.iq] - q)) < 1e-12, k
+        assert np.max(np.abs(log.v[k, hd.iv] - v)) < 1e-11 * scale, k
+        assert np.max(np.abs(log.lambda_c[k] - hd.lambda_c)) < 1e-9, k
+        T = pin.computeKineticEnergy(hd.model, hd.model.createData(), q, v)
+        assert abs(log.kinetic[k] - T) < 1e-13, k
+        if integrator == "rk4":
+            a2 = acc(q + 0.5 * h * v, v + 0.5 * h * a1)
+            v2 = v + 0.5 * h * a1
+            a3 = acc(q + 0.5 * h * v2, v + 0.5 * h * a2)
+            v3 = v + 0.5 * h * a2
+            a4 = acc(q + h * v3, v + h * a3)
+            q, v = (q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + (v + h * a3)),
+                    v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
+        else:
+            v = v + h * a1
+            q = q + h * v
+    if case == "controller":
+        assert np.any(log.u_e != 0.0)
+
+
 def test_held_route_is_the_default_with_the_forearm_held(paper_model: TawexModel) -> None:
     """route="auto": held with the forearm held and method="auto", full otherwise; what the
     user sets is what runs, and contradictory settings are refused."""
