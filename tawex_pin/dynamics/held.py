@@ -21,8 +21,11 @@ revolute joints (8 coordinates at the ends, 10 inside). Per evaluation:
   :class:`~tawex_pin.dynamics.ConstrainedDynamics`), without a second factorisation.
 
 The configuration space is a vector space (revolute joints only), so the simulator integrates
-it without Lie-group corrections. Checked against :class:`ConstrainedDynamics` (accelerations
-and closure forces) and, through the simulator, against MuJoCo.
+it without Lie-group corrections. Its hot path is :meth:`HeldDynamics.stage_kernel`: the same
+evaluation bound once to the simulator's buffers, writing the acceleration in place, with the
+coupling's 2x2 system on floats (equal to :meth:`HeldDynamics.__call__` to round-off). Checked
+against :class:`ConstrainedDynamics` (accelerations and closure forces) and, through the
+simulator, against MuJoCo.
 """
 
 from __future__ import annotations
@@ -150,19 +153,6 @@ class HeldDynamics:
         return np.asarray(q, float)[self.iq], np.asarray(v, float)[self.iv]
 
     # -- the hot path ----------------------------------------------------------------------
-    def evaluator(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
-        """The fastest callable with :meth:`__call__`'s contract (for ``c_a`` ∈ {0, 1} the
-        bare ``pin.constraintDynamics`` call, with :attr:`lambda_c` read off its data)."""
-        if self.coupled:
-            return self.__call__
-        cd, fm, data, cms, cds = (pin.constraintDynamics, self.model, self.data, self._cms,
-                                  self._cds)
-
-        def evaluate(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-            return cd(fm, data, q, v, tau, cms, cds)
-
-        return evaluate
-
     def __call__(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Acceleration ``a_f`` (nv) at ``(q_f, v_f)`` under joint torques ``τ_f`` (nv).
 
@@ -251,6 +241,13 @@ class HeldDynamics:
             add(a, d_low, out=out)
 
         return evaluate_coupled
+
+    @property
+    def lambda_correction(self) -> np.ndarray:
+        """The coupling update's change of the closure force at the last call (6):
+        :attr:`lambda_c` is ``data.lambda_c`` minus this [N, N m]. A view of a preallocated
+        vector that every later call overwrites in place (zero when not :attr:`coupled`)."""
+        return self._d[:6]
 
     @property
     def lambda_c(self) -> np.ndarray:

@@ -4,10 +4,12 @@ Routes (:class:`SimulationConfig` ``route``):
 
 * ``"held"`` (default with the forearm held): both floating bases locked at the initial
   state's poses, one closure (E2 = A2) on a fixed-base chain of revolute joints
-  (:class:`~tawex_pin.dynamics.held.HeldDynamics`), integrated as a plain vector ODE with the
-  stage states as products of the stacked ``[q; v; a_i]``; about 3x faster per step than the
-  full route, the same trajectory to round-off (tests). The log's ``lambda_c`` has the 6 rows
-  of that closure.
+  (:class:`~tawex_pin.dynamics.held.HeldDynamics`), integrated as a plain vector ODE in one
+  flat buffer ``[q; v; a1..a4; τ_f]``: each stage's state, damped torque and coupling drift is
+  one matrix product, and the stage's acceleration is written in place
+  (:meth:`~tawex_pin.dynamics.held.HeldDynamics.stage_kernel`); several times faster per step
+  than the full route, the same trajectory to round-off (tests). The log's ``lambda_c`` has
+  the 6 rows of that closure.
 * ``"full"``: the 24 coordinates with the three welds (:class:`~tawex_pin.dynamics.
   ConstrainedDynamics`), needed when the forearm floats, and the reference of the held route.
 
@@ -527,8 +529,9 @@ class Simulator:
         Lue = np.zeros((n_rows, 2))
         Lw = np.zeros((n_rows, 8))
         Llam = np.zeros((n_rows, 6))
-        Ld = np.zeros((n_rows, 6)) if hd.coupled else None  # the coupling's force correction
-        d6 = hd._d[:6]
+        coupled = hd.coupled
+        d6 = hd.lambda_correction  # (a view: the last kernel call's value)
+        subtract = np.subtract
         LH = np.zeros((n_rows, 4, 4))  # closure error placement c1Mc2 (residuals at the end)
         LT = np.zeros(n_rows)
         LV = np.zeros(n_rows)
@@ -574,10 +577,9 @@ class Simulator:
             Q[:, iq] = Lqv[:rows, :nv]
             V[:, iv] = Lqv[:rows, nv:]
             res, rot = hd.residuals(LH[:rows, :3, 3], LH[:rows, :3, :3])
-            lam = Llam[:rows] if Ld is None else Llam[:rows] - Ld[:rows]
             t = (np.arange(rows) * every) * h  # k h at the logged steps k
             return self._log_from(t, Q, V, Lua[:rows], Lue[:rows], Lw[:rows],
-                                  lam, res, rot, LT[:rows],
+                                  Llam[:rows], res, rot, LT[:rows],
                                   LV[:rows] + V_off, steps, t0, info, "constraint_dynamics"
                                   + ("+coupling" if hd.coupled else ""), hd.alpha)
 
@@ -643,9 +645,10 @@ class Simulator:
                         Lue[row] = u_e
                     if w is not None:
                         Lw[row] = w8
-                    Llam[row] = cdd.lambda_c
-                    if Ld is not None:
-                        Ld[row] = d6
+                    if coupled:  # the closure force moved by the coupling's update
+                        subtract(cdd.lambda_c, d6, out=Llam[row])
+                    else:
+                        Llam[row] = cdd.lambda_c
                     LH[row] = Hc
                     energy(fm, fdata, Yq, Yv)
                     LT[row] = fdata.kinetic_energy
