@@ -514,6 +514,7 @@ class Simulator:
         Gn = np.ascontiguousarray(np.vstack([Gn, G1 @ Tn]) if fused else Gn)
         Ynew = np.zeros(Gn.shape[0])
         qn, vn, Ynew_qv = Ynew[:nv], Ynew[nv:2 * nv], Ynew[:2 * nv]
+        refresh = not fused
         if fused:
             S1 = Ynew[2 * nv:]  # stage 1 reads its torque and drift rows from there
             f1 = hd.stage_kernel(Yq, Yv, S1[:nv], S1[nv:], Ya[0])
@@ -534,7 +535,7 @@ class Simulator:
         subtract = np.subtract
         LH = np.zeros((n_rows, 4, 4))  # closure error placement c1Mc2 (residuals at the end)
         LT = np.zeros(n_rows)
-        LV = np.zeros(n_rows)
+        LE = np.zeros(n_rows)  # mechanical energy of the chain (the potential is LE - LT)
         inputs = [name for name, f in (("u_a", u_a), ("controller", law), ("w", w))
                   if f is not None]
         info = {"inputs": inputs, "conservative": not inputs and not np.any(self._damp),
@@ -552,7 +553,7 @@ class Simulator:
         max_speed2 = max_speed * max_speed
         max_res2 = max_res * max_res
         trace_min = 1.0 + 2.0 * math.cos(min(max_res, math.pi))
-        cdata = hd.closure_data
+        c1Mc2 = hd.closure_data.c1Mc2  # a reference: each evaluation updates it
         rcond_min = cfg.singular_rcond
         e_lo, e_hi = R_EXO.start, R_EXO.start + 2
         tau_r = np.zeros(20)
@@ -580,7 +581,8 @@ class Simulator:
             t = (np.arange(rows) * every) * h  # k h at the logged steps k
             return self._log_from(t, Q, V, Lua[:rows], Lue[:rows], Lw[:rows],
                                   Llam[:rows], res, rot, LT[:rows],
-                                  LV[:rows] + V_off, steps, t0, info, "constraint_dynamics"
+                                  (LE[:rows] - LT[:rows]) + V_off, steps, t0, info,
+                                  "constraint_dynamics"
                                   + ("+coupling" if hd.coupled else ""), hd.alpha)
 
         def fail(msg: str, k: int) -> SimulationError:
@@ -592,7 +594,7 @@ class Simulator:
         try:
             while True:
                 t = k * h
-                stale = not fused or k == 0  # stage 1's torque and drift rows need G1 Y
+                stale = refresh  # stage 1's torque and drift rows need G1 Y (k = 0: changed)
                 if k < n:
                     changed = varying or k == 0
                     meas = None
@@ -626,7 +628,7 @@ class Simulator:
                 if stale:
                     dot(G1, Y, out=S1)
                 f1()
-                Hc = cdata.c1Mc2.homogeneous  # the closure's error placement
+                Hc = c1Mc2.homogeneous  # the closure's error placement (of f1's call)
                 (r00, _, _, p0), (_, r11, _, p1), (_, _, r22, p2), _ = Hc.tolist()
                 # |t| <= max and angle <= max  <=>  t·t <= max² and tr R >= 1 + 2 cos(max)
                 if not (p0 * p0 + p1 * p1 + p2 * p2 <= max_res2
@@ -650,9 +652,8 @@ class Simulator:
                     else:
                         Llam[row] = cdd.lambda_c
                     LH[row] = Hc
-                    energy(fm, fdata, Yq, Yv)
+                    LE[row] = energy(fm, fdata, Yq, Yv)  # T + V
                     LT[row] = fdata.kinetic_energy
-                    LV[row] = fdata.potential_energy
                     row += 1
                 if k >= n:
                     break
