@@ -220,7 +220,11 @@ class HeldDynamics:
 
             return evaluate
         solve = data.constraint_chol.solve
-        B, BT, C = self._B, self._BT, self._C
+        B = self._B
+        w0 = int(self._w[0])
+        wa = slice(w0, w0 + 4)  # the wrist joints in a, and in the lower block of X
+        wx = slice(6 + w0, 10 + w0)
+        n00, n01, n02, n03, n10, n11, n12, n13 = self._C[:, wa].ravel().tolist()  # Nᵀ
         d = self._d  # the closure-force correction of the last call (lambda_c)
         d_low = d[6:]
         mu = np.zeros(2)
@@ -229,11 +233,16 @@ class HeldDynamics:
         def evaluate_coupled() -> None:
             a = cd(fm, data, q, v, tau, cms, cds)
             X = solve(B)  # K⁻¹ [0; Cᵀ]
-            (a00, a01), (a10, a11) = dot(BT, X).tolist()  # C G Cᵀ
-            c0, c1 = dot(C, a).tolist()
+            (x00, x01), (x10, x11), (x20, x21), (x30, x31) = X[wx].tolist()
+            b0, b1, b2, b3 = a[wa].tolist()
             g0, g1 = r.tolist()
-            r0 = c0 + g0
-            r1 = c1 + g1
+            # C G Cᵀ = Nᵀ X_w and C a_cl + γ_c = Nᵀ a_w + r, on floats (fewer numpy calls)
+            a00 = n00 * x00 + n01 * x10 + n02 * x20 + n03 * x30
+            a01 = n00 * x01 + n01 * x11 + n02 * x21 + n03 * x31
+            a10 = n10 * x00 + n11 * x10 + n12 * x20 + n13 * x30
+            a11 = n10 * x01 + n11 * x11 + n12 * x21 + n13 * x31
+            r0 = n00 * b0 + n01 * b1 + n02 * b2 + n03 * b3 + g0
+            r1 = n10 * b0 + n11 * b1 + n12 * b2 + n13 * b3 + g1
             det = a00 * a11 - a01 * a10
             mu[0] = (a01 * r1 - a11 * r0) / det
             mu[1] = (a10 * r0 - a00 * r1) / det
