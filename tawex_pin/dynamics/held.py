@@ -228,7 +228,7 @@ class HeldDynamics:
         d = self._d  # the closure-force correction of the last call (lambda_c)
         d_low = d[6:]
         mu = np.zeros(2)
-        dot, add = np.dot, np.add
+        add = np.add
 
         def evaluate_coupled() -> None:
             a = cd(fm, data, q, v, tau, cms, cds)
@@ -246,8 +246,8 @@ class HeldDynamics:
             det = a00 * a11 - a01 * a10
             mu[0] = (a01 * r1 - a11 * r0) / det
             mu[1] = (a10 * r0 - a00 * r1) / det
-            dot(X, mu, out=d)
-            add(a, d_low, out=out)
+            X.dot(mu, d)
+            add(a, d_low, out)
 
         return evaluate_coupled
 

@@ -563,6 +563,7 @@ class Simulator:
         energy = pin.computeMechanicalEnergy
         regular = hd.exo_jacobian_regular
         dot = np.dot
+        g1, g2, g3, g4, gn = G1.dot, G2.dot, G3.dot, G4.dot, Gn.dot  # (bound: ~0.1 us less)
         row = 0
         t0 = time.perf_counter()
 
@@ -626,7 +627,7 @@ class Simulator:
                         dot(F, tau_r, out=Yt)
                         stale = True
                 if stale:
-                    dot(G1, Y, out=S1)
+                    g1(Y, S1)
                 f1()
                 Hc = c1Mc2.homogeneous  # the closure's error placement (of f1's call)
                 (r00, _, _, p0), (_, r11, _, p1), (_, _, r22, p2), _ = Hc.tolist()
@@ -648,7 +649,7 @@ class Simulator:
                     if w is not None:
                         Lw[row] = w8
                     if coupled:  # the closure force moved by the coupling's update
-                        subtract(cdd.lambda_c, d6, out=Llam[row])
+                        subtract(cdd.lambda_c, d6, Llam[row])
                     else:
                         Llam[row] = cdd.lambda_c
                     LH[row] = Hc
@@ -658,13 +659,13 @@ class Simulator:
                 if k >= n:
                     break
                 if rk4:  # q̇ = v, v̇ = a: each stage is one product G_k Y and one kernel call
-                    dot(G2, Y, out=S2)
+                    g2(Y, S2)
                     f2()
-                    dot(G3, Y, out=S3)
+                    g3(Y, S3)
                     f3()
-                    dot(G4, Y, out=S4)
+                    g4(Y, S4)
                     f4()
-                    dot(Gn, Y, out=Ynew)
+                    gn(Y, Ynew)
                 else:
                     vn[:] = Yv + h * a1
                     qn[:] = Yq + h * vn
