@@ -3,7 +3,10 @@
 The recordings are those of the Sec. 6.1 study (:func:`~tawex_pin.identification.synth.
 training_variants` of random wrists: noise-free, noisy, filtered; 10 s at 200 Hz). Figures:
 the median analytic fit against the median ``2-point`` fit of the same recordings, and the
-slowest analytic fit against the same baseline (the issue's goal is on the slowest fit).
+slowest analytic fit against the same baseline (the issue's goal is on the slowest fit); the
+slowest fit of the plain LM route (``LMSettings(newton_after=None)``, the route before the
+variable-projection Newton stage) against the same baseline. The details give the largest
+``F_Θ`` evaluation counts of both routes.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ __all__ = ["run"]
 def run(quick: bool = False) -> dict[str, Any]:
     """Run the fit benchmark (``quick``: one recording, one repeat; else the three variants
     of four wrists, best of three repeats each)."""
-    from ..identification.fit import fit_wrist
+    from ..identification.fit import LMSettings, fit_wrist
     from ..identification.synth import random_wrist, training_variants
 
     rng = np.random.default_rng(123)
@@ -32,19 +35,29 @@ def run(quick: bool = False) -> dict[str, Any]:
     if quick:
         recs = recs[:1]
     times: dict[str, list[float]] = {}
-    for kind in ("analytic", "2-point"):
-        times[kind] = []
+    nfev: dict[str, list[int]] = {}
+    routes = {"analytic": ("analytic", LMSettings()), "2-point": ("2-point", LMSettings()),
+              "plain": ("analytic", LMSettings(newton_after=None))}
+    for kind, (jac, settings) in routes.items():
+        times[kind], nfev[kind] = [], []
         for rec in recs:
             best = np.inf
             for _ in range(repeats):
                 t0 = time.perf_counter()
-                fit_wrist(rec, jacobian=kind, strict=False)
+                m = fit_wrist(rec, jacobian=jac, settings=settings, strict=False)
                 best = min(best, time.perf_counter() - t0)
             times[kind].append(best)
+            nfev[kind].append(m.report_theta.nfev)
     med = {k: float(np.median(v)) * 1e3 for k, v in times.items()}
     figs = [figure(f"one fit ({recs[0].n_samples} samples), analytic Jacobian, median",
                    med["analytic"], "ms", "finite-difference Jacobian, median", med["2-point"]),
             figure("slowest fit of these recordings, analytic Jacobian",
                    float(np.max(times["analytic"])) * 1e3, "ms",
-                   "finite-difference Jacobian, median", med["2-point"], "<= 300 ms")]
-    return {"figures": figs, "details": {"recordings": len(recs)}}
+                   "finite-difference Jacobian, median", med["2-point"], "<= 300 ms"),
+            figure("slowest fit of these recordings, plain LM route (no Newton stage)",
+                   float(np.max(times["plain"])) * 1e3, "ms",
+                   "finite-difference Jacobian, median", med["2-point"])]
+    details = {"recordings": len(recs),
+               "largest F_Theta evaluations, analytic": int(max(nfev["analytic"])),
+               "largest F_Theta evaluations, plain LM route": int(max(nfev["plain"]))}
+    return {"figures": figs, "details": details}

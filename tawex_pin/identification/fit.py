@@ -5,6 +5,14 @@
 each with ``scipy.optimize.least_squares(method="lm")`` from zero parameters and the exact
 analytic Jacobian (facts sheet: function and step tolerance 1e-12, at most 500 evaluations).
 
+An ``F_Θ`` fit that has not met these tolerances after :attr:`LMSettings.newton_after` (60)
+evaluations is in a curved valley where Gauss-Newton crawls (the data residual's second-order
+term dominates the curvature; :mod:`.projected` has the analysis): it continues with Newton's
+method on the three rotation parameters, the six Eq. 44 coefficients eliminated by their
+penalised least-squares optimum (variable projection, exact reduced Hessian), then ends with LM
+from that solution, so the final stopping tests are the same. ``LMSettings(newton_after=None)``
+is the plain LM route (a test pins both routes together on the Sec. 6.1 study recordings).
+
 Every fit reports convergence, cost, standard errors, the condition number of the Jacobian and an
 identifiability verdict:
 
@@ -30,6 +38,7 @@ The prediction is then exact but ``p_Θ,1[2]`` is not determined, and the verdic
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -47,6 +56,7 @@ from ..progress import Progress
 from ..rotations import matrix_from_euler_zyx
 from .data import Recording
 from .models import ConstraintModel, TranslationModel
+from .projected import projected_newton
 
 __all__ = [
     "COND_POOR",
@@ -89,12 +99,25 @@ class LMSettings:
         xtol: Relative step tolerance.
         gtol: Gradient (orthogonality) tolerance.
         max_nfev: Largest number of residual evaluations (the paper's 500 iterations).
+        newton_after: ``F_Θ`` fit with the analytic Jacobian only: LM evaluations after which
+            a run that has not met its tolerances switches to the variable-projection Newton
+            stage (:mod:`.projected`), then finishes with LM from its solution (same
+            tolerances, the rest of ``max_nfev``). A fit that converges within this many
+            evaluations is today's LM run, bitwise. ``None``: plain LM for the whole budget
+            (the route before this stage existed; kept for comparison).
     """
 
     ftol: float = 1e-12
     xtol: float = 1e-12
     gtol: float = 1e-12
     max_nfev: int = 500
+    newton_after: int | None = 60
+
+    def __post_init__(self) -> None:
+        n = self.newton_after
+        if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+            raise ParameterError("LMSettings.newton_after",
+                                 f"an integer >= 1 or None (plain LM), got {n!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,6 +363,44 @@ def _run_lm(fun: Callable[[np.ndarray], np.ndarray], jac: Callable[[np.ndarray],
     return res, time.perf_counter() - t0
 
 
+def _run_constraint_stages(fun: Callable[[np.ndarray], np.ndarray],
+                           jac: Callable[[np.ndarray], np.ndarray], model: ConstraintModel,
+                           th: np.ndarray, R_th: np.ndarray, settings: LMSettings,
+                           newton_after: int) -> tuple[Any, float]:
+    """The ``F_Θ`` fit: LM from zero for ``newton_after`` evaluations; if it has not met its
+    tolerances by then (a curved valley where Gauss-Newton crawls, see :mod:`.projected`),
+    variable-projection Newton from its rotation, then LM again from that solution.
+
+    The evaluation counts of the three stages add up (``nfev``, ``njev``; a Newton-stage
+    evaluation is one residual and one Jacobian) and share ``settings.max_nfev``; the status
+    and message are the final LM run's.
+    """
+    t0 = time.perf_counter()
+    first, _ = _run_lm(fun, jac, model.initial_params(), "analytic",
+                       dataclasses.replace(settings, max_nfev=newton_after))
+    if first.status != 0:
+        return first, time.perf_counter() - t0
+    pr = projected_newton(model, th, R_th, settings.max_nfev - first.nfev, first.x[:3])
+    x1, n_newton, steps = (first.x, 0, 0) if pr is None else (pr.x, pr.n_eval, pr.iterations)
+    used = first.nfev + n_newton
+    njev = int(first.njev or 0) + n_newton
+    left = settings.max_nfev - used
+    if left < 1:
+        r1 = fun(x1)
+        return SimpleNamespace(
+            x=x1, cost=0.5 * float(r1 @ r1), status=0, nfev=used, njev=njev,
+            message=f"the evaluation limit was reached in the Newton stage ({steps} steps)"
+        ), time.perf_counter() - t0
+    last, _ = _run_lm(fun, jac, x1, "analytic", dataclasses.replace(settings, max_nfev=left))
+    how = ("variable-projection Newton" if pr is not None
+           else "no variable-projection stage (rank-deficient basis), LM continued")
+    msg = (f"{last.message} [LM {first.nfev} evaluations without converging, then {how}: "
+           f"{steps} steps, {n_newton} evaluations, then LM {last.nfev} evaluations]")
+    return SimpleNamespace(x=last.x, cost=float(last.cost), status=int(last.status),
+                           nfev=used + int(last.nfev), njev=njev + int(last.njev or 0),
+                           message=msg), time.perf_counter() - t0
+
+
 LONG_RESIDUAL = 300_000
 """Residual length above which an LM run reports progress on stderr."""
 
@@ -414,7 +475,10 @@ def fit_constraint(theta: np.ndarray, model: ConstraintModel | None = None,
     """Fit ``F_Θ(Θ, p_Θ) = 0`` (Eq. 36, 39, 41-44) with the Eq. 45 penalty, by LM from 0.
 
     Residuals: ``F_Θ(Θ_i)`` for every sample, then ``sinh⁵(c_C,j p_Θ,j)`` for every bounded
-    parameter (their squares add Eq. 45 to the cost).
+    parameter (their squares add Eq. 45 to the cost). With the analytic Jacobian, a run that
+    has not converged after ``settings.newton_after`` evaluations continues with the
+    variable-projection Newton stage and a final LM run (see the module docstring); the report's
+    ``nfev``/``njev`` count all stages and its ``message`` says so.
 
     Args:
         theta: ``(N, 3)`` Euler angles [rad].
@@ -438,7 +502,11 @@ def fit_constraint(theta: np.ndarray, model: ConstraintModel | None = None,
         return np.concatenate([model.param_jacobian(th, p, R_th), model.penalty_jacobian(p)])
 
     exc = _excitation_reasons(th)
-    res, dt = _run_lm(fun, jac, model.initial_params(), jacobian, settings, skip=bool(exc))
+    n = settings.newton_after
+    if jacobian != "analytic" or n is None or exc or settings.max_nfev <= n:
+        res, dt = _run_lm(fun, jac, model.initial_params(), jacobian, settings, skip=bool(exc))
+    else:
+        res, dt = _run_constraint_stages(fun, jac, model, th, R_th, settings, n)
     r = model.evaluate(th, res.x)
     names = model.param_names()
     se, cond, scond, reasons = _diagnostics(model.param_jacobian(th, res.x, R_th), r, names,
