@@ -54,6 +54,7 @@ from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import read_json, write_json
 from ..progress import Progress
 from ..rotations import matrix_from_euler_zyx
+from .constraint_kernel import ConstraintKernel
 from .data import Recording
 from .models import ConstraintModel, TranslationModel
 from .projected import projected_newton
@@ -102,9 +103,11 @@ class LMSettings:
         newton_after: ``F_Θ`` fit with the analytic Jacobian only: LM evaluations after which
             a run that has not met its tolerances switches to the variable-projection Newton
             stage (:mod:`.projected`), then finishes with LM from its solution (same
-            tolerances, the rest of ``max_nfev``). A fit that converges within this many
-            evaluations is today's LM run, bitwise. ``None``: plain LM for the whole budget
-            (the route before this stage existed; kept for comparison).
+            tolerances, the rest of ``max_nfev``). This route evaluates the residuals with
+            :class:`~.constraint_kernel.ConstraintKernel` (the model's numbers to 1e-15, fewer
+            numpy calls). ``None``: plain LM on :meth:`ConstraintModel.evaluate` /
+            :meth:`~ConstraintModel.param_jacobian` for the whole budget (the route before;
+            kept for comparison).
     """
 
     ftol: float = 1e-12
@@ -363,10 +366,8 @@ def _run_lm(fun: Callable[[np.ndarray], np.ndarray], jac: Callable[[np.ndarray],
     return res, time.perf_counter() - t0
 
 
-def _run_constraint_stages(fun: Callable[[np.ndarray], np.ndarray],
-                           jac: Callable[[np.ndarray], np.ndarray], model: ConstraintModel,
-                           th: np.ndarray, R_th: np.ndarray, settings: LMSettings,
-                           newton_after: int) -> tuple[Any, float]:
+def _run_constraint_stages(kernel: ConstraintKernel, settings: LMSettings, newton_after: int
+                           ) -> tuple[Any, float]:
     """The ``F_Θ`` fit: LM from zero for ``newton_after`` evaluations; if it has not met its
     tolerances by then (a curved valley where Gauss-Newton crawls, see :mod:`.projected`),
     variable-projection Newton from its rotation, then LM again from that solution.
@@ -376,11 +377,12 @@ def _run_constraint_stages(fun: Callable[[np.ndarray], np.ndarray],
     and message are the final LM run's.
     """
     t0 = time.perf_counter()
-    first, _ = _run_lm(fun, jac, model.initial_params(), "analytic",
+    fun, jac = kernel.residual, kernel.jacobian
+    first, _ = _run_lm(fun, jac, kernel.model.initial_params(), "analytic",
                        dataclasses.replace(settings, max_nfev=newton_after))
     if first.status != 0:
         return first, time.perf_counter() - t0
-    pr = projected_newton(model, th, R_th, settings.max_nfev - first.nfev, first.x[:3])
+    pr = projected_newton(kernel, settings.max_nfev - first.nfev, first.x[:3])
     x1, n_newton, steps = (first.x, 0, 0) if pr is None else (pr.x, pr.n_eval, pr.iterations)
     used = first.nfev + n_newton
     njev = int(first.njev or 0) + n_newton
@@ -494,19 +496,25 @@ def fit_constraint(theta: np.ndarray, model: ConstraintModel | None = None,
     th = _check_inputs(theta, model.n_params, "F_Theta fit")
 
     R_th = matrix_from_euler_zyx(th)  # fixed during the fit
-
-    def fun(p: np.ndarray) -> np.ndarray:
-        return np.concatenate([model.evaluate(th, p, R_th), model.penalty_residuals(p)])
-
-    def jac(p: np.ndarray) -> np.ndarray:
-        return np.concatenate([model.param_jacobian(th, p, R_th), model.penalty_jacobian(p)])
-
     exc = _excitation_reasons(th)
     n = settings.newton_after
-    if jacobian != "analytic" or n is None or exc or settings.max_nfev <= n:
+    if jacobian == "analytic" and n is not None:
+        kernel = ConstraintKernel(model, R_th)  # the same residuals, fewer numpy calls
+        if exc or settings.max_nfev <= n:
+            res, dt = _run_lm(kernel.residual, kernel.jacobian, model.initial_params(),
+                              jacobian, settings, skip=bool(exc))
+        else:
+            res, dt = _run_constraint_stages(kernel, settings, n)
+    else:  # the plain route: LM on ConstraintModel.evaluate / param_jacobian
+
+        def fun(p: np.ndarray) -> np.ndarray:
+            return np.concatenate([model.evaluate(th, p, R_th), model.penalty_residuals(p)])
+
+        def jac(p: np.ndarray) -> np.ndarray:
+            return np.concatenate([model.param_jacobian(th, p, R_th),
+                                   model.penalty_jacobian(p)])
+
         res, dt = _run_lm(fun, jac, model.initial_params(), jacobian, settings, skip=bool(exc))
-    else:
-        res, dt = _run_constraint_stages(fun, jac, model, th, R_th, settings, n)
     r = model.evaluate(th, res.x)
     names = model.param_names()
     se, cond, scond, reasons = _diagnostics(model.param_jacobian(th, res.x, R_th), r, names,

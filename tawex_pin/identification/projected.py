@@ -34,8 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..rotations import right_jacobian
-from .models import ConstraintModel, _row_times_rate_inv
+from .constraint_kernel import ConstraintKernel
 
 __all__ = ["ProjectedResult", "projected_newton"]
 
@@ -87,43 +86,38 @@ class _Singular(Exception):
 class _Reduced:
     """The reduced cost ``φ`` and its gradient for one recording."""
 
-    def __init__(self, model: ConstraintModel, theta: np.ndarray, R_theta: np.ndarray) -> None:
-        self.model, self.theta, self.R = model, theta, R_theta
-        cc = model.bound_constants()
+    def __init__(self, kernel: ConstraintKernel) -> None:
+        self.kernel = kernel
+        cc = kernel.model.bound_constants()
         self.cc1, self.ccc = cc[:3], cc[3:]
         self.n_eval = 0
 
-    def point(self, p1: np.ndarray, c_warm: np.ndarray) -> _Point:
+    def point(self, p1: np.ndarray) -> _Point:
         """``φ(p1)``, ``c*(p1)`` and ``∇φ(p1)``.
 
         Raises:
             _Singular: ``GᵀG`` is not positive definite.
         """
         self.n_eval += 1
-        m = self.model
-        p = np.concatenate([p1, c_warm])
-        phi, R_phi = m._phi(self.R, p)
-        f1, df1, G, dG = m._terms(phi)
-        assert df1 is not None and dG is not None
-        c = self._coefficients(f1, G, c_warm)
-        r = f1 + G @ c
+        geo = self.kernel.geometry(p1)
+        c = self._coefficients(geo.f1, geo.G)
+        p = np.concatenate([p1, c])
+        r = geo.f1 + c @ geo.G
         x1 = self.cc1 * p1
         xc = self.ccc * c
         with np.errstate(over="ignore", invalid="ignore"):
             s1, sc = np.sinh(x1), np.sinh(xc)
             cost = 0.5 * (float(r @ r) + float(np.sum(s1**10)) + float(np.sum(sc**10)))
-            # ∂C/∂p1 at (p1, c*): data part through Φ (as ConstraintModel.param_jacobian)
-            dF = df1 + np.matmul(c, dG)
-            a = _row_times_rate_inv(dF, phi)
-            b = -np.matmul(R_phi, a[..., None])[..., 0]
-            g = right_jacobian(p1).T @ (b.T @ r) + 5.0 * self.cc1 * s1**9 * np.cosh(x1)
+            # ∂C/∂p1 at (p1, c*): the envelope theorem
+            g = self.kernel.rotation_jacobian(p) @ r + 5.0 * self.cc1 * s1**9 * np.cosh(x1)
         return _Point(p1=p1, c=c, cost=cost, grad=g)
 
-    def _coefficients(self, f1: np.ndarray, G: np.ndarray, c0: np.ndarray) -> np.ndarray:
-        """``argmin_c ½|f1 + G c|² + ½ Σ sinh¹⁰(c_C c)`` by Newton from the least-squares
-        solution (the problem is strictly convex when ``GᵀG`` is positive definite)."""
-        A = G.T @ G
-        b = G.T @ f1
+    def _coefficients(self, f1: np.ndarray, G: np.ndarray) -> np.ndarray:
+        """``argmin_c ½|f1 + Gᵀc|² + ½ Σ sinh¹⁰(c_C c)`` (``G`` the ``(m, N)`` bases) by
+        Newton from the least-squares solution (strictly convex when ``G Gᵀ`` is positive
+        definite)."""
+        A = G @ G.T
+        b = G @ f1
         try:
             L = np.linalg.cholesky(A)
         except np.linalg.LinAlgError:
@@ -191,34 +185,30 @@ def _fd_hessian(red: _Reduced, P: _Point) -> np.ndarray:
     for k in range(3):
         e = P.p1.copy()
         e[k] += FD_STEP * max(1.0, abs(float(P.p1[k])))
-        H[:, k] = (red.point(e, P.c).grad - P.grad) / float(e[k] - P.p1[k])
+        H[:, k] = (red.point(e).grad - P.grad) / float(e[k] - P.p1[k])
     return 0.5 * (H + H.T)
 
 
-def projected_newton(model: ConstraintModel, theta: np.ndarray, R_theta: np.ndarray,
-                     max_eval: int, p1_start: np.ndarray | None = None
-                     ) -> ProjectedResult | None:
+def projected_newton(kernel: ConstraintKernel, max_eval: int,
+                     p1_start: np.ndarray | None = None) -> ProjectedResult | None:
     """Minimise the ``F_Θ`` cost by Newton's method on the reduced cost of ``p_Θ,1``.
 
     Starts at ``p_Θ,1 = 0`` (the paper's initial rotation) with the coefficients at their
     optimum ``c*(0)``, a linear least-squares initialisation instead of the paper's zeros.
 
     Args:
-        model: Structure of ``F_Θ``.
-        theta: ``(N, 3)`` Euler angles [rad].
-        R_theta: ``R_Θ`` of ``theta``, ``(N, 3, 3)``.
+        kernel: The ``F_Θ`` residuals of the recording.
         max_eval: Evaluation budget (the LM run's ``max_nfev``).
+        p1_start: Initial preset rotation ``p_Θ,1`` [rad] (default 0).
 
     Returns:
         The result (possibly not converged, at the budget), or ``None`` where the reduction does
         not apply: a basis ``G`` without full column rank (then the coefficients have no unique
         optimum) or a non-finite cost; the caller then runs plain LM from zero.
     """
-    red = _Reduced(model, theta, R_theta)
-    n_c = model.n_params - 3
+    red = _Reduced(kernel)
     try:
-        P = red.point(np.zeros(3) if p1_start is None else np.array(p1_start, dtype=float),
-                      np.zeros(n_c))
+        P = red.point(np.zeros(3) if p1_start is None else np.array(p1_start, dtype=float))
         if not math.isfinite(P.cost) or not np.all(np.isfinite(P.grad)):
             return None
         it = 0
@@ -241,7 +231,7 @@ def projected_newton(model: ConstraintModel, theta: np.ndarray, R_theta: np.ndar
                     break
                 H, fresh = _fd_hessian(red, P), True  # confirm with the exact Hessian
                 continue
-            T = red.point(P.p1 + s, P.c)
+            T = red.point(P.p1 + s)
             ok = math.isfinite(T.cost) and T.cost <= P.cost
             rho = (P.cost - T.cost) / pred if (ok and pred > 0) else -1.0
             step = float(np.linalg.norm(s))

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from tawex_pin.exceptions import ParameterError
+from tawex_pin.identification.constraint_kernel import ConstraintKernel
 from tawex_pin.identification.data import Recording
 from tawex_pin.identification.fit import FittedWristModel, LMSettings, fit_constraint, fit_wrist
 from tawex_pin.identification.models import ConstraintModel
@@ -73,14 +74,38 @@ def test_newton_stage_reaches_the_plain_lm_fit(index: int, variant: str) -> None
     _assert_same_model(new, old, test)
 
 
-def test_fits_within_the_switch_are_todays_bitwise() -> None:
-    rec, _ = _study_case(0, "noisy")
-    old = fit_constraint(rec.theta, settings=PLAIN)
-    new = fit_constraint(rec.theta)
-    assert new.nfev <= 60
-    np.testing.assert_array_equal(new.params, old.params)
-    assert (new.cost, new.nfev, new.njev, new.message) == (old.cost, old.nfev, old.njev,
-                                                           old.message)
+@pytest.mark.parametrize(("index", "variant"), [(0, "noisy"), (1, "filtered")])
+def test_fits_within_the_switch_match_plain_lm(index: int, variant: str) -> None:
+    """Converged within 60 evaluations: the same LM run on the faster residuals (equal to
+    1e-15), so the same iterations and the same model."""
+    rec, test = _study_case(index, variant)
+    old = fit_wrist(rec, settings=PLAIN, strict=False)
+    new = fit_wrist(rec, strict=False)
+    assert new.report_theta.nfev <= 60 and new.report_theta.converged
+    assert (new.report_theta.nfev, new.report_theta.message) == (old.report_theta.nfev,
+                                                                 old.report_theta.message)
+    _assert_same_model(new, old, test)
+
+
+@pytest.mark.parametrize("model", [ConstraintModel(), ConstraintModel(c_q=0.1),
+                                   ConstraintModel(c_theta=(0.1, 0.0, 0.01), bound_rotation=0.0)])
+def test_kernel_equals_the_model(model: ConstraintModel) -> None:
+    """ConstraintKernel (the fit's residuals) = ConstraintModel.evaluate / param_jacobian and
+    the Eq. 45 penalty rows, for each model structure, also with a cached geometry."""
+    rec, _ = _study_case(2, "noisy")
+    th = rec.theta
+    R = matrix_from_euler_zyx(th)
+    kernel = ConstraintKernel(model, R)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        p = rng.normal(size=model.n_params) * np.r_[[0.3] * 3, [50.0] * (model.n_params - 3)]
+        r = np.concatenate([model.evaluate(th, p, R), model.penalty_residuals(p)])
+        J = np.concatenate([model.param_jacobian(th, p, R), model.penalty_jacobian(p)])
+        np.testing.assert_allclose(kernel.residual(p), r, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(kernel.jacobian(p), J, rtol=0, atol=1e-12)
+        p[3:] *= 0.5  # same rotation: the cached geometry
+        J = np.concatenate([model.param_jacobian(th, p, R), model.penalty_jacobian(p)])
+        np.testing.assert_allclose(kernel.jacobian(p), J, rtol=0, atol=1e-12)
 
 
 def test_crawling_lm_fit_converges_with_the_newton_stage() -> None:
@@ -114,7 +139,7 @@ def test_projected_newton_is_a_minimum_of_the_full_problem() -> None:
     old = fit_constraint(rec.theta, settings=PLAIN)
     model = ConstraintModel()
     R = matrix_from_euler_zyx(rec.theta)
-    pr = projected_newton(model, rec.theta, R, 500)
+    pr = projected_newton(ConstraintKernel(model, R), 500)
     assert pr is not None and pr.converged
     r = np.concatenate([model.evaluate(rec.theta, pr.x, R), model.penalty_residuals(pr.x)])
     assert 0.5 * float(r @ r) == pytest.approx(pr.cost, rel=1e-12)
