@@ -41,13 +41,17 @@ class _Geometry:
 
     p1: np.ndarray
     R_phi: np.ndarray  # (3, 3, N)
-    phi: np.ndarray  # (3, N)
     f1: np.ndarray  # (N,)
     df1: np.ndarray  # (3, N)
     G: np.ndarray  # (m, N) weighted bases
     GX: np.ndarray  # (m, N) ∂/∂φx of G
     GY: np.ndarray | None  # (m, N) ∂/∂φy of G (only the extension term has one)
     GZ: np.ndarray  # (m, N) ∂/∂φz of G
+    cos_x: np.ndarray  # (N,) cos φx
+    sin_x: np.ndarray  # (N,) sin φx
+    cos_y: np.ndarray  # (N,) cos φy
+    tan_y: np.ndarray  # (N,) tan φy
+    Jr_T: np.ndarray  # (3, 3) J_r(p_Θ,1)^T
 
 
 class ConstraintKernel:
@@ -83,8 +87,20 @@ class ConstraintKernel:
                         np.arctan2(R_phi[1, 0], R_phi[0, 0])])
         h = 0.5 * phi
         c, s = np.cos(h), np.sin(h)
-        q, dq = _quat_zyx_halves(c, s, True)
-        assert dq is not None
+        ext: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        if m.c_q > 0:
+            q, dq = _quat_zyx_halves(c, s, True)
+            assert dq is not None
+            f1, df1 = -q[2], -np.stack(dq[2])
+            gq = _q_term(q)
+            ext = (gq, *_q_term_grad(q, dq, gq))
+        else:  # only ξ_y and its gradient (the y rows of _quat_zyx_halves, same operations)
+            cx, cy, cz = c
+            sx, sy, sz = s
+            czcy, szsy, czsy, szcy = cz * cy, sz * sy, cz * sy, sz * cy
+            f1 = -(czsy * cx + szcy * sx)
+            df1 = -np.stack((0.5 * (szcy * cx - czsy * sx), 0.5 * (czcy * cx - szsy * sx),
+                             0.5 * (czcy * sx - szsy * cx)))
         cols = _eq44_columns(m.c_theta, s[0], c[0], s[2], c[2])
         k = len(cols) + (1 if m.c_q > 0 else 0)
         G, GX, GZ = np.empty((k, n)), np.empty((k, n)), np.empty((k, n))
@@ -93,17 +109,19 @@ class ConstraintKernel:
             GX[j] = w * gx
             GZ[j] = w * gz
         GY = None
-        if m.c_q > 0:  # project extension ξx ξz / ξw
-            gq = _q_term(q)
-            d0, d1, d2 = _q_term_grad(q, dq, gq)
+        if ext is not None:  # project extension ξx ξz / ξw
+            gq, d0, d1, d2 = ext
             G[-1] = m.c_q * gq
             GX[-1] = m.c_q * d0
             GZ[-1] = m.c_q * d2
             GY = np.zeros((k, n))
             GY[-1] = m.c_q * d1
-        df1 = -np.stack(dq[2])
-        self._geo = _Geometry(p1=np.array(p1, dtype=float), R_phi=R_phi, phi=phi, f1=-q[2],
-                              df1=df1, G=G, GX=GX, GY=GY, GZ=GZ)
+        # cos, sin φx, cos, tan φy of E(Φ)^{-1} from the half angles
+        cphi, sphi = c[:2] * c[:2] - s[:2] * s[:2], 2.0 * s[:2] * c[:2]
+        self._geo = _Geometry(p1=np.array(p1, dtype=float), R_phi=R_phi, f1=f1, df1=df1,
+                              G=G, GX=GX, GY=GY, GZ=GZ, cos_x=cphi[0], sin_x=sphi[0],
+                              cos_y=cphi[1], tan_y=sphi[1] / cphi[1],
+                              Jr_T=right_jacobian(p1).T)
         return self._geo
 
     def data_residual(self, p: np.ndarray) -> np.ndarray:
@@ -121,11 +139,10 @@ class ConstraintKernel:
         dFx = g.df1[0] + coef @ g.GX
         dFy = g.df1[1] if g.GY is None else g.df1[1] + coef @ g.GY
         dFz = g.df1[2] + coef @ g.GZ
-        a = np.stack(_row_times_rate_inv_parts(
-            dFx, dFy, dFz, np.cos(g.phi[0]), np.sin(g.phi[0]), np.cos(g.phi[1]),
-            np.tan(g.phi[1])))
+        a = np.stack(_row_times_rate_inv_parts(dFx, dFy, dFz, g.cos_x, g.sin_x, g.cos_y,
+                                               g.tan_y))
         b = -np.einsum("ijn,jn->in", g.R_phi, a)  # row vectors a R_Φ^T
-        return right_jacobian(p[:3]).T @ b
+        return g.Jr_T @ b
 
     def residual(self, p: np.ndarray) -> np.ndarray:
         """Data residuals then the Eq. 45 penalty residuals (the LM residual vector)."""

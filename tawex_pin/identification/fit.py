@@ -382,7 +382,8 @@ def _run_constraint_stages(kernel: ConstraintKernel, settings: LMSettings, newto
                        dataclasses.replace(settings, max_nfev=newton_after))
     if first.status != 0:
         return first, time.perf_counter() - t0
-    pr = projected_newton(kernel, settings.max_nfev - first.nfev, first.x[:3])
+    budget = settings.max_nfev - first.nfev
+    pr = projected_newton(kernel, budget, first.x[:3]) if budget >= _MIN_NEWTON_BUDGET else None
     x1, n_newton, steps = (first.x, 0, 0) if pr is None else (pr.x, pr.n_eval, pr.iterations)
     used = first.nfev + n_newton
     njev = int(first.njev or 0) + n_newton
@@ -395,13 +396,19 @@ def _run_constraint_stages(kernel: ConstraintKernel, settings: LMSettings, newto
         ), time.perf_counter() - t0
     last, _ = _run_lm(fun, jac, x1, "analytic", dataclasses.replace(settings, max_nfev=left))
     how = ("variable-projection Newton" if pr is not None
-           else "no variable-projection stage (rank-deficient basis), LM continued")
+           else "LM continued (no Newton stage: " + ("a rank-deficient basis G)"
+                                                    if budget >= _MIN_NEWTON_BUDGET
+                                                    else "too few evaluations left)"))
     msg = (f"{last.message} [LM {first.nfev} evaluations without converging, then {how}: "
            f"{steps} steps, {n_newton} evaluations, then LM {last.nfev} evaluations]")
     return SimpleNamespace(x=last.x, cost=float(last.cost), status=int(last.status),
                            nfev=used + int(last.nfev), njev=njev + int(last.njev or 0),
                            message=msg), time.perf_counter() - t0
 
+
+_MIN_NEWTON_BUDGET = 8
+"""Fewest evaluations left for the Newton stage to run (one step and its Hessian: 1 + 3 + 1 + 3).
+"""
 
 LONG_RESIDUAL = 300_000
 """Residual length above which an LM run reports progress on stderr."""

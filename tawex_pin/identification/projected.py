@@ -10,10 +10,11 @@ is, for a fixed ``p_Θ,1``, a strictly convex function of ``c`` (a least-squares
 convex penalty terms), whose minimiser ``c*(p_Θ,1)`` a few 6×6 Newton steps find. What is
 left is the reduced cost ``φ(p_Θ,1) = C(p_Θ,1, c*(p_Θ,1))`` of the three rotation parameters
 (variable projection). Its gradient is exact by the envelope theorem,
-``∇φ = ∂C/∂p_Θ,1 (p_Θ,1, c*)``, from the analytic Jacobian of the model; its Hessian is the
-forward difference of that gradient (three more evaluations), and a damped Newton iteration
-(Levenberg-Marquardt damping of the exact Hessian, accepted only on a cost decrease) minimises
-``φ``.
+``∇φ = ∂C/∂p_Θ,1 (p_Θ,1, c*)``, from the analytic Jacobian of the model. A trust-region
+Newton iteration minimises ``φ`` (3×3 subproblem solved exactly, indefinite Hessians allowed;
+a step is accepted only on a cost decrease): the Hessian is the forward difference of the
+exact gradient (three more evaluations) at the start, after a poorly predicted step and to
+confirm convergence, and a symmetric rank-one secant update after every other step.
 
 Why not Gauss-Newton (the plain LM route): on the Sec. 6.1 recordings the residual is not
 small compared with the curvature along the weakly determined directions, and the neglected
@@ -49,7 +50,6 @@ MAX_OUTER = 60
 MAX_INNER = 60
 #: Initial trust radius of the rotation step [rad].
 INITIAL_RADIUS = 0.2
-UPDATE = "sr1"
 
 
 @dataclass(frozen=True)
@@ -193,8 +193,8 @@ def projected_newton(kernel: ConstraintKernel, max_eval: int,
                      p1_start: np.ndarray | None = None) -> ProjectedResult | None:
     """Minimise the ``F_Θ`` cost by Newton's method on the reduced cost of ``p_Θ,1``.
 
-    Starts at ``p_Θ,1 = 0`` (the paper's initial rotation) with the coefficients at their
-    optimum ``c*(0)``, a linear least-squares initialisation instead of the paper's zeros.
+    Starts at ``p1_start`` (:func:`~.fit.fit_constraint`: the rotation LM reached after
+    ``newton_after`` evaluations) with the coefficients at their optimum ``c*(p1_start)``.
 
     Args:
         kernel: The ``F_Θ`` residuals of the recording.
@@ -204,7 +204,7 @@ def projected_newton(kernel: ConstraintKernel, max_eval: int,
     Returns:
         The result (possibly not converged, at the budget), or ``None`` where the reduction does
         not apply: a basis ``G`` without full column rank (then the coefficients have no unique
-        optimum) or a non-finite cost; the caller then runs plain LM from zero.
+        optimum) or a non-finite cost; the caller then continues with LM.
     """
     red = _Reduced(kernel)
     try:
@@ -247,19 +247,14 @@ def projected_newton(kernel: ConstraintKernel, max_eval: int,
                 if small:
                     converged = True
                     break
-                if UPDATE == "fd":
-                    if red.n_eval + 3 > max_eval:
-                        break
-                    H, fresh = _fd_hessian(red, P), True
-                else:
-                    v = y - H @ s
-                    den = float(v @ s)
-                    if abs(den) > 1e-8 * float(np.linalg.norm(v) * np.linalg.norm(s)):
-                        H = H + np.outer(v, v) / den
+                v = y - H @ s  # symmetric rank-one update (skipped when ill-defined)
+                den = float(v @ s)
+                if abs(den) > 1e-8 * float(np.linalg.norm(v) * np.linalg.norm(s)):
+                    H = H + np.outer(v, v) / den
             elif small:  # nothing left to gain within rounding
                 converged = True
                 break
-            if UPDATE != "fd" and rho < 0.25 and not fresh and red.n_eval + 3 <= max_eval:
+            if rho < 0.25 and not fresh and red.n_eval + 3 <= max_eval:
                 H, fresh = _fd_hessian(red, P), True
     except _Singular:
         return None

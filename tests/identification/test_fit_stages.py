@@ -121,6 +121,10 @@ def test_crawling_lm_fit_converges_with_the_newton_stage() -> None:
     assert new.cost < old.cost * (1.0 - 1e-3)
     # a stationary point (plain LM's converged fits reach 1e-8..1e-7 in this measure)
     assert _max_gradient_cosine(rec.theta, new.params) < 1e-6
+    # the evaluation limit is shared by the stages and still reported
+    lim = fit_constraint(rec.theta, settings=LMSettings(max_nfev=64))
+    assert lim.status == 0 and lim.nfev <= 65 and lim.verdict == "poorly_conditioned"
+    assert "too few evaluations left" in lim.message
 
 
 def _max_gradient_cosine(theta: np.ndarray, p: np.ndarray) -> float:
