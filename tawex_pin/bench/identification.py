@@ -4,9 +4,9 @@ The recordings are those of the Sec. 6.1 study (:func:`~tawex_pin.identification
 training_variants` of random wrists: noise-free, noisy, filtered; 10 s at 200 Hz). Figures:
 the median analytic fit against the median ``2-point`` fit of the same recordings, and the
 slowest analytic fit against the same baseline (the issue's goal is on the slowest fit); the
-slowest fit of the plain LM route (``LMSettings(newton_after=None)``, the route before the
-variable-projection Newton stage) against the same baseline. The details give the largest
-``F_Θ`` evaluation counts of both routes.
+median and slowest fit of the plain LM route (``LMSettings(newton_after=None)``, the route
+before the variable-projection Newton stage) against the same baseline. The routes run
+interleaved per recording. The details give the largest ``F_Θ`` evaluation counts of both.
 """
 
 from __future__ import annotations
@@ -38,9 +38,10 @@ def run(quick: bool = False) -> dict[str, Any]:
     nfev: dict[str, list[int]] = {}
     routes = {"analytic": ("analytic", LMSettings()), "2-point": ("2-point", LMSettings()),
               "plain": ("analytic", LMSettings(newton_after=None))}
-    for kind, (jac, settings) in routes.items():
+    for kind in routes:
         times[kind], nfev[kind] = [], []
-        for rec in recs:
+    for rec in recs:  # the routes interleaved per recording (a shared machine drifts)
+        for kind, (jac, settings) in routes.items():
             best = np.inf
             for _ in range(repeats):
                 t0 = time.perf_counter()
@@ -54,6 +55,8 @@ def run(quick: bool = False) -> dict[str, Any]:
             figure("slowest fit of these recordings, analytic Jacobian",
                    float(np.max(times["analytic"])) * 1e3, "ms",
                    "finite-difference Jacobian, median", med["2-point"], "<= 300 ms"),
+            figure("one fit, plain LM route (no Newton stage), median", med["plain"], "ms",
+                   "finite-difference Jacobian, median", med["2-point"]),
             figure("slowest fit of these recordings, plain LM route (no Newton stage)",
                    float(np.max(times["plain"])) * 1e3, "ms",
                    "finite-difference Jacobian, median", med["2-point"])]

@@ -20,7 +20,8 @@ identifiability verdict:
   :data:`COND_POOR`, wrist excited in both FE (θx) and RUD (θz);
 * ``"poorly_conditioned"``: condition number between :data:`COND_POOR` and
   :data:`COND_UNIDENTIFIABLE`, or LM stopped at the evaluation limit before meeting its
-  tolerances (a flat cost valley; in the Sec. 6.1 setting about 1 fit in 50). The fit is usable
+  tolerances (a flat cost valley; none of the 300 Sec. 6.1 study fits, 3 with plain LM,
+  ``newton_after=None``). The fit is usable
   (a success) but some parameters are weakly determined; ``reasons`` says why;
 * ``"unidentifiable"``: rank-deficient Jacobian (condition number above
   :data:`COND_UNIDENTIFIABLE` or an all-zero column), or no excitation beyond the noise in θx or

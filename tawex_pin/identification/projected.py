@@ -48,8 +48,10 @@ COST_RTOL = 1e-15
 #: Outer (rotation) iterations at most; inner Newton steps on the coefficients at most.
 MAX_OUTER = 60
 MAX_INNER = 60
-#: Initial trust radius of the rotation step [rad].
-INITIAL_RADIUS = 0.2
+#: Initial and largest trust radius of the rotation step [rad]: small steps keep the Newton
+#: stage in the basin LM has entered (larger ones can jump to another local minimum).
+INITIAL_RADIUS = 0.02
+MAX_RADIUS = 0.05
 
 
 @dataclass(frozen=True)
@@ -238,7 +240,7 @@ def projected_newton(kernel: ConstraintKernel, max_eval: int,
             if rho < 0.25:
                 radius = 0.25 * step
             elif rho > 0.75 and step >= 0.9 * radius:
-                radius = 2.0 * radius
+                radius = min(2.0 * radius, MAX_RADIUS)
             if ok:
                 y = T.grad - P.grad
                 P = T

@@ -108,17 +108,23 @@ def test_kernel_equals_the_model(model: ConstraintModel) -> None:
         np.testing.assert_allclose(kernel.jacobian(p), J, rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_crawling_lm_fit_converges_with_the_newton_stage() -> None:
     """The identification benchmark's slowest recording: plain LM stops at its 500-evaluation
-    limit in a curved valley (2748 evaluations to converge); the staged fit converges there
-    with a lower cost."""
+    limit in a curved valley; the staged fit converges in < 150 evaluations to the model plain
+    LM reaches when allowed 5000 (it needs 2748)."""
     rng = np.random.default_rng(123)
-    rec = training_variants(rng, random_wrist(rng))["filtered"]
-    old = fit_constraint(rec.theta, settings=PLAIN)
-    new = fit_constraint(rec.theta)
-    assert old.status == 0 and old.nfev == 500 and old.verdict == "poorly_conditioned"
+    wrist = random_wrist(rng)
+    rec = training_variants(rng, wrist)["filtered"]
+    test = render_recording(wrist, random_trajectory(np.random.default_rng(5)))
+    new_model = fit_wrist(rec, strict=False)
+    new = new_model.report_theta
     assert new.converged and new.nfev < 150 and new.verdict == "identifiable"
-    assert new.cost < old.cost * (1.0 - 1e-3)
+    # plain LM needs more than its 500 evaluations (so at the default limit it stops unfinished,
+    # "poorly_conditioned"), and then reaches the same model
+    long = fit_wrist(rec, settings=LMSettings(newton_after=None, max_nfev=5000), strict=False)
+    assert long.report_theta.converged and long.report_theta.nfev > 2000
+    _assert_same_model(new_model, long, test)
     # a stationary point (plain LM's converged fits reach 1e-8..1e-7 in this measure)
     assert _max_gradient_cosine(rec.theta, new.params) < 1e-6
     # the evaluation limit is shared by the stages and still reported
