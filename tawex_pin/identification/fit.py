@@ -8,7 +8,7 @@ analytic Jacobian (facts sheet: function and step tolerance 1e-12, at most 500 e
 An ``F_Θ`` fit that has not met these tolerances after :attr:`LMSettings.newton_after` (60)
 evaluations is in a curved valley where Gauss-Newton crawls (the data residual's second-order
 term dominates the curvature; :mod:`.projected` has the analysis): it continues with Newton's
-method on the three rotation parameters, the six Eq. 44 coefficients eliminated by their
+method on the three rotation parameters, the Eq. 44 coefficients eliminated by their
 penalised least-squares optimum (variable projection, exact reduced Hessian), then ends with LM
 from that solution, so the final stopping tests are the same. ``LMSettings(newton_after=None)``
 is the plain LM route (a test pins both routes together on the Sec. 6.1 study recordings).
