@@ -5,6 +5,14 @@
 each with ``scipy.optimize.least_squares(method="lm")`` from zero parameters and the exact
 analytic Jacobian (facts sheet: function and step tolerance 1e-12, at most 500 evaluations).
 
+An ``F_Θ`` fit that has not met these tolerances after :attr:`LMSettings.newton_after` (60)
+evaluations is in a curved valley where Gauss-Newton crawls (the data residual's second-order
+term dominates the curvature; :mod:`.projected` has the analysis): it continues with Newton's
+method on the three rotation parameters, the Eq. 44 coefficients eliminated by their
+penalised least-squares optimum (variable projection, exact reduced Hessian), then ends with LM
+from that solution, so the final stopping tests are the same. ``LMSettings(newton_after=None)``
+is the plain LM route (a test pins both routes together on the Sec. 6.1 study recordings).
+
 Every fit reports convergence, cost, standard errors, the condition number of the Jacobian and an
 identifiability verdict:
 
@@ -12,7 +20,8 @@ identifiability verdict:
   :data:`COND_POOR`, wrist excited in both FE (θx) and RUD (θz);
 * ``"poorly_conditioned"``: condition number between :data:`COND_POOR` and
   :data:`COND_UNIDENTIFIABLE`, or LM stopped at the evaluation limit before meeting its
-  tolerances (a flat cost valley; in the Sec. 6.1 setting about 1 fit in 50). The fit is usable
+  tolerances (a flat cost valley; none of the 300 Sec. 6.1 study fits, 3 with plain LM,
+  ``newton_after=None``). The fit is usable
   (a success) but some parameters are weakly determined; ``reasons`` says why;
 * ``"unidentifiable"``: rank-deficient Jacobian (condition number above
   :data:`COND_UNIDENTIFIABLE` or an all-zero column), or no excitation beyond the noise in θx or
@@ -30,6 +39,7 @@ The prediction is then exact but ``p_Θ,1[2]`` is not determined, and the verdic
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -45,8 +55,10 @@ from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import read_json, write_json
 from ..progress import Progress
 from ..rotations import matrix_from_euler_zyx
+from .constraint_kernel import ConstraintKernel
 from .data import Recording
 from .models import ConstraintModel, TranslationModel
+from .projected import projected_newton
 
 __all__ = [
     "COND_POOR",
@@ -89,12 +101,27 @@ class LMSettings:
         xtol: Relative step tolerance.
         gtol: Gradient (orthogonality) tolerance.
         max_nfev: Largest number of residual evaluations (the paper's 500 iterations).
+        newton_after: ``F_Θ`` fit with the analytic Jacobian only: LM evaluations after which
+            a run that has not met its tolerances switches to the variable-projection Newton
+            stage (:mod:`.projected`), then finishes with LM from its solution (same
+            tolerances, the rest of ``max_nfev``). This route evaluates the residuals with
+            :class:`~.constraint_kernel.ConstraintKernel` (the model's numbers to 1e-15, fewer
+            numpy calls). ``None``: plain LM on :meth:`ConstraintModel.evaluate` /
+            :meth:`~ConstraintModel.param_jacobian` for the whole budget (the route before;
+            kept for comparison).
     """
 
     ftol: float = 1e-12
     xtol: float = 1e-12
     gtol: float = 1e-12
     max_nfev: int = 500
+    newton_after: int | None = 60
+
+    def __post_init__(self) -> None:
+        n = self.newton_after
+        if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+            raise ParameterError("LMSettings.newton_after",
+                                 f"an integer >= 1 or None (plain LM), got {n!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,6 +367,50 @@ def _run_lm(fun: Callable[[np.ndarray], np.ndarray], jac: Callable[[np.ndarray],
     return res, time.perf_counter() - t0
 
 
+def _run_constraint_stages(kernel: ConstraintKernel, settings: LMSettings, newton_after: int
+                           ) -> tuple[Any, float]:
+    """The ``F_Θ`` fit: LM from zero for ``newton_after`` evaluations; if it has not met its
+    tolerances by then (a curved valley where Gauss-Newton crawls, see :mod:`.projected`),
+    variable-projection Newton from its rotation, then LM again from that solution.
+
+    The evaluation counts of the three stages add up (``nfev``, ``njev``; a Newton-stage
+    evaluation is one residual and one Jacobian) and share ``settings.max_nfev``; the status
+    and message are the final LM run's.
+    """
+    t0 = time.perf_counter()
+    fun, jac = kernel.residual, kernel.jacobian
+    first, _ = _run_lm(fun, jac, kernel.model.initial_params(), "analytic",
+                       dataclasses.replace(settings, max_nfev=newton_after))
+    if first.status != 0:
+        return first, time.perf_counter() - t0
+    budget = settings.max_nfev - first.nfev
+    pr = projected_newton(kernel, budget, first.x[:3]) if budget >= _MIN_NEWTON_BUDGET else None
+    x1, n_newton, steps = (first.x, 0, 0) if pr is None else (pr.x, pr.n_eval, pr.iterations)
+    used = first.nfev + n_newton
+    njev = int(first.njev or 0) + n_newton
+    left = settings.max_nfev - used
+    if left < 1:
+        r1 = fun(x1)
+        return SimpleNamespace(
+            x=x1, cost=0.5 * float(r1 @ r1), status=0, nfev=used, njev=njev,
+            message=f"the evaluation limit was reached in the Newton stage ({steps} steps)"
+        ), time.perf_counter() - t0
+    last, _ = _run_lm(fun, jac, x1, "analytic", dataclasses.replace(settings, max_nfev=left))
+    how = ("variable-projection Newton" if pr is not None
+           else "LM continued (no Newton stage: " + ("a rank-deficient basis G)"
+                                                    if budget >= _MIN_NEWTON_BUDGET
+                                                    else "too few evaluations left)"))
+    msg = (f"{last.message} [LM {first.nfev} evaluations without converging, then {how}: "
+           f"{steps} steps, {n_newton} evaluations, then LM {last.nfev} evaluations]")
+    return SimpleNamespace(x=last.x, cost=float(last.cost), status=int(last.status),
+                           nfev=used + int(last.nfev), njev=njev + int(last.njev or 0),
+                           message=msg), time.perf_counter() - t0
+
+
+_MIN_NEWTON_BUDGET = 8
+"""Fewest evaluations left for the Newton stage to run (one step and its Hessian: 1 + 3 + 1 + 3).
+"""
+
 LONG_RESIDUAL = 300_000
 """Residual length above which an LM run reports progress on stderr."""
 
@@ -414,7 +485,10 @@ def fit_constraint(theta: np.ndarray, model: ConstraintModel | None = None,
     """Fit ``F_Θ(Θ, p_Θ) = 0`` (Eq. 36, 39, 41-44) with the Eq. 45 penalty, by LM from 0.
 
     Residuals: ``F_Θ(Θ_i)`` for every sample, then ``sinh⁵(c_C,j p_Θ,j)`` for every bounded
-    parameter (their squares add Eq. 45 to the cost).
+    parameter (their squares add Eq. 45 to the cost). With the analytic Jacobian, a run that
+    has not converged after ``settings.newton_after`` evaluations continues with the
+    variable-projection Newton stage and a final LM run (see the module docstring); the report's
+    ``nfev``/``njev`` count all stages and its ``message`` says so.
 
     Args:
         theta: ``(N, 3)`` Euler angles [rad].
@@ -430,15 +504,25 @@ def fit_constraint(theta: np.ndarray, model: ConstraintModel | None = None,
     th = _check_inputs(theta, model.n_params, "F_Theta fit")
 
     R_th = matrix_from_euler_zyx(th)  # fixed during the fit
-
-    def fun(p: np.ndarray) -> np.ndarray:
-        return np.concatenate([model.evaluate(th, p, R_th), model.penalty_residuals(p)])
-
-    def jac(p: np.ndarray) -> np.ndarray:
-        return np.concatenate([model.param_jacobian(th, p, R_th), model.penalty_jacobian(p)])
-
     exc = _excitation_reasons(th)
-    res, dt = _run_lm(fun, jac, model.initial_params(), jacobian, settings, skip=bool(exc))
+    n = settings.newton_after
+    if jacobian == "analytic" and n is not None:
+        kernel = ConstraintKernel(model, R_th)  # the same residuals, fewer numpy calls
+        if exc or settings.max_nfev <= n:
+            res, dt = _run_lm(kernel.residual, kernel.jacobian, model.initial_params(),
+                              jacobian, settings, skip=bool(exc))
+        else:
+            res, dt = _run_constraint_stages(kernel, settings, n)
+    else:  # the plain route: LM on ConstraintModel.evaluate / param_jacobian
+
+        def fun(p: np.ndarray) -> np.ndarray:
+            return np.concatenate([model.evaluate(th, p, R_th), model.penalty_residuals(p)])
+
+        def jac(p: np.ndarray) -> np.ndarray:
+            return np.concatenate([model.param_jacobian(th, p, R_th),
+                                   model.penalty_jacobian(p)])
+
+        res, dt = _run_lm(fun, jac, model.initial_params(), jacobian, settings, skip=bool(exc))
     r = model.evaluate(th, res.x)
     names = model.param_names()
     se, cond, scond, reasons = _diagnostics(model.param_jacobian(th, res.x, R_th), r, names,
