@@ -49,7 +49,6 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import read_json, write_json
@@ -358,6 +357,8 @@ def _run_lm(fun: Callable[[np.ndarray], np.ndarray], jac: Callable[[np.ndarray],
         return r
 
     try:
+        from scipy.optimize import least_squares  # ~1.3 s to import: only when fitting
+
         res = least_squares(counted, x0, jac=jac if jacobian == "analytic" else jacobian,
                             method="lm", ftol=settings.ftol, xtol=settings.xtol,
                             gtol=settings.gtol, max_nfev=settings.max_nfev)
