@@ -75,6 +75,17 @@ class OnlineSettings:
             points is forgotten as the estimate improves (annealed forgetting); from then on
             it grows by one sample per sample. Both are capped at ``memory_s·rate_hz``.
         converge_s: Excited data [s] of the converging phase (see ``growth``).
+        chunk: Stored samples re-linearised per update (window re-linearisation, see the
+            module doc); ``0`` selects the plain recursive Gauss-Newton (each sample linearised
+            once, at the estimate of its time; ``growth`` and ``converge_s`` apply only there).
+        horizon_s: Longest stored window [s] of the re-linearisation; with a finite
+            ``memory_s`` the window is at most ``4·memory_s`` (older samples weigh < 2 %).
+            A sample leaving the window keeps its last linearisation (it stays in the
+            information, frozen).
+        keep_frozen: Window re-linearisation only: samples measured while the estimator is
+            frozen are kept in the window (not absorbed: parameters and information stay
+            unchanged while frozen) and are absorbed by the sweep once the estimator updates
+            again, so no recorded sample is lost (the offline fit uses them all).
     """
 
     rate_hz: float = 200.0
@@ -89,15 +100,18 @@ class OnlineSettings:
     max_step: float = 0.05
     growth: float = 0.05
     converge_s: float = 2.0
+    chunk: int = 8
+    horizon_s: float = 20.0
+    keep_frozen: bool = True
 
     def __post_init__(self) -> None:
         for nm in ("rate_hz", "memory_s", "sigma_theta", "sigma_d", "window_s", "min_motion",
-                   "settle_s", "max_step", "growth", "converge_s"):
+                   "settle_s", "max_step", "growth", "converge_s", "horizon_s"):
             v = float(getattr(self, nm))
             if math.isnan(v) or v <= 0:
                 raise ParameterError(f"online.{nm}", f"must be > 0, got {v}")
         for nm in ("rate_hz", "sigma_theta", "sigma_d", "window_s", "min_motion", "settle_s",
-                   "max_step"):
+                   "max_step", "horizon_s"):
             if not math.isfinite(float(getattr(self, nm))):
                 raise ParameterError(f"online.{nm}", "must be finite")
         if not 0 <= self.min_excitation < 1:
@@ -106,6 +120,8 @@ class OnlineSettings:
         if int(self.monitor_every) != self.monitor_every or self.monitor_every < 1:
             raise ParameterError("online.monitor_every",
                                  f"must be an integer >= 1, got {self.monitor_every}")
+        if int(self.chunk) != self.chunk or self.chunk < 0:
+            raise ParameterError("online.chunk", f"must be an integer >= 0, got {self.chunk}")
 
     @property
     def forgetting(self) -> float:
@@ -137,6 +153,8 @@ class OnlineStatus:
 
 #: Scale of the monitor's motion features [rad] (10 degrees).
 _FEATURE_SCALE = math.radians(10.0)
+_JOINT_ORDER = np.array([0, 1, 0, 1])  # joint angles (1-c)θ1, cθ2, cθ1, (1-c)θ2 (Eq. 33)
+_EYE3 = np.eye(3)
 
 
 def _rz(u: float) -> np.ndarray:
@@ -170,6 +188,120 @@ def _log(R: np.ndarray) -> np.ndarray:
     return k * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
 
 
+def _exp_jr(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``Exp(w)`` and the right Jacobian ``J_r(w)`` of one rotation vector (scalar code):
+    ``Exp = I + a K + b K²``, ``J_r = I - b K + e K²`` with ``K = hat(w)``,
+    ``K² = w wᵀ - |w|² I``."""
+    x, y, z = float(w[0]), float(w[1]), float(w[2])
+    th2 = x * x + y * y + z * z
+    if th2 < 1e-12:
+        a, b, e = 1.0 - th2 / 6.0, 0.5 - th2 / 24.0, 1.0 / 6.0 - th2 / 120.0
+    else:
+        th = math.sqrt(th2)
+        s, c = math.sin(th), math.cos(th)
+        a, b, e = s / th, (1.0 - c) / th2, (th - s) / (th2 * th)
+    xx, yy, zz, xy, xz, yz = x * x, y * y, z * z, x * y, x * z, y * z
+    dR, dJ = 1.0 - b * th2, 1.0 - e * th2
+    R = np.array([dR + b * xx, b * xy - a * z, b * xz + a * y,
+                  b * xy + a * z, dR + b * yy, b * yz - a * x,
+                  b * xz - a * y, b * yz + a * x, dR + b * zz]).reshape(3, 3)
+    J = np.array([dJ + e * xx, e * xy + b * z, e * xz - b * y,
+                  e * xy - b * z, dJ + e * yy, e * yz + b * x,
+                  e * xz + b * y, e * yz - b * x, dJ + e * zz]).reshape(3, 3)
+    return R, J
+
+
+def _chunk_kernel(c: float, d: list[np.ndarray], R: list[np.ndarray], Jr: list[np.ndarray],
+                  a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``y = [Θ, d_w]`` (m, 6) and ``J`` (m, 6, 21) (19 parameters in the global chart, 2
+    latent) at ``m`` latent poses ``a`` (m, 2): the formulas of
+    :func:`~.physical.pose_jacobians` with fewer, larger array operations (the rotation
+    columns carry the right Jacobians ``Jr`` of ``R_Sk = Exp(φ_k)``)."""
+    m = a.shape[0]
+    a1, a2 = a[:, 0], a[:, 1]
+    U = a.T[_JOINT_ORDER] * np.array([[1.0 - c], [c], [c], [1.0 - c]])  # Eq. 33
+    C, S = np.cos(U), np.sin(U)
+    cu, su, cv, sv = C[0::2], S[0::2], C[1::2], S[1::2]
+    B = np.empty((2, m, 3, 3))  # R_z(u) R_x(v) of both joints
+    B[..., 0, 0] = cu
+    B[..., 0, 1] = -su * cv
+    B[..., 0, 2] = su * sv
+    B[..., 1, 0] = su
+    B[..., 1, 1] = cu * cv
+    B[..., 1, 2] = -cu * sv
+    B[..., 2, 0] = 0.0
+    B[..., 2, 1] = sv
+    B[..., 2, 2] = cv
+    A1, A2, A3 = R
+    P3 = A1 @ B[0]
+    P4 = P3 @ A2
+    P6 = P4 @ B[1]
+    Rw = P6 @ A3
+    p3 = d[0] + P3 @ d[1]
+    dw = p3 + P6 @ d[2]
+    r20, r21, r22 = Rw[:, 2, 0], Rw[:, 2, 1], Rw[:, 2, 2]
+    cy = np.hypot(Rw[:, 0, 0], Rw[:, 1, 0])
+    y = np.empty((m, 6))
+    y[:, 0] = np.arctan2(r21, r22)
+    y[:, 1] = np.arctan2(-r20, cy)
+    y[:, 2] = np.arctan2(Rw[:, 1, 0], Rw[:, 0, 0])
+    y[:, 3:] = dw
+    z1 = A1[:, 2]
+    x1, z2, x2 = P3[:, :, 0], P4[:, :, 2], P6[:, :, 0]
+    a1c, a2c = a1[:, None], a2[:, None]
+    # world-axis columns of the two joint groups [c_a, φ_k (3), latent (2)], levers r1, r2
+    W12 = np.empty((2, m, 3, 6))
+    W1, W2 = W12[0], W12[1]
+    W1[..., 0] = a2c * x1 - a1c * z1
+    W2[..., 0] = a1c * z2 - a2c * x2
+    W1[..., 1:4] = A1 @ Jr[0]
+    W2[..., 1:4] = P4 @ Jr[1]
+    W1[..., 4] = (1 - c) * z1
+    W2[..., 4] = c * z2
+    W1[..., 5] = c * x1
+    W2[..., 5] = (1 - c) * x2
+    W = np.zeros((m, 3, N_PARAMS + 2))
+    W[..., 0] = W1[..., 0] + W2[..., 0]
+    W[..., 10:13] = W1[..., 1:4]
+    W[..., 13:16] = W2[..., 1:4]
+    W[..., 16:19] = Rw @ Jr[2]
+    W[..., 19:21] = W1[..., 4:6] + W2[..., 4:6]
+    r = np.empty((2, m, 3))
+    r[0] = dw - d[0]
+    r[1] = dw - p3
+    Hh = np.zeros((2, m, 3, 3))  # hat(-r): w × r = hat(-r) w
+    Hh[..., 0, 1] = r[..., 2]
+    Hh[..., 1, 2] = r[..., 0]
+    Hh[..., 2, 0] = r[..., 1]
+    Hh[..., 1, 0] = -r[..., 2]
+    Hh[..., 2, 1] = -r[..., 0]
+    Hh[..., 0, 2] = -r[..., 1]
+    L = Hh @ W12  # (2, m, 3, 6)
+    J = np.zeros((m, 6, N_PARAMS + 2))
+    # Euler rows E^-1 R_wᵀ W; E^-1 of the ZYX angles from R_w (cos θy = cy, sin θy = -r20,
+    # (cos θx, sin θx) = (r22, r21)/cy)
+    ic = 1.0 / cy
+    q1, q2 = r21 * ic * ic, r22 * ic * ic
+    Ei = np.zeros((m, 3, 3))
+    Ei[:, 0, 0] = 1.0
+    Ei[:, 0, 1] = -r20 * q1
+    Ei[:, 0, 2] = -r20 * q2
+    Ei[:, 1, 1] = r22 * ic
+    Ei[:, 1, 2] = -r21 * ic
+    Ei[:, 2, 1] = q1
+    Ei[:, 2, 2] = q2
+    J[:, :3] = (Ei @ np.swapaxes(Rw, 1, 2)) @ W
+    Lin = J[:, 3:]
+    Lin[..., 0] = L[0, ..., 0] + L[1, ..., 0]
+    Lin[..., 1:4] = _EYE3
+    Lin[..., 4:7] = P3
+    Lin[..., 7:10] = P6
+    Lin[..., 10:13] = L[0, ..., 1:4]
+    Lin[..., 13:16] = L[1, ..., 1:4]
+    Lin[..., 19:21] = L[0, ..., 4:6] + L[1, ..., 4:6]
+    return y, J
+
+
 def _hat(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -200,7 +332,9 @@ class OnlineWristEstimator:
         self._lam_w = 1.0 - 1.0 / (self.settings.window_s * self.settings.rate_hz)
         self._w = np.array([1.0 / self.settings.sigma_theta] * 3
                            + [1.0 / self.settings.sigma_d] * 3)
+        self._w6 = self._w[:, None].copy()
         self._scale = REFERENCE_SCALES.copy()
+        self._inv_scale = 1.0 / REFERENCE_SCALES
         self._prior_info = np.diag(1.0 / PRIOR_SIGMAS**2)
         self._W1 = np.zeros((3, N_PARAMS + 2))
         self._W2 = np.zeros((3, N_PARAMS + 2))
@@ -212,6 +346,12 @@ class OnlineWristEstimator:
         self._x_prior = pack_params(WristParams(c_a=0.5, d_S1=self._initial.d_S1,
                                                 d_S2=self._initial.d_S2,
                                                 d_S3=self._initial.d_S3))
+        st = self.settings
+        self._prior_diag = 1.0 / PRIOR_SIGMAS**2
+        self._log_lam = 0.0 if math.isinf(self._n_mem) else math.log1p(-1.0 / self._n_mem)
+        horizon = st.horizon_s if math.isinf(st.memory_s) else min(st.horizon_s,
+                                                                   4.0 * st.memory_s)
+        self._capacity = max(int(math.ceil(horizon * st.rate_hz)), 1) if st.chunk else 0
         self.reset()
 
     # -- state ------------------------------------------------------------------------------
@@ -238,8 +378,36 @@ class OnlineWristEstimator:
         self._reason = "no data yet"
         self._G = np.zeros((2, N_PARAMS))
         self._prior_grad = np.zeros(N_PARAMS)
-        self._J_last: np.ndarray | None = None
-        self._Rw_last: np.ndarray | None = None
+        # window re-linearisation state (chunk > 0): estimate in the global chart, the
+        # quadratic model ½ xᵀΛx + cᵀx of the stored linearisations, the sample ring buffer
+        cap = self._capacity
+        self.x = pack_params(w)
+        self._Jr = [np.eye(3), np.eye(3), np.eye(3)]
+        self._set_x(self.x.copy())
+        self._cvec = np.zeros(N_PARAMS)
+        self._n_eff = 0.0
+        self._logw = 0.0
+        self._bmeas = np.zeros((cap, 6))
+        self._ba = np.zeros((cap, 2))
+        self._bZ = np.zeros((cap, 6, N_PARAMS + 1))
+        self._bL = np.zeros(cap)
+        self._bvalid = np.zeros(cap, dtype=bool)
+        self._head = 0
+        self._count = 0
+        self._ptr = 0
+        self._Gg = np.zeros((2, N_PARAMS))
+        self._GtG = np.zeros((N_PARAMS, N_PARAMS))
+        self._rhs = np.zeros((N_PARAMS, 2))
+        self._rhs[0, 1] = 1.0
+        self._idx = np.zeros(self.settings.chunk + 1, dtype=int)
+        self._arange = np.arange(cap)
+        self._arange_all = self._arange
+        self._bZp = np.zeros((cap, 6, N_PARAMS + 1))  # the sweep's new linearisations
+        self._pass_ok = np.zeros(cap, dtype=bool)
+        self._in_pass = np.zeros(cap, dtype=bool)
+        self._acc = np.zeros((N_PARAMS + 1, N_PARAMS + 1))
+        self._acc_n = 0.0
+        self._start_pass()
 
     def params(self) -> np.ndarray:
         """Current parameter vector ``x`` (19,) (as :func:`~.physical.pack_params`)."""
@@ -364,13 +532,37 @@ class OnlineWristEstimator:
             return OnlineStatus(tt, "rejected", self.trusted,
                                 f"non-finite sample Θ={th}, d_w={dd} (not absorbed)",
                                 self.excitation, self.motion)
-        # 1. latent pose: constant-rate prediction, one Gauss-Newton step
+        if s.chunk == 0:
+            return self._update_recursive(th, dd, tt)
+        return self._update_window(th, dd, tt)
+
+    def _latent_start(self, th: list[float]) -> np.ndarray:
+        """Constant-rate prediction of the latent pose (the measured ``[θz, θx]`` at first)."""
         if self.a is None:
-            a = np.array([th[2], th[0]])
-        elif self._a_prev is not None:
-            a = 2.0 * self.a - self._a_prev
-        else:
-            a = self.a.copy()
+            return np.array([th[2], th[0]])
+        if self._a_prev is not None:
+            return 2.0 * self.a - self._a_prev
+        return self.a.copy()
+
+    def _monitor_sample(self, th: list[float]) -> None:
+        """Windowed moments of the motion features of one sample; the monitor when due."""
+        s = self.settings
+        lw = self._lam_w
+        u1, u2 = th[2] / _FEATURE_SCALE, th[0] / _FEATURE_SCALE
+        f = np.array([u1, u2, u1 * u1, u1 * u2, u2 * u2, 0.0])
+        self._mom *= lw
+        self._mom += f
+        self._mom2 *= lw
+        self._mom2 += np.outer(f, f)
+        self._mom_w = lw * self._mom_w + 1.0
+        if self.n_samples % s.monitor_every == 1 or s.monitor_every == 1 or self.frozen:
+            self._monitor()
+
+    def _update_recursive(self, th: list[float], dd: list[float], tt: float) -> OnlineStatus:
+        """One sample of the plain recursive Gauss-Newton (``chunk = 0``)."""
+        s = self.settings
+        # 1. latent pose: constant-rate prediction, one Gauss-Newton step
+        a = self._latent_start(th)
         y, J, Rw = self._kernel(float(a[0]), float(a[1]))
         w = self._w
         r = y - np.array(th + dd)
@@ -394,16 +586,7 @@ class OnlineWristEstimator:
         r_p = r - K @ (Ja.T @ r)
         H = Jx - K @ (Ja.T @ Jx)
         # 2. excitation monitor: windowed moments of the motion features
-        lw = self._lam_w
-        u1, u2 = th[2] / _FEATURE_SCALE, th[0] / _FEATURE_SCALE
-        f = np.array([u1, u2, u1 * u1, u1 * u2, u2 * u2, 0.0])
-        self._mom *= lw
-        self._mom += f
-        self._mom2 *= lw
-        self._mom2 += np.outer(f, f)
-        self._mom_w = lw * self._mom_w + 1.0
-        if self.n_samples % s.monitor_every == 1 or s.monitor_every == 1 or self.frozen:
-            self._monitor()
+        self._monitor_sample(th)
         if self._reason:
             self.frozen = True
             return OnlineStatus(tt, "frozen", self.trusted, self._reason, self.excitation,
@@ -446,10 +629,271 @@ class OnlineWristEstimator:
             self.R[k] = self.R[k] @ _exp(dx[10 + 3 * k:13 + 3 * k])
         self.n_updates += 1
         self.excited_samples += 1
-        self._J_last, self._Rw_last = J, Rw
         return OnlineStatus(tt, "updating", self.trusted,
                             "" if self.trusted else "settling (not enough excited data yet)",
                             self.excitation, self.motion)
+
+    # -- window re-linearisation (chunk > 0) ----------------------------------------------
+    def _rows(self, a: np.ndarray, meas: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Linearise stored samples at the pass's linearisation point ``x_lin`` (one latent
+        Gauss-Newton step each).
+
+        Args:
+            a: ``(m, 2)`` latent starts.
+            meas: ``(m, 6)`` measurements ``[Θ, d_w]``.
+
+        Returns:
+            ``(a_new, Z, ok)``: the latent poses after the step, ``Z = [H | e]`` (m, 6, 20)
+            with the projected weighted Jacobian ``H`` (global chart) and ``e = r_p - H x_lin``
+            (the sample's cost near ``x_lin`` is ``½|e + H x|²``), and the rows whose latent
+            Gram matrix is regular.
+        """
+        c, d, R, Jr, x_lin = self._lin
+        y, J = _chunk_kernel(c, d, R, Jr, a)
+        J *= self._w6
+        r = y - meas
+        r[:, :3] = (r[:, :3] + math.pi) % (2.0 * math.pi) - math.pi
+        r *= self._w
+        Ja = J[..., N_PARAMS:]
+        JaT = np.swapaxes(Ja, 1, 2)
+        M = JaT @ J  # (m, 2, 21): [J_aᵀ J_x | J_aᵀ J_a]
+        g00, g01, g11 = M[:, 0, N_PARAMS], M[:, 0, N_PARAMS + 1], M[:, 1, N_PARAMS + 1]
+        det = g00 * g11 - g01 * g01
+        ok = det > 1e-12 * np.maximum(g00 * g11, 1e-300)
+        m = a.shape[0]
+        adj = np.empty((m, 2, 2))  # adjugate of the latent Gram matrix
+        adj[:, 0, 0] = g11
+        adj[:, 1, 1] = g00
+        adj[:, 0, 1] = -g01
+        adj[:, 1, 0] = adj[:, 0, 1]
+        rhs = np.empty((m, 2, N_PARAMS + 1))  # [J_aᵀ J_x | J_aᵀ r]
+        rhs[..., :N_PARAMS] = M[..., :N_PARAMS]
+        rhs[..., N_PARAMS] = (JaT @ r[..., None])[..., 0]
+        T = (adj @ rhs) / np.where(ok, det, 1.0)[:, None, None]  # latent step per column
+        Z = np.empty((m, 6, N_PARAMS + 1))
+        H = Z[..., :N_PARAMS]
+        np.subtract(J[..., :N_PARAMS], Ja @ T[..., :N_PARAMS], out=H)
+        rp = r - (Ja @ T[..., N_PARAMS:])[..., 0]
+        Z[..., N_PARAMS] = rp - H @ x_lin
+        a_new = a - T[..., N_PARAMS]
+        return a_new, Z, ok
+
+    @staticmethod
+    def _gram(Zo: np.ndarray, omega_old: np.ndarray, Z: np.ndarray, omega: np.ndarray
+              ) -> np.ndarray:
+        """``Σ ω_new ZᵀZ - Σ ω_old ZoᵀZo`` (20, 20) over ``[H | e]`` blocks (k, 6, 20)."""
+        n_o = Zo.shape[0] * 6
+        Zall = np.empty((n_o + Z.shape[0] * 6, N_PARAMS + 1))
+        Zall[:n_o] = Zo.reshape(-1, N_PARAMS + 1)
+        Zall[n_o:] = Z.reshape(-1, N_PARAMS + 1)
+        wts = np.empty(Zall.shape[0])
+        wts[:n_o] = np.repeat(-omega_old, 6)
+        wts[n_o:] = np.repeat(omega, 6)
+        return (Zall.T * wts) @ Zall
+
+    def _weights(self, slots: np.ndarray) -> np.ndarray:
+        if self._log_lam == 0.0:
+            return np.ones(slots.size)
+        return np.exp(self._logw - self._bL[slots])
+
+    def _start_pass(self) -> None:
+        """A new sweep over the stored samples, linearised at the current estimate."""
+        self._lin = (self.c, [v.copy() for v in self.d], [R.copy() for R in self.R],
+                     [J.copy() for J in self._Jr], self.x.copy())
+        self._pass_n = self._count
+        self._ptr = 0
+        self._acc[:] = 0.0
+        self._acc_n = 0.0
+        self._in_pass[:] = False
+
+    def _finish_pass(self) -> None:
+        """Swap the pass's linearisations into the model: ``Λ, c += Σ ω (new - old)``."""
+        self.info += self._acc[:N_PARAMS, :N_PARAMS]
+        self._cvec += self._acc[:N_PARAMS, N_PARAMS]
+        self._n_eff += self._acc_n
+        sel = self._in_pass
+        self._bZ[sel] = self._bZp[sel]
+        self._bvalid[sel] = self._pass_ok[sel]
+
+    def _sweep(self, old: np.ndarray, a_new: np.ndarray, Z: np.ndarray, ok: np.ndarray
+               ) -> None:
+        """Accumulate the pass contributions of re-linearised stored samples ``old``."""
+        prev = self._bvalid[old]
+        om = self._weights(old)
+        if prev.all() and ok.all():
+            self._acc += self._gram(self._bZ[old], om, Z, om)
+        else:
+            self._acc += self._gram(self._bZ[old[prev]], om[prev], Z[ok], om[ok])
+            self._acc_n += float(np.sum(om[ok & ~prev]) - np.sum(om[prev & ~ok]))
+        self._bZp[old] = Z
+        self._pass_ok[old] = ok
+        self._in_pass[old] = True
+        self._ba[old[ok]] = a_new[ok]
+
+    def _update_window(self, th: list[float], dd: list[float], tt: float) -> OnlineStatus:
+        """One sample with window re-linearisation (``chunk > 0``, see the module doc)."""
+        s = self.settings
+        self._monitor_sample(th)
+        a0 = self._latent_start(th)
+        frozen = bool(self._reason)
+        slot = self._head
+        if frozen or self._ptr >= self._pass_n:
+            idx = self._idx[:1]
+        else:  # the next slots of the sweep (the head's sample is replaced below)
+            old = self._arange[self._ptr:min(self._ptr + s.chunk, self._pass_n)]
+            self._ptr += s.chunk
+            if self._count == self._capacity and slot in old:
+                old = old[old != slot]
+            idx = self._idx[:old.size + 1]
+            idx[1:] = old
+        idx[0] = slot
+        rows_a = self._ba[idx]
+        rows_a[0] = a0
+        rows_m = self._bmeas[idx]
+        rows_m[0, :3] = th
+        rows_m[0, 3:] = dd
+        a_new, Z, ok = self._rows(rows_a, rows_m)
+        if not ok[0]:
+            self.n_rejected += 1
+            return OnlineStatus(tt, "rejected", self.trusted,
+                                "wrist model singular at this pose (not absorbed)",
+                                self.excitation, self.motion)
+        self._a_prev = self.a
+        self.a = a_new[0]
+        if frozen:
+            self.frozen = True
+            if s.keep_frozen:  # kept, absorbed by a later sweep
+                self._store(slot, rows_m[0], a_new[0])
+            return OnlineStatus(tt, "frozen", self.trusted, self._reason, self.excitation,
+                                self.motion)
+        self.frozen = False
+        # forgetting (information, its linear term, the effective count and the stamps)
+        if self._log_lam != 0.0:
+            lam = math.exp(self._log_lam)
+            self.info *= lam
+            self._cvec *= lam
+            self._n_eff *= lam
+            self._acc *= lam
+            self._acc_n *= lam
+            self._logw += self._log_lam
+        # the new sample: stored and absorbed at once (linearised at x_lin)
+        self._store(slot, rows_m[0], a_new[0])
+        M = Z[0].T @ Z[0]
+        self.info += M[:N_PARAMS, :N_PARAMS]
+        self._cvec += M[:N_PARAMS, N_PARAMS]
+        self._n_eff += 1.0
+        self._bZ[slot] = Z[0]
+        self._bvalid[slot] = True
+        if idx.size > 1:
+            self._sweep(idx[1:], a_new[1:], Z[1:], ok[1:])
+        if self._ptr >= self._pass_n:  # the sweep is complete: one Gauss-Newton iteration
+            self._finish_pass()
+            ok_step = self._step()
+            self._start_pass()
+        else:
+            ok_step = self._step()
+        if not ok_step:
+            self.n_rejected += 1
+            return OnlineStatus(tt, "rejected", self.trusted, "singular information matrix",
+                                self.excitation, self.motion)
+        self.n_updates += 1
+        self.excited_samples += 1
+        return OnlineStatus(tt, "updating", self.trusted,
+                            "" if self.trusted else "settling (not enough excited data yet)",
+                            self.excitation, self.motion)
+
+    def _store(self, slot: int, meas: np.ndarray, a: np.ndarray) -> None:
+        """Put a sample into the head slot (not yet absorbed). The sample it replaces keeps
+        its contribution to the information (it left the window)."""
+        self._bvalid[slot] = False
+        self._in_pass[slot] = False
+        self._bmeas[slot] = meas
+        self._ba[slot] = a
+        self._bL[slot] = self._logw
+        self._head = (slot + 1) % self._capacity
+        self._count = min(self._count + 1, self._capacity)
+
+    def _step(self, gauge: bool = False) -> bool:
+        """Gauss-Newton step to the minimum of the window's quadratic model plus the prior
+        and the gauge rows (``c_a`` held at a bound it would cross, the step clipped to
+        ``max_step``). The gauge Jacobian is refreshed every ``monitor_every`` updates (or
+        when ``gauge``). Returns False (and leaves the estimate) if the system is singular."""
+        s = self.settings
+        if gauge or self.n_updates % s.monitor_every == 0:
+            self._gauge_global()
+        g = self._gauge(jacobian=False)[0]
+        wg2 = self._n_eff / s.sigma_theta ** 2
+        x = self.x
+        A = self.info + wg2 * self._GtG
+        A.flat[::N_PARAMS + 1] += self._prior_diag
+        rhs = self._rhs
+        rhs[:, 0] = (self.info @ x + self._cvec + self._prior_diag * (x - self._x_prior)
+                     + wg2 * (self._Gg.T @ g))
+        try:
+            X = np.linalg.solve(A, rhs)  # [A^-1 b, A^-1 e_0]
+        except np.linalg.LinAlgError:
+            return False
+        dx = -X[:, 0]
+        c_new = x[0] + dx[0]
+        if not 0.0 <= c_new <= 1.0:  # c_a held at the bound it crossed (Schur complement)
+            d0 = (0.0 if c_new < 0.0 else 1.0) - x[0]
+            dx += X[:, 1] * ((d0 - dx[0]) / X[0, 1])
+            dx[0] = d0
+        big = float(np.max(np.abs(dx) * self._inv_scale))
+        if big > s.max_step:
+            dx *= s.max_step / big
+        if not math.isfinite(big):  # pragma: no cover - guarded by the solve above
+            raise IdentificationError("online wrist identification produced a non-finite step")
+        self._set_x(x + dx)
+        return True
+
+    def _set_x(self, x: np.ndarray) -> None:
+        """Move the estimate to ``x`` (global chart: rotation vectors about the identity)."""
+        x[0] = min(max(float(x[0]), 0.0), 1.0)
+        self.x = x
+        self.c = float(x[0])
+        self.d = [x[1:4].copy(), x[4:7].copy(), x[7:10].copy()]
+        for k in range(3):
+            self.R[k], self._Jr[k] = _exp_jr(x[10 + 3 * k:13 + 3 * k])
+
+    def _gauge_global(self) -> None:
+        """Gauge Jacobian in the global chart (``G_local · J_r``) and ``GᵀG``."""
+        _, G = self._gauge(jacobian=True)
+        Gg = self._Gg
+        Gg[:] = G
+        for k in range(3):
+            sl = slice(10 + 3 * k, 13 + 3 * k)
+            Gg[:, sl] = G[:, sl] @ self._Jr[k]
+        self._GtG = Gg.T @ Gg
+
+    def relinearise(self) -> None:
+        """Re-linearise every stored sample at the current estimate (no parameter step).
+
+        The sweep in progress is restarted. After it the information ``Λ`` and the gradient
+        ``Λ x + c`` of the window (data rows only, :meth:`normal_equations`) are those of the
+        batch problem of :mod:`.physical` at the current estimate and the stored latent poses
+        (each moved by one more Gauss-Newton step). Samples that left the window keep their
+        contribution.
+        """
+        self._start_pass()
+        if self._count:
+            idx = self._arange_all[:self._count]
+            a_new, Z, ok = self._rows(self._ba[idx], self._bmeas[idx])
+            self._sweep(idx, a_new, Z, ok)
+            self._finish_pass()
+        self._start_pass()
+
+    def normal_equations(self) -> tuple[np.ndarray, np.ndarray]:
+        """Data part of the window's normal equations at the current estimate.
+
+        Returns:
+            ``(Λ, ∇)``: the (forgetting-weighted) information ``Σ ω Hᵀ H`` (19, 19) and the
+            gradient ``Σ ω Hᵀ r_p`` (19,) of ``½ Σ ω |r_p|²`` in the global chart (rotation
+            vectors about the identity, as :func:`~.physical.pack_params`), each sample at
+            its last linearisation.
+        """
+        return self.info.copy(), self.info @ self.x + self._cvec
 
     def _monitor(self) -> None:
         s = self.settings
