@@ -100,7 +100,7 @@ class OnlineSettings:
     max_step: float = 0.05
     growth: float = 0.05
     converge_s: float = 2.0
-    chunk: int = 8
+    chunk: int = 16
     horizon_s: float = 20.0
     keep_frozen: bool = True
 
@@ -211,13 +211,64 @@ def _exp_jr(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return R, J
 
 
-def _chunk_kernel(c: float, d: list[np.ndarray], R: list[np.ndarray], Jr: list[np.ndarray],
-                  a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``y = [Θ, d_w]`` (m, 6) and ``J`` (m, 6, 21) (19 parameters in the global chart, 2
-    latent) at ``m`` latent poses ``a`` (m, 2): the formulas of
-    :func:`~.physical.pose_jacobians` with fewer, larger array operations (the rotation
-    columns carry the right Jacobians ``Jr`` of ``R_Sk = Exp(φ_k)``)."""
+def _scatter(w_theta: float, w_d: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Constant matrices of :func:`_chunk_kernel`: the 15 angular and 18 linear per-sample
+    columns to the 21 Jacobian columns, times the residual weights, and the ``d_S1`` block."""
+    S_ang = np.zeros((15, N_PARAMS + 2))
+    S_lin = np.zeros((18, N_PARAMS + 2))
+    for S in (S_ang, S_lin):
+        for base, phi in ((0, 10), (6, 13)):  # joint groups [c_a, φ_k (3), latent 1, latent 2]
+            S[base, 0] = 1.0
+            S[base + 1:base + 4, phi:phi + 3] = np.eye(3)
+            S[base + 4, 19] = 1.0
+            S[base + 5, 20] = 1.0
+    S_ang[12:15, 16:19] = np.eye(3)
+    S_lin[12:15, 4:7] = np.eye(3)
+    S_lin[15:18, 7:10] = np.eye(3)
+    I_lin = np.zeros((3, N_PARAMS + 2))
+    I_lin[:, 1:4] = np.eye(3) * w_d
+    return S_ang * w_theta, S_lin * w_d, I_lin
+
+
+class _Lin:
+    """A linearisation point and its per-point constants for :func:`_chunk_kernel`."""
+
+    __slots__ = ("A1", "A1Jr1", "A2", "A3", "Jr2", "Jr3", "c", "d1", "d2", "d3", "x", "z1c")
+
+    def __init__(self, x: np.ndarray) -> None:
+        self.x = np.array(x, dtype=float)
+        self.c = float(x[0])
+        self.d1, self.d2, self.d3 = self.x[1:4], self.x[4:7], self.x[7:10]
+        (self.A1, Jr1), (self.A2, self.Jr2), (self.A3, self.Jr3) = (
+            _exp_jr(self.x[10 + 3 * k:13 + 3 * k]) for k in range(3))
+        self.A1Jr1 = self.A1 @ Jr1
+        self.z1c = (1.0 - self.c) * self.A1[:, 2]
+
+
+def _exp_only(w: np.ndarray) -> np.ndarray:
+    """``Exp(w)`` of one rotation vector (the formula of :func:`_exp_jr`)."""
+    x, y, z = float(w[0]), float(w[1]), float(w[2])
+    th2 = x * x + y * y + z * z
+    if th2 < 1e-12:
+        a, b = 1.0 - th2 / 6.0, 0.5 - th2 / 24.0
+    else:
+        th = math.sqrt(th2)
+        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
+    dR = 1.0 - b * th2
+    return np.array([dR + b * x * x, b * x * y - a * z, b * x * z + a * y,
+                     b * x * y + a * z, dR + b * y * y, b * y * z - a * x,
+                     b * x * z - a * y, b * y * z + a * x, dR + b * z * z]).reshape(3, 3)
+
+
+def _chunk_kernel(lin: _Lin, a: np.ndarray, scatter: tuple[np.ndarray, np.ndarray, np.ndarray]
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """``y = [Θ, d_w]`` (m, 6) and the weighted ``J`` (m, 6, 21) (19 parameters in the global
+    chart, 2 latent) at ``m`` latent poses ``a`` (m, 2): the formulas of
+    :func:`~.physical.pose_jacobians` with fewer, larger array operations (rotation columns
+    times the right Jacobians of ``R_Sk = Exp(φ_k)``; rows times the weights in ``scatter``,
+    see :func:`_scatter`)."""
     m = a.shape[0]
+    c = lin.c
     a1, a2 = a[:, 0], a[:, 1]
     U = a.T[_JOINT_ORDER] * np.array([[1.0 - c], [c], [c], [1.0 - c]])  # Eq. 33
     C, S = np.cos(U), np.sin(U)
@@ -232,13 +283,12 @@ def _chunk_kernel(c: float, d: list[np.ndarray], R: list[np.ndarray], Jr: list[n
     B[..., 2, 0] = 0.0
     B[..., 2, 1] = sv
     B[..., 2, 2] = cv
-    A1, A2, A3 = R
-    P3 = A1 @ B[0]
-    P4 = P3 @ A2
+    P3 = lin.A1 @ B[0]
+    P4 = P3 @ lin.A2
     P6 = P4 @ B[1]
-    Rw = P6 @ A3
-    p3 = d[0] + P3 @ d[1]
-    dw = p3 + P6 @ d[2]
+    Rw = P6 @ lin.A3
+    p3 = lin.d1 + P3 @ lin.d2
+    dw = p3 + P6 @ lin.d3
     r20, r21, r22 = Rw[:, 2, 0], Rw[:, 2, 1], Rw[:, 2, 2]
     cy = np.hypot(Rw[:, 0, 0], Rw[:, 1, 0])
     y = np.empty((m, 6))
@@ -246,39 +296,36 @@ def _chunk_kernel(c: float, d: list[np.ndarray], R: list[np.ndarray], Jr: list[n
     y[:, 1] = np.arctan2(-r20, cy)
     y[:, 2] = np.arctan2(Rw[:, 1, 0], Rw[:, 0, 0])
     y[:, 3:] = dw
-    z1 = A1[:, 2]
+    z1 = lin.A1[:, 2]
     x1, z2, x2 = P3[:, :, 0], P4[:, :, 2], P6[:, :, 0]
     a1c, a2c = a1[:, None], a2[:, None]
-    # world-axis columns of the two joint groups [c_a, φ_k (3), latent (2)], levers r1, r2
-    W12 = np.empty((2, m, 3, 6))
-    W1, W2 = W12[0], W12[1]
-    W1[..., 0] = a2c * x1 - a1c * z1
-    W2[..., 0] = a1c * z2 - a2c * x2
-    W1[..., 1:4] = A1 @ Jr[0]
-    W2[..., 1:4] = P4 @ Jr[1]
-    W1[..., 4] = (1 - c) * z1
-    W2[..., 4] = c * z2
-    W1[..., 5] = c * x1
-    W2[..., 5] = (1 - c) * x2
-    W = np.zeros((m, 3, N_PARAMS + 2))
-    W[..., 0] = W1[..., 0] + W2[..., 0]
-    W[..., 10:13] = W1[..., 1:4]
-    W[..., 13:16] = W2[..., 1:4]
-    W[..., 16:19] = Rw @ Jr[2]
-    W[..., 19:21] = W1[..., 4:6] + W2[..., 4:6]
-    r = np.empty((2, m, 3))
-    r[0] = dw - d[0]
-    r[1] = dw - p3
-    Hh = np.zeros((2, m, 3, 3))  # hat(-r): w × r = hat(-r) w
-    Hh[..., 0, 1] = r[..., 2]
-    Hh[..., 1, 2] = r[..., 0]
-    Hh[..., 2, 0] = r[..., 1]
-    Hh[..., 1, 0] = -r[..., 2]
-    Hh[..., 2, 1] = -r[..., 0]
-    Hh[..., 0, 2] = -r[..., 1]
-    L = Hh @ W12  # (2, m, 3, 6)
-    J = np.zeros((m, 6, N_PARAMS + 2))
-    # Euler rows E^-1 R_wᵀ W; E^-1 of the ZYX angles from R_w (cos θy = cy, sin θy = -r20,
+    # world-axis columns: joint groups [c_a, φ_k (3), latent (2)] (levers r1, r2), R_S3 block
+    X = np.empty((m, 3, 15))
+    X[..., 0] = a2c * x1 - a1c * z1
+    X[..., 1:4] = lin.A1Jr1
+    X[..., 4] = lin.z1c
+    X[..., 5] = c * x1
+    X[..., 6] = a1c * z2 - a2c * x2
+    X[..., 7:10] = P4 @ lin.Jr2
+    X[..., 10] = c * z2
+    X[..., 11] = (1.0 - c) * x2
+    X[..., 12:15] = Rw @ lin.Jr3
+    Hh = np.zeros((2, m, 3, 3))  # hat(-r) of the levers: w × r = hat(-r) w
+    Hh[0, :, 0, 1] = dw[:, 2] - lin.d1[2]
+    Hh[0, :, 1, 2] = dw[:, 0] - lin.d1[0]
+    Hh[0, :, 2, 0] = dw[:, 1] - lin.d1[1]
+    Hh[1, :, 0, 1] = dw[:, 2] - p3[:, 2]
+    Hh[1, :, 1, 2] = dw[:, 0] - p3[:, 0]
+    Hh[1, :, 2, 0] = dw[:, 1] - p3[:, 1]
+    Hh[..., 1, 0] = -Hh[..., 0, 1]
+    Hh[..., 2, 1] = -Hh[..., 1, 2]
+    Hh[..., 0, 2] = -Hh[..., 2, 0]
+    Y = np.empty((m, 3, 18))
+    Y[..., 0:6] = Hh[0] @ X[..., 0:6]
+    Y[..., 6:12] = Hh[1] @ X[..., 6:12]
+    Y[..., 12:15] = P3
+    Y[..., 15:18] = P6
+    # Euler rows E^-1 R_wᵀ X; E^-1 of the ZYX angles from R_w (cos θy = cy, sin θy = -r20,
     # (cos θx, sin θx) = (r22, r21)/cy)
     ic = 1.0 / cy
     q1, q2 = r21 * ic * ic, r22 * ic * ic
@@ -290,15 +337,11 @@ def _chunk_kernel(c: float, d: list[np.ndarray], R: list[np.ndarray], Jr: list[n
     Ei[:, 1, 2] = -r21 * ic
     Ei[:, 2, 1] = q1
     Ei[:, 2, 2] = q2
-    J[:, :3] = (Ei @ np.swapaxes(Rw, 1, 2)) @ W
-    Lin = J[:, 3:]
-    Lin[..., 0] = L[0, ..., 0] + L[1, ..., 0]
-    Lin[..., 1:4] = _EYE3
-    Lin[..., 4:7] = P3
-    Lin[..., 7:10] = P6
-    Lin[..., 10:13] = L[0, ..., 1:4]
-    Lin[..., 13:16] = L[1, ..., 1:4]
-    Lin[..., 19:21] = L[0, ..., 4:6] + L[1, ..., 4:6]
+    S_ang, S_lin, I_lin = scatter
+    J = np.empty((m, 6, N_PARAMS + 2))
+    J[:, :3] = ((Ei @ np.swapaxes(Rw, 1, 2)) @ X) @ S_ang
+    J[:, 3:] = Y @ S_lin
+    J[:, 3:] += I_lin
     return y, J
 
 
@@ -332,7 +375,7 @@ class OnlineWristEstimator:
         self._lam_w = 1.0 - 1.0 / (self.settings.window_s * self.settings.rate_hz)
         self._w = np.array([1.0 / self.settings.sigma_theta] * 3
                            + [1.0 / self.settings.sigma_d] * 3)
-        self._w6 = self._w[:, None].copy()
+        self._scatter = _scatter(float(self._w[0]), float(self._w[3]))
         self._scale = REFERENCE_SCALES.copy()
         self._inv_scale = 1.0 / REFERENCE_SCALES
         self._prior_info = np.diag(1.0 / PRIOR_SIGMAS**2)
@@ -382,8 +425,9 @@ class OnlineWristEstimator:
         # quadratic model ½ xᵀΛx + cᵀx of the stored linearisations, the sample ring buffer
         cap = self._capacity
         self.x = pack_params(w)
-        self._Jr = [np.eye(3), np.eye(3), np.eye(3)]
-        self._set_x(self.x.copy())
+        if self.settings.chunk:
+            self._set_x(self.x)
+        self._Ainv = np.zeros((N_PARAMS, N_PARAMS))
         self._cvec = np.zeros(N_PARAMS)
         self._n_eff = 0.0
         self._logw = 0.0
@@ -399,12 +443,10 @@ class OnlineWristEstimator:
         self._GtG = np.zeros((N_PARAMS, N_PARAMS))
         self._rhs = np.zeros((N_PARAMS, 2))
         self._rhs[0, 1] = 1.0
-        self._idx = np.zeros(self.settings.chunk + 1, dtype=int)
-        self._arange = np.arange(cap)
-        self._arange_all = self._arange
+        self._rows_a = np.zeros((self.settings.chunk + 1, 2))
+        self._rows_m = np.zeros((self.settings.chunk + 1, 6))
         self._bZp = np.zeros((cap, 6, N_PARAMS + 1))  # the sweep's new linearisations
-        self._pass_ok = np.zeros(cap, dtype=bool)
-        self._in_pass = np.zeros(cap, dtype=bool)
+        self._pass_ok = np.zeros(cap, dtype=bool)  # validity after the sweep
         self._acc = np.zeros((N_PARAMS + 1, N_PARAMS + 1))
         self._acc_n = 0.0
         self._start_pass()
@@ -649,9 +691,7 @@ class OnlineWristEstimator:
             (the sample's cost near ``x_lin`` is ``½|e + H x|²``), and the rows whose latent
             Gram matrix is regular.
         """
-        c, d, R, Jr, x_lin = self._lin
-        y, J = _chunk_kernel(c, d, R, Jr, a)
-        J *= self._w6
+        y, J = _chunk_kernel(self._lin, a, self._scatter)
         r = y - meas
         r[:, :3] = (r[:, :3] + math.pi) % (2.0 * math.pi) - math.pi
         r *= self._w
@@ -675,7 +715,7 @@ class OnlineWristEstimator:
         H = Z[..., :N_PARAMS]
         np.subtract(J[..., :N_PARAMS], Ja @ T[..., :N_PARAMS], out=H)
         rp = r - (Ja @ T[..., N_PARAMS:])[..., 0]
-        Z[..., N_PARAMS] = rp - H @ x_lin
+        Z[..., N_PARAMS] = rp - H @ self._lin.x
         a_new = a - T[..., N_PARAMS]
         return a_new, Z, ok
 
@@ -692,44 +732,40 @@ class OnlineWristEstimator:
         wts[n_o:] = np.repeat(omega, 6)
         return (Zall.T * wts) @ Zall
 
-    def _weights(self, slots: np.ndarray) -> np.ndarray:
-        if self._log_lam == 0.0:
-            return np.ones(slots.size)
-        return np.exp(self._logw - self._bL[slots])
-
     def _start_pass(self) -> None:
         """A new sweep over the stored samples, linearised at the current estimate."""
-        self._lin = (self.c, [v.copy() for v in self.d], [R.copy() for R in self.R],
-                     [J.copy() for J in self._Jr], self.x.copy())
+        self._lin = _Lin(self.x)
         self._pass_n = self._count
         self._ptr = 0
         self._acc[:] = 0.0
         self._acc_n = 0.0
-        self._in_pass[:] = False
 
     def _finish_pass(self) -> None:
-        """Swap the pass's linearisations into the model: ``Λ, c += Σ ω (new - old)``."""
+        """Swap the pass's linearisations into the model: ``Λ, c += Σ ω (new - old)``, and
+        the sweep's buffers into place (every stored slot was swept or written to both)."""
         self.info += self._acc[:N_PARAMS, :N_PARAMS]
         self._cvec += self._acc[:N_PARAMS, N_PARAMS]
         self._n_eff += self._acc_n
-        sel = self._in_pass
-        self._bZ[sel] = self._bZp[sel]
-        self._bvalid[sel] = self._pass_ok[sel]
+        self._bZ, self._bZp = self._bZp, self._bZ
+        self._bvalid, self._pass_ok = self._pass_ok, self._bvalid
 
-    def _sweep(self, old: np.ndarray, a_new: np.ndarray, Z: np.ndarray, ok: np.ndarray
+    def _sweep(self, lo: int, hi: int, a_new: np.ndarray, Z: np.ndarray, ok: np.ndarray
                ) -> None:
-        """Accumulate the pass contributions of re-linearised stored samples ``old``."""
-        prev = self._bvalid[old]
-        om = self._weights(old)
-        if prev.all() and ok.all():
-            self._acc += self._gram(self._bZ[old], om, Z, om)
+        """Accumulate the pass contributions of the re-linearised stored samples ``lo:hi``."""
+        prev = self._bvalid[lo:hi]
+        Zo = self._bZ[lo:hi]
+        if self._log_lam == 0.0 and prev.all() and ok.all():  # the usual case
+            Zn2 = Z.reshape(-1, N_PARAMS + 1)
+            Zo2 = Zo.reshape(-1, N_PARAMS + 1)
+            self._acc += Zn2.T @ Zn2
+            self._acc -= Zo2.T @ Zo2
         else:
-            self._acc += self._gram(self._bZ[old[prev]], om[prev], Z[ok], om[ok])
+            om = np.exp(self._logw - self._bL[lo:hi])
+            self._acc += self._gram(Zo[prev], om[prev], Z[ok], om[ok])
             self._acc_n += float(np.sum(om[ok & ~prev]) - np.sum(om[prev & ~ok]))
-        self._bZp[old] = Z
-        self._pass_ok[old] = ok
-        self._in_pass[old] = True
-        self._ba[old[ok]] = a_new[ok]
+        self._bZp[lo:hi] = Z
+        self._pass_ok[lo:hi] = ok
+        self._ba[lo:hi][ok] = a_new[ok]
 
     def _update_window(self, th: list[float], dd: list[float], tt: float) -> OnlineStatus:
         """One sample with window re-linearisation (``chunk > 0``, see the module doc)."""
@@ -737,22 +773,17 @@ class OnlineWristEstimator:
         self._monitor_sample(th)
         a0 = self._latent_start(th)
         frozen = bool(self._reason)
-        slot = self._head
-        if frozen or self._ptr >= self._pass_n:
-            idx = self._idx[:1]
-        else:  # the next slots of the sweep (the head's sample is replaced below)
-            old = self._arange[self._ptr:min(self._ptr + s.chunk, self._pass_n)]
-            self._ptr += s.chunk
-            if self._count == self._capacity and slot in old:
-                old = old[old != slot]
-            idx = self._idx[:old.size + 1]
-            idx[1:] = old
-        idx[0] = slot
-        rows_a = self._ba[idx]
+        lo = hi = self._ptr
+        if not frozen and self._ptr < self._pass_n:  # the next slots of the sweep
+            hi = min(lo + s.chunk, self._pass_n)
+            self._ptr = hi
+        rows_a = self._rows_a[:hi - lo + 1]
         rows_a[0] = a0
-        rows_m = self._bmeas[idx]
+        rows_a[1:] = self._ba[lo:hi]
+        rows_m = self._rows_m[:hi - lo + 1]
         rows_m[0, :3] = th
         rows_m[0, 3:] = dd
+        rows_m[1:] = self._bmeas[lo:hi]
         a_new, Z, ok = self._rows(rows_a, rows_m)
         if not ok[0]:
             self.n_rejected += 1
@@ -764,7 +795,7 @@ class OnlineWristEstimator:
         if frozen:
             self.frozen = True
             if s.keep_frozen:  # kept, absorbed by a later sweep
-                self._store(slot, rows_m[0], a_new[0])
+                self._store(self._head, rows_m[0], a_new[0])
             return OnlineStatus(tt, "frozen", self.trusted, self._reason, self.excitation,
                                 self.motion)
         self.frozen = False
@@ -777,22 +808,26 @@ class OnlineWristEstimator:
             self._acc *= lam
             self._acc_n *= lam
             self._logw += self._log_lam
+        if hi > lo:  # (before the new sample replaces the head's: it keeps this contribution)
+            self._sweep(lo, hi, a_new[1:], Z[1:], ok[1:])
         # the new sample: stored and absorbed at once (linearised at x_lin)
+        slot = self._head
         self._store(slot, rows_m[0], a_new[0])
-        M = Z[0].T @ Z[0]
+        Z0 = Z[0]
+        M = Z0.T @ Z0
         self.info += M[:N_PARAMS, :N_PARAMS]
         self._cvec += M[:N_PARAMS, N_PARAMS]
         self._n_eff += 1.0
-        self._bZ[slot] = Z[0]
+        self._bZ[slot] = Z0
+        self._bZp[slot] = Z0
         self._bvalid[slot] = True
-        if idx.size > 1:
-            self._sweep(idx[1:], a_new[1:], Z[1:], ok[1:])
+        self._pass_ok[slot] = True
         if self._ptr >= self._pass_n:  # the sweep is complete: one Gauss-Newton iteration
             self._finish_pass()
-            ok_step = self._step()
+            ok_step = self._step(solve=True)
             self._start_pass()
-        else:
-            ok_step = self._step()
+        else:  # in between: the step of the current model with the pass's inverse
+            ok_step = self._step(solve=False)
         if not ok_step:
             self.n_rejected += 1
             return OnlineStatus(tt, "rejected", self.trusted, "singular information matrix",
@@ -807,44 +842,48 @@ class OnlineWristEstimator:
         """Put a sample into the head slot (not yet absorbed). The sample it replaces keeps
         its contribution to the information (it left the window)."""
         self._bvalid[slot] = False
-        self._in_pass[slot] = False
+        self._pass_ok[slot] = False
         self._bmeas[slot] = meas
         self._ba[slot] = a
         self._bL[slot] = self._logw
         self._head = (slot + 1) % self._capacity
         self._count = min(self._count + 1, self._capacity)
 
-    def _step(self, gauge: bool = False) -> bool:
-        """Gauss-Newton step to the minimum of the window's quadratic model plus the prior
-        and the gauge rows (``c_a`` held at a bound it would cross, the step clipped to
-        ``max_step``). The gauge Jacobian is refreshed every ``monitor_every`` updates (or
-        when ``gauge``). Returns False (and leaves the estimate) if the system is singular."""
+    def _step(self, solve: bool = True, gauge: bool = False) -> bool:
+        """Gauss-Newton step towards the minimum of the window's quadratic model plus the
+        prior and the gauge rows: ``δx = -A^{-1} ∇`` with ``A = Λ + Λ_0 + w_g² GᵀG`` inverted
+        when ``solve`` (at the end of a sweep), else the inverse of the last sweep (the model
+        changed by the new samples only; the fixed point is the same). ``c_a`` is held at a
+        bound it would cross, the step is clipped to ``max_step``. The gauge Jacobian is
+        refreshed with the inverse or when ``gauge``. Returns False (and leaves the estimate)
+        if the system is singular."""
         s = self.settings
-        if gauge or self.n_updates % s.monitor_every == 0:
+        if solve or gauge:
             self._gauge_global()
         g = self._gauge(jacobian=False)[0]
         wg2 = self._n_eff / s.sigma_theta ** 2
         x = self.x
-        A = self.info + wg2 * self._GtG
-        A.flat[::N_PARAMS + 1] += self._prior_diag
-        rhs = self._rhs
-        rhs[:, 0] = (self.info @ x + self._cvec + self._prior_diag * (x - self._x_prior)
-                     + wg2 * (self._Gg.T @ g))
-        try:
-            X = np.linalg.solve(A, rhs)  # [A^-1 b, A^-1 e_0]
-        except np.linalg.LinAlgError:
-            return False
-        dx = -X[:, 0]
+        if solve:
+            A = self.info + wg2 * self._GtG
+            A.flat[::N_PARAMS + 1] += self._prior_diag
+            try:
+                self._Ainv = np.linalg.inv(A)
+            except np.linalg.LinAlgError:
+                return False
+        grad = (self.info @ x + self._cvec + self._prior_diag * (x - self._x_prior)
+                + wg2 * (self._Gg.T @ g))
+        Ai = self._Ainv
+        dx = -(Ai @ grad)
         c_new = x[0] + dx[0]
         if not 0.0 <= c_new <= 1.0:  # c_a held at the bound it crossed (Schur complement)
             d0 = (0.0 if c_new < 0.0 else 1.0) - x[0]
-            dx += X[:, 1] * ((d0 - dx[0]) / X[0, 1])
+            dx += Ai[:, 0] * ((d0 - dx[0]) / Ai[0, 0])
             dx[0] = d0
         big = float(np.max(np.abs(dx) * self._inv_scale))
+        if not math.isfinite(big):
+            return False
         if big > s.max_step:
             dx *= s.max_step / big
-        if not math.isfinite(big):  # pragma: no cover - guarded by the solve above
-            raise IdentificationError("online wrist identification produced a non-finite step")
         self._set_x(x + dx)
         return True
 
@@ -854,8 +893,7 @@ class OnlineWristEstimator:
         self.x = x
         self.c = float(x[0])
         self.d = [x[1:4].copy(), x[4:7].copy(), x[7:10].copy()]
-        for k in range(3):
-            self.R[k], self._Jr[k] = _exp_jr(x[10 + 3 * k:13 + 3 * k])
+        self.R = [_exp_only(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
 
     def _gauge_global(self) -> None:
         """Gauge Jacobian in the global chart (``G_local · J_r``) and ``GᵀG``."""
@@ -864,7 +902,7 @@ class OnlineWristEstimator:
         Gg[:] = G
         for k in range(3):
             sl = slice(10 + 3 * k, 13 + 3 * k)
-            Gg[:, sl] = G[:, sl] @ self._Jr[k]
+            Gg[:, sl] = G[:, sl] @ _exp_jr(self.x[sl])[1]
         self._GtG = Gg.T @ Gg
 
     def relinearise(self) -> None:
@@ -878,9 +916,9 @@ class OnlineWristEstimator:
         """
         self._start_pass()
         if self._count:
-            idx = self._arange_all[:self._count]
-            a_new, Z, ok = self._rows(self._ba[idx], self._bmeas[idx])
-            self._sweep(idx, a_new, Z, ok)
+            n = self._count
+            a_new, Z, ok = self._rows(self._ba[:n].copy(), self._bmeas[:n].copy())
+            self._sweep(0, n, a_new, Z, ok)
             self._finish_pass()
         self._start_pass()
 
