@@ -429,7 +429,8 @@ class OnlineWristEstimator:
             self._set_x(self.x)
         self._Ainv = np.zeros((N_PARAMS, N_PARAMS))
         self._cvec = np.zeros(N_PARAMS)
-        self._n_eff = 0.0
+        self._n_eff = 0.0  # Σ ω of the absorbed samples
+        self._n_abs = 0.0  # number of absorbed samples
         self._logw = 0.0
         self._bmeas = np.zeros((cap, 6))
         self._ba = np.zeros((cap, 2))
@@ -449,6 +450,7 @@ class OnlineWristEstimator:
         self._pass_ok = np.zeros(cap, dtype=bool)  # validity after the sweep
         self._acc = np.zeros((N_PARAMS + 1, N_PARAMS + 1))
         self._acc_n = 0.0
+        self._acc_cnt = 0.0
         self._start_pass()
 
     def params(self) -> np.ndarray:
@@ -739,6 +741,7 @@ class OnlineWristEstimator:
         self._ptr = 0
         self._acc[:] = 0.0
         self._acc_n = 0.0
+        self._acc_cnt = 0.0
 
     def _finish_pass(self) -> None:
         """Swap the pass's linearisations into the model: ``Λ, c += Σ ω (new - old)``, and
@@ -746,6 +749,7 @@ class OnlineWristEstimator:
         self.info += self._acc[:N_PARAMS, :N_PARAMS]
         self._cvec += self._acc[:N_PARAMS, N_PARAMS]
         self._n_eff += self._acc_n
+        self._n_abs += self._acc_cnt
         self._bZ, self._bZp = self._bZp, self._bZ
         self._bvalid, self._pass_ok = self._pass_ok, self._bvalid
 
@@ -763,6 +767,7 @@ class OnlineWristEstimator:
             om = np.exp(self._logw - self._bL[lo:hi])
             self._acc += self._gram(Zo[prev], om[prev], Z[ok], om[ok])
             self._acc_n += float(np.sum(om[ok & ~prev]) - np.sum(om[prev & ~ok]))
+            self._acc_cnt += float(np.sum(ok & ~prev) - np.sum(prev & ~ok))
         self._bZp[lo:hi] = Z
         self._pass_ok[lo:hi] = ok
         self._ba[lo:hi][ok] = a_new[ok]
@@ -818,6 +823,7 @@ class OnlineWristEstimator:
         self.info += M[:N_PARAMS, :N_PARAMS]
         self._cvec += M[:N_PARAMS, N_PARAMS]
         self._n_eff += 1.0
+        self._n_abs += 1.0
         self._bZ[slot] = Z0
         self._bZp[slot] = Z0
         self._bvalid[slot] = True
@@ -863,14 +869,17 @@ class OnlineWristEstimator:
         g = self._gauge(jacobian=False)[0]
         wg2 = self._n_eff / s.sigma_theta ** 2
         x = self.x
+        # the prior weighs as in the offline MAP of all data seen and is forgotten with them:
+        # Λ_0 · Σω / n (Λ_0 without forgetting)
+        pw = self._prior_diag * (self._n_eff / self._n_abs if self._n_abs > 0 else 1.0)
         if solve:
             A = self.info + wg2 * self._GtG
-            A.flat[::N_PARAMS + 1] += self._prior_diag
+            A.flat[::N_PARAMS + 1] += pw
             try:
                 self._Ainv = np.linalg.inv(A)
             except np.linalg.LinAlgError:
                 return False
-        grad = (self.info @ x + self._cvec + self._prior_diag * (x - self._x_prior)
+        grad = (self.info @ x + self._cvec + pw * (x - self._x_prior)
                 + wg2 * (self._Gg.T @ g))
         Ai = self._Ainv
         dx = -(Ai @ grad)
