@@ -155,6 +155,8 @@ class OnlineStatus:
 _FEATURE_SCALE = math.radians(10.0)
 _JOINT_ORDER = np.array([0, 1, 0, 1])  # joint angles (1-c)θ1, cθ2, cθ1, (1-c)θ2 (Eq. 33)
 _EYE3 = np.eye(3)
+#: Columns of the window kernel's rows: 19 parameters, the residual, 2 latent coordinates.
+_RES, _LAT, _N_COLS = 19, 20, 22
 
 
 def _rz(u: float) -> np.ndarray:
@@ -214,18 +216,18 @@ def _exp_jr(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _scatter(w_theta: float, w_d: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Constant matrices of :func:`_chunk_kernel`: the 15 angular and 18 linear per-sample
     columns to the 21 Jacobian columns, times the residual weights, and the ``d_S1`` block."""
-    S_ang = np.zeros((15, N_PARAMS + 2))
-    S_lin = np.zeros((18, N_PARAMS + 2))
+    S_ang = np.zeros((15, _N_COLS))
+    S_lin = np.zeros((18, _N_COLS))
     for S in (S_ang, S_lin):
         for base, phi in ((0, 10), (6, 13)):  # joint groups [c_a, φ_k (3), latent 1, latent 2]
             S[base, 0] = 1.0
             S[base + 1:base + 4, phi:phi + 3] = np.eye(3)
-            S[base + 4, 19] = 1.0
-            S[base + 5, 20] = 1.0
+            S[base + 4, _LAT] = 1.0
+            S[base + 5, _LAT + 1] = 1.0
     S_ang[12:15, 16:19] = np.eye(3)
     S_lin[12:15, 4:7] = np.eye(3)
     S_lin[15:18, 7:10] = np.eye(3)
-    I_lin = np.zeros((3, N_PARAMS + 2))
+    I_lin = np.zeros((3, _N_COLS))
     I_lin[:, 1:4] = np.eye(3) * w_d
     return S_ang * w_theta, S_lin * w_d, I_lin
 
@@ -233,7 +235,8 @@ def _scatter(w_theta: float, w_d: float) -> tuple[np.ndarray, np.ndarray, np.nda
 class _Lin:
     """A linearisation point and its per-point constants for :func:`_chunk_kernel`."""
 
-    __slots__ = ("A1", "A1Jr1", "A2", "A3", "Jr2", "Jr3", "c", "d1", "d2", "d3", "x", "z1c")
+    __slots__ = ("A1", "A1Jr1", "A2", "A3", "Jr2", "Jr3", "c", "coupling", "d1", "d2", "d3",
+                 "x", "z1c")
 
     def __init__(self, x: np.ndarray) -> None:
         self.x = np.array(x, dtype=float)
@@ -243,6 +246,7 @@ class _Lin:
             _exp_jr(self.x[10 + 3 * k:13 + 3 * k]) for k in range(3))
         self.A1Jr1 = self.A1 @ Jr1
         self.z1c = (1.0 - self.c) * self.A1[:, 2]
+        self.coupling = np.array([[1.0 - self.c], [self.c], [self.c], [1.0 - self.c]])
 
 
 def _exp_only(w: np.ndarray) -> np.ndarray:
@@ -260,17 +264,19 @@ def _exp_only(w: np.ndarray) -> np.ndarray:
                      b * x * z - a * y, b * y * z + a * x, dR + b * z * z]).reshape(3, 3)
 
 
-def _chunk_kernel(lin: _Lin, a: np.ndarray, scatter: tuple[np.ndarray, np.ndarray, np.ndarray]
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """``y = [Θ, d_w]`` (m, 6) and the weighted ``J`` (m, 6, 21) (19 parameters in the global
-    chart, 2 latent) at ``m`` latent poses ``a`` (m, 2): the formulas of
+def _chunk_kernel(lin: _Lin, a: np.ndarray, meas: np.ndarray,
+                  scatter: tuple[np.ndarray, np.ndarray, np.ndarray], w: np.ndarray
+                  ) -> np.ndarray:
+    """Weighted rows ``[J_x | r | J_a]`` (m, 6, 22) of ``m`` samples at latent poses ``a``
+    (m, 2) with measurements ``meas`` (m, 6): ``J_x`` (19 parameters in the global chart),
+    the residual ``r = [Θ, d_w](a) - meas`` (angles wrapped) and ``J_a`` (2 latent), rows
+    times the weights ``w`` (6,) (also in ``scatter``, see :func:`_scatter`). The formulas of
     :func:`~.physical.pose_jacobians` with fewer, larger array operations (rotation columns
-    times the right Jacobians of ``R_Sk = Exp(φ_k)``; rows times the weights in ``scatter``,
-    see :func:`_scatter`)."""
+    times the right Jacobians of ``R_Sk = Exp(φ_k)``)."""
     m = a.shape[0]
     c = lin.c
     a1, a2 = a[:, 0], a[:, 1]
-    U = a.T[_JOINT_ORDER] * np.array([[1.0 - c], [c], [c], [1.0 - c]])  # Eq. 33
+    U = a.T[_JOINT_ORDER] * lin.coupling  # joint angles (Eq. 33)
     C, S = np.cos(U), np.sin(U)
     cu, su, cv, sv = C[0::2], S[0::2], C[1::2], S[1::2]
     B = np.empty((2, m, 3, 3))  # R_z(u) R_x(v) of both joints
@@ -291,11 +297,16 @@ def _chunk_kernel(lin: _Lin, a: np.ndarray, scatter: tuple[np.ndarray, np.ndarra
     dw = p3 + P6 @ lin.d3
     r20, r21, r22 = Rw[:, 2, 0], Rw[:, 2, 1], Rw[:, 2, 2]
     cy = np.hypot(Rw[:, 0, 0], Rw[:, 1, 0])
-    y = np.empty((m, 6))
-    y[:, 0] = np.arctan2(r21, r22)
-    y[:, 1] = np.arctan2(-r20, cy)
-    y[:, 2] = np.arctan2(Rw[:, 1, 0], Rw[:, 0, 0])
-    y[:, 3:] = dw
+    r = np.empty((m, 6))
+    r[:, 0] = np.arctan2(r21, r22)
+    r[:, 1] = np.arctan2(-r20, cy)
+    r[:, 2] = np.arctan2(Rw[:, 1, 0], Rw[:, 0, 0])
+    r[:, 3:] = dw
+    r -= meas
+    r[:, :3] += math.pi
+    r[:, :3] %= 2.0 * math.pi
+    r[:, :3] -= math.pi
+    r *= w
     z1 = lin.A1[:, 2]
     x1, z2, x2 = P3[:, :, 0], P4[:, :, 2], P6[:, :, 0]
     a1c, a2c = a1[:, None], a2[:, None]
@@ -338,11 +349,12 @@ def _chunk_kernel(lin: _Lin, a: np.ndarray, scatter: tuple[np.ndarray, np.ndarra
     Ei[:, 2, 1] = q1
     Ei[:, 2, 2] = q2
     S_ang, S_lin, I_lin = scatter
-    J = np.empty((m, 6, N_PARAMS + 2))
+    J = np.empty((m, 6, _N_COLS))
     J[:, :3] = ((Ei @ np.swapaxes(Rw, 1, 2)) @ X) @ S_ang
     J[:, 3:] = Y @ S_lin
     J[:, 3:] += I_lin
-    return y, J
+    J[..., _RES] = r
+    return J
 
 
 def _hat(v: np.ndarray) -> np.ndarray:
@@ -428,6 +440,7 @@ class OnlineWristEstimator:
         if self.settings.chunk:
             self._set_x(self.x)
         self._Ainv = np.zeros((N_PARAMS, N_PARAMS))
+        self._g_lin = np.zeros(2)
         self._cvec = np.zeros(N_PARAMS)
         self._n_eff = 0.0  # Σ ω of the absorbed samples
         self._n_abs = 0.0  # number of absorbed samples
@@ -452,6 +465,18 @@ class OnlineWristEstimator:
         self._acc_n = 0.0
         self._acc_cnt = 0.0
         self._start_pass()
+
+    @property
+    def R(self) -> list[np.ndarray]:
+        """Current ``[R_S1, R_S2, R_S3]`` (computed from the estimate when it moved)."""
+        if self._R is None:
+            x = self.x
+            self._R = [_exp_only(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
+        return self._R
+
+    @R.setter
+    def R(self, value: list[np.ndarray]) -> None:
+        self._R = value
 
     def params(self) -> np.ndarray:
         """Current parameter vector ``x`` (19,) (as :func:`~.physical.pack_params`)."""
@@ -693,32 +718,24 @@ class OnlineWristEstimator:
             (the sample's cost near ``x_lin`` is ``½|e + H x|²``), and the rows whose latent
             Gram matrix is regular.
         """
-        y, J = _chunk_kernel(self._lin, a, self._scatter)
-        r = y - meas
-        r[:, :3] = (r[:, :3] + math.pi) % (2.0 * math.pi) - math.pi
-        r *= self._w
-        Ja = J[..., N_PARAMS:]
+        J = _chunk_kernel(self._lin, a, meas, self._scatter, self._w)
+        Ja = J[..., _LAT:]
         JaT = np.swapaxes(Ja, 1, 2)
-        M = JaT @ J  # (m, 2, 21): [J_aᵀ J_x | J_aᵀ J_a]
-        g00, g01, g11 = M[:, 0, N_PARAMS], M[:, 0, N_PARAMS + 1], M[:, 1, N_PARAMS + 1]
+        M = JaT @ J  # (m, 2, 22): [J_aᵀ J_x | J_aᵀ r | J_aᵀ J_a]
+        g00, g01, g11 = M[:, 0, _LAT], M[:, 0, _LAT + 1], M[:, 1, _LAT + 1]
         det = g00 * g11 - g01 * g01
-        ok = det > 1e-12 * np.maximum(g00 * g11, 1e-300)
+        ok = det > 1e-12 * (g00 * g11)
         m = a.shape[0]
         adj = np.empty((m, 2, 2))  # adjugate of the latent Gram matrix
         adj[:, 0, 0] = g11
         adj[:, 1, 1] = g00
         adj[:, 0, 1] = -g01
         adj[:, 1, 0] = adj[:, 0, 1]
-        rhs = np.empty((m, 2, N_PARAMS + 1))  # [J_aᵀ J_x | J_aᵀ r]
-        rhs[..., :N_PARAMS] = M[..., :N_PARAMS]
-        rhs[..., N_PARAMS] = (JaT @ r[..., None])[..., 0]
-        T = (adj @ rhs) / np.where(ok, det, 1.0)[:, None, None]  # latent step per column
-        Z = np.empty((m, 6, N_PARAMS + 1))
-        H = Z[..., :N_PARAMS]
-        np.subtract(J[..., :N_PARAMS], Ja @ T[..., :N_PARAMS], out=H)
-        rp = r - (Ja @ T[..., N_PARAMS:])[..., 0]
-        Z[..., N_PARAMS] = rp - H @ self._lin.x
-        a_new = a - T[..., N_PARAMS]
+        T = adj @ M[..., :_LAT]  # latent step per unit of [J_x | r], times det
+        T /= np.where(ok, det, 1.0)[:, None, None]
+        Z = J[..., :_LAT] - Ja @ T  # [H | r_p]: projected off the latent directions
+        Z[..., _RES] -= Z[..., :_RES] @ self._lin.x  # e = r_p - H x_lin
+        a_new = a - T[..., _RES]
         return a_new, Z, ok
 
     @staticmethod
@@ -758,16 +775,24 @@ class OnlineWristEstimator:
         """Accumulate the pass contributions of the re-linearised stored samples ``lo:hi``."""
         prev = self._bvalid[lo:hi]
         Zo = self._bZ[lo:hi]
-        if self._log_lam == 0.0 and prev.all() and ok.all():  # the usual case
+        if prev.all() and ok.all():  # the usual case
             Zn2 = Z.reshape(-1, N_PARAMS + 1)
             Zo2 = Zo.reshape(-1, N_PARAMS + 1)
-            self._acc += Zn2.T @ Zn2
-            self._acc -= Zo2.T @ Zo2
-        else:
-            om = np.exp(self._logw - self._bL[lo:hi])
-            self._acc += self._gram(Zo[prev], om[prev], Z[ok], om[ok])
-            self._acc_n += float(np.sum(om[ok & ~prev]) - np.sum(om[prev & ~ok]))
-            self._acc_cnt += float(np.sum(ok & ~prev) - np.sum(prev & ~ok))
+            if self._log_lam == 0.0:
+                self._acc += Zn2.T @ Zn2
+                self._acc -= Zo2.T @ Zo2
+            else:
+                w = np.repeat(np.exp(self._logw - self._bL[lo:hi]), 6)
+                self._acc += (Zn2.T * w) @ Zn2
+                self._acc -= (Zo2.T * w) @ Zo2
+            self._bZp[lo:hi] = Z
+            self._pass_ok[lo:hi] = True
+            self._ba[lo:hi] = a_new
+            return
+        om = np.exp(self._logw - self._bL[lo:hi])
+        self._acc += self._gram(Zo[prev], om[prev], Z[ok], om[ok])
+        self._acc_n += float(np.sum(om[ok & ~prev]) - np.sum(om[prev & ~ok]))
+        self._acc_cnt += float(np.sum(ok & ~prev) - np.sum(prev & ~ok))
         self._bZp[lo:hi] = Z
         self._pass_ok[lo:hi] = ok
         self._ba[lo:hi][ok] = a_new[ok]
@@ -864,9 +889,10 @@ class OnlineWristEstimator:
         refreshed with the inverse or when ``gauge``. Returns False (and leaves the estimate)
         if the system is singular."""
         s = self.settings
-        if solve or gauge:
+        if solve or gauge:  # gauge rows at the current estimate, linearised until the next
             self._gauge_global()
-        g = self._gauge(jacobian=False)[0]
+            self._g_lin = self._gauge(jacobian=False)[0] - self._Gg @ self.x
+        g = self._g_lin + self._Gg @ self.x
         wg2 = self._n_eff / s.sigma_theta ** 2
         x = self.x
         # the prior weighs as in the offline MAP of all data seen and is forgotten with them:
@@ -901,8 +927,8 @@ class OnlineWristEstimator:
         x[0] = min(max(float(x[0]), 0.0), 1.0)
         self.x = x
         self.c = float(x[0])
-        self.d = [x[1:4].copy(), x[4:7].copy(), x[7:10].copy()]
-        self.R = [_exp_only(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
+        self.d = [x[1:4], x[4:7], x[7:10]]  # views: x is replaced, never changed in place
+        self._R = None  # computed when asked (wrist(), the gauge)
 
     def _gauge_global(self) -> None:
         """Gauge Jacobian in the global chart (``G_local · J_r``) and ``GᵀG``."""
