@@ -957,6 +957,24 @@ class OnlineWristEstimator:
             self._finish_pass()
         self._start_pass()
 
+    def refine(self, iterations: int = 1) -> None:
+        """Gauss-Newton iterations on the stored window without new data: each re-linearises
+        every stored sample at the current estimate (:meth:`relinearise`) and steps to the
+        minimum of the window's model (prior, gauge and ``c_a`` bound as in :meth:`update`).
+        Costs one batched evaluation of the window per iteration (not for the 200 Hz loop).
+
+        Raises:
+            IdentificationError: the estimator does not keep a window (``chunk = 0``).
+        """
+        if not self.settings.chunk:
+            raise IdentificationError("online wrist identification: refine needs the window "
+                                      "re-linearisation (chunk > 0)")
+        for _ in range(int(iterations)):
+            self.relinearise()
+            if self._n_abs == 0 or not self._step(solve=True):
+                return
+            self._start_pass()
+
     def normal_equations(self) -> tuple[np.ndarray, np.ndarray]:
         """Data part of the window's normal equations at the current estimate.
 
