@@ -406,7 +406,8 @@ class OnlineWristEstimator:
         self._log_lam = 0.0 if math.isinf(self._n_mem) else math.log1p(-1.0 / self._n_mem)
         horizon = st.horizon_s if math.isinf(st.memory_s) else min(st.horizon_s,
                                                                    4.0 * st.memory_s)
-        self._capacity = max(int(math.ceil(horizon * st.rate_hz)), 1) if st.chunk else 0
+        self._R: list[np.ndarray] | None = None
+        self._capacity = max(math.ceil(horizon * st.rate_hz), 1) if st.chunk else 0
         self.reset()
 
     # -- state ------------------------------------------------------------------------------
@@ -439,7 +440,7 @@ class OnlineWristEstimator:
         self.x = pack_params(w)
         if self.settings.chunk:
             self._set_x(self.x)
-        self._Ainv = np.zeros((N_PARAMS, N_PARAMS))
+        self._Ainv: np.ndarray = np.zeros((N_PARAMS, N_PARAMS))
         self._g_lin = np.zeros(2)
         self._cvec = np.zeros(N_PARAMS)
         self._n_eff = 0.0  # Σ ω of the absorbed samples
@@ -632,7 +633,7 @@ class OnlineWristEstimator:
         s = self.settings
         # 1. latent pose: constant-rate prediction, one Gauss-Newton step
         a = self._latent_start(th)
-        y, J, Rw = self._kernel(float(a[0]), float(a[1]))
+        y, J, _ = self._kernel(float(a[0]), float(a[1]))
         w = self._w
         r = y - np.array(th + dd)
         r[:3] = (r[:3] + math.pi) % (2.0 * math.pi) - math.pi
