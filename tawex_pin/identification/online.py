@@ -1,25 +1,59 @@
-"""Online physical wrist identification: recursive Gauss-Newton over the Eq. 31-33 parameters.
+"""Online physical wrist identification: Gauss-Newton over the Eq. 31-33 parameters, one sample
+per call, with the stored window re-linearised as the estimate moves.
 
 :class:`OnlineWristEstimator` takes one measured pose ``(Θ, d_w)`` per call (200 Hz) and refines
 the 19 parameters of :mod:`.physical` (``c_a``, ``d_S1..3``, ``R_S1..3``), so a controller can
 use ``Ĵ_eps_u`` while the wrist is being learnt and while it changes (cuff slip).
 
-Per sample ``k`` (closed forms, preallocated buffers, no batched numpy):
+**Window re-linearisation** (default, ``chunk > 0``; an incremental batch Gauss-Newton over a
+moving horizon). The estimate ``x`` lives in the chart of :func:`~.physical.pack_params`
+(rotation vectors about the identity). Every sample ``i`` of the window (the last
+``horizon_s``, at most ``4·memory_s``) is stored with its latent pose ``θ_a*,i`` and its
+linearisation ``Z_i = [H_i | e_i]``: ``H_i = (I - J_a (J_aᵀJ_a)^{-1} J_aᵀ) J_x`` the weighted
+parameter Jacobian projected off the latent directions (the variable projection of
+:mod:`.physical`, after one latent Gauss-Newton step) and ``e_i = r_p,i - H_i x_lin``, so that
+``½|e_i + H_i x|²`` is the sample's cost near the linearisation point ``x_lin``. The window's
+quadratic model is ``½ xᵀΛx + cᵀx`` with ``Λ = Σ ω_i H_iᵀH_i``, ``c = Σ ω_i H_iᵀ e_i`` and the
+forgetting weights ``ω_i = λ^(updates since i)``, ``λ = 1 - 1/(memory_s·rate_hz)`` (1 without
+forgetting). Per update:
+
+1. the new sample's latent pose is predicted at constant rate and corrected by one
+   Gauss-Newton step; the sample is stored and its linearisation added to the model;
+2. the next ``chunk`` stored samples of the current **sweep** are re-linearised at the sweep's
+   point ``x_lin`` (their latent poses moved by one more Gauss-Newton step); their new minus
+   old contributions are accumulated aside (one batched evaluation for the new sample and the
+   chunk, :func:`_chunk_kernel`);
+3. when the sweep has covered the window, the accumulated contributions replace the old ones
+   (the model is then the batch Gauss-Newton model of the whole window at ``x_lin``), the
+   estimate steps to the model's minimum (one Gauss-Newton iteration of the window) and the
+   next sweep starts at the new estimate; in between, the estimate steps to the minimum of the
+   current model (the new samples only changed it) with the inverse of the last sweep.
+
+The step solves ``(Λ + p Λ_0 + w_g² GᵀG) δx = -(Λx + c + p Λ_0 (x - x_prior) + w_g² Gᵀ g)``
+with ``Λ_0`` the Sec. 6.1 prior of :mod:`.physical`, ``p = Σω_i / n`` (the prior weighs as in
+the offline MAP fit of all ``n`` absorbed samples and is forgotten with them), ``g, G`` the
+gauge rows of :mod:`.physical` (``w_g² = Σω_i/σ_Θ²``; linearised between sweeps); ``c_a`` is
+held at a bound of [0, 1] it would cross; the step is clipped to ``max_step`` reference scales.
+Without forgetting and once the sweeps have converged the estimate is the offline MAP fit of
+:func:`~.physical.fit_physical` on the same samples (same weights, prior and gauge; the tests
+check the normal equations to 1e-10 and the converged fit). Samples measured while the monitor
+froze the estimator are kept in the window (``keep_frozen``) and absorbed by later sweeps.
+:meth:`OnlineWristEstimator.refine` runs whole-window iterations without new data.
+
+**Plain recursive Gauss-Newton** (``chunk = 0``, the estimator before the window; each sample is
+linearised once, at the estimate of its time; closed forms, no batched numpy):
 
 1. the latent pose ``θ_a*`` is predicted at constant rate and corrected by one Gauss-Newton
    step on the six weighted residuals ``r = [(Θ_model - Θ)/σ_Θ, (d_model - d_w)/σ_d]``;
-2. the residual and the parameter Jacobian are projected off the latent directions,
-   ``H = (I - J_a (J_aᵀJ_a)^{-1} J_aᵀ) J_x`` (the variable projection of :mod:`.physical`);
+2. the residual and the parameter Jacobian are projected off the latent directions (as above);
 3. information with forgetting, ``Λ_k = λ_k Λ_{k-1} + Hᵀ H`` with ``λ_k = 1 - 1/n_mem``: the
    effective memory ``n_mem`` grows as ``growth · k`` while the estimate converges (the first
    ``converge_s`` of excited data: information gathered at poor linearisation points is
    forgotten quickly), then by one sample per sample, capped at ``memory_s · rate_hz`` (a
    parameter drifting at constant rate is followed with a lag of about ``memory_s``);
    the step ``δx = -(Λ_k + Λ_0/n_mem + w_g² GᵀG)^{-1}(Hᵀ r + Λ_0 (x - x_prior)/n_mem +
-   w_g² Gᵀ g)`` with ``Λ_0`` the Sec. 6.1 prior information of :mod:`.physical` (spread over the
-   memory, so it weighs like one extra batch, as in the offline MAP fit; its pull is refreshed
-   every ``monitor_every`` samples) and ``g, G`` the gauge rows of :mod:`.physical`
-   (``w_g² = n_mem/σ_Θ²``); rotations are updated on the manifold, ``R_Sk <- R_Sk Exp(δφ_k)``;
+   w_g² Gᵀ g)`` (``w_g² = n_mem/σ_Θ²``; the prior pull is refreshed every ``monitor_every``
+   samples); rotations are updated on the manifold, ``R_Sk <- R_Sk Exp(δφ_k)``;
    ``c_a`` is kept in [0, 1]; the step is clipped to ``max_step`` reference scales.
 
 **Excitation monitor** (information-matrix conditioning). Every ``monitor_every`` samples the
@@ -362,7 +396,8 @@ def _hat(v: np.ndarray) -> np.ndarray:
 
 
 class OnlineWristEstimator:
-    """Recursive Gauss-Newton identification of the physical wrist (see the module doc).
+    """Online Gauss-Newton identification of the physical wrist, window re-linearisation or
+    plain recursive (see the module doc).
 
     Use::
 
