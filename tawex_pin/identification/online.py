@@ -1127,24 +1127,43 @@ class OnlineJacobian:
         self.status = self.estimator.update(Theta, d_w, getattr(estimate, "t", None))
         if not self.estimator.trusted and self.fallback is not None:
             return np.asarray(self.fallback(estimate))
-        return self.current(estimate)
-
-    def current(self, estimate: Any) -> np.ndarray:
-        """``Ĵ_eps_u`` (2, 2) of the current estimate at ``estimate.theta_e``, without absorbing
-        the estimate (and without the fallback).
-
-        Raises:
-            EstimationError: no valid sample absorbed yet.
-            ClosureError: where the exoskeleton Jacobian is singular.
-        """
-        import pinocchio as pin
-
         if self.estimator.a is None:
             raise EstimationError("OnlineJacobian: no valid sample absorbed yet (non-finite "
                                   "measurements)")
+        # the pose just absorbed: Ĵ_w at its latent pose
+        return self._input_jacobian(estimate, self.estimator.wrist_jacobian_euler())
+
+    def current(self, estimate: Any) -> np.ndarray:
+        """``Ĵ_eps_u`` (2, 2) of the current estimate at the estimate's pose (``estimate.Theta``,
+        mapped to the model's latent pose by :meth:`~.physical.PhysicalWristModel.
+        chart_inverse`) and ``estimate.theta_e``, without absorbing the estimate (and without
+        the fallback).
+
+        Raises:
+            ControlError: without ``Theta`` or ``theta_e`` in the estimate.
+            EstimationError: no valid sample absorbed yet.
+            IdentificationError: a pose the estimated wrist cannot reach.
+            ClosureError: where the exoskeleton Jacobian is singular.
+        """
+        from .physical import PhysicalWristModel
+
+        Theta = getattr(estimate, "Theta", None)
+        if Theta is None or getattr(estimate, "theta_e", None) is None:
+            raise ControlError("OnlineJacobian.current needs estimate.Theta and "
+                               "estimate.theta_e")
+        if self.estimator.a is None:
+            raise EstimationError("OnlineJacobian: no valid sample absorbed yet (non-finite "
+                                  "measurements)")
+        J_w = PhysicalWristModel(self.estimator.wrist()).wrist_jacobian_euler(
+            np.asarray(Theta, dtype=float))
+        return self._input_jacobian(estimate, J_w)
+
+    def _input_jacobian(self, estimate: Any, J_w: np.ndarray) -> np.ndarray:
+        """``[J_E2(θ_e)^{-1} Ĵ_w]_{1:2}`` at ``estimate.theta_e`` (Pinocchio, own data)."""
+        import pinocchio as pin
+
         m = self.model
         q = self._q
         q[m.q_exo] = estimate.theta_e
         J_e = pin.computeFrameJacobian(m.model, self._data, q, self._fid, pin.LOCAL)[:, m.v_exo]
-        return self._solve(J_e, self.estimator.wrist_jacobian_euler(),
-                           np.asarray(getattr(estimate, "theta_a", np.zeros(2))))
+        return self._solve(J_e, J_w, np.asarray(getattr(estimate, "theta_a", np.zeros(2))))

@@ -161,3 +161,28 @@ def test_recursive_mode_is_still_there() -> None:
     assert est.n_updates > 0 and est._count == 0
     assert np.all(np.isfinite(tr["params"]))
     assert dataclasses.replace(est.settings, chunk=3).chunk == 3
+
+
+def test_online_jacobian_current_is_at_the_estimate_pose(paper_model, paper_params) -> None:
+    """``OnlineJacobian.current`` evaluates Ĵ_w at the given estimate's pose, not at the last
+    absorbed one (second route: the chart of :class:`PhysicalWristModel` and
+    :func:`kinematics.input_jacobian`)."""
+    from tawex_pin.identification.online import OnlineJacobian
+    from tawex_pin.kinematics import input_jacobian, solve_closure
+    from tawex_pin.kinematics.wrist import wrist_transform
+    from tawex_pin.rotations import euler_zyx_from_matrix
+
+    rng = np.random.default_rng(3)
+    w = random_wrist(rng, c_a=0.45)
+    rec = render_recording(w, random_trajectory(rng, duration=8.0))
+    est = _fed(rec, OnlineSettings(memory_s=math.inf))
+    prov = OnlineJacobian(paper_model, est)
+    params = dataclasses.replace(paper_params, wrist=w)
+    for ta in (np.array([0.1, -0.2]), np.array([-0.25, 0.5])):
+        sol = solve_closure(params, ta)
+        theta = euler_zyx_from_matrix(wrist_transform(w, ta[None])[0])[0]
+        e = type("E", (), {"Theta": theta, "theta_e": sol.theta_e,
+                           "theta_a": np.array([theta[2], theta[0]])})()
+        J_w = PhysicalWristModel(est.wrist()).wrist_jacobian_euler(theta[None])[0]
+        np.testing.assert_allclose(prov.current(e), input_jacobian(params.exo, sol.theta_e, J_w),
+                                   atol=1e-9)
