@@ -494,6 +494,8 @@ class OnlineWristEstimator:
         self._rhs = np.zeros((N_PARAMS, 2))
         self._rhs[0, 1] = 1.0
         self._rows_a = np.zeros((self.settings.chunk + 1, 2))
+        self._zs = np.zeros((12 * self.settings.chunk, N_PARAMS + 1))
+        self._ws = np.zeros(12 * self.settings.chunk)
         self._rows_m = np.zeros((self.settings.chunk + 1, 6))
         self._bZp = np.zeros((cap, 6, N_PARAMS + 1))  # the sweep's new linearisations
         self._pass_ok = np.zeros(cap, dtype=bool)  # validity after the sweep
@@ -817,10 +819,15 @@ class OnlineWristEstimator:
             if self._log_lam == 0.0:
                 self._acc += Zn2.T @ Zn2
                 self._acc -= Zo2.T @ Zo2
-            else:
-                w = np.repeat(np.exp(self._logw - self._bL[lo:hi]), 6)
-                self._acc += (Zn2.T * w) @ Zn2
-                self._acc -= (Zo2.T * w) @ Zo2
+            else:  # Σ ω (new - old) in one product
+                k = Zn2.shape[0]
+                Zs = self._zs[:2 * k]
+                Zs[:k] = Zn2
+                Zs[k:] = Zo2
+                ws = self._ws[:2 * k].reshape(2, -1, 6)
+                ws[0] = np.exp(self._logw - self._bL[lo:hi])[:, None]
+                np.negative(ws[0], out=ws[1])
+                self._acc += (Zs.T * self._ws[:2 * k]) @ Zs
             self._bZp[lo:hi] = Z
             self._pass_ok[lo:hi] = True
             self._ba[lo:hi] = a_new
