@@ -821,13 +821,17 @@ class OnlineWristEstimator:
                 self._acc -= Zo2.T @ Zo2
             else:  # Σ ω (new - old) in one product
                 k = Zn2.shape[0]
+                if 2 * k > self._ws.size:  # a whole-window sweep (relinearise)
+                    self._zs = np.empty((2 * k, N_PARAMS + 1))
+                    self._ws = np.empty(2 * k)
                 Zs = self._zs[:2 * k]
                 Zs[:k] = Zn2
                 Zs[k:] = Zo2
-                ws = self._ws[:2 * k].reshape(2, -1, 6)
+                wv = self._ws[:2 * k]
+                ws = wv.reshape(2, -1, 6)
                 ws[0] = np.exp(self._logw - self._bL[lo:hi])[:, None]
                 np.negative(ws[0], out=ws[1])
-                self._acc += (Zs.T * self._ws[:2 * k]) @ Zs
+                self._acc += (Zs.T * wv) @ Zs
             self._bZp[lo:hi] = Z
             self._pass_ok[lo:hi] = True
             self._ba[lo:hi] = a_new
