@@ -660,7 +660,7 @@ class OnlineWristEstimator:
         self._mom *= lw
         self._mom += f
         self._mom2 *= lw
-        self._mom2 += np.outer(f, f)
+        self._mom2 += f[:, None] * f
         self._mom_w = lw * self._mom_w + 1.0
         if self.n_samples % s.monitor_every == 1 or s.monitor_every == 1 or self.frozen:
             self._monitor()
