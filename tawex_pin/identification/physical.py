@@ -52,7 +52,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..description.params import ExoParams, WristParams
 from ..exceptions import DataError, IdentificationError, ParameterError
@@ -582,6 +581,8 @@ def _run(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings, x0: 
     prob.x_prior = x_prior
     z0 = x0 if c_fixed is None else x0[1:]
     lm = settings.lm
+    from scipy.optimize import least_squares  # ~1.3 s to import: only when fitting
+
     res = least_squares(prob.fun, z0, jac=prob.jac, method="lm", x_scale="jac",
                         ftol=lm.ftol, xtol=lm.xtol, gtol=lm.gtol, max_nfev=lm.max_nfev)
     prob.evaluate(res.x)  # leave the latent poses at the solution
