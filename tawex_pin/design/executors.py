@@ -9,6 +9,7 @@ ADDRESS``) or starts a ``LocalCluster`` of ``workers`` single-threaded worker pr
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
@@ -17,6 +18,13 @@ from typing import Any
 from ..exceptions import DependencyError, ParameterError
 
 __all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor"]
+
+#: Thread counts of the BLAS/OpenMP libraries in spawned workers (each worker is one task
+#: stream; with the default one thread per core, two workers on two cores oversubscribe them:
+#: measured on the 2-core machine, 200 wrists took 4.26 s with 2 workers against 3.56 s with one,
+#: and 2.40 s against 4.25 s with one thread per worker). A variable the user has set is kept.
+WORKER_THREADS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                      "MKL_NUM_THREADS": "1"}
 
 
 class SerialExecutor(Executor):
@@ -34,7 +42,8 @@ class SerialExecutor(Executor):
 
 @contextmanager
 def local_executor(workers: int) -> Iterator[Executor]:
-    """A process pool of ``workers`` processes (spawned: no state inherited by fork).
+    """A process pool of ``workers`` processes (spawned: no state inherited by fork), each with
+    one BLAS/OpenMP thread unless the user set those (:data:`WORKER_THREADS_ENV`).
 
     Raises:
         ParameterError: ``workers`` < 1.
@@ -45,11 +54,17 @@ def local_executor(workers: int) -> Iterator[Executor]:
         yield SerialExecutor()
         return
     ctx = multiprocessing.get_context("spawn")
+    # workers are spawned on demand while the pool is open: they inherit this environment (the
+    # libraries of this process read theirs at import, so it is not changed by this)
+    added = {k: v for k, v in WORKER_THREADS_ENV.items() if k not in os.environ}
+    os.environ.update(added)
     pool = ProcessPoolExecutor(max_workers=int(workers), mp_context=ctx)
     try:
         yield pool
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        for k in added:
+            os.environ.pop(k, None)
 
 
 def _import_distributed() -> Any:
