@@ -27,13 +27,15 @@ from .dynamics.coordinates import (
     forearm_input_jacobian,
     reduced_velocity,
 )
+from .dynamics.engine import ConstrainedDynamics
 from .dynamics.error_system import _orientation_error, output_jacobian, output_jacobian_rate
-from .dynamics.reduction import coupled_dynamics, initial_state, inverse_dynamics
+from .dynamics.reduction import _alpha, coupled_dynamics, initial_state, inverse_dynamics
 from .exceptions import DynamicsError, SimulationError
+from .kinematics.exo import SINGULAR_RATIO
 from .model import TawexModel
 from .signals import Measurement
 
-__all__ = ["MuscleReference", "MuscleTracking", "muscle_feedback", "muscle_input"]
+__all__ = ["MUSCLE_ROUTES", "MuscleReference", "MuscleTracking", "muscle_feedback", "muscle_input"]
 
 
 def muscle_feedback(eps_p: np.ndarray, eps_d: np.ndarray, K: np.ndarray | float,
@@ -51,6 +53,8 @@ def muscle_feedback(eps_p: np.ndarray, eps_d: np.ndarray, K: np.ndarray | float,
     n = eps_p.size
     Km = np.asarray(K, float)
     Bm = np.asarray(B, float)
+    if Km.ndim == 0 and Bm.ndim == 0:  # (K I) ε = K ε
+        return -(Km * eps_p) - Bm * eps_d
     Km = Km * np.eye(n) if Km.ndim == 0 else Km
     Bm = Bm * np.eye(n) if Bm.ndim == 0 else Bm
     return -(Km @ eps_p) - Bm @ eps_d
@@ -72,10 +76,48 @@ class MuscleReference:
     """Forearm orientation reference ``ξ_r,a`` (x, y, z, w) (constant)."""
 
 
+#: The routes of :func:`muscle_input`.
+MUSCLE_ROUTES = ("engine", "reduction")
+
+
+def _engine_for(tm: TawexModel, engine: ConstrainedDynamics | None, hold_forearm: bool,
+                baumgarte: float | None, hold_pose: pin.SE3 | None) -> ConstrainedDynamics:
+    """``engine``, checked against the call's constraint set, or a new one."""
+    if engine is None:
+        return ConstrainedDynamics(tm, hold_forearm, baumgarte, "auto", hold_pose)
+    if engine.tm is not tm or engine.hold_forearm != hold_forearm:
+        raise DynamicsError(f"engine built for another model or hold_forearm="
+                            f"{engine.hold_forearm} (the call has {hold_forearm})")
+    alpha = _alpha(tm, baumgarte)
+    if engine.alpha != alpha:
+        raise DynamicsError(f"engine Baumgarte factor {engine.alpha} != {alpha} of the call")
+    same_pose = (engine.hold_pose is hold_pose or (
+        engine.hold_pose is not None and hold_pose is not None
+        and np.array_equal(engine.hold_pose.homogeneous, hold_pose.homogeneous)))
+    if not same_pose:
+        raise DynamicsError("engine built for another hold_pose than the call's")
+    return engine
+
+
+def _input_response(eng: ConstrainedDynamics, q: np.ndarray, v: np.ndarray, v_r: np.ndarray,
+                    cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(q̈_a(0) (8), A (8 x m))`` with ``q̈_a(u) = q̈_a(0) + A u`` for a muscle input ``u``
+    on the ``q_a`` rows ``cols`` (damping on, as in the reduction route)."""
+    rc = eng.exo_jacobian_rcond(q)
+    if not rc >= SINGULAR_RATIO:
+        raise DynamicsError(f"singular configuration: exo Jacobian sigma_min/sigma_max = "
+                            f"{rc:.3g}")
+    B_r = np.zeros((20, cols.size))
+    B_r[A_ORDER[cols], np.arange(cols.size)] = 1.0
+    a, X = eng.input_response(q, v, -(eng.tm.damping_reduced * v_r), B_r)
+    return (eng.P_pinv @ a)[A_ORDER], (eng.P_pinv @ X)[A_ORDER]
+
+
 def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleReference,
                  K: np.ndarray | float | None = None, B: np.ndarray | float | None = None,
                  hold_forearm: bool = False, H_0: np.ndarray | None = None,
-                 baumgarte: float | None = None, hold_pose: pin.SE3 | None = None
+                 baumgarte: float | None = None, hold_pose: pin.SE3 | None = None,
+                 route: str = "engine", engine: ConstrainedDynamics | None = None
                  ) -> np.ndarray:
     """The human muscle input ``u_a`` of Eq. 21 with the feedback ``Ψ_a`` of Eq. 29.
 
@@ -84,6 +126,20 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
     through ``Γ``). Then Eq. 23 holds: ``M_y,a ε̇_a,d = M_y,a Ψ_a + J_h,a⁻ᵀ (H_0 + W_aᵀ w +
     Γᵀ J_u,eᵀ u_e)``. With the forearm held only the wrist rows are controlled (the hold takes
     ``δ_a``) and ``u_a[2:] = 0``.
+
+    Two routes to ``M`` and ``F``, equal to round-off (tested to 1e-9 relative):
+
+    * ``"reduction"``: the paper's reduction (:func:`~tawex_pin.dynamics.coupled_dynamics`,
+      Eq. 12-16), the reference.
+    * ``"engine"`` (default, about 20x faster): the constrained dynamics are affine in the
+      input, ``q̈_a(u) = q̈_a(0) + A u`` with ``A = M⁻¹ J_u,aᵀ`` (Eq. 16a), so one evaluation of
+      the simulator's engine (:class:`~tawex_pin.dynamics.ConstrainedDynamics`, the same
+      Baumgarte factor and damping) and one solve with its factorised KKT matrix
+      (:meth:`~tawex_pin.dynamics.ConstrainedDynamics.input_response`) give
+      ``M x - F = A⁻¹ (x - q̈_a(0))`` (``x = J_h,a⁻¹ ÿ``; with the forearm held the wrist rows
+      of the same identity, ``δ̈_a`` fixed by the hold). Singular configurations are detected
+      by the engine's measure (the exo Jacobian's ``σ_min/σ_max`` below
+      :data:`~tawex_pin.kinematics.exo.SINGULAR_RATIO`) rather than by ``J_λ,e``'s.
 
     Args:
         tm: Model object.
@@ -95,14 +151,20 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
         H_0: Uncompensated internal force (8), default 0.
         baumgarte: Stabilisation factor α used in ``F``.
         hold_pose: World pose of the forearm hold.
+        route: ``"engine"`` or ``"reduction"`` (see above).
+        engine: For ``route="engine"``: an engine built with the same ``hold_forearm``,
+            ``baumgarte`` and ``hold_pose`` (reused across calls; a new one is built if
+            omitted). Not thread-safe, like the engine.
 
     Returns:
         ``u_a`` (8) in ``q_a`` order.
 
     Raises:
-        DynamicsError: for a non-finite state or reference, a singular configuration, or a
-            non-finite result.
+        DynamicsError: for a non-finite state or reference, a singular configuration, a
+            non-finite result, an unknown route or an engine built for other constraints.
     """
+    if route not in MUSCLE_ROUTES:
+        raise DynamicsError(f"route must be one of {MUSCLE_ROUTES}, not {route!r}")
     K = tm.params.dynamics.human_stiffness if K is None else K
     B = tm.params.dynamics.human_damping if B is None else B
     q, v = _state(tm, q, v)
@@ -110,34 +172,110 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
                        ("ref.theta_ddot", ref.theta_ddot, 2), ("ref.rho", ref.rho, 3),
                        ("ref.quat", ref.quat, 4)):
         _vector(name, x, n)
-    v_r = reduced_velocity(tm, v)
+    eng = None
+    if route == "engine":
+        eng = _engine_for(tm, engine, hold_forearm, baumgarte, hold_pose)
+        v_r = eng.P_pinv @ v
+    else:
+        v_r = reduced_velocity(tm, v)
     qd_a = v_r[A_ORDER]
     theta = tm.theta_a_of(q)
-    cd = coupled_dynamics(tm, q, v, None, None, None, hold_forearm, baumgarte, True, hold_pose)
     H0 = np.zeros(8) if H_0 is None else np.asarray(H_0, float)
     if hold_forearm:
         psi = muscle_feedback(theta - ref.theta, qd_a[:2] - ref.theta_dot, K, B)
         u = np.zeros(8)
-        u[:2] = (cd.M[:2, :2] @ (ref.theta_ddot + psi) + cd.M[:2, 2:] @ cd.qdd_a[2:]
-                 - cd.rhs[:2] + H0[:2])
+        if eng is not None:
+            qdd0, A = _input_response(eng, q, v, v_r, _WRIST_ROWS)
+            u[:2] = np.linalg.solve(A[:2], ref.theta_ddot + psi - qdd0[:2]) + H0[:2]
+        else:
+            cd = coupled_dynamics(tm, q, v, None, None, None, hold_forearm, baumgarte, True,
+                                  hold_pose)
+            u[:2] = (cd.M[:2, :2] @ (ref.theta_ddot + psi) + cd.M[:2, 2:] @ cd.qdd_a[2:]
+                     - cd.rhs[:2] + H0[:2])
         if not np.all(np.isfinite(u)):
             raise DynamicsError("non-finite muscle input (check K, B and H_0)")
         return u
-    base = pin.XYZQUATToSE3(q[tm.q_forearm])
-    quat = q[tm.q_forearm][3:]
-    J_h = output_jacobian(base.rotation, quat, ref.quat)
-    y = np.r_[theta, base.translation, _orientation_error(quat, ref.quat)[:3]]
-    r = np.r_[ref.theta, ref.rho, 0.0, 0.0, 0.0]
-    yd = J_h @ qd_a
-    rd = np.r_[ref.theta_dot, np.zeros(6)]
-    rdd = np.r_[ref.theta_ddot, np.zeros(6)]
-    psi = muscle_feedback(y - r, yd - rd, K, B)
-    ydd = rdd - output_jacobian_rate(base.rotation, quat, ref.quat, qd_a) + psi
-    u = cd.M @ np.linalg.solve(J_h, ydd) - cd.rhs + H0
-    u = np.linalg.solve(forearm_input_jacobian().T, u)
+    if eng is not None:
+        J_h, eps_p, yd, Jd_qd = _output_terms(q[tm.q_forearm], ref.quat, qd_a)
+        eps_p[:2] = theta - ref.theta
+        eps_p[2:5] -= ref.rho
+        eps_d = yd
+        eps_d[:2] -= ref.theta_dot
+        psi = muscle_feedback(eps_p, eps_d, K, B)
+        ydd = psi - Jd_qd
+        ydd[:2] += ref.theta_ddot
+        qdd0, A = _input_response(eng, q, v, v_r, _ALL_ROWS)
+        # J_u,a = I_8: the engine's input is the generalised force itself (Asm. 2)
+        u = np.linalg.solve(A, np.linalg.solve(J_h, ydd) - qdd0) + H0  # = M x - F + H_0
+    else:
+        base = pin.XYZQUATToSE3(q[tm.q_forearm])
+        quat = q[tm.q_forearm][3:]
+        J_h = output_jacobian(base.rotation, quat, ref.quat)
+        y = np.r_[theta, base.translation, _orientation_error(quat, ref.quat)[:3]]
+        r = np.r_[ref.theta, ref.rho, 0.0, 0.0, 0.0]
+        yd = J_h @ qd_a
+        rd = np.r_[ref.theta_dot, np.zeros(6)]
+        rdd = np.r_[ref.theta_ddot, np.zeros(6)]
+        psi = muscle_feedback(y - r, yd - rd, K, B)
+        ydd = rdd - output_jacobian_rate(base.rotation, quat, ref.quat, qd_a) + psi
+        cd = coupled_dynamics(tm, q, v, None, None, None, hold_forearm, baumgarte, True,
+                              hold_pose)
+        u = cd.M @ np.linalg.solve(J_h, ydd) - cd.rhs + H0
+        u = np.linalg.solve(forearm_input_jacobian().T, u)
     if not np.all(np.isfinite(u)):
         raise DynamicsError("non-finite muscle input (check K, B and H_0)")
     return u
+
+
+def _output_terms(x_a: np.ndarray, quat_r: np.ndarray, qd_a: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The output terms of Eq. 17-19 in one pass, as
+    :func:`~tawex_pin.dynamics.output_jacobian` and
+    :func:`~tawex_pin.dynamics.output_jacobian_rate` (the reference route's functions, equal
+    to round-off; tested through :func:`muscle_input`'s two routes).
+
+    Args:
+        x_a: Forearm free-flyer coordinates (position, quaternion x, y, z, w).
+        quat_r: Constant reference orientation (x, y, z, w).
+        qd_a: ``q̇_a`` (8).
+
+    Returns:
+        ``(J_h,a (8x8), y (8) with the θ_a rows zero, J_h,a q̇_a (8), J̇_h,a q̇_a (8))``.
+    """
+    M_a = pin.XYZQUATToSE3(x_a)
+    R_a = M_a.rotation
+    R_r = pin.Quaternion(np.asarray(quat_r, float)).toRotationMatrix()
+    ax, ay, az, aw = x_a[3:].tolist()
+    bx, by, bz, bw = (-quat_r[0], -quat_r[1], -quat_r[2], quat_r[3])  # conjugate
+    # e = ξ_a ξ̄_r (Hamilton product, vector part first)
+    ex = aw * bx + bw * ax + (ay * bz - az * by)
+    ey = aw * by + bw * ay + (az * bx - ax * bz)
+    ez = aw * bz + bw * az + (ax * by - ay * bx)
+    ew = aw * bw - (ax * bx + ay * by + az * bz)
+    J = np.zeros((8, 8))
+    J[0, 0] = J[1, 1] = 1.0
+    J[2:5, 2:5] = R_a
+    J[5:, 5:] = np.array(((0.5 * ew, -0.5 * ez, 0.5 * ey), (0.5 * ez, 0.5 * ew, -0.5 * ex),
+                          (-0.5 * ey, 0.5 * ex, 0.5 * ew))) @ R_r
+    y = np.zeros(8)
+    y[2:5] = M_a.translation
+    y[5:] = (ex, ey, ez)
+    vx, vy, vz, wx, wy, wz = qd_a[2:].tolist()
+    ux, uy, uz = (R_r @ qd_a[5:]).tolist()
+    # ė = ½ e (0, u): vector ½ (e_w u + e_v × u), scalar -½ e_v·u
+    dx = 0.5 * (ew * ux + (ey * uz - ez * uy))
+    dy = 0.5 * (ew * uy + (ez * ux - ex * uz))
+    dz = 0.5 * (ew * uz + (ex * uy - ey * ux))
+    dw = -0.5 * (ex * ux + ey * uy + ez * uz)
+    rate = np.zeros(8)
+    rate[2:5] = R_a @ np.array((wy * vz - wz * vy, wz * vx - wx * vz, wx * vy - wy * vx))
+    rate[5:] = (0.5 * (dw * ux + (dy * uz - dz * uy)), 0.5 * (dw * uy + (dz * ux - dx * uz)),
+                0.5 * (dw * uz + (dx * uy - dy * ux)))
+    return J, y, J @ qd_a, rate
+
+
+_WRIST_ROWS = np.arange(2)
+_ALL_ROWS = np.arange(8)
 
 
 class MuscleTracking:
@@ -152,7 +290,9 @@ class MuscleTracking:
       splines (they vary on the time scale of the reference: at 100 Hz the interpolation error
       is below 1e-9 N m).
     * ``feedforward="state"``: Eq. 21 evaluated on the measured state
-      (:func:`~tawex_pin.dynamics.muscle_input`) at every call (about 1 ms each).
+      (:func:`muscle_input`) at every call, by ``route`` (``"engine"``: about 0.1 ms each
+      with an engine kept for the object's life; ``"reduction"``: the paper's reduction,
+      about 2 ms).
 
     Args:
         tm: Model object.
@@ -162,12 +302,15 @@ class MuscleTracking:
         feedforward: ``"reference"`` or ``"state"``.
         hold_pose: World pose of the forearm hold.
         table_rate: Sampling rate of the feedforward table [Hz].
+        route: Route of :func:`muscle_input` for ``feedforward="state"``.
     """
 
     def __init__(self, tm: TawexModel, reference: Callable[[float], tuple[np.ndarray, ...]],
                  K: float | None = None, B: float | None = None, hold_forearm: bool = True,
                  feedforward: str = "reference", hold_pose: pin.SE3 | None = None,
-                 table_rate: float = 100.0) -> None:
+                 table_rate: float = 100.0, route: str = "engine") -> None:
+        if route not in MUSCLE_ROUTES:
+            raise SimulationError(f"route must be one of {MUSCLE_ROUTES}, not {route!r}")
         if feedforward not in ("reference", "state"):
             raise SimulationError(f"feedforward must be 'reference' or 'state', not "
                                   f"{feedforward!r}")
@@ -181,8 +324,10 @@ class MuscleTracking:
         self.feedforward = feedforward
         self.hold_pose = hold_pose
         self.table_rate = float(table_rate)
+        self.route = route
         self._spline: Any = None
         self._t_end = -1.0
+        self._engine: ConstrainedDynamics | None = None
 
     def reference_point(self, t: float, theta_e0: np.ndarray | None = None
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -221,8 +366,12 @@ class MuscleTracking:
         r, rd, rdd = self.reference(t)
         if self.feedforward == "state":
             ref = MuscleReference(theta=r, theta_dot=rd, theta_ddot=rdd)
+            if self.route == "engine" and self._engine is None:
+                self._engine = ConstrainedDynamics(self.tm, self.hold_forearm, None, "auto",
+                                                   self.hold_pose)
             return muscle_input(self.tm, m.q, m.v, ref, self.K, self.B, self.hold_forearm,
-                                hold_pose=self.hold_pose)
+                                hold_pose=self.hold_pose, route=self.route,
+                                engine=self._engine)
         u_ff, M = self.reference_terms(t)
         psi = muscle_feedback(m.theta_a - r, m.theta_a_dot - rd, self.K, self.B)
         return u_ff + M @ psi

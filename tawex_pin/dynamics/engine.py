@@ -48,6 +48,7 @@ class ConstrainedDynamics:
 
     Attributes:
         method: The method in use.
+        hold_pose: World pose of the forearm hold it was built with (None: identity).
         n_closure_rows: 12, or 18 with the forearm held.
         lambda_c: Closure forces of the last call (Pinocchio rows, ``n_closure_rows``).
     """
@@ -67,6 +68,7 @@ class ConstrainedDynamics:
         self.tm = tm
         self.method = method
         self.hold_forearm = hold_forearm
+        self.hold_pose = hold_pose
         self.alpha = _alpha(tm, baumgarte)
         P = tm.P
         self.P_force = P @ np.linalg.inv(P.T @ P)  # 22x20: τ = P (PᵀP)⁻¹ τ_r
@@ -142,6 +144,46 @@ class ConstrainedDynamics:
         out[self._iv] = ar
         self.lambda_c = self._data.lambda_c
         return out
+
+    def input_response(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray,
+                       B_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The accelerations as an affine map of an input: ``a(τ_r + B_r u) = a + X u``.
+
+        The constrained dynamics are linear in the generalised forces (the KKT matrix depends
+        on ``(q, v)`` only), so one call at ``τ_r`` and one solve with the factorised KKT
+        matrix of that call give the map exactly: ``X = G F B_r`` with ``G`` the constrained
+        inverse inertia (the lower block of ``K⁻¹``, Pinocchio's ``constraint_chol``) and
+        ``F = P (PᵀP)⁻¹``. For ``method="kkt"`` the closures-only factorisation is used and
+        the two coupling rows ``C = [0 Nᵀ]`` enter by the exact rank-2 update
+        ``G = G_cl - G_cl Cᵀ (C G_cl Cᵀ)⁻¹ C G_cl`` (as in
+        :class:`~tawex_pin.dynamics.held.HeldDynamics`).
+
+        Args:
+            q, v: State (24, 22), unchecked (the hot path; see :meth:`acceleration`).
+            tau_r: Reduced generalised forces (20) of the point of evaluation.
+            B_r: ``(20, m)`` input directions on the reduced forces.
+
+        Returns:
+            ``(a (22), X (22, m))``; :attr:`lambda_c` holds the forces at ``τ_r``. Non-finite
+            results are returned as they are (the caller checks).
+        """
+        a = np.array(self(q, v, tau_r), copy=True)
+        Tc = self.P_force @ B_r  # full-joint force directions (22 x m)
+        m = Tc.shape[1]
+        nc = self.n_closure_rows
+        if self.method == "kkt":
+            rhs = np.zeros((nc + self._model.nv, m + 2))
+            rhs[nc:, :m] = Tc
+            rhs[nc:, m:] = self._C.T
+            Y = self._data_cl.constraint_chol.solve(rhs)[nc:]  # [G_cl F B_r, G_cl Cᵀ]
+            GC = Y[:, m:]
+            X = Y[:, :m] - GC @ np.linalg.solve(self._C @ GC, self._C @ Y[:, :m])
+            return a, X
+        rhs = np.zeros((nc + self._model.nv, m))
+        rhs[nc:] = Tc[self._iv]
+        X = np.zeros((self.tm.model.nv, m))
+        X[self._iv] = self._data.constraint_chol.solve(rhs)[nc:]
+        return a, X
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray | None = None
                      ) -> tuple[np.ndarray, np.ndarray]:
