@@ -110,6 +110,8 @@ class ConstrainedDynamics:
                 iv += list(range(jf.idx_v, jf.idx_v + jf.nv))
             self._iq = np.array(iq)
             self._iv = np.array(iv)
+            self._P_force_r = np.ascontiguousarray(self.P_force[self._iv])  # rows of τ kept
+            self._nv_full = model.nv
         self._cd_list = list(self._cds)  # StdVec items are references; a list iterates fast
 
     @property
@@ -123,8 +125,8 @@ class ConstrainedDynamics:
         The forces of this call are left in :attr:`lambda_c`. Non-finite results are returned
         as they are (the caller checks); use :meth:`acceleration` for a checked call.
         """
-        tau = self.P_force @ tau_r
         if self.method == "kkt":
+            tau = self.P_force @ tau_r
             model, data = self._model, self._data
             # closures only: Pinocchio's own drift and Baumgarte terms, read off as γ = -J a
             a_cl = pin.constraintDynamics(model, self._data_cl, q, v, tau, self._cms, self._cds)
@@ -137,11 +139,11 @@ class ConstrainedDynamics:
             acc = pin.forwardDynamics(model, data, q, v, tau, J, g, 0.0)
             self.lambda_c = data.lambda_c[:nc]
             return acc
-        qr, vr = q[self._iq], v[self._iv]
-        ar = pin.constraintDynamics(self._model, self._data, qr, vr, tau[self._iv], self._cms,
-                                    self._cds)
-        out = np.zeros(self.tm.model.nv)
-        out[self._iv] = ar
+        iv = self._iv
+        ar = pin.constraintDynamics(self._model, self._data, q[self._iq], v[iv],
+                                    self._P_force_r @ tau_r, self._cms, self._cds)
+        out = np.zeros(self._nv_full)
+        out[iv] = ar
         self.lambda_c = self._data.lambda_c
         return out
 

@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -105,6 +105,8 @@ class TremorDisturbance:
     """(2, n), uniform in [-π, π] [rad]."""
     scale: float = 0.2
     """Overall factor [N m] (authors: 0.2)."""
+    _omega: np.ndarray = field(init=False, repr=False, compare=False)
+    """``2π f`` [rad/s] (derived)."""
 
     @classmethod
     def draw(cls, rng: np.random.Generator, n: int = 17, f_lo: float = 4.0, f_hi: float = 8.0,
@@ -113,10 +115,14 @@ class TremorDisturbance:
         return cls(np.linspace(f_lo, f_hi, n), rng.uniform(0.0, 1.0, (2, n)),
                    rng.uniform(-math.pi, math.pi, (2, n)), scale)
 
+    def __post_init__(self) -> None:
+        # 2π f once (the same product as in the sum below, so w(t) is unchanged bit for bit)
+        object.__setattr__(self, "_omega", 2 * np.pi * np.asarray(self.frequencies_hz, float))
+
     def __call__(self, t: float) -> np.ndarray:
         """Torques on ``[θ_a,1, θ_a,2]`` [N m]."""
-        return self.scale * np.sum(
-            self.amplitudes * np.sin(2 * np.pi * self.frequencies_hz * t + self.phases), axis=1)
+        return self.scale * np.add.reduce(
+            self.amplitudes * np.sin(self._omega * t + self.phases), axis=1)
 
 
 class HeldInput:

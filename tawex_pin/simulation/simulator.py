@@ -230,23 +230,56 @@ class Simulator:
 
     def _rk4(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float,
              a1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self._full_stepper()[1](q, v, tau, h, a1)
+
+    def _full_stepper(self) -> tuple[
+            Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+            Callable[[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray],
+                     tuple[np.ndarray, np.ndarray]]]:
+        """``(accel, rk4)`` of the full route with their operands bound (the hot loop).
+
+        ``accel(q, v, τ)``: the engine under the inputs ``τ`` (20) and the reduced damping;
+        ``rk4(q, v, τ, h, a1)``: one Munthe-Kaas RK4 step from the first stage ``a1`` (stages
+        in the tangent space at ``q``, the free-flyer blocks mapped by
+        ``dexp⁻¹ = Jlog6(exp6(ξ))``). The same operations in the same order as
+        :meth:`_accel`, :meth:`_dexpinv` and :meth:`_rk4` always had (bitwise the same
+        trajectories), without the per-call attribute look-ups.
+        """
+        eng, damp, P_pinv = self.dynamics, self._damp, self._P_pinv
         model = self.tm.model
-        k1 = v
-        xi = 0.5 * h * k1
-        v2 = v + 0.5 * h * a1
-        a2 = self._accel(pin.integrate(model, q, xi), v2, tau)
-        k2 = self._dexpinv(xi, v2)
-        xi = 0.5 * h * k2
-        v3 = v + 0.5 * h * a2
-        a3 = self._accel(pin.integrate(model, q, xi), v3, tau)
-        k3 = self._dexpinv(xi, v3)
-        xi = h * k3
-        v4 = v + h * a3
-        a4 = self._accel(pin.integrate(model, q, xi), v4, tau)
-        k4 = self._dexpinv(xi, v4)
-        q_new = pin.integrate(model, q, (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
-        v_new = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        return q_new, v_new
+        integrate, Jlog6, exp6 = pin.integrate, pin.Jlog6, pin.exp6
+        f1, f2 = self._ff
+
+        def accel(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
+            return eng(q, v, tau_in - damp * (P_pinv @ v))
+
+        def dexpinv(xi: np.ndarray, vel: np.ndarray) -> np.ndarray:
+            out = vel.copy()
+            out[f1] = Jlog6(exp6(xi[f1])) @ vel[f1]
+            out[f2] = Jlog6(exp6(xi[f2])) @ vel[f2]
+            return out
+
+        def rk4(q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, a1: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+            hh = 0.5 * h
+            xi = hh * v
+            v2 = v + hh * a1
+            a2 = accel(integrate(model, q, xi), v2, tau)
+            k2 = dexpinv(xi, v2)
+            xi = hh * k2
+            v3 = v + hh * a2
+            a3 = accel(integrate(model, q, xi), v3, tau)
+            k3 = dexpinv(xi, v3)
+            xi = h * k3
+            v4 = v + h * a3
+            a4 = accel(integrate(model, q, xi), v4, tau)
+            k4 = dexpinv(xi, v4)
+            h6 = h / 6.0
+            q_new = integrate(model, q, h6 * (v + 2.0 * k2 + 2.0 * k3 + k4))
+            v_new = v + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            return q_new, v_new
+
+        return accel, rk4
 
     def check_initial_state(self, q: np.ndarray, v: np.ndarray) -> None:
         """Raise :class:`SimulationError` unless ``(q, v)`` closes and is consistent."""
@@ -337,6 +370,16 @@ class Simulator:
         u_e = np.zeros(2)
         ua8 = np.zeros(8)
         w8 = np.zeros(8)
+        accel, rk4 = self._full_stepper()
+        eng = self.dynamics
+        closure_residual, rcond = eng.closure_residual, eng.exo_jacobian_rcond
+        measurement = self.measurement
+        kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
+        Lq, Lv, Lta, Ltad, Lte, Lted, Lua, Lue, Lw, Llam = (L[k] for k in (
+            "q", "v", "theta_a", "theta_a_dot", "theta_e", "theta_e_dot", "u_a", "u_e", "w",
+            "lambda_c"))
+        max_res, rcond_min, semi = cfg.max_residual, cfg.singular_rcond, cfg.integrator != "rk4"
+        e_lo, e_hi = R_EXO.start, R_EXO.start + 2
         row = 0
         t0 = time.perf_counter()
 
@@ -352,16 +395,16 @@ class Simulator:
                 if k < n:  # sample the inputs (the final row keeps the last held values)
                     meas = None
                     if k % ctrl_every == 0:
-                        rc = self.dynamics.exo_jacobian_rcond(q)
-                        if rc < cfg.singular_rcond:
+                        rc = rcond(q)
+                        if rc < rcond_min:
                             raise fail(f"singular configuration at t = {t:.6g} s (exo "
                                        f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
                         if law is not None:
-                            meas = self.measurement(t, q, v)
+                            meas = measurement(t, q, v)
                             u_e = _check_input("controller output u_e", law(t, meas),
                                                (2,), t)
                     if u_a is not None:
-                        meas = meas or self.measurement(t, q, v)
+                        meas = meas or measurement(t, q, v)
                         x = _check_input("muscle input u_a", u_a(t, meas), (2, 8), t)
                         ua8[:] = 0.0
                         ua8[:x.size] = x
@@ -371,36 +414,36 @@ class Simulator:
                         w8[:x.size] = x
                 tau = np.zeros(20)
                 tau[A_ORDER] = ua8 + w8
-                tau[R_EXO.start:R_EXO.start + 2] += u_e
-                a1 = self._accel(q, v, tau)
-                res, rot = self.dynamics.closure_residual()
+                tau[e_lo:e_hi] += u_e
+                a1 = accel(q, v, tau)
+                res, rot = closure_residual()
                 finite = bool(np.isfinite(a1).all())
-                if not (finite and res <= cfg.max_residual and rot <= cfg.max_residual):
+                if not (finite and res <= max_res and rot <= max_res):
                     raise fail(f"simulation diverged at t = {t:.6g} s (closure error "
                                f"{res:.3g} m, {rot:.3g} rad; accelerations "
                                f"{'finite' if finite else 'not finite'}): "
                                "singular configuration or too large a step", k)
                 if k % every == 0:
                     Lt[row] = t
-                    L["q"][row] = q
-                    L["v"][row] = v
-                    L["theta_a"][row] = S_pinv @ q[qw]
-                    L["theta_a_dot"][row] = S_pinv @ v[vw]
-                    L["theta_e"][row] = q[qe]
-                    L["theta_e_dot"][row] = v[ve]
-                    L["u_a"][row] = ua8
-                    L["u_e"][row] = u_e
-                    L["w"][row] = w8
-                    L["lambda_c"][row] = self.dynamics.lambda_c
+                    Lq[row] = q
+                    Lv[row] = v
+                    Lta[row] = S_pinv @ q[qw]
+                    Ltad[row] = S_pinv @ v[vw]
+                    Lte[row] = q[qe]
+                    Lted[row] = v[ve]
+                    Lua[row] = ua8
+                    Lue[row] = u_e
+                    Lw[row] = w8
+                    Llam[row] = eng.lambda_c
                     Lres[row] = res
                     Lrot[row] = rot
-                    LT[row] = pin.computeKineticEnergy(model, edata, q, v)
-                    LV[row] = pin.computePotentialEnergy(model, edata, q)
+                    LT[row] = kinetic(model, edata, q, v)
+                    LV[row] = potential(model, edata, q)
                     row += 1
                 if k >= n:
                     break
-                if cfg.integrator == "rk4":
-                    q_new, v_new = self._rk4(q, v, tau, h, a1)
+                if not semi:
+                    q_new, v_new = rk4(q, v, tau, h, a1)
                 else:
                     v_new = v + h * a1
                     q_new = pin.integrate(model, q, h * v_new)
