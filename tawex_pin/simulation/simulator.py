@@ -230,7 +230,24 @@ class Simulator:
 
     def _rk4(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float,
              a1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self._full_stepper()[1](q, v, tau, h, a1)
+        """One RK4 step, written out (the reference of :meth:`_full_stepper`'s, tested)."""
+        model = self.tm.model
+        k1 = v
+        xi = 0.5 * h * k1
+        v2 = v + 0.5 * h * a1
+        a2 = self._accel(pin.integrate(model, q, xi), v2, tau)
+        k2 = self._dexpinv(xi, v2)
+        xi = 0.5 * h * k2
+        v3 = v + 0.5 * h * a2
+        a3 = self._accel(pin.integrate(model, q, xi), v3, tau)
+        k3 = self._dexpinv(xi, v3)
+        xi = h * k3
+        v4 = v + h * a3
+        a4 = self._accel(pin.integrate(model, q, xi), v4, tau)
+        k4 = self._dexpinv(xi, v4)
+        q_new = pin.integrate(model, q, (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
+        v_new = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return q_new, v_new
 
     def _full_stepper(self) -> tuple[
             Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],

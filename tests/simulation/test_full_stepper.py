@@ -1,0 +1,32 @@
+"""The full route's bound RK4 stepper against the written-out step it replaces in the loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from helpers.dynamics_fixtures import random_closed_state
+
+from tawex_pin.model import TawexModel
+from tawex_pin.simulation.simulator import SimulationConfig, Simulator
+
+
+def test_bound_stepper_is_bitwise_the_reference_step(coupled_model: TawexModel,
+                                                     rng: np.random.Generator) -> None:
+    """``_full_stepper``'s ``accel``/``rk4`` == ``_accel``/``_rk4`` bit for bit (floating bases
+    with random poses and twists, random inputs, damping on and off, every ``c_a``)."""
+    tm = coupled_model
+    for damping in (True, False):
+        sim = Simulator(tm, SimulationConfig(hold_forearm=False, damping=damping))
+        accel, rk4 = sim._full_stepper()
+        for _ in range(3):
+            q, v = random_closed_state(tm, rng, False, speed=2.0)
+            tau = rng.normal(size=20)
+            a_ref = np.array(sim._accel(q, v, tau), copy=True)
+            a1 = np.array(accel(q, v, tau), copy=True)
+            assert np.array_equal(a1, a_ref)
+            for h in (5e-4, 1e-2):
+                q_ref, v_ref = sim._rk4(q, v, tau, h, a1)
+                q_new, v_new = rk4(q, v, tau, h, a1)
+                assert np.array_equal(q_new, q_ref) and np.array_equal(v_new, v_ref)
+                # and the step moved the floating bases (the dexp⁻¹ blocks matter)
+                assert np.max(np.abs(pin.difference(tm.model, q, q_new)[tm.v_forearm])) > 0
