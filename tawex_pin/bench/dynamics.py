@@ -8,7 +8,9 @@ Figures, each against a baseline of the same run:
 * the wall time of a 20 s run at 2 kHz with logging against the simulated time (real-time
   factor);
 * the passive run's closure residual and energy drift, held route against full route;
-* the largest ``|Δθ_a|`` against MuJoCo on the Fig. 11 tracking run, held against full route.
+* the largest ``|Δθ_a|`` against MuJoCo on the Fig. 11 tracking run, held against full route;
+* one call of the human muscle input of Eq. 21 on a floating-forearm state, engine route
+  against the reduction route (:func:`~tawex_pin.human.muscle_input`).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .common import figure, median_us
+from .common import figure, interleaved_call_us, median_us
 
 __all__ = ["run"]
 
@@ -113,4 +115,24 @@ def run(quick: bool = False) -> dict[str, Any]:
         dev[route] = float(res.summary["max_theta_a_deviation_rad"])
     figs.append(figure(f"tracking {dur:g} s: max |d theta_a| against MuJoCo, held route",
                        dev["held"], "rad", "full route", dev["full"], "<= 5e-5 rad"))
+    figs.append(_muscle_input_figure(tm, quick))
     return {"figures": figs, "details": details}
+
+
+def _muscle_input_figure(tm: Any, quick: bool) -> dict[str, Any]:
+    """One call of the muscle input of Eq. 21 on a floating-forearm state (the tremor
+    scenario's, at the controller rate): engine route against the paper's reduction."""
+    from ..dynamics.engine import ConstrainedDynamics
+    from ..dynamics.reduction import initial_state
+    from ..human import MuscleReference, muscle_input
+
+    q, v = initial_state(tm, np.array([0.1, -0.2]), np.array([0.3, 0.1]), hold_forearm=False)
+    ref = MuscleReference(np.zeros(2), np.zeros(2), np.zeros(2))
+    eng = ConstrainedDynamics(tm, False)
+    us = interleaved_call_us({
+        "engine": lambda k: muscle_input(tm, q, v, ref, engine=eng),
+        "reduction": lambda k: muscle_input(tm, q, v, ref, route="reduction")},
+        100 if quick else 1000, warmup=10)
+    return figure("muscle input (Eq. 21) per call, floating forearm, engine route",
+                  us["engine"], "us", "reduction route (Eq. 12-16), same state",
+                  us["reduction"])
