@@ -131,7 +131,7 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
 
     * ``"reduction"``: the paper's reduction (:func:`~tawex_pin.dynamics.coupled_dynamics`,
       Eq. 12-16), the reference.
-    * ``"engine"`` (default, about 20x faster): the constrained dynamics are affine in the
+    * ``"engine"`` (default, about 15x faster): the constrained dynamics are affine in the
       input, ``q̈_a(u) = q̈_a(0) + A u`` with ``A = M⁻¹ J_u,aᵀ`` (Eq. 16a), so one evaluation of
       the simulator's engine (:class:`~tawex_pin.dynamics.ConstrainedDynamics`, the same
       Baumgarte factor and damping) and one solve with its factorised KKT matrix
