@@ -303,6 +303,9 @@ class MuscleTracking:
         hold_pose: World pose of the forearm hold.
         table_rate: Sampling rate of the feedforward table [Hz].
         route: Route of :func:`muscle_input` for ``feedforward="state"``.
+
+    With ``feedforward="state"`` and ``route="engine"`` the object keeps one engine (built on
+    the first call), so, like the engine, it is not thread-safe: one object per run.
     """
 
     def __init__(self, tm: TawexModel, reference: Callable[[float], tuple[np.ndarray, ...]],
