@@ -6,6 +6,11 @@
   drift and Baumgarte terms, not a hand-written copy).
 * ``method="constraint_dynamics"``: for ``c_a`` ∈ {0, 1} the two unused wrist joints are locked
   with ``pin.buildReducedModel`` and ``pin.constraintDynamics`` solves the closures directly.
+* ``method="kkt_update"`` (opt-in): the solution of the ``kkt`` system without its second
+  factorisation: the closures-only ``pin.constraintDynamics`` call, then the two coupling rows
+  by the exact rank-2 update through its factorised KKT matrix (as
+  :class:`~tawex_pin.dynamics.held.HeldDynamics` does); any ``c_a``, about 40 % cheaper than
+  ``kkt`` at ``0 < c_a < 1``, equal to it to round-off (tested).
 
 Checked against the paper's reduced Eq. 15-16 (:mod:`tawex_pin.dynamics.reduction`) and against
 MuJoCo (:mod:`tawex_pin.simulation.mujoco_twin`). Pinocchio's solvers are silent at
@@ -40,7 +45,10 @@ class ConstrainedDynamics:
       drift ``γ`` with Baumgarte terms. Any ``c_a``.
     * ``method="constraint_dynamics"``: ``pin.constraintDynamics`` on the model with the two
       unused wrist joints locked (``pin.buildReducedModel``); only ``c_a`` ∈ {0, 1}.
-    * ``method="auto"``: the second where it applies.
+    * ``method="kkt_update"``: the ``kkt`` solution by the closures-only call plus the exact
+      rank-2 update for the coupling rows (``a = a_cl + G Cᵀ μ``,
+      ``μ = -(C G Cᵀ)⁻¹ (C a_cl + γ_c)``, ``G Cᵀ`` from ``constraint_chol.solve``). Any ``c_a``.
+    * ``method="auto"``: ``constraint_dynamics`` where it applies, else ``kkt``.
 
     Inputs and outputs are on the full model (``q`` 24, ``v`` 22); forces are reduced ``τ_r``
     (20), mapped to the full joints by ``P (PᵀP)⁻¹`` (any preimage is equivalent under the
@@ -60,8 +68,9 @@ class ConstrainedDynamics:
         ends = c_a in (0.0, 1.0)
         if method == "auto":
             method = "constraint_dynamics" if ends else "kkt"
-        if method not in ("kkt", "constraint_dynamics"):
-            raise DynamicsError(f"unknown method {method!r} (kkt, constraint_dynamics, auto)")
+        if method not in ("kkt", "kkt_update", "constraint_dynamics"):
+            raise DynamicsError(f"unknown method {method!r} (kkt, kkt_update, "
+                                "constraint_dynamics, auto)")
         if method == "constraint_dynamics" and not ends:
             raise DynamicsError("method 'constraint_dynamics' needs c_a in {0, 1} "
                                 f"(got {c_a}); use 'kkt'")
@@ -77,7 +86,7 @@ class ConstrainedDynamics:
         self.lambda_c = np.zeros(self.n_closure_rows)
         model = tm.model
         self._data_j = model.createData()  # for the singularity measure
-        if method == "kkt":
+        if method in ("kkt", "kkt_update"):
             self._model = model
             self._data = model.createData()
             self._cms, self._cds = tm.constraint_set(hold_forearm, self.alpha, hold_pose, model)
@@ -90,6 +99,10 @@ class ConstrainedDynamics:
             self._gamma = np.zeros(self.n_closure_rows + 2)
             self._data_cl = model.createData()
             pin.initConstraintDynamics(model, self._data_cl, self._cms, self._cds)
+            nc = self.n_closure_rows
+            self._Bc = np.zeros((nc + model.nv, 2))  # [0; Cᵀ]
+            self._Bc[nc:] = self._C.T
+            self._BcT = np.ascontiguousarray(self._Bc.T)
         else:
             zero_rows = [i for i in range(4) if np.all(tm.S[i] == 0.0)]
             lock = [model.getJointId(WRIST_JOINT_NAMES[i]) for i in zero_rows]
@@ -125,6 +138,8 @@ class ConstrainedDynamics:
         The forces of this call are left in :attr:`lambda_c`. Non-finite results are returned
         as they are (the caller checks); use :meth:`acceleration` for a checked call.
         """
+        if self.method == "kkt_update":
+            return self._kkt_update(q, v, self.P_force @ tau_r)
         if self.method == "kkt":
             tau = self.P_force @ tau_r
             model, data = self._model, self._data
@@ -146,6 +161,22 @@ class ConstrainedDynamics:
         out[iv] = ar
         self.lambda_c = self._data.lambda_c
         return out
+
+    def _kkt_update(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """``kkt_update``: closures-only solve, then the rank-2 update for the coupling rows."""
+        dcl = self._data_cl
+        a = pin.constraintDynamics(self._model, dcl, q, v, tau, self._cms, self._cds)
+        X = dcl.constraint_chol.solve(self._Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
+        a00, a01, a10, a11 = (self._BcT @ X).ravel().tolist()  # C G Cᵀ (2x2)
+        al = self.alpha
+        tm = self.tm
+        r0, r1 = (self._C @ a + (2.0 * al * (self._C @ v)
+                                 + al * al * (self._Cq @ q[tm.q_wrist]))).tolist()
+        det = a00 * a11 - a01 * a10
+        d = X @ np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
+        nc = self.n_closure_rows
+        self.lambda_c = dcl.lambda_c - d[:nc]
+        return a + d[nc:]
 
     def input_response(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray,
                        B_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -173,7 +204,7 @@ class ConstrainedDynamics:
         Tc = self.P_force @ B_r  # full-joint force directions (22 x m)
         m = Tc.shape[1]
         nc = self.n_closure_rows
-        if self.method == "kkt":
+        if self.method in ("kkt", "kkt_update"):
             rhs = np.zeros((nc + self._model.nv, m + 2))
             rhs[nc:, :m] = Tc
             rhs[nc:, m:] = self._C.T

@@ -550,7 +550,10 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
     fitted = jac.fitted
     kap = workspace_kappas(tm, hold_forearm=False)
     lim = SafetyLimits(torque_limit=tm.params.exo.torque_limit)
-    cfg = SimulationConfig(duration=T, rate=rate, hold_forearm=False, integrator=integrator)
+    # inside (0, 1) the full route's KKT solution by the rank-2 coupling update (equal to the
+    # stacked solve to round-off, tested; one factorisation per stage instead of two)
+    cfg = SimulationConfig(duration=T, rate=rate, hold_forearm=False, integrator=integrator,
+                           method="kkt_update" if 0.0 < tm.params.wrist.c_a < 1.0 else "auto")
     sim = Simulator(tm, cfg)
     q0, v0 = initial_state(tm, np.zeros(2), hold_forearm=False)
     dt_c = 1.0 / cfg.controller_rate

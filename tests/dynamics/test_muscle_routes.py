@@ -90,7 +90,8 @@ def test_input_response_is_the_affine_map(coupled_model: TawexModel,
     """``a(τ + B u) = a + X u`` exactly: against unit-input evaluations of the engine, both
     solvers where they apply."""
     tm = coupled_model
-    methods = ["kkt"] + (["constraint_dynamics"] if tm.params.wrist.c_a in (0.0, 1.0) else [])
+    methods = ["kkt", "kkt_update"] + (["constraint_dynamics"] if tm.params.wrist.c_a in (0.0, 1.0)
+                                     else [])
     B_r = np.zeros((20, 8))
     B_r[A_ORDER, np.arange(8)] = 1.0
     for hold in (False, True):
