@@ -166,7 +166,10 @@ def test_interrupted_reproduce_leaves_no_summary(tmp_path: Path) -> None:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     p = subprocess.Popen([sys.executable, "-m", "tawex_pin", "reproduce", "--quick", "--out",
                           str(out)], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+                         stderr=subprocess.PIPE, text=True,
+                         # a harness started in the background ignores SIGINT, and its
+                         # children inherit that: give the child the default disposition
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         t0 = time.perf_counter()
         assert p.stdout is not None
