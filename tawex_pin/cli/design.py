@@ -49,6 +49,8 @@ def _population_options(p: argparse.ArgumentParser) -> None:
                    help="worker processes (default: the CPUs of this machine)")
     x.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on a dask.distributed scheduler (tcp://host:8786)")
+    x.add_argument("--scheduler-timeout", type=positive_float, default=10.0, metavar="S",
+                   help="how long to try reaching --scheduler [s] (default 10)")
     x.add_argument("--dask", action="store_true",
                    help="run on a dask LocalCluster of --workers processes")
     c = p.add_argument_group("constraints")
@@ -159,7 +161,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from ..design.executors import executor_for
 
     params, pop, evs, cons = _setup(args)
-    with executor_for(_workers(args), args.scheduler, args.dask) as ex:
+    with executor_for(_workers(args), args.scheduler, args.dask,
+                      args.scheduler_timeout) as ex:
         ev = evaluate_design(params, pop, evs, ex, chunk_size=args.chunk)
     s = ev.summary(cons)
     if args.per_wrist:
@@ -191,7 +194,8 @@ def run_optimise(args: argparse.Namespace) -> dict[str, Any]:
     st = OptimiseSettings(budget=pick("budget", 60), pareto_budget=pick("pareto_budget", 60),
                           seed=args.opt_seed, popsize=pick("popsize", 0),
                           pareto_popsize=pick("pareto_popsize", 12))
-    with executor_for(_workers(args), args.scheduler, args.dask) as ex:
+    with executor_for(_workers(args), args.scheduler, args.dask,
+                      args.scheduler_timeout) as ex:
         return optimise_and_report(params, space, pop, evs, cons, st, ex, args.chunk,
                                    args.out, not args.no_progress)
 

@@ -77,20 +77,27 @@ def _import_distributed() -> Any:
 
 
 @contextmanager
-def dask_executor(scheduler: str | None = None, workers: int = 2) -> Iterator[Executor]:
+def dask_executor(scheduler: str | None = None, workers: int = 2,
+                  connect_timeout: float = 10.0) -> Iterator[Executor]:
     """A dask.distributed executor: on ``scheduler`` (an address), else a ``LocalCluster``.
 
     Args:
         scheduler: Scheduler address (``tcp://host:8786``); ``None`` starts a LocalCluster.
         workers: Worker processes of the LocalCluster (one thread each).
+        connect_timeout: How long to try reaching ``scheduler`` [s], in (0, 600].
 
     Raises:
         DependencyError: dask.distributed is not installed.
-        ParameterError: ``workers`` < 1, or a scheduler that cannot be reached.
+        ParameterError: ``workers`` < 1, a timeout outside (0, 600] s, or a scheduler that
+            cannot be reached.
     """
     distributed = _import_distributed()
     if isinstance(workers, bool) or int(workers) != workers or workers < 1:
         raise ParameterError("--workers", f"must be an integer >= 1, got {workers}")
+    if not (isinstance(connect_timeout, (int, float)) and not isinstance(connect_timeout, bool)
+            and 0.0 < connect_timeout <= 600.0):
+        raise ParameterError("--scheduler-timeout", f"must lie in (0, 600] s, got "
+                                                    f"{connect_timeout!r}")
     cluster = None
     try:
         if scheduler is None:
@@ -99,7 +106,7 @@ def dask_executor(scheduler: str | None = None, workers: int = 2) -> Iterator[Ex
             client = distributed.Client(cluster)
         else:
             try:
-                client = distributed.Client(scheduler, timeout="10s")
+                client = distributed.Client(scheduler, timeout=f"{connect_timeout}s")
             except (OSError, TimeoutError) as exc:
                 raise ParameterError("--scheduler", f"cannot reach dask scheduler "
                                                     f"{scheduler!r}: {exc}") from exc
@@ -113,15 +120,15 @@ def dask_executor(scheduler: str | None = None, workers: int = 2) -> Iterator[Ex
 
 
 @contextmanager
-def executor_for(workers: int = 1, scheduler: str | None = None, dask: bool = False
-                 ) -> Iterator[Executor]:
+def executor_for(workers: int = 1, scheduler: str | None = None, dask: bool = False,
+                 connect_timeout: float = 10.0) -> Iterator[Executor]:
     """The executor the CLI options ask for.
 
     ``scheduler`` or ``dask``: :func:`dask_executor`; otherwise :func:`local_executor` (serial
     for one worker).
     """
     if scheduler is not None or dask:
-        with dask_executor(scheduler, workers) as ex:
+        with dask_executor(scheduler, workers, connect_timeout) as ex:
             yield ex
     else:
         with local_executor(workers) as ex:

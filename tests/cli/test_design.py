@@ -100,5 +100,5 @@ def test_evaluate_on_a_running_dask_scheduler_matches_local(capsys):
         remote = _json_out(capsys, [*argv, "--scheduler", cluster.scheduler_address])
     assert remote["percentiles"] == local["percentiles"]
     assert main(["design", "evaluate", "--scheduler", "tcp://127.0.0.1:1", "--population",
-                 "random:1", "--step", "15"]) == 2
+                 "random:1", "--step", "15", "--scheduler-timeout", "0.5"]) == 2
     assert "cannot reach dask scheduler" in capsys.readouterr().err
