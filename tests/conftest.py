@@ -37,3 +37,17 @@ def coupled_model(request: pytest.FixtureRequest, paper_params: Params) -> Tawex
 def rng() -> np.random.Generator:
     """A seeded generator (same numbers in every test run)."""
     return np.random.default_rng(20201)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Keep each module whose tests share a module-scoped fixture on one xdist worker
+    (``--dist loadgroup``): split over two workers, the fixture (a simulation, a study, a set of
+    screenshots) would run on both. Modules that name their own ``xdist_group`` keep it."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is not None:
+            continue
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        if any(d.scope == "module" for defs in info.name2fixturedefs.values() for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
