@@ -166,42 +166,55 @@ def load_fitted_wrist(path: str | Path) -> WristParams:
     return m.wrist
 
 
-#: Share of the recording (its end) fitted when the cuff moved during it.
+#: Share of the recording (its end) fitted when the cuff moved during it; the cuff-drift check
+#: compares fits of the first and of the last share.
 SETTLED_SHARE = 0.4
-#: Change of the online estimate of the hand-IMU position [mm] or rotation [deg] between the
-#: middle and the end of the recording that counts as a cuff slip.
+#: Change of the fitted hand-IMU position [mm] or rotation [deg] between the first and the last
+#: :data:`SETTLED_SHARE` of the recording that counts as a cuff slip (with :data:`DRIFT_SIGMAS`).
 DRIFT_MM, DRIFT_DEG = 1.0, 1.5
+#: ... and only if some hand-IMU parameter (``d_S3``, ``φ_S3``) changed by more than this many
+#: standard errors of the difference (the fits' own, Eq. 31-33 physical model).
+DRIFT_SIGMAS = 3.0
 
 
 def cuff_drift(rec: Any) -> dict[str, Any]:
-    """Did the cuff move during the recording? The online estimator
-    (:class:`~tawex_pin.identification.online.OnlineWristEstimator`, which follows a changing
-    wrist) runs over the recording; its hand-IMU estimate (``d_S3``, ``R_S3``) at the start of
-    the last :data:`SETTLED_SHARE` is compared with the one at the end.
+    """Did the cuff move during the recording? The physical wrist (Eq. 31-33) is fitted to the
+    first and to the last :data:`SETTLED_SHARE` of the recording, and their hand-IMU parameters
+    (``d_S3``, ``R_S3``) are compared: a slip is a change larger than :data:`DRIFT_MM` or
+    :data:`DRIFT_DEG` that is also significant (some parameter beyond :data:`DRIFT_SIGMAS`
+    standard errors of the difference). Both fits are in the same gauge
+    (:data:`~tawex_pin.identification.physical.GAUGE`).
+
+    Measured on 40 s range-of-motion recordings with the paper's noise (6 random wrists): a
+    still cuff changes the fitted ``d_S3`` by up to 3.6 mm and ``R_S3`` by up to 3 deg between
+    the two parts, at most 1.5 standard errors; a 3 mm / 4 deg slip gives 4-11 standard
+    errors. (The online estimator with its 2 s memory, used before, moved by 2-5 mm on still
+    cuffs, so it flagged every recording.)
 
     Returns:
-        ``moved`` (a change above :data:`DRIFT_MM` or :data:`DRIFT_DEG`), the changes and
-        whether the estimator trusted its estimate at both times.
+        ``moved``, the changes [mm, deg], the largest change in standard errors, whether both
+        fits succeeded (``trusted``), and the two parts [s].
     """
-    from ..identification.online import OnlineWristEstimator
-    from ..identification.physical import rotation_error_deg
+    from ..identification.physical import PARAM_NAMES, fit_physical, rotation_error_deg
 
-    est = OnlineWristEstimator()
-    k_mid = int((1.0 - SETTLED_SHARE) * rec.n_samples)
-    mid = None
-    trusted_mid = False
-    for k in range(rec.n_samples):
-        est.update(rec.theta[k], rec.d_w[k], float(rec.t[k]))
-        if k == k_mid:
-            mid, trusted_mid = est.wrist(), bool(est.trusted)
-    end = est.wrist()
-    assert mid is not None
-    dd = 1e3 * float(np.linalg.norm(np.asarray(end.d_S3) - np.asarray(mid.d_S3)))
-    ang = rotation_error_deg(mid.R_S3, end.R_S3)
-    both = trusted_mid and bool(est.trusted)
-    return {"moved": bool(both and (dd > DRIFT_MM or ang > DRIFT_DEG)),
-            "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": end.c_a - mid.c_a,
-            "trusted": both, "compared_at_s": [float(rec.t[k_mid]), float(rec.t[-1])]}
+    n = rec.n_samples
+    k = max(1, int(SETTLED_SHARE * n))
+    first, r1 = fit_physical(rec.theta[:k], rec.d_w[:k])
+    last, r2 = fit_physical(rec.theta[n - k:], rec.d_w[n - k:])
+    idx = [i for i, name in enumerate(PARAM_NAMES) if name.startswith(("d_S3", "phi_S3"))]
+    diff = np.abs(r2.params[idx] - r1.params[idx])
+    se = np.hypot(r1.std_errors[idx], r2.std_errors[idx])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(np.isfinite(se) & (se > 0), diff / se, 0.0)
+    z_max = float(np.max(z))
+    dd = 1e3 * float(np.linalg.norm(np.asarray(last.d_S3) - np.asarray(first.d_S3)))
+    ang = rotation_error_deg(first.R_S3, last.R_S3)
+    both = bool(r1.success and r2.success)
+    t = np.asarray(rec.t, float)
+    return {"moved": bool(both and z_max > DRIFT_SIGMAS and (dd > DRIFT_MM or ang > DRIFT_DEG)),
+            "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": last.c_a - first.c_a,
+            "max_change_std_errors": z_max, "trusted": both,
+            "compared_parts_s": [[float(t[0]), float(t[k - 1])], [float(t[n - k]), float(t[-1])]]}
 
 
 # --------------------------------------------------------------------------------------------

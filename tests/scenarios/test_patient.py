@@ -175,3 +175,18 @@ def test_gaps_and_missing_files_stop_at_the_first_step(tmp_path, capsys):
         pt.check_recording(dataclasses.replace(rec, t=np.r_[rec.t[:500], rec.t[500:] + 1.0]))
     assert main(["patient", str(tmp_path / "none.csv"), "-o", str(tmp_path / "o")]) == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_cuff_drift_is_not_flagged_on_a_still_cuff():
+    """A still cuff whose two fitted parts differ by ~4 mm in ``d_S3`` (noise) is not a slip:
+    the change is within the fits' standard errors. The workflow fixture checks a real slip."""
+    from tawex_pin.identification.synth import add_noise, random_wrist, render_recording
+
+    rng = np.random.default_rng(np.random.SeedSequence([1, 14]))
+    wrist = random_wrist(rng)
+    still = add_noise(render_recording(wrist, pt._rom_trajectory(rng, 40.0, 200.0)),
+                      np.random.default_rng(1))
+    d = pt.cuff_drift(still)
+    assert d["trusted"] and not d["moved"], d
+    assert d["d_S3_change_mm"] > pt.DRIFT_MM  # the magnitude alone would have flagged it
+    assert d["max_change_std_errors"] < pt.DRIFT_SIGMAS
