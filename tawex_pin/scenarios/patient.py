@@ -189,7 +189,9 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
     still cuff changes the fitted ``d_S3`` by up to 3.6 mm and ``R_S3`` by up to 3 deg between
     the two parts, at most 1.5 standard errors; a 3 mm / 4 deg slip gives 4-11 standard
     errors. (The online estimator with its 2 s memory, used before, moved by 2-5 mm on still
-    cuffs, so it flagged every recording.)
+    cuffs, so it flagged every recording.) The changes are a test statistic, not the size of the
+    slip: the hand-IMU parameters are correlated with the others, and the same 3 mm / 4 deg slip
+    gave fitted differences of 4.9-15 mm and 2-14 deg.
 
     Returns:
         ``moved``, the changes [mm, deg], the largest change in standard errors, whether both
@@ -555,9 +557,11 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
     from ..identification.physical import PhysicalWristModel
 
     drift = step("cuff drift", lambda: cuff_drift(rec),
-                 lambda d: (f"the cuff moved: d_S3 by {d['d_S3_change_mm']:.1f} mm, the hand IMU "
-                            f"by {d['R_S3_change_deg']:.1f} deg; the fit uses the last "
-                            f"{100 * SETTLED_SHARE:.0f} % of the recording")
+                 lambda d: (f"the cuff moved: the hand-IMU fits of the first and last "
+                            f"{100 * SETTLED_SHARE:.0f} % differ by {d['d_S3_change_mm']:.1f} mm "
+                            f"and {d['R_S3_change_deg']:.1f} deg "
+                            f"({d['max_change_std_errors']:.1f} standard errors); the fit uses "
+                            f"the last {100 * SETTLED_SHARE:.0f} % of the recording")
                  if d["moved"] else "no cuff drift detected")
     fit_rec = rec.slice(int((1.0 - SETTLED_SHARE) * rec.n_samples)) if drift["moved"] else rec
     fitted = step("fit", lambda: fit_any(fit_rec, cfg.model),
@@ -779,8 +783,11 @@ def _report_html(doc: dict[str, Any], tmp: Path) -> Path:
     rep.section("Cuff drift", "The online estimator's hand-IMU estimate at the start of the "
                               "last part of the recording against the end.")
     rep.table([("cuff moved", "cuff_drift.moved", ""),
-               ("hand-IMU position change", "cuff_drift.d_S3_change_mm", "mm"),
-               ("hand-IMU rotation change", "cuff_drift.R_S3_change_deg", "deg")])
+               ("hand-IMU position, last vs first part (fits)", "cuff_drift.d_S3_change_mm",
+                "mm"),
+               ("hand-IMU rotation, last vs first part (fits)", "cuff_drift.R_S3_change_deg",
+                "deg"),
+               ("largest change in standard errors", "cuff_drift.max_change_std_errors", "")])
     rep.section("Fitted wrist", f"Fitted on the {doc['wrist']['fitted_on']} "
                                 f"({doc['wrist']['n_samples_fitted']} samples). "
                                 + str(doc["wrist"]["choice"].get("reason", "")))
