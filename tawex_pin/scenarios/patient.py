@@ -188,8 +188,9 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
     Measured on 40 s range-of-motion recordings with the paper's noise (6 random wrists): a
     still cuff changes the fitted ``d_S3`` by up to 3.9 mm and ``R_S3`` by up to 3.2 deg between
     the two parts, none flagged (at most 1.5 standard errors on the 4 inspected); a 3 mm /
-    4 deg slip is flagged on all 6 (4-11 standard errors on the 4 inspected). (The online estimator with its 2 s memory, used before, moved by 2-5 mm on still
-    cuffs, so it flagged every recording.) The changes are a test statistic, not the size of the
+    4 deg slip is flagged on all 6 (4-11 standard errors on the 4 inspected). (The online
+    estimator with its 2 s memory, used before, moved by 2-5 mm on still cuffs, so it flagged
+    every recording.) The changes are a test statistic, not the size of the
     slip: the hand-IMU parameters are correlated with the others, and the same 3 mm / 4 deg slip
     gave fitted differences of 4.9-15 mm and 2-14 deg.
 
