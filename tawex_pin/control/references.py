@@ -87,18 +87,22 @@ class FunctionReference:
     def reset(self) -> None:
         """Stateless."""
 
+    def _r_dr(self, t: float) -> tuple[Any, Any]:
+        """The first two items of ``fn(t)``, unchecked (both routes check their values)."""
+        out = self._fn(t)
+        try:
+            return out[0], out[1]
+        except (TypeError, IndexError, KeyError) as exc:
+            raise ControlError(f"FunctionReference: fn(t) must return (r, dr, ...), got "
+                               f"{out!r}") from exc
+
     def __call__(self, t: float, estimate: WristEstimate) -> tuple[np.ndarray, np.ndarray]:
         """The first two items of ``fn(t)``: ``(θ_r, θ̇_r)`` [rad, rad/s].
 
         Raises:
             ControlError: ``fn`` returned fewer than two items, or not finite 2-vectors.
         """
-        out = self._fn(t)
-        try:
-            r, dr = out[0], out[1]
-        except (TypeError, IndexError, KeyError) as exc:
-            raise ControlError(f"FunctionReference: fn(t) must return (r, dr, ...), got "
-                               f"{out!r}") from exc
+        r, dr = self._r_dr(t)
         return _pair(r, "reference r(t)"), _pair(dr, "reference rate dr(t)")
 
     def floats(self, t: float) -> tuple[float, float, float, float]:
@@ -107,12 +111,7 @@ class FunctionReference:
         Raises:
             ControlError: as :meth:`__call__`.
         """
-        out = self._fn(t)
-        try:
-            r, dr = out[0], out[1]
-        except (TypeError, IndexError, KeyError) as exc:
-            raise ControlError(f"FunctionReference: fn(t) must return (r, dr, ...), got "
-                               f"{out!r}") from exc
+        r, dr = self._r_dr(t)
         r0, r1 = _pair_values(r, "reference r(t)")
         v0, v1 = _pair_values(dr, "reference rate dr(t)")
         return r0, r1, v0, v1
