@@ -196,7 +196,8 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
 
     Returns:
         ``moved``, the changes [mm, deg], the largest change in standard errors, whether both
-        fits succeeded (``trusted``), and the two parts [s].
+        fits succeeded (``trusted``), the first sample of the last part (``last_part_start``,
+        what the workflow fits after a slip) and the two parts [s].
     """
     from ..identification.physical import PARAM_NAMES, fit_physical, rotation_error_deg
 
@@ -216,7 +217,7 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
     t = np.asarray(rec.t, float)
     return {"moved": bool(both and z_max > DRIFT_SIGMAS and (dd > DRIFT_MM or ang > DRIFT_DEG)),
             "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": last.c_a - first.c_a,
-            "max_change_std_errors": z_max, "trusted": both,
+            "max_change_std_errors": z_max, "trusted": both, "last_part_start": n - k,
             "compared_parts_s": [[float(t[0]), float(t[k - 1])], [float(t[n - k]), float(t[-1])]]}
 
 
@@ -564,7 +565,7 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
                             f"({d['max_change_std_errors']:.1f} standard errors); the fit uses "
                             f"the last {100 * SETTLED_SHARE:.0f} % of the recording")
                  if d["moved"] else "no cuff drift detected")
-    fit_rec = rec.slice(int((1.0 - SETTLED_SHARE) * rec.n_samples)) if drift["moved"] else rec
+    fit_rec = rec.slice(drift["last_part_start"]) if drift["moved"] else rec  # the compared part
     fitted = step("fit", lambda: fit_any(fit_rec, cfg.model),
                   lambda m: f"{getattr(m, 'kind', 'regression')} model, "
                             f"{m.meta.get('model_choice', {}).get('reason', '')}")
