@@ -203,19 +203,6 @@ def _rx(u: float) -> np.ndarray:
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
-def _exp(w: np.ndarray) -> np.ndarray:
-    """Rodrigues on one rotation vector (scalar code)."""
-    x, y, z = float(w[0]), float(w[1]), float(w[2])
-    th2 = x * x + y * y + z * z
-    if th2 < 1e-16:
-        a, b = 1.0 - th2 / 6.0, 0.5 - th2 / 24.0
-    else:
-        th = math.sqrt(th2)
-        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + a * K + b * (K @ K)
-
-
 def _log(R: np.ndarray) -> np.ndarray:
     """Rotation vector of one rotation (scalar code, angle below pi)."""
     c = min(max((float(R[0, 0] + R[1, 1] + R[2, 2]) - 1.0) * 0.5, -1.0), 1.0)
@@ -283,8 +270,9 @@ class _Lin:
         self.coupling = np.array([[1.0 - self.c], [self.c], [self.c], [1.0 - self.c]])
 
 
-def _exp_only(w: np.ndarray) -> np.ndarray:
-    """``Exp(w)`` of one rotation vector (the formula of :func:`_exp_jr`)."""
+def _exp(w: np.ndarray) -> np.ndarray:
+    """``Exp(w)`` of one rotation vector (scalar code, the formula of :func:`_exp_jr`, used
+    by both the recursive and the window route)."""
     x, y, z = float(w[0]), float(w[1]), float(w[2])
     th2 = x * x + y * y + z * z
     if th2 < 1e-12:
@@ -509,7 +497,7 @@ class OnlineWristEstimator:
         """Current ``[R_S1, R_S2, R_S3]`` (computed from the estimate when it moved)."""
         if self._R is None:
             x = self.x
-            self._R = [_exp_only(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
+            self._R = [_exp(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
         return self._R
 
     @R.setter
