@@ -190,6 +190,14 @@ def _check_input(name: str, x: Any, sizes: tuple[int, ...], t: float) -> np.ndar
     return finite_vector(f"{name} at t = {t:.6g} s", x, sizes, SimulationError)
 
 
+def _load_input(buf: np.ndarray, name: str, x: Any, t: float) -> None:
+    """Check an input of 2 (``θ_a`` rows) or 8 entries and write it into the 8-buffer ``buf``
+    (the rows it does not give are zero)."""
+    x = _check_input(name, x, (2, 8), t)
+    buf[:] = 0.0
+    buf[:x.size] = x
+
+
 class Simulator:
     """Integrates the closed assembly; built once per model and configuration.
 
@@ -424,13 +432,9 @@ class Simulator:
                                                (2,), t)
                     if u_a is not None:
                         meas = meas or measurement(t, q, v)
-                        x = _check_input("muscle input u_a", u_a(t, meas), (2, 8), t)
-                        ua8[:] = 0.0
-                        ua8[:x.size] = x
+                        _load_input(ua8, "muscle input u_a", u_a(t, meas), t)
                     if w is not None:
-                        x = _check_input("disturbance w", w(t), (2, 8), t)
-                        w8[:] = 0.0
-                        w8[:x.size] = x
+                        _load_input(w8, "disturbance w", w(t), t)
                 tau = np.zeros(20)
                 tau[A_ORDER] = ua8 + w8
                 tau[e_lo:e_hi] += u_e
@@ -673,13 +677,9 @@ class Simulator:
                     if u_a is not None:
                         if meas is None:
                             meas = self.measurement(t, *full_state(Yq, Yv))
-                        x = _check_input("muscle input u_a", u_a(t, meas), (2, 8), t)
-                        ua8[:] = 0.0
-                        ua8[:x.size] = x
+                        _load_input(ua8, "muscle input u_a", u_a(t, meas), t)
                     if w is not None:
-                        x = _check_input("disturbance w", w(t), (2, 8), t)
-                        w8[:] = 0.0
-                        w8[:x.size] = x
+                        _load_input(w8, "disturbance w", w(t), t)
                     if changed:
                         tau_r[:] = 0.0
                         tau_r[A_ORDER] = ua8 + w8
