@@ -37,6 +37,7 @@ __all__ = [
     "params_yaml",
     "preset_dir",
     "rotation_from_spec",
+    "split_field",
 ]
 
 BODY_NAMES = (
@@ -521,6 +522,19 @@ def available_presets() -> list[str]:
 _INDEXED = re.compile(r"^(?P<name>[A-Za-z_][A-Za-z0-9_]*)\[(?P<idx>\d+)\]$")
 
 
+def split_field(section: str, fname: str) -> tuple[str, int | None]:
+    """The field and entry a key's field part names: ``d_1[0]`` -> ``("d_1", 0)``, an exo
+    scalar alias (:data:`EXO_SCALAR_ALIASES`, e.g. ``d_y5``) -> its vector entry, any other
+    name -> ``(name, None)``. The one parser of ``with_overrides`` and the design variables."""
+    m = _INDEXED.match(fname)
+    idx: int | None = None
+    if m:
+        fname, idx = m["name"], int(m["idx"])
+    if section == "exo" and fname in EXO_SCALAR_ALIASES and idx is None:
+        fname, idx = EXO_SCALAR_ALIASES[fname]
+    return fname, idx
+
+
 @dataclass(frozen=True, eq=False)
 class Params:
     """Everything that describes one forearm-TAWEx assembly."""
@@ -560,13 +574,7 @@ class Params:
         section = parts[0]
         if section in ("exo", "wrist", "dynamics") and len(parts) == 2:
             sub = getattr(self, section)
-            fname = parts[1]
-            m = _INDEXED.match(fname)
-            idx: int | None = None
-            if m:
-                fname, idx = m["name"], int(m["idx"])
-            if section == "exo" and fname in EXO_SCALAR_ALIASES and idx is None:
-                fname, idx = EXO_SCALAR_ALIASES[fname]
+            fname, idx = split_field(section, parts[1])
             names = {f.name for f in dataclasses.fields(sub)}
             if fname not in names:
                 raise ParameterError(key, f"unknown parameter (valid: {sorted(names)})")

@@ -85,18 +85,13 @@ class Variable:
 
 def _key_value(params: Params, key: str) -> float:
     """Current value of a scalar parameter key (the read side of ``with_overrides``)."""
-    from ..description.params import _INDEXED, EXO_SCALAR_ALIASES
+    from ..description.params import split_field
 
-    section, _, fname = key.partition(".")
-    if section not in ("exo", "wrist", "dynamics") or not fname:
+    section, _, field = key.partition(".")
+    if section not in ("exo", "wrist", "dynamics") or not field:
         raise ParameterError(key, "design variables must be exo.*, wrist.* or dynamics.* "
                                   "scalars")
-    m = _INDEXED.match(fname)
-    idx: int | None = None
-    if m:
-        fname, idx = m["name"], int(m["idx"])
-    if section == "exo" and fname in EXO_SCALAR_ALIASES and idx is None:
-        fname, idx = EXO_SCALAR_ALIASES[fname]
+    fname, idx = split_field(section, field)
     sub = getattr(params, section)
     if not hasattr(sub, fname):
         raise ParameterError(key, "unknown parameter")
