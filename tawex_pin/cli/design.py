@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..exceptions import DependencyError
+from ..exceptions import DependencyError, ParameterError
 from .common import dump_json, params_from_args, positive_float, positive_int, write_json
 
 __all__ = ["add_parsers", "run_optimise"]
@@ -49,8 +49,8 @@ def _population_options(p: argparse.ArgumentParser) -> None:
                    help="worker processes (default: the CPUs of this machine)")
     x.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on a dask.distributed scheduler (tcp://host:8786)")
-    x.add_argument("--scheduler-timeout", type=positive_float, default=10.0, metavar="S",
-                   help="how long to try reaching --scheduler [s] (default 10)")
+    x.add_argument("--scheduler-timeout", type=positive_float, default=None, metavar="S",
+                   help="how long to try reaching --scheduler [s], up to 600 (default 10)")
     x.add_argument("--dask", action="store_true",
                    help="run on a dask LocalCluster of --workers processes")
     c = p.add_argument_group("constraints")
@@ -100,6 +100,8 @@ def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
 
 
 def _check_dask(args: argparse.Namespace) -> None:
+    if args.scheduler_timeout is not None and args.scheduler is None:
+        raise ParameterError("--scheduler-timeout", "applies to --scheduler ADDRESS only")
     if args.scheduler is not None or args.dask:
         try:
             import distributed  # noqa: F401
@@ -162,7 +164,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
     params, pop, evs, cons = _setup(args)
     with executor_for(_workers(args), args.scheduler, args.dask,
-                      args.scheduler_timeout) as ex:
+                      args.scheduler_timeout or 10.0) as ex:
         ev = evaluate_design(params, pop, evs, ex, chunk_size=args.chunk)
     s = ev.summary(cons)
     if args.per_wrist:
@@ -195,7 +197,7 @@ def run_optimise(args: argparse.Namespace) -> dict[str, Any]:
                           seed=args.opt_seed, popsize=pick("popsize", 0),
                           pareto_popsize=pick("pareto_popsize", 12))
     with executor_for(_workers(args), args.scheduler, args.dask,
-                      args.scheduler_timeout) as ex:
+                      args.scheduler_timeout or 10.0) as ex:
         return optimise_and_report(params, space, pop, evs, cons, st, ex, args.chunk,
                                    args.out, not args.no_progress)
 

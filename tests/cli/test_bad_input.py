@@ -53,6 +53,8 @@ CASES = [
     ("grid step", "workspace --fig5 --step 80 --png {t}/f5/fig5.png", "too coarse to plot"),
     ("size", "view --size 100000x100000 --html {t}/v.html", "each side must lie in [16, 8192]"),
     ("size", "identify study --workers 100000 --out {t}/st", "--workers: 100000 outside [1,"),
+    ("parameters", "design evaluate --scheduler-timeout 5 --population random:1",
+     "--scheduler-timeout: applies to --scheduler ADDRESS only"),
     ("size", "identify evaluate m.json r.csv --jacobian-poses 1e9", "not an integer"),
     ("memory", "simulate passive --duration 3600 --rate 100000 --out {t}/sim",
      "simulation log: needs about"),
