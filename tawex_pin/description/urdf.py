@@ -17,10 +17,13 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
 import os
 import shutil
 import tempfile
+import threading
 import xml.dom.minidom
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,8 +44,10 @@ __all__ = [
     "CLOSURE_FORMAT",
     "MUJOCO_BOUND_INERTIA",
     "MUJOCO_BOUND_MASS",
+    "RENDER_CACHE_SIZE",
     "GeneratedUrdfs",
     "check_drift",
+    "clear_render_cache",
     "closure_spec",
     "generate",
     "generated_dir",
@@ -199,25 +204,97 @@ def closure_spec(params: Params) -> dict[str, Any]:
     }
 
 
-def _digest(doc: Any) -> str:
-    return hashlib.sha256(yaml.safe_dump(doc, sort_keys=True).encode()).hexdigest()[:16]
+# libyaml's emitter (4 ms for the template parameters instead of 27 ms): the same text as
+# yaml.safe_dump for these documents (string keys fixed by template_parameters, string values;
+# tests/description/test_urdf.py compares both on the presets, random parameters and odd
+# preset names). Without libyaml: the pure-Python SafeDumper, as before.
+_SAFE_DUMPER: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _dump(doc: Any, sort_keys: bool) -> str:
+    """``yaml.safe_dump(doc, sort_keys=sort_keys)``, with libyaml's emitter when present."""
+    text: str = yaml.dump(doc, Dumper=_SAFE_DUMPER, sort_keys=sort_keys)
+    return text
+
+
+def _digest_of(sorted_text: str) -> str:
+    return hashlib.sha256(sorted_text.encode()).hexdigest()[:16]
+
+
+RENDER_CACHE_SIZE = 32
+"""Rendered URDF texts :func:`render` keeps (least recently used dropped first)."""
+_render_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
+_render_lock = threading.Lock()
+
+
+def _templates_signature(template: Path) -> str:
+    """sha256 of the names and bytes of every file in the template's directory (the template
+    and its includes): an edited template gives another cache key, whatever its mtime."""
+    h = hashlib.sha256(str(template).encode())
+    for f in sorted(template.parent.iterdir()):
+        if f.is_file():
+            h.update(b"\0" + f.name.encode() + b"\0")
+            h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def clear_render_cache() -> None:
+    """Forget every URDF text :func:`render` has cached."""
+    with _render_lock:
+        _render_cache.clear()
 
 
 def render(params: Params, which: str = "assembly") -> str:
     """Render one URDF (``exo``, ``forearm`` or ``assembly``) with xacro, in memory.
+
+    The text is cached in-process (LRU, :data:`RENDER_CACHE_SIZE` entries) under the
+    subsystem, the sha256 of the template parameters (:func:`template_parameters`, which hold
+    the preset name), the template files' names and content and the package version: a
+    repeated render of the same parameters returns the same string without running xacro; new
+    parameters or an edited template (whatever its mtime) run xacro again
+    (:func:`clear_render_cache` empties the cache). :func:`generate`, :func:`write`,
+    :func:`check_drift` and :func:`tawex_pin.model.build_model` render through it.
 
     Raises:
         UrdfError: unknown subsystem or a xacro failure.
     """
     if which not in SUBSYSTEMS:
         raise UrdfError(f"unknown subsystem {which!r} (use one of {list(SUBSYSTEMS)})")
+    return _render(params, which, template_parameters(params))
+
+
+def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
+    """:func:`render` with the template parameters of ``params`` already built."""
+    template = template_dir() / f"{which}.urdf.xacro"
+    try:
+        signature = _templates_signature(template)
+    except OSError as exc:
+        raise UrdfError(f"cannot read the xacro templates in {template.parent}: {exc}") from exc
+    # the key: the document itself (JSON, 0.2 ms; the YAML dump costs 5-15 ms in its Python
+    # representer), order included, so equal keys are equal template parameters
+    content = json.dumps(tparams, ensure_ascii=False, separators=(",", ":"))
+    key = (which, hashlib.sha256(content.encode()).hexdigest(), signature, __version__)
+    with _render_lock:
+        text = _render_cache.get(key)
+        if text is not None:
+            _render_cache.move_to_end(key)
+            return text
+    text = _render_xacro(params, tparams, template, _digest_of(_dump(tparams, sort_keys=True)))
+    with _render_lock:
+        _render_cache[key] = text
+        _render_cache.move_to_end(key)
+        while len(_render_cache) > RENDER_CACHE_SIZE:
+            _render_cache.popitem(last=False)
+    return text
+
+
+def _render_xacro(params: Params, tparams: dict[str, Any], template: Path, digest: str) -> str:
+    """Run xacro on ``template`` with ``tparams`` written to a temporary YAML file."""
     import xacro
 
-    tparams = template_parameters(params)
-    template = template_dir() / f"{which}.urdf.xacro"
     with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
         ppath = Path(tmp) / "params.yaml"
-        ppath.write_text(yaml.safe_dump(tparams, sort_keys=False))
+        ppath.write_text(_dump(tparams, sort_keys=False))
         try:
             # xacro resolves includes relative to the file on its stack: an absolute template
             # path needs no change of the working directory (process-wide state)
@@ -228,7 +305,7 @@ def render(params: Params, which: str = "assembly") -> str:
             raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
     header = (
         f" generated from urdf/xacro/{template.name} with tawex_pin {__version__} (xacro), "
-        f"preset {params.name!r}, template parameters sha256:{_digest(tparams)}. "
+        f"preset {params.name!r}, template parameters sha256:{digest}. "
         "Do not edit: run `tawex urdf -o DIR` "
     )
     doc.insertBefore(xml.dom.minidom.Comment(header), doc.firstChild)
@@ -317,8 +394,9 @@ class GeneratedUrdfs:
 def generate(params: Params) -> GeneratedUrdfs:
     """Render and validate the three URDFs, the closure side file and the template parameters."""
     files: dict[str, str] = {}
+    tparams = template_parameters(params)
     for which, stem in SUBSYSTEMS.items():
-        text = render(params, which)
+        text = _render(params, which, tparams)
         validate_urdf(text, which)
         files[f"{stem}.urdf"] = text
     header = (f"# generated with tawex_pin {__version__} from preset {params.name!r}; "
@@ -328,7 +406,7 @@ def generate(params: Params) -> GeneratedUrdfs:
     files["tawex.params.yaml"] = (
         f"# template parameters consumed by urdf/xacro/*.urdf.xacro, generated with tawex_pin "
         f"{__version__} from preset {params.name!r} (SI units). Do not edit.\n"
-        + yaml.safe_dump(template_parameters(params), sort_keys=False))
+        + _dump(tparams, sort_keys=False))
     return GeneratedUrdfs(files)
 
 

@@ -1,0 +1,111 @@
+"""URDF rendering speed-ups (issue 11): libyaml's emitter gives the same text as the pure-Python
+one, and the in-process render cache returns the text a fresh xacro run gives, never a stale one."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import shutil
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+from tawex_pin.description import urdf
+from tawex_pin.description.params import load_preset
+from tawex_pin.model import build_model
+
+
+def _variants(paper_params):
+    rng = np.random.default_rng(11)
+    out = [paper_params, load_preset("authors-code"), paper_params.with_overrides(
+        {"wrist.c_a": 0.37, "exo.d_y5": float(rng.uniform(0.03, 0.06))})]
+    for name in ("pàpér ünïcode", "it's \"quoted\": #1", "x" * 150, "yes", "0.5", ""):
+        out.append(dataclasses.replace(paper_params, name=name))
+    return out
+
+
+@pytest.mark.skipif(not getattr(yaml, "__with_libyaml__", False), reason="libyaml absent")
+def test_libyaml_dump_equals_the_python_dump(paper_params):
+    for p in _variants(paper_params):
+        doc = urdf.template_parameters(p)
+        for sort_keys in (True, False):
+            assert urdf._dump(doc, sort_keys) == yaml.safe_dump(doc, sort_keys=sort_keys), p.name
+
+
+def test_cached_render_is_the_fresh_render_also_without_libyaml(monkeypatch, paper_params):
+    urdf.clear_render_cache()
+    first = urdf.render(paper_params, "exo")
+    assert urdf.render(paper_params, "exo") is first  # from the cache: the same string
+    urdf.clear_render_cache()
+    monkeypatch.setattr(urdf, "_SAFE_DUMPER", yaml.SafeDumper)  # libyaml absent
+    fresh = urdf.render(paper_params, "exo")
+    assert fresh is not first and fresh == first
+    # the header's digest is the sha256 of the pure-Python dump, as before the cache
+    want = hashlib.sha256(yaml.safe_dump(urdf.template_parameters(paper_params),
+                                         sort_keys=True).encode()).hexdigest()[:16]
+    assert f"sha256:{want}" in fresh.splitlines()[1]
+
+
+def test_other_parameters_and_subsystems_are_other_entries(paper_params):
+    urdf.clear_render_cache()
+    a = urdf.render(paper_params, "assembly")
+    other = paper_params.with_overrides({"exo.d_y5": 0.05})
+    b = urdf.render(other, "assembly")
+    assert a != b and urdf.render(paper_params, "exo") != a
+    urdf.clear_render_cache()
+    assert urdf.render(other, "assembly") == b  # a fresh xacro run gives the cached text
+
+
+def test_an_edited_template_is_never_served_stale(tmp_path, monkeypatch, paper_params):
+    root = tmp_path / "urdf"
+    shutil.copytree(urdf.urdf_root(), root)
+    monkeypatch.setenv("TAWEX_URDF_DIR", str(root))
+    assert urdf.template_dir() == root / "xacro"
+    before = urdf.render(paper_params, "exo")
+    assert "exo_joint3" in before
+    macro = root / "xacro" / "exo.xacro"
+    st = macro.stat()
+    text = macro.read_text()
+    assert 'name="E2"' in text
+    macro.write_text(text.replace('name="E2"', 'name="E2_edited"'))
+    os.utime(macro, ns=(st.st_atime_ns, st.st_mtime_ns))  # same mtime: content decides
+    after = urdf.render(paper_params, "exo")
+    assert after != before
+    assert "edited" in after and "edited" not in before
+
+
+def test_the_cache_is_bounded(monkeypatch, paper_params):
+    urdf.clear_render_cache()
+    monkeypatch.setattr(urdf, "RENDER_CACHE_SIZE", 2)
+    ps = [paper_params.with_overrides({"exo.d_y5": 0.04 + 0.001 * k}) for k in range(3)]
+    texts = [urdf.render(p, "exo") for p in ps]
+    assert len(urdf._render_cache) == 2
+    assert urdf.render(ps[2], "exo") is texts[2]  # kept
+    again = urdf.render(ps[0], "exo")  # dropped first (least recently used): rendered again
+    assert again is not texts[0] and again == texts[0]
+
+
+def test_two_built_models_share_no_mutable_state(paper_params):
+    m1, m2 = build_model(paper_params), build_model(paper_params)
+    assert m1.model is not m2.model
+    g2 = m2.model.gravity.linear.copy()
+    mass2 = m2.model.inertias[3].mass
+    m1.model.gravity.linear = np.array([1.0, 2.0, 3.0])
+    inertia = m1.model.inertias[3]
+    inertia.mass = 123.0
+    m1.model.inertias[3] = inertia
+    m1.model.lowerPositionLimit[:] = -7.0
+    np.testing.assert_array_equal(m2.model.gravity.linear, g2)
+    assert m2.model.inertias[3].mass == mass2
+    assert not np.any(m2.model.lowerPositionLimit == -7.0)
+    # and the model equals the one parsed from a fresh render
+    urdf.clear_render_cache()
+    ref = pin.buildModelFromXML(urdf.render(paper_params, "assembly"))
+    assert list(m2.model.names) == list(ref.names)
+    for i in range(ref.njoints):
+        np.testing.assert_array_equal(m2.model.inertias[i].inertia, ref.inertias[i].inertia)
+        np.testing.assert_array_equal(m2.model.jointPlacements[i].homogeneous,
+                                      ref.jointPlacements[i].homogeneous)
