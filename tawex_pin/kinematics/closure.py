@@ -6,8 +6,9 @@ Batched numpy over leading axes on the exoskeleton chain of :mod:`.exo`; the Pin
 Closure (Eq. 3): for a wrist configuration ``θ_a`` find ``θ_e`` with ``T_E1,E2(θ_e) =
 T_A1,A2(θ_a)`` (with ``E1 = A1``). Residual: the norm of ``[p_E2 - p_A2 (m); log3(R_A2^T R_E2)
 (rad)]``. Newton steps use the ``J_r^{-1}``-corrected rotation Jacobian (quadratic
-convergence). The elbow-raised branch is selected by starting from the authors' zero pose
-(0, 45, -90, 45, 0, 0) deg at ``θ_a = 0`` and continuing from there.
+convergence). The elbow-raised branch is the one of the authors' zero pose (0, 45, -90, 45, 0,
+0) deg at ``θ_a = 0``: picked explicitly by the closed form (:mod:`.closed_form`) where the
+exoskeleton has its structure, else reached by Newton continuation from that pose.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ is refused at once instead of walked to in 2-degree steps."""
 RESIDUAL_TOL = 1e-12
 """Newton stops when the closure residual is below this (target of the issue: 1e-10)."""
 CLOSURE_METHODS = ("auto", "closed_form", "newton")
-"""Grid closure methods of :func:`solve_closure_grid`."""
+"""Closure methods of :func:`solve_closure` and :func:`solve_closure_grid`."""
 
 
 def input_jacobian(exo: ExoParams, theta_e: np.ndarray, J_w: np.ndarray) -> np.ndarray:
@@ -351,26 +352,46 @@ def _seed(params: Params) -> tuple[np.ndarray, float]:
 
 
 def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | None = None,
-                  max_step: float = math.radians(2.0), warn_range: bool = True
-                  ) -> ClosureSolution:
+                  max_step: float = math.radians(2.0), warn_range: bool = True,
+                  method: str = "auto") -> ClosureSolution:
     """Solve the loop closure at one wrist configuration (Eq. 3).
 
-    Without ``theta_e0`` the solution is continued from the neutral pose, first along FE, then
-    along RUD (the path of :func:`solve_closure_grid`, so both give the same branch), with
-    predictor-corrector steps of at most ``max_step``.
+    With ``theta_e0``, Newton from that guess first (e.g. the previous step of a loop); if it
+    does not converge, or without ``theta_e0``, the point is solved on the elbow-raised branch
+    by ``method`` (as in :func:`solve_closure_grid`, see :func:`resolve_closure_method`):
+
+    - ``"closed_form"`` (and ``"auto"`` when the exoskeleton has the structure of
+      :mod:`.closed_form`): the closed-form solution of the point, accepted when its residual
+      is at most :data:`~.closed_form.CLOSED_FORM_TOL` (1e-10), then polished by Newton (to
+      :data:`RESIDUAL_TOL`). It equals the Newton continuation below (same branch, 1e-10;
+      tests) wherever that succeeds. The verdict is the one of the grid's closed-form route at
+      that point: a point the continuation cannot reach because its path from the neutral
+      pose leaves the reach or crosses a singularity on the way, but which closes on the
+      elbow-raised branch itself, is solved (no path is walked), and the neutral pose need not
+      close. No ``max_step`` is used.
+    - ``"newton"`` (and ``"auto"`` outside the structure): continuation from the neutral pose,
+      first along FE, then along RUD (the path of :func:`solve_closure_grid`, so both give the
+      same branch), with predictor-corrector steps of at most ``max_step``.
+
+    Both routes run the same singularity, joint-limit and range checks, in that order.
 
     Args:
         params: Parameters (exoskeleton and wrist are used).
         theta_a: [RUD, FE] [rad].
         theta_e0: Optional initial guess [rad] close to the solution (e.g. the previous step).
-        max_step: Continuation step [rad].
+        max_step: Continuation step [rad] (``"newton"``).
         warn_range: Warn (:class:`~tawex_pin.exceptions.TawexWarning`) when ``theta_a`` lies
             outside the wrist's examined range of motion (off in real-time loops).
+        method: ``"auto"``, ``"closed_form"`` or ``"newton"``.
 
     Raises:
-        ClosureError: ``reason="unreachable"`` when Newton cannot close the chain (the residual
-            and the point are attached) or at once for ``|theta_a| > pi`` (:data:`MAX_ANGLE`),
-            ``"singular"`` when the exo Jacobian is singular there.
+        ClosureError: ``reason="unreachable"`` when the chain cannot be closed there (the
+            residual and the point are attached; the closed form attaches ``inf`` when it has
+            no solution on the branch) or at once for ``|theta_a| > pi`` (:data:`MAX_ANGLE`),
+            ``"singular"`` when the exo Jacobian is singular there, ``"joint_limit"`` when the
+            closure needs an exo joint outside its limits.
+        ParameterError: for a method that is unknown or does not apply (as
+            :func:`resolve_closure_method`).
     """
     theta_a = np.asarray(theta_a, dtype=float)
     if theta_a.shape != (2,) or not np.all(np.isfinite(theta_a)):
@@ -381,6 +402,7 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             f"theta_a = {theta_a.tolist()} rad outside [-{MAX_ANGLE:.4g}, {MAX_ANGLE:.4g}] rad "
             f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
             "to", theta_a=theta_a, reason="unreachable")
+    route = resolve_closure_method(params, method)
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):
@@ -392,6 +414,23 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             th = _within_limits(params, theta_a, th, float(res))
             return _solved(params, ClosureSolution(
                 theta_a, th, float(res), J, wrist_jacobian(params.wrist, theta_a)), warn_range)
+    if route == "closed_form":
+        th, res, J = _closed_form_point(params, theta_a)
+    else:
+        th, res, J = _march_to(params, theta_a, max_step)
+    _check_not_singular(J, theta_a, res)
+    th = _within_limits(params, theta_a, th, res)
+    return _solved(params, ClosureSolution(theta_a, th, res, J,
+                                           wrist_jacobian(params.wrist, theta_a)), warn_range)
+
+
+def _march_to(params: Params, theta_a: np.ndarray, max_step: float
+              ) -> tuple[np.ndarray, float, np.ndarray]:
+    """Newton continuation from the neutral pose to ``theta_a``: ``(theta_e, residual, J_e)``.
+
+    Raises:
+        ClosureError: ``"unreachable"`` when a step fails (naming where the path started).
+    """
     th, res = _seed(params)
     # the same path as the grid solver: FE first at RUD = 0, then RUD
     corner = np.array([0.0, theta_a[1]])
@@ -407,10 +446,54 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
                 f"(residual {res:.3g} on the way from "
                 f"{np.degrees(ta_from).round(3).tolist()} deg): out of the exoskeleton's reach",
                 theta_a=theta_a, residual=res, reason="unreachable")
-    _check_not_singular(J, theta_a, res)
-    th = _within_limits(params, theta_a, th, res)
-    return _solved(params, ClosureSolution(theta_a, th, res, J,
-                                           wrist_jacobian(params.wrist, theta_a)), warn_range)
+    return th, res, J
+
+
+_STACKED_EXO: dict[int, tuple[ExoParams, _cf.StackedExo]] = {}
+"""The stacked exoskeleton of recent :func:`_closed_form_point` calls by ``id`` (the entry
+holds the object, so its id is not reused while cached; a few entries)."""
+
+
+def _stacked_exo(exo: ExoParams) -> _cf.StackedExo:
+    hit = _STACKED_EXO.get(id(exo))
+    if hit is not None and hit[0] is exo:
+        return hit[1]
+    stacked = _cf.StackedExo.from_params([exo])
+    if len(_STACKED_EXO) >= 8:
+        _STACKED_EXO.pop(next(iter(_STACKED_EXO)))
+    _STACKED_EXO[id(exo)] = (exo, stacked)
+    return stacked
+
+
+def _closed_form_point(params: Params, theta_a: np.ndarray
+                       ) -> tuple[np.ndarray, float, np.ndarray]:
+    """The closed-form closure at one point, checked and polished: ``(theta_e, residual, J_e)``.
+
+    Accepted as the grid's closed-form route accepts a point (a solution on the branch with a
+    residual <= ``CLOSED_FORM_TOL`` by the Table-1 chain), then Newton from it to
+    :data:`RESIDUAL_TOL`.
+
+    Raises:
+        ClosureError: ``"unreachable"`` otherwise.
+    """
+    R_t, p_t = wrist_transform(params.wrist, theta_a)
+    th = _cf.closed_form_closure(_stacked_exo(params.exo), R_t[None, None],
+                                 p_t[None, None])[0, 0]
+    res0 = math.inf
+    if np.all(np.isfinite(th)):
+        e, _, _ = _residual_vec(params.exo, R_t, p_t, th)
+        res0 = float(np.linalg.norm(e))
+    if not res0 <= _cf.CLOSED_FORM_TOL:
+        raise ClosureError(
+            f"no closure at theta_a = {np.degrees(theta_a).round(3).tolist()} deg (closed "
+            f"form, residual {res0:.3g}): out of the exoskeleton's reach on the elbow-raised "
+            "branch", theta_a=theta_a, residual=res0, reason="unreachable")
+    th_n, res_n, _, J = _newton(params, theta_a, th, max_iter=4)
+    res = float(res_n)
+    if not res <= res0:  # (Newton from a 1e-10 start does not lose it; kept for safety)
+        th_n, res = th, res0
+        J = exo_jacobian(params.exo, th)
+    return th_n, res, J
 
 
 def _solved(params: Params, sol: ClosureSolution, warn_range: bool) -> ClosureSolution:
@@ -588,7 +671,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     OK = np.zeros((n_fe, n_rud), bool)
     j0 = _nearest(rud, 0.0)
     i0 = _nearest(fe, 0.0)
-    sol0 = solve_closure(params, np.array([rud[j0], fe[i0]]))
+    sol0 = solve_closure(params, np.array([rud[j0], fe[i0]]), method="newton")
     TH[i0, j0], RES[i0, j0], OK[i0, j0] = sol0.theta_e, sol0.residual, True
 
     def sweep(n_moving: int, start: int, rows: np.ndarray, cell) -> None:
