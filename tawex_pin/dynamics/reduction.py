@@ -547,7 +547,8 @@ def initial_state(tm: TawexModel, theta_a: np.ndarray, theta_a_dot: np.ndarray |
         theta_a_dot: Wrist rates [rad/s] (default zero).
         base: World pose of both bases (E1 = A1); default identity.
         hold_forearm: Zero base velocity (forearm held).
-        theta_e0: Closure guess (elbow-raised branch by continuation if omitted).
+        theta_e0: Closure guess (if omitted: the elbow-raised branch, see
+            :func:`~tawex_pin.kinematics.closure.solve_closure`).
 
     Returns:
         ``(q, v)`` (24, 22).
