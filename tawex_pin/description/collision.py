@@ -121,7 +121,8 @@ def _from_visual(body: str, it: dict[str, str]) -> CollisionShape:
                           length=float(it.get("length", 0.0)))
 
 
-def collision_shapes(params: Params, bodies: Collection[str] | None = None
+def collision_shapes(params: Params, bodies: Collection[str] | None = None,
+                     visuals: dict[str, list[dict[str, str]]] | None = None
                      ) -> dict[str, list[CollisionShape]]:
     """Collision primitives per body (capsules whole), see the module docstring.
 
@@ -130,8 +131,11 @@ def collision_shapes(params: Params, bodies: Collection[str] | None = None
         bodies: Only these bodies' primitives (the others are empty lists); default all
             (:data:`HUMAN_BODIES` depend on the wrist only, :data:`EXO_BODIES` on the
             exoskeleton only).
+        visuals: ``visual_items(params)`` if already built (all bodies); built here if None.
     """
-    vis = visual_items(params, bodies)
+    vis = visual_items(params, bodies) if visuals is None else visuals
+    if visuals is not None and bodies is not None:
+        vis = {name: (items if name in bodies else []) for name, items in visuals.items()}
     out: dict[str, list[CollisionShape]] = {name: [] for name in BODY_NAMES}
     for body in HUMAN_BODIES:
         out[body] = [_from_visual(body, it) for it in vis[body]
@@ -167,14 +171,20 @@ def _strings(name: str, shape: str, R: np.ndarray, p: np.ndarray, **dims: Any
     return out
 
 
-def urdf_collision_items(params: Params) -> dict[str, list[dict[str, str]]]:
+def urdf_collision_items(params: Params, visuals: dict[str, list[dict[str, str]]] | None = None
+                         ) -> dict[str, list[dict[str, str]]]:
     """Collision items per body as strings for the xacro templates (capsules decomposed).
+
+    Args:
+        params: Parameters.
+        visuals: ``visual_items(params)`` if already built (as in
+            :func:`~tawex_pin.description.urdf.template_parameters`); built here if None.
 
     Returns:
         ``{body: [{name, shape (box|cylinder|sphere), xyz, rpy, size|radius|length}]}``.
     """
     out: dict[str, list[dict[str, str]]] = {}
-    for body, shapes in collision_shapes(params).items():
+    for body, shapes in collision_shapes(params, visuals=visuals).items():
         items: list[dict[str, str]] = []
         for s in shapes:
             if s.shape == "box":

@@ -150,6 +150,7 @@ def template_parameters(params: Params) -> dict[str, Any]:
             # damping acts on theta_a (closure side file), not on the four joints
             "damping": "0",
         })
+    visuals = visual_items(params)
     return {
         "format": "tawex-template-params/1",
         "preset": params.name,
@@ -159,10 +160,10 @@ def template_parameters(params: Params) -> dict[str, Any]:
         "wrist": {"joints": wjoints, "T_S3": _placement(w.R_S3, w.d_S3)},
         "base": {"forearm": {"xyz": "0 0 0", "rpy": "0 0 0"},
                  "exo": {"xyz": "0 0 0", "rpy": "0 0 0"}},
-        "visuals": visual_items(params),
+        "visuals": visuals,
         "mujoco": {"boundmass": _num(MUJOCO_BOUND_MASS),
                    "boundinertia": _num(MUJOCO_BOUND_INERTIA)},
-        "collisions": urdf_collision_items(params),
+        "collisions": urdf_collision_items(params, visuals),
     }
 
 
