@@ -117,10 +117,8 @@ class HeldDynamics:
             C[:, int(w[0]):int(w[0]) + 4] = coupling_null_space(tm.S).T
             self._C = C  # coupling rows Nᵀ on the wrist joints (q_f and v_f share indices)
             self._B = np.ascontiguousarray(np.vstack([np.zeros((6, 2)), C.T]))  # [0; Cᵀ]
-            self._BT = np.ascontiguousarray(self._B.T)
             al = self.alpha
-            self._C3 = np.ascontiguousarray(np.hstack([C, 2.0 * al * C, al * al * C]))
-            self._z = np.zeros(3 * nv)  # [a; v; q] of one call
+            self._R = np.hstack([al * al * C, 2.0 * al * C])  # drift_rows()
             self._d = np.zeros(nv + 6)
         self.nv = nv
         # the singularity measure on the chain: LOCAL Jacobian of E2 on the exo joints
@@ -165,15 +163,22 @@ class HeldDynamics:
             return a
         # X = K⁻¹ [0; Cᵀ] through Pinocchio's factorised KKT matrix K (constraint_chol)
         X = data.constraint_chol.solve(self._B)
-        a00, a01, a10, a11 = (self._BT @ X).ravel().tolist()  # C G Cᵀ (2x2)
-        z = self._z
-        n = self.nv
-        z[:n] = a
-        z[n:2 * n] = v
-        z[2 * n:] = q
-        r0, r1 = (self._C3 @ z).tolist()  # C a_cl + γ_c
+        # the arithmetic of stage_kernel, in its order: the result is the acceleration a_cl
+        # minus ~1e5-sized wrist terms (the wrist joints' null directions carry little
+        # inertia), so another summation order moves it by ~1e-11 (relative 1e-12)
+        g0, g1 = (self._R @ np.concatenate((q, v))).tolist()  # drift_rows() @ [q; v]
+        w0 = int(self._w[0])
+        (x00, x01), (x10, x11), (x20, x21), (x30, x31) = X[6 + w0:10 + w0].tolist()
+        b0, b1, b2, b3 = a[w0:w0 + 4].tolist()
+        n00, n01, n02, n03, n10, n11, n12, n13 = self._C[:, w0:w0 + 4].ravel().tolist()
+        a00 = n00 * x00 + n01 * x10 + n02 * x20 + n03 * x30  # C G Cᵀ (2x2)
+        a01 = n00 * x01 + n01 * x11 + n02 * x21 + n03 * x31
+        a10 = n10 * x00 + n11 * x10 + n12 * x20 + n13 * x30
+        a11 = n10 * x01 + n11 * x11 + n12 * x21 + n13 * x31
+        r0 = n00 * b0 + n01 * b1 + n02 * b2 + n03 * b3 + g0  # C a_cl + γ_c
+        r1 = n10 * b0 + n11 * b1 + n12 * b2 + n13 * b3 + g1
         det = a00 * a11 - a01 * a10
-        d = X @ np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
+        d = X.dot(np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det)))
         self._d[:] = d  # the closure force moves by d[:6] (read lazily by lambda_c)
         return a + d[6:]
 
@@ -182,8 +187,7 @@ class HeldDynamics:
         coupling rows' right-hand side ``γ_c`` (Eq. 33); zero rows when not :attr:`coupled`."""
         if not self.coupled:
             return np.zeros((2, 2 * self.nv))
-        al = self.alpha
-        return np.hstack([al * al * self._C, 2.0 * al * self._C])
+        return self._R.copy()
 
     def stage_kernel(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, r: np.ndarray,
                      out: np.ndarray) -> Callable[[], None]:
@@ -195,7 +199,8 @@ class HeldDynamics:
         caller and this call. When :attr:`coupled`, ``r`` (2) must hold
         ``drift_rows() @ [q; v]`` (the caller computes it in the same product as the stage
         state), and the coupling's rank-2 update runs on floats with preallocated results;
-        otherwise ``r`` is not read. Equal to :meth:`__call__` to round-off (tests); the
+        otherwise ``r`` is not read. Equal to :meth:`__call__` (the same arithmetic in the same
+        order: to the last bit when ``r`` is ``drift_rows() @ [q; v]``; tests); the
         closure force of the last call is :attr:`lambda_c`, its correction stays in a
         preallocated vector.
 
