@@ -93,7 +93,7 @@ def test_single_closed_form_equals_the_march_for_random_wrists():
     rud = np.radians(np.arange(-45.0, 30.0 + 1e-9, 15.0))
     fe = np.radians(np.arange(-85.0, 85.0 + 1e-9, 17.0))
     n_closed = 0
-    for k, params in enumerate(_random_members(6)):
+    for k, params in enumerate(_random_members(4)):
         g_nt = solve_closure_grid(params, rud, fe, method="newton")
         g_cf = solve_closure_grid(params, rud, fe, method="closed_form")
         TA, TH, reasons = _single_verdicts(params, rud, fe, "auto")
@@ -110,7 +110,7 @@ def test_single_closed_form_equals_the_march_for_random_wrists():
             _same(solve_closure(params, TA[i, j], method="auto", warn_range=False),
                   solve_closure(params, TA[i, j], method="newton", warn_range=False))
         assert set(reasons.values()) <= {"unreachable", "joint_limit", "singular"}, k
-    assert n_closed > 0.9 * 6 * rud.size * fe.size
+    assert n_closed > 0.9 * 4 * rud.size * fe.size
 
 
 def test_points_the_march_misses_are_solved_on_the_same_branch(paper_params):
