@@ -14,6 +14,7 @@ exoskeleton has its structure, else reached by Newton continuation from that pos
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -454,14 +455,19 @@ _STACKED_EXO: dict[int, tuple[ExoParams, _cf.StackedExo]] = {}
 holds the object, so its id is not reused while cached; a few entries)."""
 
 
+_STACKED_LOCK = threading.Lock()
+
+
 def _stacked_exo(exo: ExoParams) -> _cf.StackedExo:
-    hit = _STACKED_EXO.get(id(exo))
-    if hit is not None and hit[0] is exo:
-        return hit[1]
+    with _STACKED_LOCK:
+        hit = _STACKED_EXO.get(id(exo))
+        if hit is not None and hit[0] is exo:
+            return hit[1]
     stacked = _cf.StackedExo.from_params([exo])
-    if len(_STACKED_EXO) >= 8:
-        _STACKED_EXO.pop(next(iter(_STACKED_EXO)))
-    _STACKED_EXO[id(exo)] = (exo, stacked)
+    with _STACKED_LOCK:
+        while len(_STACKED_EXO) >= 8:
+            _STACKED_EXO.pop(next(iter(_STACKED_EXO)))
+        _STACKED_EXO[id(exo)] = (exo, stacked)
     return stacked
 
 
