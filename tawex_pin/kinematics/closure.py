@@ -403,7 +403,8 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             f"theta_a = {theta_a.tolist()} rad outside [-{MAX_ANGLE:.4g}, {MAX_ANGLE:.4g}] rad "
             f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
             "to", theta_a=theta_a, reason="unreachable")
-    route = resolve_closure_method(params, method)
+    if method != "auto":  # (auto is resolved only when needed: ~0.1 ms, not on the guess path)
+        resolve_closure_method(params, method)
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):
@@ -415,7 +416,7 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             th = _within_limits(params, theta_a, th, float(res))
             return _solved(params, ClosureSolution(
                 theta_a, th, float(res), J, wrist_jacobian(params.wrist, theta_a)), warn_range)
-    if route == "closed_form":
+    if resolve_closure_method(params, method) == "closed_form":
         th, res, J = _closed_form_point(params, theta_a)
     else:
         th, res, J = _march_to(params, theta_a, max_step)
