@@ -80,6 +80,7 @@ from .fit import (
 __all__ = [
     "PARAM_NAMES",
     "REFERENCE_SCALES",
+    "LowpassModel",
     "PhysicalFitReport",
     "PhysicalFitSettings",
     "PhysicalWristModel",
@@ -377,6 +378,18 @@ class PhysicalFitSettings:
             φ: 5.8 degrees, the standard deviations of the uniform Sec. 6.1 ranges). Off, the
             fit is the plain (maximum-likelihood) least squares.
         lm: Tolerances and evaluation limit of the LM.
+        filter_model: Model the low-pass of a recording filtered by
+            :func:`~.synth.lowpass` (:func:`fit_physical_recording` reads the filter from the
+            recording's metadata; see :class:`LowpassModel`): the fit is repeated on the data
+            corrected by what the filter does to the fitted model's own signal, so that at
+            convergence the *filtered* model matches the filtered data. Without it the fit
+            treats the filtered samples as poses of the wrist, and the filter's distortion
+            (its edge transients and the attenuation of the harmonics of the nonlinear
+            ``θ_y``, ``d_w``) biases it (issue 13: 3.5 % of ``θ̇_y`` on a noise-free filtered
+            recording, 0.06 % with the model). ``False``: the fit before (no correction).
+        filter_iterations: Corrections (each one warm-started LM fit) when the filter is
+            modelled; iteration stops early when no parameter moves by more than 1e-6 of its
+            :data:`REFERENCE_SCALES`.
     """
 
     sigma_theta: float = math.radians(1.0) / math.sqrt(3.0)
@@ -384,6 +397,8 @@ class PhysicalFitSettings:
     c_a_starts: tuple[float, ...] = (0.2, 0.5, 0.8)
     prior: bool = True
     lm: LMSettings = field(default_factory=lambda: LMSettings(max_nfev=200))
+    filter_model: bool = True
+    filter_iterations: int = 3
 
     def __post_init__(self) -> None:
         for nm in ("sigma_theta", "sigma_d"):
@@ -393,6 +408,88 @@ class PhysicalFitSettings:
         if not self.c_a_starts or any(not 0.0 <= float(c) <= 1.0 for c in self.c_a_starts):
             raise ParameterError("physical.c_a_starts",
                                  f"need values in [0, 1], got {self.c_a_starts!r}")
+        it = self.filter_iterations
+        if isinstance(it, bool) or int(it) != it or not 1 <= it <= 20:
+            raise ParameterError("physical.filter_iterations",
+                                 f"must be an integer in [1, 20], got {it!r}")
+
+
+#: Samples at each end of the data from which the latent poses are extrapolated (quadratic
+#: fit) over the samples the filter's trim removed.
+_EXTRAPOLATION_SAMPLES = 40
+
+
+@dataclass(frozen=True)
+class LowpassModel:
+    """The zero-phase low-pass (and trim) that produced filtered samples (:func:`~.synth.lowpass`).
+
+    The data are ``trim`` samples into the filter's output at each end, so the model signal is
+    extended by ``trim`` samples per end (latent poses extrapolated quadratically from the
+    first/last :data:`_EXTRAPOLATION_SAMPLES`), filtered, and trimmed again.
+
+    Attributes:
+        rate_hz: Sampling rate of the filtered signal [Hz].
+        cutoff_hz: Butterworth cut-off [Hz].
+        order: Butterworth order.
+        trim: Samples cut from each end after filtering.
+    """
+
+    rate_hz: float
+    cutoff_hz: float
+    order: int
+    trim: int
+
+    @classmethod
+    def from_recording(cls, rec: Recording) -> tuple[LowpassModel | None, str]:
+        """The filter of a recording, from its metadata, or ``None`` and why not.
+
+        Only a recording exactly as :func:`~.synth.lowpass` left it qualifies (uniform
+        sampling at the recorded rate, the recorded number of samples); a slice, decimation or
+        concatenation of one is fitted without the filter model (its ends are not the
+        filter's).
+        """
+        m = rec.meta
+        if "lowpass_hz" not in m:
+            return None, "none"
+        need = ("lowpass_order", "trimmed_samples", "lowpass_rate_hz", "lowpass_n_samples")
+        if any(k not in m for k in need):
+            return None, "not modelled: the metadata do not describe the whole filter"
+        try:
+            spec = cls(float(m["lowpass_rate_hz"]), float(m["lowpass_hz"]),
+                       int(m["lowpass_order"]), int(m["trimmed_samples"]))
+            n_out = int(m["lowpass_n_samples"])
+        except (TypeError, ValueError):
+            return None, "not modelled: malformed filter metadata"
+        dt = np.diff(rec.t)
+        if (rec.n_samples != n_out or dt.size == 0
+                or np.max(np.abs(dt * spec.rate_hz - 1.0)) > 1e-6):
+            return None, ("not modelled: the recording is not the filter's output as it was "
+                          "(sliced, decimated or concatenated)")
+        if not (0 < spec.cutoff_hz < spec.rate_hz / 2 and spec.order >= 1 and spec.trim >= 0
+                and rec.n_samples >= _EXTRAPOLATION_SAMPLES):
+            return None, "not modelled: filter metadata out of range"
+        return spec, "modelled"
+
+    def apply(self, y: np.ndarray) -> np.ndarray:
+        """The filter's output for a model signal ``y`` (N + 2·trim, ...) on the data samples."""
+        from .synth import lowpass_samples
+
+        out = lowpass_samples(y, self.rate_hz, self.cutoff_hz, self.order)
+        return out[self.trim:out.shape[0] - self.trim]
+
+
+def _extrapolate(a: np.ndarray, m: int, k: int = _EXTRAPOLATION_SAMPLES) -> np.ndarray:
+    """``a`` (N, 2) extended by ``m`` samples per end (quadratic least squares on ``k``)."""
+    if m == 0:
+        return a
+    s = np.arange(k, dtype=float)
+    V = np.stack([np.ones(k), s, s**2], axis=1)
+    head = np.linalg.lstsq(V, a[:k], rcond=None)[0]
+    tail = np.linalg.lstsq(V, a[-k:], rcond=None)[0]
+    sh = np.arange(-m, 0, dtype=float)
+    st = np.arange(k, k + m, dtype=float)
+    return np.concatenate([np.stack([np.ones(m), sh, sh**2], 1) @ head, a,
+                           np.stack([np.ones(m), st, st**2], 1) @ tail])
 
 
 @dataclass(frozen=True, eq=False)
@@ -422,6 +519,9 @@ class PhysicalFitReport:
         n_samples: Samples used.
         elapsed_s: Wall time [s].
         gauge: The gauge convention (:data:`GAUGE`).
+        filter_model: ``none`` (unfiltered data or ``filter_model`` off), ``modelled (k
+            corrections)``, or ``not modelled: ...`` (filtered data whose filter could not be
+            modelled, with the reason).
     """
 
     params: np.ndarray
@@ -441,6 +541,7 @@ class PhysicalFitReport:
     n_samples: int
     elapsed_s: float = 0.0
     gauge: str = GAUGE
+    filter_model: str = "none"
 
     @property
     def success(self) -> bool:
@@ -458,7 +559,8 @@ class PhysicalFitReport:
             "scaled_condition_number": _num(self.scaled_condition_number),
             "verdict": self.verdict, "reasons": list(self.reasons),
             "c_a_bound": self.c_a_bound, "c_a_start": self.c_a_start,
-            "n_samples": self.n_samples, "elapsed_s": self.elapsed_s, "gauge": self.gauge}
+            "n_samples": self.n_samples, "elapsed_s": self.elapsed_s, "gauge": self.gauge,
+            "filter_model": self.filter_model}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> PhysicalFitReport:
@@ -479,7 +581,8 @@ class PhysicalFitReport:
                    verdict=str(d["verdict"]), reasons=tuple(d["reasons"]),
                    c_a_bound=None if d["c_a_bound"] is None else float(d["c_a_bound"]),
                    c_a_start=float(d["c_a_start"]), n_samples=int(d["n_samples"]),
-                   elapsed_s=float(d.get("elapsed_s", 0.0)), gauge=str(d.get("gauge", GAUGE)))
+                   elapsed_s=float(d.get("elapsed_s", 0.0)), gauge=str(d.get("gauge", GAUGE)),
+                   filter_model=str(d.get("filter_model", "none")))
 
 
 def _num(x: float) -> float | str:
@@ -589,34 +692,16 @@ def _run(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings, x0: 
     return res, prob
 
 
-def fit_physical(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings | None = None,
-                 base: WristParams | None = None) -> tuple[WristParams, PhysicalFitReport]:
-    """Fit the Eq. 31-33 parameters to measured poses (LM, analytic Jacobian, see module doc).
-
-    Args:
-        theta: ``(N, 3)`` Euler angles [rad].
-        d_w: ``(N, 3)`` displacements [m].
-        settings: Weights, starts and LM settings.
-        base: Initial ``d_S`` (default: the Eq. 32 wrist) and the joint ranges of the result;
-            the initial rotations are identities.
+def _fit_starts(th: np.ndarray, d: np.ndarray, settings: PhysicalFitSettings,
+                starts: list[tuple[np.ndarray, float]], x_prior: np.ndarray
+                ) -> tuple[Any, _Problem, np.ndarray, float | None, float]:
+    """Best LM run over ``starts`` (``(x0, c_a start)``), refitted at a crossed ``c_a`` bound.
 
     Returns:
-        ``(wrist, report)``: the fitted :class:`WristParams` in the fit's gauge and the report.
-
-    Raises:
-        DataError: wrong shapes, non-finite samples or too few samples.
-        IdentificationError: no start converged to finite parameters.
+        ``(res, prob, x, c_bound, c_start)``.
     """
-    settings = settings or PhysicalFitSettings()
-    th, d = _check(theta, d_w)
-    base = base or WristParams()
-    t0 = time.perf_counter()
     best: tuple[Any, _Problem, float] | None = None
-    x_prior = pack_params(dataclasses.replace(base, c_a=0.5, R_S1=np.eye(3), R_S2=np.eye(3),
-                                              R_S3=np.eye(3)))
-    for c0 in settings.c_a_starts:
-        x0 = pack_params(dataclasses.replace(base, c_a=float(c0), R_S1=np.eye(3),
-                                             R_S2=np.eye(3), R_S3=np.eye(3)))
+    for x0, c0 in starts:
         try:
             res, prob = _run(th, d, settings, x0, None, x_prior)
         except (IdentificationError, np.linalg.LinAlgError):
@@ -634,14 +719,71 @@ def fit_physical(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettin
         x0[0] = c_bound
         res, prob = _run(th, d, settings, x0, c_bound, x_prior)
         x = prob.full(res.x)
-    # canonical rotation vectors (identity references, |φ| <= π)
+    return res, prob, x, c_bound, c_start
+
+
+def fit_physical(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings | None = None,
+                 base: WristParams | None = None, lowpass: LowpassModel | None = None
+                 ) -> tuple[WristParams, PhysicalFitReport]:
+    """Fit the Eq. 31-33 parameters to measured poses (LM, analytic Jacobian, see module doc).
+
+    With ``lowpass`` (and ``settings.filter_model``) the samples are taken as the output of
+    that filter: after the plain fit, each of ``settings.filter_iterations`` corrections
+    replaces the data by ``data + ŷ - L(ŷ)``, with ``ŷ`` the fitted model's poses at its latent
+    poses (extended over the trimmed samples) and ``L`` the filter, and refits from the
+    previous estimate; at the fixed point ``L(ŷ) = data`` up to the residual, i.e. the model is
+    fitted through the filter. The correction is computed from the model's smooth signal, so
+    the noise reaches the fit as before; the weights stay ``sigma_theta``, ``sigma_d`` (the
+    low-pass keeps the in-band noise, which is what limits the parameters).
+
+    Args:
+        theta: ``(N, 3)`` Euler angles [rad].
+        d_w: ``(N, 3)`` displacements [m].
+        settings: Weights, starts and LM settings.
+        base: Initial ``d_S`` (default: the Eq. 32 wrist) and the joint ranges of the result;
+            the initial rotations are identities.
+        lowpass: The filter that produced the samples (``None``: raw samples).
+
+    Returns:
+        ``(wrist, report)``: the fitted :class:`WristParams` in the fit's gauge and the report.
+
+    Raises:
+        DataError: wrong shapes, non-finite samples or too few samples.
+        IdentificationError: no start converged to finite parameters.
+    """
+    settings = settings or PhysicalFitSettings()
+    th, d = _check(theta, d_w)
+    base = base or WristParams()
+    t0 = time.perf_counter()
+    x_prior = pack_params(dataclasses.replace(base, c_a=0.5, R_S1=np.eye(3), R_S2=np.eye(3),
+                                              R_S3=np.eye(3)))
+    starts = [(pack_params(dataclasses.replace(base, c_a=float(c0), R_S1=np.eye(3),
+                                               R_S2=np.eye(3), R_S3=np.eye(3))), float(c0))
+              for c0 in settings.c_a_starts]
+    res, prob, x, c_bound, c_start = _fit_starts(th, d, settings, starts, x_prior)
+    filter_note = "none"
+    if lowpass is not None and settings.filter_model:
+        n, m = th.shape[0], lowpass.trim
+        done = 0
+        for _ in range(settings.filter_iterations):
+            y_th, y_d = pose_model(x, _extrapolate(prob.a, m))
+            th_c = th + y_th[m:m + n] - lowpass.apply(y_th)
+            d_c = d + y_d[m:m + n] - lowpass.apply(y_d)
+            x_old = x
+            res, prob, x, c_bound, _ = _fit_starts(th_c, d_c, settings,
+                                                   [(x_old, float(x_old[0]))], x_prior)
+            done += 1
+            if np.max(np.abs(x - x_old) / REFERENCE_SCALES) < 1e-6:
+                break
+        filter_note = f"modelled ({done} corrections)"
     report = _report(prob, res, x, c_bound, c_start, th.shape[0], time.perf_counter() - t0,
-                     _excitation_reasons(th))
+                     _excitation_reasons(th), filter_note)
     return unpack_params(x, base), report
 
 
 def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_start: float,
-            n: int, elapsed: float, excitation_reasons: list[str]) -> PhysicalFitReport:
+            n: int, elapsed: float, excitation_reasons: list[str], filter_model: str = "none"
+            ) -> PhysicalFitReport:
     r, J = prob.evaluate(prob.full(res.x)[1:] if c_bound is not None else res.x)
     r_data = r[:6 * n].reshape(n, 6)
     n_free = N_PARAMS - (1 if c_bound is not None else 0)
@@ -707,7 +849,7 @@ def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_st
         rms_d=float(np.sqrt(np.mean((r_data[:, 3:] / w[3:]) ** 2))), status=int(res.status),
         message=str(res.message), nfev=int(res.nfev), scaled_condition_number=scond,
         verdict=verdict, reasons=tuple(reasons), c_a_bound=c_bound, c_a_start=c_start,
-        n_samples=n, elapsed_s=elapsed)
+        n_samples=n, elapsed_s=elapsed, filter_model=filter_model)
 
 
 # --------------------------------------------------------------------------------------------
@@ -854,11 +996,19 @@ def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None 
                            strict: bool = True) -> PhysicalWristModel:
     """:func:`fit_physical` on a recording, as a :class:`PhysicalWristModel`.
 
+    A recording low-passed by :func:`~.synth.lowpass` (metadata ``lowpass_hz`` ...) is fitted
+    through its filter (:class:`LowpassModel`, ``settings.filter_model``); the report's
+    ``filter_model`` says whether it was.
+
     Raises:
         DataError: invalid data.
         IdentificationError: with ``strict``, a fit that is not a success.
     """
-    wrist, rep = fit_physical(rec.theta, rec.d_w, settings)
+    settings = settings or PhysicalFitSettings()
+    spec, why = LowpassModel.from_recording(rec) if settings.filter_model else (None, "none")
+    wrist, rep = fit_physical(rec.theta, rec.d_w, settings, lowpass=spec)
+    if spec is None and why != "none":
+        rep = dataclasses.replace(rep, filter_model=why)
     model = PhysicalWristModel(wrist=wrist, report=rep,
                                meta={"recording": rec.source, "n_samples": rec.n_samples,
                                      "recording_meta": dict(rec.meta)})

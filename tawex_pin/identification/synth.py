@@ -39,6 +39,7 @@ __all__ = [
     "Trajectory",
     "add_noise",
     "lowpass",
+    "lowpass_samples",
     "normalise_variant",
     "random_rotation",
     "random_trajectory",
@@ -213,17 +214,35 @@ def add_noise(rec: Recording, rng: np.random.Generator, angle_noise: float = mat
     return dataclasses.replace(rec, theta=theta, d_w=d, meta=meta)
 
 
+def lowpass_samples(y: np.ndarray, fs: float, cutoff: float, order: int) -> np.ndarray:
+    """The zero-phase Butterworth low-pass of :func:`lowpass` on an array, along axis 0.
+
+    ``scipy.signal.sosfiltfilt`` (default odd padding) of ``butter(order, cutoff, fs=fs)``; the
+    physical fit's filter model (:mod:`.physical`) applies it to the model's own signal.
+
+    Args:
+        y: ``(N, ...)`` samples.
+        fs: Sampling rate [Hz].
+        cutoff: Cut-off [Hz], in ``(0, fs/2)``.
+        order: Butterworth order.
+    """
+    from scipy.signal import butter, sosfiltfilt
+
+    return sosfiltfilt(butter(order, cutoff, fs=fs, output="sos"), y, axis=0)
+
+
 def lowpass(rec: Recording, cutoff: float = 2.0, order: int = 4, trim: int = 20) -> Recording:
     """Zero-phase Butterworth low-pass of ``Θ`` and ``d_w``, then ``trim`` samples cut per end.
 
     ``scipy.signal.butter`` (order ``order``, cut-off ``cutoff`` [Hz]) applied forwards and
     backwards (``sosfiltfilt``), so the magnitude response is squared and there is no phase lag.
+    The metadata records the filter (``lowpass_hz``, ``lowpass_order``, ``trimmed_samples``,
+    ``lowpass_rate_hz``) and the number of samples it left (``lowpass_n_samples``), which the
+    physical fit needs to model the filter (:class:`~.physical.PhysicalFitSettings`).
 
     Raises:
         DataError: for non-uniform sampling, a cut-off at or above Nyquist, or too short data.
     """
-    from scipy.signal import butter, sosfiltfilt
-
     dt = np.diff(rec.t)
     if np.max(np.abs(dt - dt.mean())) > 1e-6 * dt.mean():
         raise DataError(f"{rec.source}: low-pass filtering needs uniformly sampled data")
@@ -232,11 +251,11 @@ def lowpass(rec: Recording, cutoff: float = 2.0, order: int = 4, trim: int = 20)
         raise DataError(f"{rec.source}: cut-off {cutoff} Hz must lie in (0, {fs / 2:g}) Hz")
     if rec.n_samples <= 2 * trim + 3 * (2 * order + 1):
         raise DataError(f"{rec.source}: too few samples ({rec.n_samples}) to filter and trim")
-    sos = butter(order, cutoff, fs=fs, output="sos")
-    theta = sosfiltfilt(sos, rec.theta, axis=0)
-    d = sosfiltfilt(sos, rec.d_w, axis=0)
+    theta = lowpass_samples(rec.theta, fs, cutoff, order)
+    d = lowpass_samples(rec.d_w, fs, cutoff, order)
     meta = {**rec.meta, "variant": "filtered", "lowpass_hz": cutoff, "lowpass_order": order,
-            "trimmed_samples": trim}
+            "trimmed_samples": trim, "lowpass_rate_hz": fs,
+            "lowpass_n_samples": rec.n_samples - 2 * trim}
     out = dataclasses.replace(rec, theta=theta, d_w=d, meta=meta)
     return out.slice(trim, rec.n_samples - trim)
 
