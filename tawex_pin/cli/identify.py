@@ -287,8 +287,11 @@ def _cmd_robust_study(args: argparse.Namespace) -> int:
         raise ParameterError("drift_wrists", f"must be >= 0, got {args.drift_wrists}")
     if args.seed < 0:
         raise ParameterError("seed", f"must be >= 0, got {args.seed}")
+    from ..identification.physical import PhysicalFitSettings
+
     result: dict[str, Any] = {"offline_online": run_robust_study(
-        args.wrists, args.seed, args.variant, args.duration, online=not args.no_online)}
+        args.wrists, args.seed, args.variant, args.duration, online=not args.no_online,
+        physical_settings=PhysicalFitSettings(filter_model=args.filter_model == "on"))}
     if args.drift_wrists and not args.no_online:
         d = run_drift_study(args.drift_wrists, args.seed + 100, args.variant)
         for row in d["rows"]:
@@ -462,6 +465,9 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                    help="training data variant (default filtered, as Sec. 6.1)")
     r.add_argument("--duration", type=positive_float, default=10.0,
                    help="training recording length [s] (default 10)")
+    r.add_argument("--filter-model", choices=("on", "off"), default="on",
+                   help="physical fit of filtered data through the low-pass (on, default) or "
+                        "as raw poses (off, the fit before)")
     r.add_argument("--no-online", action="store_true", help="skip the online runs")
     r.add_argument("--out", type=Path, default=None, help="write robust_study.json here")
     r.add_argument("--json", action="store_true", help="print the result as JSON")

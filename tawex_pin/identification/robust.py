@@ -135,8 +135,8 @@ def run_online(rec: Recording, settings: OnlineSettings | None = None,
 
 
 def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float, n_test: int,
-               jacobian_poses: int, preset: str, online: OnlineSettings | None
-               ) -> dict[str, Any]:
+               jacobian_poses: int, preset: str, online: OnlineSettings | None,
+               physical: PhysicalFitSettings) -> dict[str, Any]:
     rng = np.random.default_rng(ss)
     wrist = random_wrist(rng)
     train = training_variants(rng, wrist, duration=duration)[variant]
@@ -147,7 +147,7 @@ def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float
     truth = _true_jacobians(params, tests[0].theta_a_true[idx])
     row: dict[str, Any] = {"index": i, "c_a": wrist.c_a}
     t0 = time.perf_counter()
-    phys = fit_physical_recording(train, PhysicalFitSettings(), strict=False)
+    phys = fit_physical_recording(train, physical, strict=False)
     row["physical_fit_s"] = time.perf_counter() - t0
     reg = fit_wrist(train, strict=False)
     row["physical_verdict"] = phys.verdict
@@ -172,8 +172,13 @@ def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float
 def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtered",
                      duration: float = 10.0, n_test: int = 3, jacobian_poses: int = 20,
                      preset: str = "paper", online: bool = True,
-                     online_settings: OnlineSettings | None = None) -> dict[str, Any]:
+                     online_settings: OnlineSettings | None = None,
+                     physical_settings: PhysicalFitSettings | None = None) -> dict[str, Any]:
     """The issue 13 offline/online study (see the module doc); JSON-ready result.
+
+    The physical fit runs with ``physical_settings`` (default :class:`PhysicalFitSettings`,
+    which fits a filtered recording through its low-pass; ``filter_model=False`` gives the fit
+    before that).
 
     The online estimator runs with ``online_settings`` (default: :class:`OnlineSettings` with
     ``memory_s = inf``, the setting for a wrist that does not change; the drift study uses the
@@ -185,9 +190,10 @@ def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtere
     if variant not in ("noisy", "filtered", "noise_free"):
         raise ParameterError("robust_study.variant", f"use noisy, filtered or noise_free, got "
                              f"{variant!r}")
+    phys = physical_settings or PhysicalFitSettings()
     t0 = time.perf_counter()
     seeds = np.random.SeedSequence(seed).spawn(n_wrists)
-    rows = [_wrist_row(i, s, variant, duration, n_test, jacobian_poses, preset, on)
+    rows = [_wrist_row(i, s, variant, duration, n_test, jacobian_poses, preset, on, phys)
             for i, s in enumerate(seeds)]
     keys = [k for k in rows[0] if isinstance(rows[0][k], float) and k not in ("c_a",)]
     summary = {k: {"median": float(np.nanmedian([r[k] for r in rows])),
@@ -209,7 +215,8 @@ def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtere
                        "duration_s": duration, "n_test": n_test,
                        "jacobian_poses": jacobian_poses, "preset": preset,
                        "online_memory_s": None if on is None else _num(on.memory_s),
-                       "online_settle_s": None if on is None else on.settle_s},
+                       "online_settle_s": None if on is None else on.settle_s,
+                       "physical_filter_model": phys.filter_model},
             "rows": rows, "summary": summary, "checks": checks,
             "elapsed_s": time.perf_counter() - t0}
 
