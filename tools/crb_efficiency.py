@@ -11,6 +11,7 @@ variant. Reported per wrist and variant:
 * ``rms``: ``sqrt(mean_k MSE_k) / RMS(θ̇_y)``, the fit's root-mean-square relative error over
   realisations, to be compared with the unbiased and the prior (Van Trees type) CRB of
   :func:`tawex_pin.identification.bounds.theta_y_dot_crb`;
+* ``se``: standard error of ``rms`` (delta method on the mean of the squared errors);
 * ``min``/``max`` over realisations;
 * ``bias``: ``RMS_t(mean_k pred_k - truth) / RMS``, the systematic part (``rms² = bias² +
   spread²``);
@@ -82,8 +83,12 @@ def study_wrist(i: int, ss: np.random.SeedSequence, seed: int, k_real: int, dura
         nf_rec = clean if variant == "noisy" else lowpass(clean)
         p_nf = _pred(fit_physical_recording(nf_rec, st, strict=False), tests)
         e = np.array(errs)
+        rms = float(np.sqrt(np.mean(e**2)))
         row[variant] = {
-            "rms": float(np.sqrt(np.mean(e**2))), "min": float(e.min()), "max": float(e.max()),
+            "rms": rms, "min": float(e.min()), "max": float(e.max()),
+            # standard error of rms (delta method on the mean of e²)
+            "rms_se": float(np.std(e**2, ddof=1) / math.sqrt(k_real) / (2 * rms))
+            if k_real > 1 and rms > 0 else math.nan,
             "study_realisation": float(e[0]),
             "bias": float(np.sqrt(np.mean((np.mean(preds, axis=0) - truth) ** 2))) / rms_true,
             "noise_free": float(np.sqrt(np.mean((p_nf - truth) ** 2))) / rms_true,
@@ -131,14 +136,14 @@ def main(argv: list[str] | None = None) -> int:
     pct = lambda v: f"{100 * v:6.2f}"  # noqa: E731
     head = "wrist   c_a  CRB_unb  CRB_pri"
     for v in variants:
-        head += f" | {v[:4]}: rms    min    max   bias  nfree"
+        head += f" | {v[:4]}: rms  ±se     min    max   bias  nfree"
     print(head)
     for r in rows:
         line = f"{r['wrist']:5d} {r['c_a']:5.3f}  {pct(r['crb_unbiased'])}   {pct(r['crb_prior'])}"
         for v in variants:
             s = r[v]
-            line += (f" |     {pct(s['rms'])} {pct(s['min'])} {pct(s['max'])} {pct(s['bias'])}"
-                     f" {pct(s['noise_free'])}")
+            line += (f" |     {pct(s['rms'])} {pct(s['rms_se'])} {pct(s['min'])} {pct(s['max'])}"
+                     f" {pct(s['bias'])} {pct(s['noise_free'])}")
         print(line)
     print(f"(percent of RMS(θ̇_y); K = {args.realisations}, {args.duration:g} s, "
           f"{out['elapsed_s']:.0f} s wall)")

@@ -374,9 +374,12 @@ class PhysicalFitSettings:
         c_a_starts: Initial values of ``c_a`` (one LM run each, the lowest cost wins; the
             coupling's cost valley has local minima near the wrong end).
         prior: Add the Sec. 6.1 prior as residual rows (MAP estimate): each parameter's
-            deviation from the initial wrist over :data:`PRIOR_SIGMAS` (c_a: 0.29, d_S: 5.8 mm,
-            φ: 5.8 degrees, the standard deviations of the uniform Sec. 6.1 ranges). Off, the
-            fit is the plain (maximum-likelihood) least squares.
+            deviation from the initial wrist over :data:`PRIOR_SIGMAS` (c_a: 0.58, d_S: 5.8 mm,
+            φ: 5.8 degrees: each :data:`REFERENCE_SCALES` over √3, i.e. the standard deviation
+            of a uniform ±scale; wider than the Sec. 6.1 wrists' spread for ``c_a`` (0.29)
+            and ``φ`` (3.3 degrees per component); a prior with those moments was measured in
+            issue 13 and is not better over the robust study's wrists). Off, the fit is the
+            plain (maximum-likelihood) least squares.
         lm: Tolerances and evaluation limit of the LM.
         filter_model: Model the low-pass of a recording filtered by
             :func:`~.synth.lowpass` (:func:`fit_physical_recording` reads the filter from the
