@@ -20,8 +20,9 @@ variant. Reported per wrist and variant:
 
 Usage::
 
-    python tools/crb_efficiency.py                     # wrists 3,6,9,17 + controls 2,12, K=10
-    python tools/crb_efficiency.py --wrists 9 --realisations 20 --json
+    python tools/crb_efficiency.py                     # wrists 3,6,9,17 + controls 2,12, K=5
+    python tools/crb_efficiency.py --realisations 10   # the issue 13 table
+    python tools/crb_efficiency.py --wrists 9 --realisations 30 --json
     python tools/crb_efficiency.py --filter-model off  # the fit without the filter model
 """
 
@@ -102,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="comma-separated wrist indices of the robust study (default %(default)s)")
     ap.add_argument("--n-wrists", type=int, default=20, help="wrists spawned (default 20)")
     ap.add_argument("--seed", type=int, default=13, help="study seed (default 13)")
-    ap.add_argument("--realisations", type=int, default=10, help="K per wrist (default 10)")
+    ap.add_argument("--realisations", type=int, default=5,
+                    help="K per wrist (default 5, ~2-3 min; the notes use 10 and 30)")
     ap.add_argument("--duration", type=float, default=10.0, help="training length [s]")
     ap.add_argument("--variants", default="filtered,noisy",
                     help="comma-separated: filtered, noisy (default %(default)s)")
@@ -113,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.realisations < 1:
         ap.error(f"--realisations must be >= 1, got {args.realisations}")
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        ap.error(f"--duration must be a positive number of seconds, got {args.duration}")
     wrists = [int(v) for v in args.wrists.split(",") if v.strip()]
     if any(not 0 <= w < args.n_wrists for w in wrists):
         ap.error(f"--wrists must lie in [0, {args.n_wrists})")
