@@ -465,9 +465,9 @@ def add_subparser(subparsers: Any, common: argparse.ArgumentParser | None = None
                    help="training data variant (default filtered, as Sec. 6.1)")
     r.add_argument("--duration", type=positive_float, default=10.0,
                    help="training recording length [s] (default 10)")
-    r.add_argument("--filter-model", choices=("on", "off"), default="on",
-                   help="physical fit of filtered data through the low-pass (on, default) or "
-                        "as raw poses (off, the fit before)")
+    r.add_argument("--filter-model", choices=("on", "off"), default="off",
+                   help="physical fit of filtered data through the low-pass (on: unbiased) "
+                        "or as raw poses like the online estimator (off, default)")
     r.add_argument("--no-online", action="store_true", help="skip the online runs")
     r.add_argument("--out", type=Path, default=None, help="write robust_study.json here")
     r.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -177,8 +177,8 @@ def run_robust_study(n_wrists: int = 20, seed: int = 13, variant: str = "filtere
     """The issue 13 offline/online study (see the module doc); JSON-ready result.
 
     The physical fit runs with ``physical_settings`` (default :class:`PhysicalFitSettings`,
-    which fits a filtered recording through its low-pass; ``filter_model=False`` gives the fit
-    before that).
+    which takes the filtered samples as poses, like the online estimator;
+    ``filter_model=True`` fits a filtered recording through its low-pass).
 
     The online estimator runs with ``online_settings`` (default: :class:`OnlineSettings` with
     ``memory_s = inf``, the setting for a wrist that does not change; the drift study uses the

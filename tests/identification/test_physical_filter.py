@@ -29,7 +29,8 @@ from tawex_pin.identification.synth import (
 def clean_pair():
     rng = np.random.default_rng(9)
     w = random_wrist(rng, c_a=0.3)
-    clean = render_recording(w, random_trajectory(rng, duration=6.0))
+    # 3 s: noise-free, so the exactness checked here does not depend on the length
+    clean = render_recording(w, random_trajectory(rng, duration=3.0))
     tests = [render_recording(w, random_trajectory(rng, duration=4.0))]
     return clean, lowpass(clean), tests
 
@@ -59,9 +60,11 @@ def test_filter_model_removes_the_low_pass_bias(clean_pair) -> None:
     """Noise-free filtered data, no prior: without the filter model the fit is biased by the
     filter (edge transients, attenuated harmonics); through the filter it is nearly exact."""
     _, filt, tests = clean_pair
-    on = fit_physical_recording(filt, PhysicalFitSettings(prior=False), strict=False)
-    off = fit_physical_recording(filt, PhysicalFitSettings(prior=False, filter_model=False),
-                                 strict=False)
+    # one c_a start (the same for both fits): the bias, not the start search, is tested here
+    on = fit_physical_recording(filt, PhysicalFitSettings(prior=False, filter_model=True,
+                                                          c_a_starts=(0.5,)), strict=False)
+    off = fit_physical_recording(filt, PhysicalFitSettings(prior=False, filter_model=False,
+                                                           c_a_starts=(0.5,)), strict=False)
     e_on = relative_velocity_errors(on, tests)["rel_rmse_theta_y_dot"]
     e_off = relative_velocity_errors(off, tests)["rel_rmse_theta_y_dot"]
     assert on.report is not None and off.report is not None
@@ -78,7 +81,9 @@ def test_filter_model_removes_the_low_pass_bias(clean_pair) -> None:
 
 def test_a_slice_of_a_filtered_recording_is_fitted_as_raw_poses(clean_pair) -> None:
     _, filt, _ = clean_pair
-    m = fit_physical_recording(filt.slice(3), strict=False)
+    m = fit_physical_recording(filt.slice(3), PhysicalFitSettings(filter_model=True,
+                                                                  c_a_starts=(0.5,)),
+                               strict=False)
     assert m.report is not None and m.report.filter_model.startswith("not modelled")
     assert math.isfinite(m.report.cost)
 
