@@ -29,8 +29,15 @@ def synthetic(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def report(synthetic, paper_params_module):
+    """The whole workflow once, with ``--model physical``: the physical wrist is what every
+    check below needs (the device checks refuse a regression model), and the cross-validated
+    ``auto`` choice would add 2 x 4 fits (a third of the fixture's time) that decide nothing
+    here; that choice is tested on its own in tests/identification/test_physical.py
+    (``test_auto_choice_*``). The recording stays 30 s long: the slip must stay significant
+    (~4 standard errors) and the fit within 3 %."""
     d, syn = synthetic
-    cfg = pt.PatientConfig(step_deg=5.0, budget=12, tremor_duration=4.0, seed=1)
+    cfg = pt.PatientConfig(model="physical", step_deg=5.0, budget=12, tremor_duration=4.0,
+                           seed=1)
     lines: list[str] = []
     doc = pt.run_patient(syn["recording"], d / "out", paper_params_module, syn["tremor"], cfg,
                          log=lines.append)
