@@ -16,7 +16,8 @@ from tawex_pin.scenarios.control_runs import (
     tremor,
 )
 
-pytestmark = pytest.mark.slow
+# the Fig. 13 run (session fixture ``fig13``) is shared with test_online_jacobian.py
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("fig13")]
 
 
 @pytest.fixture(scope="module")
@@ -26,9 +27,9 @@ def aug(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def trem(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fig13")
-    return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out), out
+def trem(fig13):
+    """The short Fig. 13 run of ``conftest.fig13`` (shared with test_online_jacobian.py)."""
+    return fig13
 
 
 def test_registered():

@@ -9,12 +9,23 @@ import pytest
 from tawex_pin.exceptions import SimulationError
 from tawex_pin.scenarios.control_runs import tremor
 
+# the offline run is the session fixture ``fig13`` (also test_control_runs.py): one worker
+pytestmark = pytest.mark.xdist_group("fig13")
+
 
 @pytest.mark.slow
-def test_online_jacobian_suppresses_tremor_as_well_as_the_offline_fit(paper_model):
-    kw = dict(duration=8.0, rate=1000.0, controllers=("active_mrac",), seed=2, progress=False)
-    off = tremor(paper_model, jacobian="offline", **kw)
-    on = tremor(paper_model, jacobian="online", **kw)
+def test_online_jacobian_suppresses_tremor_as_well_as_the_offline_fit(paper_model, fig13):
+    """The same run as the offline Fig. 13 fixture (8 s at 1 kHz, seed 0, the paper preset),
+    with the online estimate: its active MRAC reduces the tremor within 2 points of the
+    offline fit's. The offline numbers are taken from the fixture's run with every controller:
+    each controller is simulated on its own, so its reduction is the one of a run with
+    ``controllers=("active_mrac",)``."""
+    off, _ = fig13
+    on = tremor(paper_model, jacobian="online", duration=8.0, t_on=off["t_on_s"],
+                settle=off["settle_s"], rate=1000.0, controllers=("active_mrac",),
+                seed=off["seed"], progress=False)
+    assert off["preset"] == on["preset"] == "paper" and off["c_a"] == on["c_a"]
+    assert off["duration_s"] == on["duration_s"] == 8.0
     r_off = off["controllers"]["active_mrac"]["tremor_rms_reduction_percent"]
     r_on = on["controllers"]["active_mrac"]["tremor_rms_reduction_percent"]
     assert r_on >= r_off - 2.0, (r_on, r_off)

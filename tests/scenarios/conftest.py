@@ -1,0 +1,21 @@
+"""Fixtures shared by the scenario tests (each run once per session)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tawex_pin.scenarios.control_runs import tremor
+
+
+@pytest.fixture(scope="session")
+def fig13(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Path]:
+    """The short Fig. 13 run (8 s at 1 kHz, controllers on at 3 s, 2 s settling, seed 0, the
+    paper preset, the offline ``Ĵ_eps_u``) with every tremor controller, and its output
+    directory. The modules using it are in ``xdist_group("fig13")``, so it runs once. Each
+    controller is simulated on its own (fresh estimator, same tremor): its numbers do not
+    depend on which other controllers ran."""
+    out = tmp_path_factory.mktemp("fig13")
+    return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out), out
