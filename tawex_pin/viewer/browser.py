@@ -14,8 +14,11 @@ chromium-driver``); set ``TAWEX_CHROMIUM`` to use another binary.
 
 from __future__ import annotations
 
+import base64
+import json
 import math
 import os
+import select
 import shutil
 import signal
 import subprocess
@@ -31,6 +34,7 @@ from ..fileio import atomic_path
 
 __all__ = [
     "CHROMIUM_CANDIDATES",
+    "BrowserSession",
     "PageDump",
     "Screenshot",
     "chromium_command",
@@ -114,13 +118,7 @@ def screenshot(page: str | Path, png: str | Path, width: int = 1600, height: int
     exe = exe or find_chromium()
     if exe is None:
         raise DependencyError(f"headless Chromium not found: {INSTALL_HINT}")
-    if isinstance(page, str) and page.startswith(("http://", "https://")):
-        url = page
-    else:
-        path = Path(page).resolve()
-        if not path.is_file():
-            raise TawexError(f"no such page: {path}")
-        url = path.as_uri()
+    url = _page_url(page)
     out = Path(png).resolve()
     # Chromium writes a temporary file beside ``out``, renamed onto it only when the run
     # succeeded: a failed or killed run leaves no partial PNG (and an older one intact)
@@ -143,6 +141,180 @@ def screenshot(page: str | Path, png: str | Path, width: int = 1600, height: int
             raise TawexError(f"Chromium failed (exit {proc.returncode}) on {url}: "
                              + " | ".join(tail))
     return Screenshot(path=out, seconds=dt, command=cmd)
+
+
+class BrowserSession:
+    """One headless Chromium for several screenshots (fewer launches than :func:`screenshot`).
+
+    Chromium is started once, with the flags of :func:`chromium_command` (the same blocked
+    network, the same SwiftShader WebGL), and driven over its DevTools pipe
+    (``--remote-debugging-pipe``: JSON messages on file descriptors 3 and 4). Each
+    :meth:`screenshot` opens the page in a fresh tab of the requested size and gives it the
+    same virtual-time budget as ``--virtual-time-budget`` (the page's scripts and timers run,
+    paused while network fetches are pending) before the capture; the tab is closed afterwards,
+    so no shot sees another's page. A launch costs ~1.3 s and ~0.6 CPU-s on the 2-core
+    machine, which is what a session saves per screenshot after the first.
+
+    Use it as a context manager; on exit (or a timeout) Chromium's whole process group is
+    killed and its temporary profile removed.
+
+    Raises:
+        DependencyError: no Chromium found.
+        TawexError: Chromium could not be started or stopped answering.
+    """
+
+    def __init__(self, block_network: bool = True, timeout: float = 90.0,
+                 exe: str | None = None) -> None:
+        self.exe = exe or find_chromium()
+        if self.exe is None:
+            raise DependencyError(f"headless Chromium not found: {INSTALL_HINT}")
+        self.block_network = block_network
+        self.timeout = float(timeout)
+        self._tmp = tempfile.TemporaryDirectory(prefix="tawex_chromium_")
+        cmd = chromium_command(self.exe, "about:blank", None, Path(self._tmp.name) / "profile",
+                               block_network=block_network)
+        # the DOM-dump action and the virtual-time flag are per page here (DevTools)
+        self.command = [c for c in cmd if not c.startswith(
+            ("--dump-dom", "--enable-logging", "--v=", "--virtual-time-budget"))]
+        self.command.insert(-1, "--remote-debugging-pipe")
+        to_child, self._w = os.pipe()
+        self._r, from_child = os.pipe()
+
+        def fds() -> None:  # the pipe's ends on the descriptors Chromium reads and writes
+            os.dup2(to_child, 3)
+            os.dup2(from_child, 4)
+
+        self._proc = subprocess.Popen(self.command, stdin=subprocess.DEVNULL,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                      start_new_session=True, cwd=self._tmp.name,
+                                      pass_fds=(3, 4), preexec_fn=fds)
+        os.close(to_child)
+        os.close(from_child)
+        self._buf = b""
+        self._id = 0
+        self._events: list[dict] = []
+        try:
+            self._call("Target.getTargets")
+        except BaseException:
+            self.close()
+            raise
+
+    def __enter__(self) -> BrowserSession:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop Chromium (its process group) and remove its profile."""
+        if self._proc.poll() is None:
+            try:
+                os.killpg(self._proc.pid, signal.SIGKILL)
+            except ProcessLookupError:  # pragma: no cover - exited meanwhile
+                pass
+        self._proc.wait()
+        for fd in (self._r, self._w):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self._r = self._w = -1
+        self._tmp.cleanup()
+
+    # -- the DevTools pipe ------------------------------------------------------------------
+    def _send(self, method: str, params: dict | None = None,
+              session: str | None = None) -> int:
+        self._id += 1
+        msg: dict = {"id": self._id, "method": method, "params": params or {}}
+        if session is not None:
+            msg["sessionId"] = session
+        data = json.dumps(msg).encode() + b"\0"
+        while data:
+            data = data[os.write(self._w, data):]
+        return self._id
+
+    def _read(self, deadline: float) -> dict:
+        while b"\0" not in self._buf:
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([self._r], [], [], left)[0]:
+                raise TawexError(f"Chromium did not answer within {self.timeout:g} s")
+            chunk = os.read(self._r, 1 << 20)
+            if not chunk:
+                raise TawexError(f"Chromium exited (code {self._proc.poll()})")
+            self._buf += chunk
+        msg, self._buf = self._buf.split(b"\0", 1)
+        return dict(json.loads(msg))
+
+    def _call(self, method: str, params: dict | None = None,
+              session: str | None = None) -> dict:
+        mid = self._send(method, params, session)
+        deadline = time.monotonic() + self.timeout
+        while True:
+            msg = self._read(deadline)
+            if msg.get("id") == mid:
+                if "error" in msg:
+                    raise TawexError(f"Chromium: {method} failed: {msg['error']}")
+                return dict(msg.get("result", {}))
+            self._events.append(msg)
+
+    def _wait_event(self, method: str, session: str) -> dict:
+        deadline = time.monotonic() + self.timeout
+        while True:
+            for i, ev in enumerate(self._events):
+                if ev.get("method") == method and ev.get("sessionId") == session:
+                    return self._events.pop(i)
+            self._events.append(self._read(deadline))
+
+    # -- screenshots ------------------------------------------------------------------------
+    def screenshot(self, page: str | Path, png: str | Path, width: int = 1600,
+                   height: int = 900, budget_ms: int = 4000) -> Screenshot:
+        """Screenshot ``page`` into ``png`` as :func:`screenshot` does, in this browser.
+
+        Args:
+            page: The HTML file, or an ``http(s)://`` URL.
+            png: Output PNG path (written atomically).
+            width, height: Viewport size [px].
+            budget_ms: Virtual time the page gets before the screenshot [ms].
+
+        Raises:
+            TawexError: no such page, or Chromium failed or stopped answering.
+        """
+        url = _page_url(page)
+        out = Path(png).resolve()
+        t0 = time.perf_counter()
+        target = self._call("Target.createTarget", {"url": "about:blank"})["targetId"]
+        try:
+            sid = self._call("Target.attachToTarget",
+                             {"targetId": target, "flatten": True})["sessionId"]
+            self._call("Emulation.setDeviceMetricsOverride", {
+                "width": int(width), "height": int(height), "deviceScaleFactor": 1,
+                "mobile": False}, sid)
+            self._call("Emulation.setVirtualTimePolicy", {"policy": "pause"}, sid)
+            self._call("Page.navigate", {"url": url}, sid)
+            self._call("Emulation.setVirtualTimePolicy", {
+                "policy": "pauseIfNetworkFetchesPending", "budget": int(budget_ms)}, sid)
+            self._wait_event("Emulation.virtualTimeBudgetExpired", sid)
+            data = self._call("Page.captureScreenshot", {"format": "png"}, sid)["data"]
+        finally:
+            self._call("Target.closeTarget", {"targetId": target})
+        with atomic_path(out) as shot:
+            shot.write_bytes(base64.b64decode(data))
+        return Screenshot(path=out, seconds=time.perf_counter() - t0,
+                          command=list(self.command))
+
+
+def _page_url(page: str | Path) -> str:
+    """``page`` as a URL: an ``http(s)://`` URL as it is, a file as its ``file://`` URI.
+
+    Raises:
+        TawexError: no such file.
+    """
+    if isinstance(page, str) and page.startswith(("http://", "https://")):
+        return page
+    path = Path(page).resolve()
+    if not path.is_file():
+        raise TawexError(f"no such page: {path}")
+    return path.as_uri()
 
 
 @dataclass(frozen=True)

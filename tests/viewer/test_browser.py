@@ -7,8 +7,10 @@ import pytest
 
 from tawex_pin import viewer as viz
 from tawex_pin.description.geometry import MATERIALS
+from tawex_pin.exceptions import TawexError
 from tawex_pin.scenarios.reproduce import _poses
 from tawex_pin.viewer.browser import (
+    BrowserSession,
     colour_mask,
     difference_share,
     find_chromium,
@@ -28,14 +30,43 @@ SKIN, EXO = MATERIALS["skin"][:3], MATERIALS["exo_bar"][:3]
 
 
 @pytest.fixture(scope="module")
-def shots(tmp_path_factory, paper_model):
-    """``reproduce`` (poses page + screenshot), an empty scene and one pose, all offline."""
+def browser():
+    """One headless Chromium (network blocked) for the module's offline screenshots: each shot
+    is a fresh tab with the budget of ``--virtual-time-budget``, so it sees what a launch of
+    its own would (checked by ``test_session_shot_equals_a_launch_of_its_own``)."""
+    with BrowserSession() as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def shots(tmp_path_factory, paper_model, browser):
+    """``reproduce`` (poses page + screenshot, a Chromium launch of its own), an empty scene
+    and one pose (in the shared browser), all offline."""
     d = tmp_path_factory.mktemp("browser")
     doc = _poses(paper_model.params, d, True)
-    empty = screenshot(viz.empty_scene_html(d / "empty.html"), d / "empty.png", W, H)
-    one = screenshot(viz.view_html(d / "default.html", paper_model), d / "default.png", W, H)
+    empty = browser.screenshot(viz.empty_scene_html(d / "empty.html"), d / "empty.png", W, H)
+    one = browser.screenshot(viz.view_html(d / "default.html", paper_model), d / "default.png",
+                             W, H)
     return {"doc": doc, "poses": load_rgb(d / "poses.png"), "empty": load_rgb(empty.path),
-            "default": load_rgb(one.path), "cmd": empty.command}
+            "default": load_rgb(one.path), "cmd": empty.command, "dir": d}
+
+
+def test_session_shot_equals_a_launch_of_its_own(shots, browser):
+    """The shared browser's screenshot of ``poses.html`` against ``reproduce``'s own Chromium
+    launch (:func:`screenshot`) of the same page: the same picture (measured: identical pixels;
+    allowed: 0.1 % of the pixels differing by more than 24 of 255), so the checks below on
+    the session's shots are the checks of the single-launch route."""
+    d = shots["dir"]
+    again = load_rgb(browser.screenshot(d / "poses.html", d / "poses_session.png", W, H).path)
+    assert again.shape == shots["poses"].shape
+    assert difference_share(again, shots["poses"]) <= 1e-3
+    assert colour_mask(again, SKIN).sum() == shots["doc"]["pixels"]["skin"]
+    for flag in ("--host-resolver-rules=MAP * ~NOTFOUND", "--use-angle=swiftshader",
+                 "--remote-debugging-pipe"):
+        assert flag in browser.command
+    with pytest.raises(TawexError, match="no such page"):
+        browser.screenshot(d / "none.html", d / "none.png")
+    assert not (d / "none.png").exists()
 
 
 def test_poses_page_renders_the_assembly(shots):
@@ -63,7 +94,7 @@ def test_one_pose_fills_the_view(shots):
     assert colour_mask(img, EXO).sum() > 0.01 * W * H
 
 
-def test_rendered_with_the_network_blocked(shots, tmp_path):
+def test_rendered_with_the_network_blocked(shots, browser, tmp_path):
     cmd = shots["cmd"]
     assert "--host-resolver-rules=MAP * ~NOTFOUND" in cmd
     assert any(c.startswith("--proxy-server=") for c in cmd)
@@ -72,18 +103,20 @@ def test_rendered_with_the_network_blocked(shots, tmp_path):
     page.write_text('<html><body style="margin:0;background:#0f0">'
                     '<img src="https://example.org/x.png" '
                     'onerror="document.body.style.background=\'#f00\'"></body></html>')
-    img = load_rgb(screenshot(page, tmp_path / "net.png", 200, 200, budget_ms=3000).path)
+    img = load_rgb(browser.screenshot(page, tmp_path / "net.png", 200, 200, budget_ms=3000).path)
+    assert img.shape == (200, 200, 3)
     red = (img[..., 0] > 200) & (img[..., 1] < 60)
     assert red.mean() > 0.9
 
 
-def test_animation_plays(tmp_path, paper_model):
+def test_animation_plays(tmp_path, paper_model, browser):
     from helpers.logs import closed_log
 
     path, *_ = closed_log(paper_model, tmp_path)
     html, _ = viz.animation_html(path, tmp_path / "anim.html", paper_model)
-    a = load_rgb(screenshot(html, tmp_path / "a.png", 800, 450, budget_ms=300).path)
-    b = load_rgb(screenshot(html, tmp_path / "b.png", 800, 450, budget_ms=1100).path)
+    # two fresh loads of the page, 0.3 s and 1.1 s of virtual time
+    a = load_rgb(browser.screenshot(html, tmp_path / "a.png", 800, 450, budget_ms=300).path)
+    b = load_rgb(browser.screenshot(html, tmp_path / "b.png", 800, 450, budget_ms=1100).path)
     assert colour_mask(a, SKIN).sum() > 0.03 * a.shape[0] * a.shape[1]
     assert difference_share(a, b) > 0.01  # the replay moved the drawing
 
