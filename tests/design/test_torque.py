@@ -14,23 +14,44 @@ from tawex_pin.kinematics.closure import solve_closure
 from tawex_pin.model import build_model
 
 
-@pytest.mark.parametrize("preset", ["paper", "authors-code"])
-@pytest.mark.parametrize("orientation", list(ORIENTATIONS))
-def test_holding_torque_matches_rnea(preset, rng, orientation):
-    """u_e = J_eps_u^-T (S^T g_wrist + (J_e^-1 J_w)^T g_exo) with g = rnea(q, 0, 0); the
-    authors-code preset has its hand inertia in a frame turned by -10 deg (BodyInertia.frame)."""
+@pytest.fixture(scope="module")
+def cases():
+    """Per preset, the three random models (a random ``d_y5`` and a random wrist, each built
+    once) and three random poses on each, drawn in the order the test used to draw them from
+    its seeded ``rng`` fixture (seed 20201): both orientations of a preset see the same models
+    and poses, as they did, and build them once instead of once per orientation."""
     from tawex_pin.description.params import load_preset
 
-    for _ in range(3):
-        params = load_preset(preset).with_overrides({"exo.d_y5": rng.uniform(0, 0.04)})
-        params = dataclasses.replace(params, wrist=random_wrist(rng))
-        tm = build_model(params)
+    cache: dict[str, list] = {}
+
+    def get(preset: str) -> list:
+        if preset not in cache:
+            rng = np.random.default_rng(20201)  # the seed of the ``rng`` fixture
+            out = []
+            for _ in range(3):
+                params = load_preset(preset).with_overrides({"exo.d_y5": rng.uniform(0, 0.04)})
+                params = dataclasses.replace(params, wrist=random_wrist(rng))
+                poses = [np.radians([rng.uniform(-30, 20), rng.uniform(-55, 55)])
+                         for _ in range(3)]
+                out.append((params, build_model(params), poses))
+            cache[preset] = out
+        return cache[preset]
+
+    return get
+
+
+@pytest.mark.parametrize("preset", ["paper", "authors-code"])
+@pytest.mark.parametrize("orientation", list(ORIENTATIONS))
+def test_holding_torque_matches_rnea(preset, cases, orientation):
+    """u_e = J_eps_u^-T (S^T g_wrist + (J_e^-1 J_w)^T g_exo) with g = rnea(q, 0, 0) for three
+    random wrists (random ``d_y5``) at three random poses each; the authors-code preset has its
+    hand inertia in a frame turned by -10 deg (BodyInertia.frame)."""
+    for params, tm, poses in cases(preset):
         g = gravity_vector(params, orientation)
         model = tm.model.copy()
         model.gravity = pin.Motion(g, np.zeros(3))
         data = model.createData()
-        for _ in range(3):
-            ta = np.radians([rng.uniform(-30, 20), rng.uniform(-55, 55)])
+        for ta in poses:
             sol = solve_closure(params, ta)
             u = holding_torque(params, ta[None], sol.theta_e[None], g)[0]
             q = tm.q_from(ta, sol.theta_e)
