@@ -16,8 +16,7 @@ from tawex_pin.scenarios.control_runs import (
     tremor,
 )
 
-# the Fig. 13 run (session fixture ``fig13``) is shared with test_online_jacobian.py
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("fig13")]
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -59,6 +58,8 @@ def test_augmentation_mrac_ends_better_than_pid_with_jhat(aug):
     plot_fig12({k: traces[k] for k in traces.files}, out / "redraw.png")  # from saved data
 
 
+# the Fig. 13 run (session fixture ``fig13``) is shared with test_online_jacobian.py
+@pytest.mark.xdist_group("fig13")
 def test_tremor_active_suppression(trem):
     _, out = trem
     doc = json.loads((out / "fig13.json").read_text())

@@ -9,10 +9,9 @@ import pytest
 from tawex_pin.exceptions import SimulationError
 from tawex_pin.scenarios.control_runs import tremor
 
+
 # the offline run is the session fixture ``fig13`` (also test_control_runs.py): one worker
-pytestmark = pytest.mark.xdist_group("fig13")
-
-
+@pytest.mark.xdist_group("fig13")
 @pytest.mark.slow
 def test_online_jacobian_suppresses_tremor_as_well_as_the_offline_fit(paper_model, fig13):
     """The same run as the offline Fig. 13 fixture (8 s at 1 kHz, seed 0, the paper preset),

@@ -17,8 +17,9 @@ from tawex_pin.exceptions import DataError
 from tawex_pin.scenarios import patient as pt
 from tawex_pin.scenarios.report import format_value, lookup
 
-# the workflow runs once (module fixture): keep its tests on one xdist worker
-pytestmark = pytest.mark.xdist_group("patient")
+# the workflow runs once (module fixture ``report``): tests/conftest.py keeps the tests that
+# use it on one xdist worker; the others (the still-cuff fit, the bad recordings) go where
+# there is room
 
 
 @pytest.fixture(scope="module")
