@@ -151,8 +151,9 @@ class BrowserSession:
     (``--remote-debugging-pipe``: JSON messages on file descriptors 3 and 4). Each
     :meth:`screenshot` opens the page in a fresh tab of the requested size and gives it the
     same virtual-time budget as ``--virtual-time-budget`` (the page's scripts and timers run,
-    paused while network fetches are pending) before the capture; the tab is closed afterwards,
-    so no shot sees another's page. A launch costs ~1.3 s and ~0.6 CPU-s on the 2-core
+    paused while network fetches are pending) before the capture, during which the clock runs
+    on in real time (paused virtual time may produce no frame to capture); the tab is closed
+    afterwards, so no shot sees another's page. A launch costs ~1.3 s and ~0.6 CPU-s on the 2-core
     machine, which is what a session saves per screenshot after the first.
 
     Use it as a context manager; on exit (or a timeout) Chromium's whole process group is
@@ -294,9 +295,13 @@ class BrowserSession:
             self._call("Emulation.setVirtualTimePolicy", {
                 "policy": "pauseIfNetworkFetchesPending", "budget": int(budget_ms)}, sid)
             self._wait_event("Emulation.virtualTimeBudgetExpired", sid)
+            # a capture needs a new frame, which paused virtual time may never produce (seen
+            # on the loaded machine): the clock runs on in real time for the capture
+            self._call("Emulation.setVirtualTimePolicy", {"policy": "advance"}, sid)
             data = self._call("Page.captureScreenshot", {"format": "png"}, sid)["data"]
         finally:
             self._call("Target.closeTarget", {"targetId": target})
+            self._events.clear()  # nothing waits across shots
         with atomic_path(out) as shot:
             shot.write_bytes(base64.b64decode(data))
         return Screenshot(path=out, seconds=time.perf_counter() - t0,

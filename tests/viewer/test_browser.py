@@ -109,14 +109,16 @@ def test_rendered_with_the_network_blocked(shots, browser, tmp_path):
     assert red.mean() > 0.9
 
 
-def test_animation_plays(tmp_path, paper_model, browser):
+def test_animation_plays(tmp_path, paper_model):
+    """Two launches of their own (:func:`screenshot`), not the shared browser: the replay's
+    progress between the two budgets is what is checked, and only the command-line
+    ``--virtual-time-budget`` was seen to show it reliably on the loaded machine."""
     from helpers.logs import closed_log
 
     path, *_ = closed_log(paper_model, tmp_path)
     html, _ = viz.animation_html(path, tmp_path / "anim.html", paper_model)
-    # two fresh loads of the page, 0.3 s and 1.1 s of virtual time
-    a = load_rgb(browser.screenshot(html, tmp_path / "a.png", 800, 450, budget_ms=300).path)
-    b = load_rgb(browser.screenshot(html, tmp_path / "b.png", 800, 450, budget_ms=1100).path)
+    a = load_rgb(screenshot(html, tmp_path / "a.png", 800, 450, budget_ms=300).path)
+    b = load_rgb(screenshot(html, tmp_path / "b.png", 800, 450, budget_ms=1100).path)
     assert colour_mask(a, SKIN).sum() > 0.03 * a.shape[0] * a.shape[1]
     assert difference_share(a, b) > 0.01  # the replay moved the drawing
 
