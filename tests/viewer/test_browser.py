@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -36,6 +38,9 @@ def browser():
     its own would (checked by ``test_session_shot_equals_a_launch_of_its_own``)."""
     with BrowserSession() as b:
         yield b
+    # on exit Chromium (its process group) is gone and its temporary profile removed
+    assert b._proc.poll() is not None
+    assert not Path(b._tmp.name).exists()
 
 
 @pytest.fixture(scope="module")
