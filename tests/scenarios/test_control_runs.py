@@ -26,9 +26,9 @@ def aug(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def trem(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fig13")
-    return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out), out
+def trem(fig13):
+    """The short Fig. 13 run of ``conftest.fig13`` (shared with test_online_jacobian.py)."""
+    return fig13
 
 
 def test_registered():
@@ -58,6 +58,8 @@ def test_augmentation_mrac_ends_better_than_pid_with_jhat(aug):
     plot_fig12({k: traces[k] for k in traces.files}, out / "redraw.png")  # from saved data
 
 
+# the Fig. 13 run (session fixture ``fig13``) is shared with test_online_jacobian.py
+@pytest.mark.xdist_group("fig13")
 def test_tremor_active_suppression(trem):
     _, out = trem
     doc = json.loads((out / "fig13.json").read_text())

@@ -17,8 +17,9 @@ from tawex_pin.exceptions import DataError
 from tawex_pin.scenarios import patient as pt
 from tawex_pin.scenarios.report import format_value, lookup
 
-# the workflow runs once (module fixture): keep its tests on one xdist worker
-pytestmark = pytest.mark.xdist_group("patient")
+# the workflow runs once (module fixture ``report``): tests/conftest.py keeps the tests that
+# use it on one xdist worker; the others (the still-cuff fit, the bad recordings) go where
+# there is room
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +30,15 @@ def synthetic(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def report(synthetic, paper_params_module):
+    """The whole workflow once, with ``--model physical``: the physical wrist is what every
+    check below needs (the device checks refuse a regression model), and the cross-validated
+    ``auto`` choice would add 2 x 4 fits (a third of the fixture's time) that decide nothing
+    here; that choice is tested on its own in tests/identification/test_physical.py
+    (``test_auto_choice_*``). The recording stays 30 s long: the slip must stay significant
+    (~4 standard errors) and the fit within 3 %."""
     d, syn = synthetic
-    cfg = pt.PatientConfig(step_deg=5.0, budget=12, tremor_duration=4.0, seed=1)
+    cfg = pt.PatientConfig(model="physical", step_deg=5.0, budget=12, tremor_duration=4.0,
+                           seed=1)
     lines: list[str] = []
     doc = pt.run_patient(syn["recording"], d / "out", paper_params_module, syn["tremor"], cfg,
                          log=lines.append)
