@@ -24,6 +24,7 @@ from . import bench, design, export, identify, patient, simulate, view
 from .common import (
     OneLineParser,
     angle_deg,
+    bounded_type,
     common_parser,
     dump_json,
     grid_step_deg,
@@ -193,7 +194,7 @@ def _cmd_params(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from ..scenarios.reproduce import STEPS, reproduce
+    from ..scenarios.reproduce import STEPS, default_jobs, reproduce
 
     params = params_from_args(args)
     check_output_path(args.out, directory=True, what="results")
@@ -204,9 +205,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if fixed:  # no step does this today; kept so that a new one cannot do it silently
         print(f"tawex: note: {', '.join(fixed)} run on their own parameters, not "
               f"{params.name!r}", file=sys.stderr)
-    report = reproduce(params, args.out, args.quick)
+    jobs = default_jobs() if args.jobs is None else int(args.jobs)
+    if args.jobs is None:
+        print(f"[reproduce] --jobs {jobs} (default: min(2, cores))", flush=True)
+    report = reproduce(params, args.out, args.quick, jobs=jobs)
     for name, st in report["steps"].items():
-        print(f"{name:<15} {st['status']:<7} {st['seconds']:7.1f} s  preset {st['preset']}")
+        cpu = "" if st.get("cpu_seconds") is None else f"  cpu {st['cpu_seconds']:6.1f} s"
+        print(f"{name:<15} {st['status']:<7} {st['seconds']:7.1f} s{cpu}  preset "
+              f"{st['preset']}")
+    print(f"{'total':<15} {'':<7} {report['seconds']:7.1f} s  cpu {report['cpu_seconds']:6.1f} s"
+          f"  ({report['jobs']} job{'s' if report['jobs'] > 1 else ''})")
     print(f"wrote {Path(args.out) / 'summary.json'}")
     if report["failed"]:
         print(f"tawex: reproduce failed in: {', '.join(report['failed'])}", file=sys.stderr)
@@ -277,6 +285,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="regenerate URDFs and every analysis of the paper into results/")
     p.add_argument("--out", default="results", help="output directory (default: results)")
     p.add_argument("--quick", action="store_true", help="coarser grids and shorter runs")
+    p.add_argument("--jobs", type=bounded_type(1, 4 * (os.cpu_count() or 1), kind=int),
+                   default=None,
+                   help="steps run at once on worker processes, longest first, each output "
+                        "line prefixed with its step (default: min(2, cores); 1: one after "
+                        "the other in this process); the same numbers either way")
     p.set_defaults(func=_cmd_reproduce)
 
     for mod in (simulate, identify, view, export, design, patient, bench):

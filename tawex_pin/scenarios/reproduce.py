@@ -7,13 +7,19 @@ Fig. 12-13), the five Fig. 2 poses in the 3D view and a small design optimisatio
 (issue 12). ``summary.json`` records each step's
 status, wall time, preset and headline numbers; it is written only when every step has run, and
 a stale one is removed first, so an interrupted run never leaves a summary claiming success.
+
+The steps are independent (each writes its own files), so ``jobs > 1`` runs them concurrently
+on worker processes (:mod:`.reproduce_worker`), longest first (:attr:`Step.cost`); every step
+computes what it computes with ``jobs = 1`` (the steps of :data:`STEPS` in this order, in this
+process). Inside a worker a step's own process pool (the identification study, the design
+optimisation) gets ``cpus // jobs`` processes, and every worker runs one BLAS/OpenMP thread,
+so ``jobs`` workers never start more CPU-bound processes than there are cores.
 """
 
 from __future__ import annotations
 
 import sys
 import time
-import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,11 +29,12 @@ import numpy as np
 
 from .._version import __version__
 from ..description.params import Params
-from ..exceptions import DependencyError, TawexError
+from ..exceptions import DependencyError
 from ..fileio import ensure_dir, write_json
+from . import reproduce_worker as rw
+from .reproduce_worker import cpu_count, cpu_seconds, run_step
 
-__all__ = ["STEPS", "Step", "reproduce"]
-
+__all__ = ["STEPS", "Step", "default_jobs", "reproduce"]
 
 def _urdf(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     from ..description import urdf
@@ -67,7 +74,9 @@ def _dynamics(params: Params, out: Path, quick: bool) -> dict[str, Any]:
 def _identification(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     from ..identification.study import StudyConfig, run_study, study_summary
 
-    cfg = StudyConfig.quick(params=params) if quick else StudyConfig(params=params)
+    w = rw.step_pool_workers  # the study's results do not depend on its worker count
+    cfg = (StudyConfig.quick(params=params, workers=w) if quick
+           else StudyConfig(params=params, workers=w))
     d = out / "identification"
     return {"out_dir": str(d), **study_summary(run_study(cfg, d))}
 
@@ -132,6 +141,7 @@ def _design(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     """A small design optimisation (issue 12) into ``out/design``: quick 12 wrists at 10 deg
     and budgets 10/8; otherwise 40 wrists at 5 deg, 3 CMA-ES and 3 NSGA-II generations."""
     from ..design.evaluate import Constraints, EvaluationSettings
+    from ..design.executors import local_executor
     from ..design.optimise import OptimiseSettings
     from ..design.populations import Population
     from ..design.report import optimise_and_report
@@ -141,8 +151,11 @@ def _design(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     evs = EvaluationSettings(step_deg=10.0 if quick else 5.0)
     st = (OptimiseSettings(budget=10, popsize=3, pareto_budget=8, pareto_popsize=4) if quick
           else OptimiseSettings(budget=28, popsize=9, pareto_budget=36, pareto_popsize=12))
-    r = optimise_and_report(params, load_design_space(), pop, evs, Constraints(), st,
-                            "process", 10, out / "design", progress=False)
+    # one pool for the whole step (the "process" executor spawned a new one per generation);
+    # the chunks, and so the numbers, are the same on any executor
+    with local_executor(rw.step_pool_workers or cpu_count()) as pool:
+        r = optimise_and_report(params, load_design_space(), pop, evs, Constraints(), st,
+                                pool, 10, out / "design", progress=False)
     c = r["cmaes"]
     return {"start_score": c["start"]["robust_score_p5_sigma_ratio_min"],
             "best_score": c["best"]["robust_score_p5_sigma_ratio_min"],
@@ -188,23 +201,46 @@ class Step:
     uses_params: bool = True
     """False for a step that runs on its own parameters (said on stderr; no step of
     :data:`STEPS` does: every step runs on the user's parameters)."""
+    cost: float = 1.0
+    """CPU seconds of the full step on one core (measured, 2-core reference machine): the
+    order of ``jobs > 1``, longest first. Only the order depends on it."""
 
 
 STEPS: tuple[Step, ...] = (
-    Step("urdf", _urdf),
-    Step("fig5", _fig5),
-    Step("dynamics", _dynamics),
-    Step("identification", _identification),
-    Step("control", _control),
-    Step("viewer", _poses),
-    Step("design", _design),
-    Step("patient", _patient),
+    Step("urdf", _urdf, cost=1.5),
+    Step("fig5", _fig5, cost=2.0),
+    Step("dynamics", _dynamics, cost=12.0),
+    Step("identification", _identification, cost=45.0),
+    Step("control", _control, cost=38.0),
+    Step("viewer", _poses, cost=6.0),
+    Step("design", _design, cost=22.0),
+    Step("patient", _patient, cost=31.0),
 )
-"""The steps, in order."""
+"""The steps, in order (the order of ``jobs = 1``)."""
+
+#: Steps shorter than this [CPU s] start first under ``jobs > 1`` (their files are there within
+#: seconds; at the end of the run they could only have filled a gap as short as themselves).
+SHORT_STEP_S = 5.0
+
+
+def schedule(steps: list[Step]) -> list[Step]:
+    """The order of ``jobs > 1``: steps under :data:`SHORT_STEP_S` first (in their order),
+    then longest first (ties in their order)."""
+    short = [s for s in steps if s.cost < SHORT_STEP_S]
+    long_ = sorted((s for s in steps if s.cost >= SHORT_STEP_S), key=lambda s: -s.cost)
+    return short + long_
+
+
+def default_jobs() -> int:
+    """Steps run at once by default: ``min(2, cores)`` (two steps fill the two cores of the
+    reference machine; with more cores the identification study and the design optimisation
+    share the rest through their own pools, :func:`.reproduce_worker.inner_workers`)."""
+    return min(2, cpu_count())
 
 
 def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
-              only: tuple[str, ...] | None = None, log: Any = None) -> dict[str, Any]:
+              only: tuple[str, ...] | None = None, log: Any = None,
+              jobs: int = 1) -> dict[str, Any]:
     """Run the steps into ``out_dir``; write ``summary.json`` at the end.
 
     A step's :class:`TawexError` (or a bug) is recorded as ``failed`` and the others still run.
@@ -214,36 +250,58 @@ def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
         out_dir: Output directory.
         quick: Coarser grids and shorter runs.
         only: Names of the steps to run (default all).
-        log: Where progress lines go (default stderr... stdout of the CLI).
+        log: Where progress lines go (default stdout).
+        jobs: Steps run at once (1: one after the other in this process, in the order of
+            :data:`STEPS`; more: on ``jobs`` worker processes in the order of
+            :func:`schedule`, each line of a step's output prefixed with ``[name]``; a step
+            whose ``run`` cannot be pickled by reference, a lambda or a closure, runs in this
+            process after them).
 
     Returns:
         The summary document (also in ``out_dir/summary.json``); ``failed`` lists failed steps.
+
+    Raises:
+        ParameterError: ``jobs`` < 1.
+        KeyboardInterrupt: after stopping the workers (no summary is written).
     """
+    from ..exceptions import ParameterError
+
+    if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
+        raise ParameterError("--jobs", f"must be an integer >= 1, got {jobs!r}")
     stream = sys.stdout if log is None else log
     out = ensure_dir(out_dir)
     summary_path = out / "summary.json"
     summary_path.unlink(missing_ok=True)  # no stale summary survives an interrupted run
     steps = [s for s in STEPS if only is None or s.name in only]
-    report: dict[str, Any] = {"version": __version__, "preset": params.name, "quick": quick,
-                              "steps": {}, "failed": []}
-    for step in steps:
-        t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), cpu_seconds()
+    done: dict[str, dict[str, Any]] = {}
+    pooled = [s for s in steps if _picklable(s)] if jobs > 1 else []
+    if len(pooled) > 1:
+        done.update(rw.run_pool(schedule(pooled), params, out, quick, min(int(jobs), len(pooled)),
+                             stream))
+    for step in steps:  # jobs = 1, or what could not go to a worker
+        if step.name in done:
+            continue
         print(f"[reproduce] {step.name} ...", file=stream, flush=True)
-        try:
-            result = step.run(params, out, quick)
-            status = "ok"
-        except TawexError as exc:
-            result, status = {"error": str(exc)}, "failed"
-        except Exception as exc:  # a bug: report it, keep going, fail at the end
-            result = {"error": f"{type(exc).__name__}: {exc}",
-                      "traceback": traceback.format_exc()}
-            status = "failed"
-        if status == "failed":
-            report["failed"].append(step.name)
-        dt = time.perf_counter() - t0
-        report["steps"][step.name] = {
-            "status": status, "seconds": dt,
-            "preset": params.name if step.uses_params else "own", "result": result}
-        print(f"[reproduce] {step.name}: {status} in {dt:.1f} s", file=stream, flush=True)
+        done[step.name] = rec = run_step(step, params, out, quick)
+        print(f"[reproduce] {step.name}: {rec['status']} in {rec['seconds']:.1f} s",
+              file=stream, flush=True)
+    report: dict[str, Any] = {
+        "version": __version__, "preset": params.name, "quick": quick,
+        "jobs": int(jobs) if len(pooled) > 1 else 1,
+        "seconds": time.perf_counter() - t0,
+        "cpu_seconds": cpu_seconds() - c0,
+        "steps": {s.name: done[s.name] for s in steps},
+        "failed": [s.name for s in steps if done[s.name]["status"] == "failed"]}
     write_json(summary_path, report)
     return report
+
+
+def _picklable(step: Step) -> bool:
+    import pickle
+
+    try:
+        pickle.dumps(step)
+    except (pickle.PicklingError, AttributeError, TypeError):
+        return False
+    return True
