@@ -3,11 +3,12 @@
 :func:`run_pool` starts ``jobs`` workers (``python -m tawex_pin.scenarios.reproduce_worker``,
 each in its own process group, one BLAS/OpenMP thread), hands each the next step of the
 schedule when it is free and collects the step's ``summary.json`` entry. A worker runs the
-step exactly as ``jobs = 1`` does (:func:`.reproduce.run_step`), so the numbers are the same.
+step exactly as ``jobs = 1`` does (:func:`run_step`), so the numbers are the same.
 
-Protocol: the worker reads pickled tasks ``(step, params, out, quick, inner_workers)`` from its
-stdin (a 8-byte length, then the pickle; end of input: stop) and writes the pickled entry to
-the file descriptor given on its command line. Its stdout and stderr are pipes read by one
+Protocol: the worker reads from its stdin the parent's ``sys.path``, then pickled tasks
+``(step, params, out, quick, inner_workers)`` (each an 8-byte length, then the pickle; end of
+input: stop), and writes each step's pickled entry to the file descriptor given on its
+command line. Its stdout and stderr are pipes read by one
 thread each: before and after a step the worker writes a marker line (``\\x1e`` + step name),
 and every other line is copied to the run's stream (stdout) or to stderr prefixed with
 ``[step]``, so the lines of concurrent steps stay readable.
@@ -137,6 +138,7 @@ class _Worker:
             os.close(w)
             raise
         os.close(w)
+        self.send(sys.path)  # the modules this process sees (a test's helpers, say)
         self.result_fd = r
         self.step: Any = None
         """The :class:`~.reproduce.Step` it runs (None: idle)."""
@@ -147,7 +149,7 @@ class _Worker:
         for t in self.threads:
             t.start()
 
-    def send(self, task: tuple[Any, ...]) -> None:
+    def send(self, task: Any) -> None:
         """Hand over a task (a worker that died already shows as such on its result pipe)."""
         assert self.proc.stdin is not None
         try:
@@ -283,6 +285,8 @@ def run_pool(steps: list[Any], params: Any, out: Path, quick: bool, jobs: int,
                         idle.append(workers[-1])
                 else:
                     idle.append(w)
+                if rec.get("preset") is None:  # the worker could not load the step
+                    rec["preset"] = params.name if step.uses_params else "own"
                 done[name] = rec
                 say(f"[reproduce] {name}: {rec['status']} in {rec['seconds']:.1f} s")
     except BaseException:
@@ -317,13 +321,28 @@ def worker_main(result_fd: int) -> int:
     """Run the tasks read from stdin until its end; each entry goes to ``result_fd``."""
     global step_pool_workers
 
+    # started from a background job, the worker inherits SIGINT ignored: run_pool's SIGINT
+    # must raise KeyboardInterrupt here so that the step cleans up (temporary directories)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     res = os.fdopen(result_fd, "wb")
     fd = sys.stdin.fileno()
+    path = _read_msg_fd(fd)  # the parent's sys.path first (as multiprocessing's spawn does)
+    if path is None:
+        return 0
+    sys.path[:] = list(path)
     while True:
-        task = _read_msg_fd(fd)
-        if task is None:
+        head = _read_exact(fd, _HEADER.size)
+        body = None if head is None else _read_exact(fd, _HEADER.unpack(head)[0])
+        if body is None:
             return 0
-        step, params, out, quick, inner = task
+        try:
+            step, params, out, quick, inner = pickle.loads(body)
+        except Exception as exc:  # e.g. a step function this process cannot import
+            _write_msg(res, {"status": "failed", "seconds": 0.0, "cpu_seconds": 0.0,
+                             "preset": None, "result": {
+                                 "error": f"the worker cannot load the step: "
+                                          f"{type(exc).__name__}: {exc}"}})
+            continue
         step_pool_workers = inner
         _mark(step.name)
         try:

@@ -1,0 +1,92 @@
+"""``tawex reproduce --jobs N``: the steps on worker processes give the numbers of ``--jobs 1``;
+a failing or dying step is recorded and the others run; output lines carry their step."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from helpers import reproduce_steps as hs
+
+from tawex_pin.cli.main import main
+from tawex_pin.scenarios import reproduce as rp
+from tawex_pin.scenarios import reproduce_worker as rw
+
+
+def _normalised(doc: Any, root: Path) -> Any:
+    """``doc`` with the output directory replaced and without timings (the only differences
+    allowed)."""
+    def strip(x: Any) -> Any:
+        if isinstance(x, dict):
+            return {k: strip(v) for k, v in x.items() if "seconds" not in k}
+        return [strip(v) for v in x] if isinstance(x, list) else x
+
+    return strip(json.loads(json.dumps(doc).replace(str(root), "OUT")))
+
+
+def test_jobs_2_gives_the_numbers_of_jobs_1(tmp_path, paper_params, monkeypatch) -> None:
+    # the real Fig. 5 step (the cheapest with numbers) beside a second one, so that the run
+    # goes to the workers
+    fig5 = next(s for s in rp.STEPS if s.name == "fig5")
+    monkeypatch.setattr(rp, "STEPS", (fig5, rp.Step("other", hs.ok)))
+    a, b = tmp_path / "seq", tmp_path / "par"
+    seq = rp.reproduce(paper_params, a, True, log=io.StringIO(), jobs=1)
+    par = rp.reproduce(paper_params, b, True, log=io.StringIO(), jobs=2)
+    assert seq["jobs"] == 1 and par["jobs"] == 2 and seq["failed"] == par["failed"] == []
+    assert par["steps"]["other"]["result"]["pid"] != os.getpid()
+    assert _normalised(par["steps"]["fig5"]["result"], b) == \
+        _normalised(seq["steps"]["fig5"]["result"], a)
+    files = sorted(a.glob("fig5_*.npz"))
+    assert len(files) == 4
+    for f in files:
+        with np.load(f) as x, np.load(b / f.name) as y:
+            assert sorted(x.files) == sorted(y.files)
+            for k in (k for k in x.files if "seconds" not in k):
+                np.testing.assert_array_equal(y[k], x[k], err_msg=f"{f.name}: {k}")
+
+
+def test_a_failing_and_a_dying_step_are_recorded_and_the_others_run(
+        tmp_path, paper_params, monkeypatch, capsys) -> None:
+    def here(params, out, quick):  # a closure: cannot go to a worker, runs in this process
+        return {"pid": os.getpid()}
+
+    monkeypatch.setattr(rp, "STEPS", (
+        rp.Step("a", hs.ok), rp.Step("bad", hs.fails), rp.Step("dies", hs.dies),
+        rp.Step("b", hs.ok, uses_params=False), rp.Step("here", here)))
+    log = io.StringIO()
+    doc = rp.reproduce(paper_params, tmp_path, True, log=log, jobs=2)
+    st = doc["steps"]
+    assert list(st) == ["a", "bad", "dies", "b", "here"]  # the order of STEPS
+    assert doc["failed"] == ["bad", "dies"]
+    assert st["bad"]["result"]["error"] == "boom"
+    assert "worker process died (signal 9)" in st["dies"]["result"]["error"]
+    for name in ("a", "b"):
+        r = st[name]["result"]
+        assert st[name]["status"] == "ok" and r["pid"] != os.getpid()
+        assert r["pool"] == rw.inner_workers(2) and r["quick"] is True
+        assert st[name]["cpu_seconds"] >= 0.0
+    assert st["b"]["preset"] == "own" and st["a"]["preset"] == paper_params.name
+    assert st["here"]["result"]["pid"] == os.getpid()
+    out = log.getvalue().splitlines()
+    assert "[a] a line on stdout" in out and "[b] a line on stdout" in out
+    assert "[a] a line on stderr" in capsys.readouterr().err
+    assert json.loads((tmp_path / "summary.json").read_text())["failed"] == ["bad", "dies"]
+
+
+def test_schedule_is_short_steps_then_longest_first() -> None:
+    order = [s.name for s in rp.schedule(list(rp.STEPS))]
+    costs = {s.name: s.cost for s in rp.STEPS}
+    short = [n for n in order if costs[n] < rp.SHORT_STEP_S]
+    assert order[:len(short)] == [s.name for s in rp.STEPS if s.cost < rp.SHORT_STEP_S]
+    rest = [costs[n] for n in order[len(short):]]
+    assert rest == sorted(rest, reverse=True) and sorted(order) == sorted(costs)
+
+
+def test_bad_jobs_is_one_line(capsys, tmp_path) -> None:
+    assert main(["reproduce", "--out", str(tmp_path), "--jobs", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--jobs" in err[0] and "0" in err[0]
