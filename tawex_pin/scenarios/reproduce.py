@@ -203,18 +203,21 @@ class Step:
     :data:`STEPS` does: every step runs on the user's parameters)."""
     cost: float = 1.0
     """CPU seconds of the full step on one core (measured, 2-core reference machine): the
-    order of ``jobs > 1``, longest first. Only the order depends on it."""
+    order of ``jobs > 1`` (:func:`schedule`). Only the order depends on it."""
+    quick_cost: float | None = None
+    """The same with ``quick`` (None: :attr:`cost`)."""
 
 
+# costs: CPU seconds of each step in a worker of `reproduce --jobs 2` (2026-12-16, busy machine)
 STEPS: tuple[Step, ...] = (
-    Step("urdf", _urdf, cost=1.5),
-    Step("fig5", _fig5, cost=2.0),
-    Step("dynamics", _dynamics, cost=12.0),
-    Step("identification", _identification, cost=45.0),
-    Step("control", _control, cost=38.0),
-    Step("viewer", _poses, cost=6.0),
-    Step("design", _design, cost=22.0),
-    Step("patient", _patient, cost=31.0),
+    Step("urdf", _urdf, cost=1.1, quick_cost=1.0),
+    Step("fig5", _fig5, cost=1.5, quick_cost=1.0),
+    Step("dynamics", _dynamics, cost=10.0, quick_cost=3.5),
+    Step("identification", _identification, cost=52.0, quick_cost=4.8),
+    Step("control", _control, cost=46.0, quick_cost=23.0),
+    Step("viewer", _poses, cost=5.0, quick_cost=2.9),  # 2.4 s of its own, and Chromium's
+    Step("design", _design, cost=25.0, quick_cost=2.3),
+    Step("patient", _patient, cost=40.0, quick_cost=27.0),
 )
 """The steps, in order (the order of ``jobs = 1``)."""
 
@@ -223,11 +226,15 @@ STEPS: tuple[Step, ...] = (
 SHORT_STEP_S = 5.0
 
 
-def schedule(steps: list[Step]) -> list[Step]:
-    """The order of ``jobs > 1``: steps under :data:`SHORT_STEP_S` first (in their order),
-    then longest first (ties in their order)."""
+def schedule(steps: list[Step], quick: bool = False) -> list[Step]:
+    """The order of ``jobs > 1``: the steps whose full :attr:`~Step.cost` is under
+    :data:`SHORT_STEP_S` first (in their order), then the others longest first (by the
+    cost of the mode, ties in their order)."""
+    def cost(s: Step) -> float:
+        return s.quick_cost if quick and s.quick_cost is not None else s.cost
+
     short = [s for s in steps if s.cost < SHORT_STEP_S]
-    long_ = sorted((s for s in steps if s.cost >= SHORT_STEP_S), key=lambda s: -s.cost)
+    long_ = sorted((s for s in steps if s.cost >= SHORT_STEP_S), key=lambda s: -cost(s))
     return short + long_
 
 
@@ -277,8 +284,8 @@ def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
     done: dict[str, dict[str, Any]] = {}
     pooled = [s for s in steps if _picklable(s)] if jobs > 1 else []
     if len(pooled) > 1:
-        done.update(rw.run_pool(schedule(pooled), params, out, quick, min(int(jobs), len(pooled)),
-                             stream))
+        done.update(rw.run_pool(schedule(pooled, quick), params, out, quick,
+                                min(int(jobs), len(pooled)), stream))
     for step in steps:  # jobs = 1, or what could not go to a worker
         if step.name in done:
             continue

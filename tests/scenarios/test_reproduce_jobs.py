@@ -78,12 +78,14 @@ def test_a_failing_and_a_dying_step_are_recorded_and_the_others_run(
 
 
 def test_schedule_is_short_steps_then_longest_first() -> None:
-    order = [s.name for s in rp.schedule(list(rp.STEPS))]
-    costs = {s.name: s.cost for s in rp.STEPS}
-    short = [n for n in order if costs[n] < rp.SHORT_STEP_S]
-    assert order[:len(short)] == [s.name for s in rp.STEPS if s.cost < rp.SHORT_STEP_S]
-    rest = [costs[n] for n in order[len(short):]]
-    assert rest == sorted(rest, reverse=True) and sorted(order) == sorted(costs)
+    for quick in (False, True):
+        order = [s.name for s in rp.schedule(list(rp.STEPS), quick)]
+        steps = {s.name: s for s in rp.STEPS}
+        short = [s.name for s in rp.STEPS if s.cost < rp.SHORT_STEP_S]
+        assert short and order[:len(short)] == short and sorted(order) == sorted(steps)
+        rest = [(steps[n].quick_cost or steps[n].cost) if quick else steps[n].cost
+                for n in order[len(short):]]
+        assert rest == sorted(rest, reverse=True)
 
 
 def test_bad_jobs_is_one_line(capsys, tmp_path) -> None:
