@@ -283,9 +283,9 @@ def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
     t0, c0 = time.perf_counter(), cpu_seconds()
     done: dict[str, dict[str, Any]] = {}
     pooled = [s for s in steps if _picklable(s)] if jobs > 1 else []
-    if len(pooled) > 1:
-        done.update(rw.run_pool(schedule(pooled, quick), params, out, quick,
-                                min(int(jobs), len(pooled)), stream))
+    n_jobs = min(int(jobs), len(pooled)) if len(pooled) > 1 else 1
+    if n_jobs > 1:
+        done.update(rw.run_pool(schedule(pooled, quick), params, out, quick, n_jobs, stream))
     for step in steps:  # jobs = 1, or what could not go to a worker
         if step.name in done:
             continue
@@ -295,7 +295,7 @@ def reproduce(params: Params, out_dir: str | Path, quick: bool = False,
               file=stream, flush=True)
     report: dict[str, Any] = {
         "version": __version__, "preset": params.name, "quick": quick,
-        "jobs": int(jobs) if len(pooled) > 1 else 1,
+        "jobs": n_jobs,
         "seconds": time.perf_counter() - t0,
         "cpu_seconds": cpu_seconds() - c0,
         "steps": {s.name: done[s.name] for s in steps},
