@@ -1,5 +1,7 @@
 """``tawex reproduce --jobs N``: the steps on worker processes give the numbers of ``--jobs 1``;
-a failing or dying step is recorded and the others run; output lines carry their step."""
+a failing or dying step is recorded and the others run; output lines carry their step.
+(Ctrl-C: tests/cli/test_user_params.py::test_interrupted_reproduce_leaves_no_summary, which
+runs the default ``--jobs``.)"""
 
 from __future__ import annotations
 
@@ -28,43 +30,27 @@ def _normalised(doc: Any, root: Path) -> Any:
     return strip(json.loads(json.dumps(doc).replace(str(root), "OUT")))
 
 
-def test_jobs_2_gives_the_numbers_of_jobs_1(tmp_path, paper_params, monkeypatch) -> None:
-    # the real Fig. 5 step (the cheapest with numbers) beside a second one, so that the run
-    # goes to the workers
-    fig5 = next(s for s in rp.STEPS if s.name == "fig5")
-    monkeypatch.setattr(rp, "STEPS", (fig5, rp.Step("other", hs.ok)))
-    a, b = tmp_path / "seq", tmp_path / "par"
-    seq = rp.reproduce(paper_params, a, True, log=io.StringIO(), jobs=1)
-    par = rp.reproduce(paper_params, b, True, log=io.StringIO(), jobs=2)
-    assert seq["jobs"] == 1 and par["jobs"] == 2 and seq["failed"] == par["failed"] == []
-    assert par["steps"]["other"]["result"]["pid"] != os.getpid()
-    assert _normalised(par["steps"]["fig5"]["result"], b) == \
-        _normalised(seq["steps"]["fig5"]["result"], a)
-    files = sorted(a.glob("fig5_*.npz"))
-    assert len(files) == 4
-    for f in files:
-        with np.load(f) as x, np.load(b / f.name) as y:
-            assert sorted(x.files) == sorted(y.files)
-            for k in (k for k in x.files if "seconds" not in k):
-                np.testing.assert_array_equal(y[k], x[k], err_msg=f"{f.name}: {k}")
-
-
-def test_a_failing_and_a_dying_step_are_recorded_and_the_others_run(
+def test_workers_give_the_numbers_of_jobs_1_and_record_failing_and_dying_steps(
         tmp_path, paper_params, monkeypatch, capsys) -> None:
+    """One pool run: the real Fig. 5 step (the cheapest with numbers) against its ``jobs = 1``
+    run, and helper steps that print, fail, kill their worker, or cannot be pickled."""
     def here(params, out, quick):  # a closure: cannot go to a worker, runs in this process
         return {"pid": os.getpid()}
 
+    fig5 = next(s for s in rp.STEPS if s.name == "fig5")
     monkeypatch.setattr(rp, "STEPS", (
-        rp.Step("a", hs.ok), rp.Step("bad", hs.fails), rp.Step("dies", hs.dies),
+        fig5, rp.Step("a", hs.ok), rp.Step("bad", hs.fails), rp.Step("dies", hs.dies),
         rp.Step("b", hs.ok, uses_params=False), rp.Step("here", here)))
+    par_dir, seq_dir = tmp_path / "par", tmp_path / "seq"
     log = io.StringIO()
-    doc = rp.reproduce(paper_params, tmp_path, True, log=log, jobs=2)
+    doc = rp.reproduce(paper_params, par_dir, True, log=log, jobs=2)
     st = doc["steps"]
-    assert list(st) == ["a", "bad", "dies", "b", "here"]  # the order of STEPS
+    assert doc["jobs"] == 2 and list(st) == ["fig5", "a", "bad", "dies", "b", "here"]
     assert doc["failed"] == ["bad", "dies"]
+    assert json.loads((par_dir / "summary.json").read_text())["failed"] == ["bad", "dies"]
     assert st["bad"]["result"]["error"] == "boom"
     assert "worker process died (signal 9)" in st["dies"]["result"]["error"]
-    for name in ("a", "b"):
+    for name in ("a", "b"):  # b ran on a fresh worker after "dies" took its worker down
         r = st[name]["result"]
         assert st[name]["status"] == "ok" and r["pid"] != os.getpid()
         assert r["pool"] == rw.inner_workers(2) and r["quick"] is True
@@ -74,7 +60,18 @@ def test_a_failing_and_a_dying_step_are_recorded_and_the_others_run(
     out = log.getvalue().splitlines()
     assert "[a] a line on stdout" in out and "[b] a line on stdout" in out
     assert "[a] a line on stderr" in capsys.readouterr().err
-    assert json.loads((tmp_path / "summary.json").read_text())["failed"] == ["bad", "dies"]
+
+    seq = rp.reproduce(paper_params, seq_dir, True, only=("fig5",), log=io.StringIO(), jobs=1)
+    assert seq["jobs"] == 1 and seq["failed"] == []
+    assert _normalised(st["fig5"]["result"], par_dir) == \
+        _normalised(seq["steps"]["fig5"]["result"], seq_dir)
+    files = sorted(seq_dir.glob("fig5_*.npz"))
+    assert len(files) == 4
+    for f in files:
+        with np.load(f) as x, np.load(par_dir / f.name) as y:
+            assert sorted(x.files) == sorted(y.files)
+            for k in (k for k in x.files if "seconds" not in k):
+                np.testing.assert_array_equal(y[k], x[k], err_msg=f"{f.name}: {k}")
 
 
 def test_schedule_is_short_steps_then_longest_first() -> None:
