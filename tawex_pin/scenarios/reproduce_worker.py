@@ -254,8 +254,10 @@ def run_pool(steps: list[Any], params: Any, out: Path, quick: bool, jobs: int,
     say(f"[reproduce] {len(steps)} steps on {jobs} worker processes ({inner} process"
         f"{'es' if inner != 1 else ''} for a step's own pool; --jobs 1: one after the other)")
     try:
-        idle = [_Worker(env, stream, lock) for _ in range(min(jobs, len(pending)))]
-        workers.extend(idle)
+        idle: list[_Worker] = []
+        for _ in range(min(jobs, len(pending))):  # each listed at once: an interrupt reaps it
+            workers.append(_Worker(env, stream, lock))
+            idle.append(workers[-1])
         busy: dict[int, _Worker] = {}
         while pending or busy:
             while pending and idle:
