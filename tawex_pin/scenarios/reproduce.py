@@ -9,9 +9,9 @@ status, wall time, preset and headline numbers; it is written only when every st
 a stale one is removed first, so an interrupted run never leaves a summary claiming success.
 
 The steps are independent (each writes its own files), so ``jobs > 1`` runs them concurrently
-on worker processes (:mod:`.reproduce_worker`), longest first (:attr:`Step.cost`); every step
-computes what it computes with ``jobs = 1`` (the steps of :data:`STEPS` in this order, in this
-process). Inside a worker a step's own process pool (the identification study, the design
+on worker processes (:mod:`.reproduce_worker`), the short steps first and then the longest
+(:func:`schedule`, by :attr:`Step.cost`); every step computes what it computes with
+``jobs = 1`` (the steps of :data:`STEPS` in this order, in this process). Inside a worker a step's own process pool (the identification study, the design
 optimisation) gets ``cpus // jobs`` processes, and every worker runs one BLAS/OpenMP thread,
 so ``jobs`` workers never start more CPU-bound processes than there are cores.
 """
@@ -34,7 +34,8 @@ from ..fileio import ensure_dir, write_json
 from . import reproduce_worker as rw
 from .reproduce_worker import cpu_count, cpu_seconds, run_step
 
-__all__ = ["STEPS", "Step", "default_jobs", "reproduce"]
+__all__ = ["SHORT_STEP_S", "STEPS", "Step", "default_jobs", "reproduce", "schedule"]
+
 
 def _urdf(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     from ..description import urdf
