@@ -11,9 +11,10 @@ a stale one is removed first, so an interrupted run never leaves a summary claim
 The steps are independent (each writes its own files), so ``jobs > 1`` runs them concurrently
 on worker processes (:mod:`.reproduce_worker`), the short steps first and then the longest
 (:func:`schedule`, by :attr:`Step.cost`); every step computes what it computes with
-``jobs = 1`` (the steps of :data:`STEPS` in this order, in this process). Inside a worker a step's own process pool (the identification study, the design
-optimisation) gets ``cpus // jobs`` processes, and every worker runs one BLAS/OpenMP thread,
-so ``jobs`` workers never start more CPU-bound processes than there are cores.
+``jobs = 1`` (the steps of :data:`STEPS` in this order, in this process). Inside a worker a
+step's own process pool (the identification study, the design optimisation) gets
+``cpus // jobs`` processes, and every worker runs one BLAS/OpenMP thread, so ``jobs`` workers
+never start more CPU-bound processes than there are cores.
 """
 
 from __future__ import annotations
