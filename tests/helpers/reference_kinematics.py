@@ -39,3 +39,8 @@ def eq31(wrist, theta_a):
     TD2 = T(rot("z", c * t1) @ rot("x", (1 - c) * t2))
     return (T(wrist.R_S1, wrist.d_S1) @ TD1 @ T(wrist.R_S2, wrist.d_S2) @ TD2
             @ T(wrist.R_S3, wrist.d_S3))
+
+
+def angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``|a - b|`` of angles, wrapped to [0, pi] [rad]."""
+    return np.abs((a - b + np.pi) % (2 * np.pi) - np.pi)

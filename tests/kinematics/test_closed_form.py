@@ -4,10 +4,10 @@ Newton fallback outside the structure."""
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
+from helpers.reference_kinematics import angle_diff
 
 from tawex_pin.description.params import load_preset
 from tawex_pin.exceptions import ClosureError, ParameterError
@@ -26,10 +26,6 @@ RUD_1 = np.radians(np.arange(-45.0, 30.0 + 1e-9, 1.0))
 FE_1 = np.radians(np.arange(-85.0, 85.0 + 1e-9, 1.0))
 
 
-def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.abs((a - b + math.pi) % (2 * math.pi) - math.pi)
-
-
 def _assert_same_closures(g_cf, g_nt, tol: float = 1e-10, params=None) -> int:
     """Equal where Newton closed; returns the number of points only the closed form closed
     (each checked by the kinematics.py chain when ``params`` is given, else none allowed)."""
@@ -42,7 +38,7 @@ def _assert_same_closures(g_cf, g_nt, tol: float = 1e-10, params=None) -> int:
         assert float(np.max(closure_residual(params, TA[extra], g_cf.theta_e[extra]))) < 1e-10
     v = g_nt.valid
     assert v.any()
-    assert float(np.max(_angle_diff(g_cf.theta_e[v], g_nt.theta_e[v]))) <= tol
+    assert float(np.max(angle_diff(g_cf.theta_e[v], g_nt.theta_e[v]))) <= tol
     assert float(np.max(g_cf.residual[v])) <= 1e-10
     np.testing.assert_allclose(g_cf.J_eps_u[v], g_nt.J_eps_u[v], rtol=1e-8, atol=1e-9)
     assert np.isnan(g_cf.theta_e[~g_cf.valid]).all() and np.isnan(g_cf.J_eps_u[~g_cf.valid]).all()
@@ -104,7 +100,7 @@ def test_closed_form_recovers_joint_angles_from_their_forward_kinematics(rng):
             -0.5, 0.5, size=(400, 6))
         R, p = exo_fk(exo, th)
         out = cf.closed_form_closure(cf.StackedExo.from_params([exo]), R[None], p[None])[0]
-        assert float(np.max(_angle_diff(out, th))) < 1e-10
+        assert float(np.max(angle_diff(out, th))) < 1e-10
 
 
 def test_branch_signs_are_the_elbow_raised_branch(paper_params):
@@ -217,7 +213,7 @@ def test_unreachable_points_are_marked_alike(paper_params):
     g_nt = solve_closure_grid(far, rud, fe, method="newton")
     both = g_cf.valid & g_nt.valid
     assert both.any()
-    assert float(np.max(_angle_diff(g_cf.theta_e[both], g_nt.theta_e[both]))) < 1e-10
+    assert float(np.max(angle_diff(g_cf.theta_e[both], g_nt.theta_e[both]))) < 1e-10
     # Newton's continuation cannot find points the closed form misses
     assert not (g_nt.valid & ~g_cf.valid).any()
 

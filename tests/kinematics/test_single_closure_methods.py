@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers.reference_kinematics import angle_diff
 
 from tawex_pin.description.params import load_preset
 from tawex_pin.exceptions import ClosureError, ParameterError
@@ -26,12 +27,8 @@ RUD_10 = np.radians(np.arange(-45.0, 30.0 + 1e-9, 10.0))
 FE_10 = np.radians(np.arange(-85.0, 85.0 + 1e-9, 10.0))
 
 
-def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.abs((a - b + math.pi) % (2 * math.pi) - math.pi)
-
-
 def _same(a, b, tol: float = 1e-10) -> None:
-    assert float(np.max(_angle_diff(a.theta_e, b.theta_e))) <= tol
+    assert float(np.max(angle_diff(a.theta_e, b.theta_e))) <= tol
     assert a.residual <= 1e-10 and b.residual <= 1e-10
     np.testing.assert_allclose(a.J_eps_u, b.J_eps_u, rtol=1e-8, atol=1e-9)
     np.testing.assert_array_equal(a.J_w, b.J_w)
@@ -69,7 +66,7 @@ def test_single_closed_form_equals_the_newton_march(preset, c_a):
     assert g.valid.all()
     TA, TH, reasons = _single_verdicts(params, RUD_10, FE_10, "auto")
     assert reasons == {}
-    assert float(np.max(_angle_diff(TH, g.theta_e))) <= 1e-10
+    assert float(np.max(angle_diff(TH, g.theta_e))) <= 1e-10
     assert float(np.max(closure_residual(params, TA, TH))) <= 1e-10
     _, p_L, _, _ = exo_joint_frames(params.exo, TH)
     assert (p_L[..., 2, 2] > 0).all()  # elbow raised, as the march's seed
@@ -102,8 +99,8 @@ def test_single_closed_form_equals_the_march_for_random_wrists():
         np.testing.assert_array_equal(ok, g_cf.valid)
         assert not (g_nt.valid & ~ok).any()
         v = g_nt.valid
-        assert float(np.max(_angle_diff(TH[v], g_nt.theta_e[v]))) <= 1e-10
-        assert float(np.max(_angle_diff(TH[ok], g_cf.theta_e[ok]))) <= 1e-10
+        assert float(np.max(angle_diff(TH[v], g_nt.theta_e[v]))) <= 1e-10
+        assert float(np.max(angle_diff(TH[ok], g_cf.theta_e[ok]))) <= 1e-10
         n_closed += int(ok.sum())
         # and the march itself at two points
         for i, j in np.argwhere(v)[[0, -1]]:
@@ -129,10 +126,10 @@ def test_points_the_march_misses_are_solved_on_the_same_branch(paper_params):
     for fe_deg in np.arange(-1.0, -30.0 - 1e-9, -1.0):
         prev = solve_closure(far, np.radians([30.0, fe_deg]), theta_e0=prev,
                              method="newton").theta_e
-    assert float(np.max(_angle_diff(prev, sol.theta_e))) <= 1e-10
+    assert float(np.max(angle_diff(prev, sol.theta_e))) <= 1e-10
     # the grid's closed form says the same
     g = solve_closure_grid(far, np.radians([30.0]), np.radians([-30.0]), method="closed_form")
-    assert g.valid.all() and float(np.max(_angle_diff(g.theta_e[0, 0], sol.theta_e))) <= 1e-10
+    assert g.valid.all() and float(np.max(angle_diff(g.theta_e[0, 0], sol.theta_e))) <= 1e-10
 
 
 def test_error_cases_and_reasons(paper_params):
@@ -175,7 +172,7 @@ def test_error_cases_and_reasons(paper_params):
                            method="closed_form")
     assert not g.valid[0, 0]
     sol = solve_closure(sing, np.radians([5.0, 5.0]))
-    assert float(np.max(_angle_diff(sol.theta_e, g.theta_e[1, 1]))) <= 1e-10
+    assert float(np.max(angle_diff(sol.theta_e, g.theta_e[1, 1]))) <= 1e-10
     # bad methods, as the grid's
     with pytest.raises(ParameterError, match="unknown closure method"):
         solve_closure(paper_params, np.zeros(2), method="fast")
