@@ -12,7 +12,11 @@ Deviation: Eq. 21 is implemented as the exact cancellation of the input-free rig
 
 from __future__ import annotations
 
+import hashlib
 import math
+import pickle
+import threading
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -35,7 +39,8 @@ from .kinematics.exo import SINGULAR_RATIO
 from .model import TawexModel
 from .signals import Measurement
 
-__all__ = ["MUSCLE_ROUTES", "MuscleReference", "MuscleTracking", "muscle_feedback", "muscle_input"]
+__all__ = ["FEEDFORWARD_CACHE_SIZE", "MUSCLE_ROUTES", "MuscleReference", "MuscleTracking",
+           "clear_feedforward_cache", "model_fingerprint", "muscle_feedback", "muscle_input"]
 
 
 def muscle_feedback(eps_p: np.ndarray, eps_d: np.ndarray, K: np.ndarray | float,
@@ -274,6 +279,46 @@ def _output_terms(x_a: np.ndarray, quat_r: np.ndarray, qd_a: np.ndarray
     return J, y, J @ qd_a, rate
 
 
+def model_fingerprint(tm: TawexModel) -> str:
+    """sha256 of what the reference feedforward of :class:`MuscleTracking` reads from the
+    model object: the parameters, the Pinocchio model (its serialisation: joints, placements,
+    inertias, limits), the closure constraints (joints, placements, type), ``S``, ``P`` and the
+    reduced damping. Computed on each call (about 1 ms), so a model changed in place gets
+    another fingerprint."""
+    h = hashlib.sha256(pickle.dumps(tm.params))
+    h.update(tm.model.saveToString().encode())
+    for name in sorted(tm.constraint_models):
+        c = tm.constraint_models[name]
+        h.update(f"{name}:{c.joint1_id}:{c.joint2_id}:{c.type}:{c.reference_frame}".encode())
+        h.update(np.asarray(c.joint1_placement.homogeneous, float).tobytes())
+        h.update(np.asarray(c.joint2_placement.homogeneous, float).tobytes())
+    for a in (tm.S, tm.P, tm.damping_reduced):
+        h.update(np.ascontiguousarray(a, float).tobytes())
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class _TableRows:
+    samples: np.ndarray
+    """``(θ_r, θ̇_r, θ̈_r)`` on the grid (n, 6) [rad, rad/s, rad/s²]."""
+    rows: np.ndarray
+    """``(u_ff (2) [N m], M_θθ.ravel() (4) [kg m²])`` on the grid (n, 6)."""
+    theta_e: np.ndarray | None
+    """``θ_e`` of the last row (the start of the next) [rad]."""
+
+
+#: Entries of the in-process cache of feedforward tables (:meth:`MuscleTracking.prepare`).
+FEEDFORWARD_CACHE_SIZE = 16
+_feedforward_cache: OrderedDict[tuple[str, bytes, float], _TableRows] = OrderedDict()
+_cache_lock = threading.Lock()
+
+
+def clear_feedforward_cache() -> None:
+    """Forget every feedforward table :meth:`MuscleTracking.prepare` has cached."""
+    with _cache_lock:
+        _feedforward_cache.clear()
+
+
 _WRIST_ROWS = np.arange(2)
 _ALL_ROWS = np.arange(8)
 
@@ -343,20 +388,56 @@ class MuscleTracking:
         return u[:2], cd.M[:2, :2].copy(), q[self.tm.q_exo].copy()
 
     def prepare(self, t_end: float) -> None:
-        """Tabulate the reference terms on ``[0, t_end]`` (called by the simulator)."""
+        """Tabulate the reference terms on ``[0, t_end]`` (called by the simulator).
+
+        The rows are :meth:`reference_point` on the grid ``k / table_rate``, each solved from
+        the previous row's ``θ_e``; they are taken from the in-process cache of tabulated rows
+        (:data:`FEEDFORWARD_CACHE_SIZE` entries, :func:`clear_feedforward_cache`) when an entry
+        has the same model content (:func:`model_fingerprint`), hold pose and table rate and the
+        reference gives bitwise the same ``(θ_r, θ̇_r, θ̈_r)`` on the grid: a longer entry
+        serves its first rows, a shorter one is extended from its last row. Either way the rows
+        are bitwise the ones computed afresh (tested), so the spline is too.
+        """
         if self.feedforward != "reference" or t_end <= self._t_end:
             return
         from scipy.interpolate import CubicSpline
 
         dt = 1.0 / self.table_rate
         times = np.arange(math.ceil(t_end / dt) + 3) * dt
-        rows = []
+        self._spline = CubicSpline(times, self._table_rows(times), axis=0)
+        self._t_end = float(times[-2])
+
+    def _table_rows(self, times: np.ndarray) -> np.ndarray:
+        """The rows ``(u_ff, M_θθ.ravel())`` on ``times`` (cached, see :meth:`prepare`)."""
+        n = times.size
+        samples = np.array([np.concatenate([np.asarray(x, float).ravel()
+                                            for x in self.reference(float(t))])
+                            for t in times])
+        pose = b"" if self.hold_pose is None else np.asarray(
+            self.hold_pose.homogeneous, float).tobytes()
+        key = (model_fingerprint(self.tm), pose, self.table_rate)
+        with _cache_lock:
+            entry = _feedforward_cache.get(key)
+        rows: list[np.ndarray] = []
         th = None
-        for t in times:
+        if entry is not None:
+            m = min(n, entry.samples.shape[0])
+            if np.array_equal(entry.samples[:m], samples[:m]):
+                if m == n:
+                    with _cache_lock:
+                        _feedforward_cache.move_to_end(key)
+                    return entry.rows[:n].copy()
+                rows, th = list(entry.rows), entry.theta_e
+        for t in times[len(rows):]:
             u, M, th = self.reference_point(float(t), th)
             rows.append(np.r_[u, M.ravel()])
-        self._spline = CubicSpline(times, np.array(rows), axis=0)
-        self._t_end = float(times[-2])
+        table = np.array(rows)
+        with _cache_lock:
+            _feedforward_cache[key] = _TableRows(samples, table, th)
+            _feedforward_cache.move_to_end(key)
+            while len(_feedforward_cache) > FEEDFORWARD_CACHE_SIZE:
+                _feedforward_cache.popitem(last=False)
+        return table.copy()
 
     def reference_terms(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """``(u_ff (2), M_θθ (2x2))`` at ``t`` from the table (built on demand)."""

@@ -1,0 +1,88 @@
+"""The cache of MuscleTracking's feedforward tables: bitwise the rows computed afresh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.interpolate import CubicSpline
+
+from tawex_pin import human
+from tawex_pin.model import TawexModel, build_model
+from tawex_pin.references import augmentation_reference
+
+
+def _fresh_rows(u: human.MuscleTracking, t_end: float) -> np.ndarray:
+    """The old route of ``prepare``: every row solved here, from the previous row's θ_e, and
+    the spline through them (its coefficients)."""
+    dt = 1.0 / u.table_rate
+    times = np.arange(int(np.ceil(t_end / dt)) + 3) * dt
+    rows, th = [], None
+    for t in times:
+        uu, M, th = u.reference_point(float(t), th)
+        rows.append(np.r_[uu, M.ravel()])
+    return np.asarray(CubicSpline(times, np.array(rows), axis=0).c)
+
+
+def _table(tm: TawexModel, t_end: float, reference=augmentation_reference) -> np.ndarray:
+    u = human.MuscleTracking(tm, reference)
+    u.prepare(t_end)
+    return np.asarray(u._spline.c)
+
+
+def test_cached_rows_are_the_fresh_rows(paper_params) -> None:
+    """Fresh, served from a longer entry, extended from a shorter one: the same spline, to
+    the bit, as the old route's."""
+    tm = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}))
+    human.clear_feedforward_cache()
+    ref = {T: _fresh_rows(human.MuscleTracking(tm, augmentation_reference), T)
+           for T in (0.05, 0.12)}
+    a = _table(tm, 0.05)  # fresh (empty cache)
+    b = _table(tm, 0.12)  # extended from the 0.05 s entry
+    c = _table(build_model(paper_params.with_overrides({"wrist.c_a": 0.37})), 0.05)  # prefix
+    assert np.array_equal(a, ref[0.05]) and np.array_equal(c, ref[0.05])
+    assert np.array_equal(b, ref[0.12])
+
+
+def test_other_content_is_not_served(paper_params) -> None:
+    """Other parameters, a model changed in place, another reference or hold pose: other
+    tables, never the cached one."""
+    human.clear_feedforward_cache()
+    tm = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}))
+    base = _table(tm, 0.03)
+    other = build_model(paper_params.with_overrides({"wrist.c_a": 0.5}))
+    assert human.model_fingerprint(other) != human.model_fingerprint(tm)
+    assert np.array_equal(_table(other, 0.03),
+                          _fresh_rows(human.MuscleTracking(other, augmentation_reference), 0.03))
+    fp = human.model_fingerprint(tm)
+    jid = tm.model.getJointId(tm.model.names[-1])
+    old = tm.model.inertias[jid].copy()
+    try:
+        tm.model.inertias[jid] = old + pin.Inertia(0.1, np.zeros(3), 1e-3 * np.eye(3))
+        assert human.model_fingerprint(tm) != fp
+        changed = _table(tm, 0.03)
+        assert not np.array_equal(changed, base)
+        assert np.array_equal(changed,
+                              _fresh_rows(human.MuscleTracking(tm, augmentation_reference), 0.03))
+    finally:
+        tm.model.inertias[jid] = old
+    assert human.model_fingerprint(tm) == fp
+
+    def slow(t: float) -> tuple[np.ndarray, ...]:
+        return augmentation_reference(t, amplitude=(0.1, 0.2))
+
+    assert not np.array_equal(_table(tm, 0.03, slow), base)
+    u = human.MuscleTracking(tm, augmentation_reference,
+                             hold_pose=pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.01])))
+    u.prepare(0.03)
+    assert not np.array_equal(np.asarray(u._spline.c), base)
+    assert np.array_equal(_table(tm, 0.03), base)
+
+
+@pytest.mark.parametrize("size", [1])
+def test_cache_is_bounded(paper_params, size: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(human, "FEEDFORWARD_CACHE_SIZE", size)
+    human.clear_feedforward_cache()
+    for c_a in (0.2, 0.4):
+        _table(build_model(paper_params.with_overrides({"wrist.c_a": c_a})), 0.02)
+    assert len(human._feedforward_cache) == size
