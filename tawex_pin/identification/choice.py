@@ -31,6 +31,7 @@ from .fit import FittedWristModel, fit_wrist, save_model
 from .models import ConstraintModel, TranslationModel
 from .physical import (
     MODEL_KIND,
+    PhysicalFit,
     PhysicalFitSettings,
     PhysicalWristModel,
     fit_physical_recording,
@@ -69,10 +70,10 @@ def _score(model: Any, rec: Recording, s: PhysicalFitSettings) -> float:
 
 
 def _fit(kind: str, rec: Recording, translation: TranslationModel | None,
-         constraint: ConstraintModel | None, settings: PhysicalFitSettings, strict: bool
-         ) -> Any:
+         constraint: ConstraintModel | None, settings: PhysicalFitSettings, strict: bool,
+         prior: PhysicalFit | None = None) -> Any:
     if kind == MODEL_KIND:
-        return fit_physical_recording(rec, settings, strict=strict)
+        return fit_physical_recording(rec, settings, strict=strict, prior=prior)
     return fit_wrist(rec, translation, constraint, strict=strict)
 
 
@@ -118,10 +119,13 @@ def choose_model(rec: Recording, k: int = 4, translation: TranslationModel | Non
 def fit_any(rec: Recording, model: str = "regression", translation: TranslationModel | None = None,
             constraint: ConstraintModel | None = None,
             settings: PhysicalFitSettings | None = None, strict: bool = True,
-            cv_folds: int = 4) -> Any:
+            cv_folds: int = 4, physical_prior: PhysicalFit | None = None) -> Any:
     """Fit the model named by ``model`` (``physical``, ``regression`` or ``auto``).
 
     The returned model's ``meta["model_choice"]`` records how it was chosen.
+    ``physical_prior``: a physical fit of ``rec`` made before, taken for the final physical
+    fit when it matches (:func:`~.physical.fit_physical_recording`'s ``prior``; the
+    cross-validation folds are fitted as always).
 
     Raises:
         ParameterError: an unknown model name.
@@ -137,7 +141,7 @@ def fit_any(rec: Recording, model: str = "regression", translation: TranslationM
         kind = record["choice"]
     else:
         record["reason"] = f"requested --model {model}"
-    m = _fit(kind, rec, translation, constraint, settings, strict)
+    m = _fit(kind, rec, translation, constraint, settings, strict, physical_prior)
     meta = dict(m.meta)
     meta["model_choice"] = record
     if isinstance(m, PhysicalWristModel):

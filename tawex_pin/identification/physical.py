@@ -81,6 +81,7 @@ __all__ = [
     "PARAM_NAMES",
     "REFERENCE_SCALES",
     "LowpassModel",
+    "PhysicalFit",
     "PhysicalFitReport",
     "PhysicalFitSettings",
     "PhysicalWristModel",
@@ -1001,13 +1002,57 @@ class PhysicalWristModel:
         return cls(wrist=wrist, report=rep, meta=dict(meta))
 
 
+@dataclass(frozen=True, eq=False)
+class PhysicalFit:
+    """A result of :func:`fit_physical` without a filter model, with what it was fitted on, so
+    that a later fit of the same samples with the same settings can take it instead of
+    repeating it (:func:`fit_physical_recording`'s ``prior``)."""
+
+    wrist: WristParams
+    """The fitted wrist."""
+    report: PhysicalFitReport
+    """Its report."""
+    settings: PhysicalFitSettings
+    """The settings of the fit."""
+    theta: np.ndarray
+    """The fitted Euler angles (N, 3) [rad]."""
+    d_w: np.ndarray
+    """The fitted displacements (N, 3) [m]."""
+
+    @classmethod
+    def run(cls, theta: np.ndarray, d_w: np.ndarray,
+            settings: PhysicalFitSettings | None = None) -> PhysicalFit:
+        """``fit_physical(theta, d_w, settings)`` (raw samples, default ``base``), kept."""
+        settings = settings or PhysicalFitSettings()
+        wrist, rep = fit_physical(theta, d_w, settings)
+        return cls(wrist, rep, settings, np.array(theta, float), np.array(d_w, float))
+
+    def matches(self, theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings
+                ) -> bool:
+        """Whether this is the fit of ``theta``, ``d_w`` (bitwise the same samples) with
+        ``settings`` (equal settings) and no filter model."""
+        return (self.settings == settings
+                and np.array_equal(self.theta, np.asarray(theta, float))
+                and np.array_equal(self.d_w, np.asarray(d_w, float)))
+
+
 def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None = None,
-                           strict: bool = True) -> PhysicalWristModel:
+                           strict: bool = True, prior: PhysicalFit | None = None
+                           ) -> PhysicalWristModel:
     """:func:`fit_physical` on a recording, as a :class:`PhysicalWristModel`.
 
     A recording low-passed by :func:`~.synth.lowpass` (metadata ``lowpass_hz`` ...) is fitted
     through its filter (:class:`LowpassModel`, ``settings.filter_model``); the report's
     ``filter_model`` says whether it was.
+
+    Args:
+        rec: The recording.
+        settings: Fit settings.
+        strict: Raise on a failed fit.
+        prior: A fit made before; taken instead of fitting again when it is the fit of this
+            recording's samples with these settings and no filter model is used
+            (:meth:`PhysicalFit.matches`; the same numbers, only ``elapsed_s`` is the first
+            fit's), otherwise ignored.
 
     Raises:
         DataError: invalid data.
@@ -1015,7 +1060,10 @@ def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None 
     """
     settings = settings or PhysicalFitSettings()
     spec, why = LowpassModel.from_recording(rec) if settings.filter_model else (None, "none")
-    wrist, rep = fit_physical(rec.theta, rec.d_w, settings, lowpass=spec)
+    if spec is None and prior is not None and prior.matches(rec.theta, rec.d_w, settings):
+        wrist, rep = prior.wrist, prior.report
+    else:
+        wrist, rep = fit_physical(rec.theta, rec.d_w, settings, lowpass=spec)
     if spec is None and why != "none":
         rep = dataclasses.replace(rep, filter_model=why)
     model = PhysicalWristModel(wrist=wrist, report=rep,

@@ -199,12 +199,20 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
         fits succeeded (``trusted``), the first sample of the last part (``last_part_start``,
         what the workflow fits after a slip) and the two parts [s].
     """
-    from ..identification.physical import PARAM_NAMES, fit_physical, rotation_error_deg
+    return cuff_drift_fits(rec)[0]
+
+
+def cuff_drift_fits(rec: Any) -> tuple[dict[str, Any], Any]:
+    """:func:`cuff_drift` and its fit of the last part
+    (:class:`~tawex_pin.identification.physical.PhysicalFit`, default settings), which the
+    workflow's fit step takes after a slip instead of fitting the same samples again."""
+    from ..identification.physical import PARAM_NAMES, PhysicalFit, rotation_error_deg
 
     n = rec.n_samples
     k = max(1, int(SETTLED_SHARE * n))
-    first, r1 = fit_physical(rec.theta[:k], rec.d_w[:k])
-    last, r2 = fit_physical(rec.theta[n - k:], rec.d_w[n - k:])
+    fit1 = PhysicalFit.run(rec.theta[:k], rec.d_w[:k])
+    fit2 = PhysicalFit.run(rec.theta[n - k:], rec.d_w[n - k:])
+    first, r1, last, r2 = fit1.wrist, fit1.report, fit2.wrist, fit2.report
     idx = [i for i, name in enumerate(PARAM_NAMES) if name.startswith(("d_S3", "phi_S3"))]
     diff = np.abs(r2.params[idx] - r1.params[idx])
     se = np.hypot(r1.std_errors[idx], r2.std_errors[idx])
@@ -215,10 +223,11 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
     ang = rotation_error_deg(first.R_S3, last.R_S3)
     both = bool(r1.success and r2.success)
     t = np.asarray(rec.t, float)
-    return {"moved": bool(both and z_max > DRIFT_SIGMAS and (dd > DRIFT_MM or ang > DRIFT_DEG)),
-            "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": last.c_a - first.c_a,
-            "max_change_std_errors": z_max, "trusted": both, "last_part_start": n - k,
-            "compared_parts_s": [[float(t[0]), float(t[k - 1])], [float(t[n - k]), float(t[-1])]]}
+    doc = {"moved": bool(both and z_max > DRIFT_SIGMAS and (dd > DRIFT_MM or ang > DRIFT_DEG)),
+           "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": last.c_a - first.c_a,
+           "max_change_std_errors": z_max, "trusted": both, "last_part_start": n - k,
+           "compared_parts_s": [[float(t[0]), float(t[k - 1])], [float(t[n - k]), float(t[-1])]]}
+    return doc, fit2
 
 
 # --------------------------------------------------------------------------------------------
@@ -558,15 +567,22 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
     from ..estimation.tremor import analyse_tremor
     from ..identification.physical import PhysicalWristModel
 
-    drift = step("cuff drift", lambda: cuff_drift(rec),
-                 lambda d: (f"the cuff moved: the hand-IMU fits of the first and last "
-                            f"{100 * SETTLED_SHARE:.0f} % differ by {d['d_S3_change_mm']:.1f} mm "
-                            f"and {d['R_S3_change_deg']:.1f} deg "
-                            f"({d['max_change_std_errors']:.1f} standard errors); the fit uses "
-                            f"the last {100 * SETTLED_SHARE:.0f} % of the recording")
-                 if d["moved"] else "no cuff drift detected")
-    fit_rec = rec.slice(drift["last_part_start"]) if drift["moved"] else rec  # the compared part
-    fitted = step("fit", lambda: fit_any(fit_rec, cfg.model),
+    def drift_line(df: tuple[dict[str, Any], Any]) -> str:
+        d = df[0]
+        return (f"the cuff moved: the hand-IMU fits of the first and last "
+                f"{100 * SETTLED_SHARE:.0f} % differ by {d['d_S3_change_mm']:.1f} mm "
+                f"and {d['R_S3_change_deg']:.1f} deg "
+                f"({d['max_change_std_errors']:.1f} standard errors); the fit uses "
+                f"the last {100 * SETTLED_SHARE:.0f} % of the recording"
+                if d["moved"] else "no cuff drift detected")
+
+    drift, last_fit = step("cuff drift", lambda: cuff_drift_fits(rec), drift_line)
+    # after a slip the fit step fits the compared last part: the same samples and (default)
+    # settings as the drift check's fit of it, which it takes instead of fitting them again
+    moved = drift["moved"]
+    fit_rec = rec.slice(drift["last_part_start"]) if moved else rec  # the compared part
+    fitted = step("fit", lambda: fit_any(fit_rec, cfg.model,
+                                         physical_prior=last_fit if moved else None),
                   lambda m: f"{getattr(m, 'kind', 'regression')} model, "
                             f"{m.meta.get('model_choice', {}).get('reason', '')}")
     save_any_model(fitted, tmp / "wrist.json")

@@ -1,0 +1,52 @@
+"""After a cuff slip the workflow's fit step takes the drift check's fit of the last part:
+the same model file, number for number, as fitting the part again."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from tawex_pin.identification.choice import fit_any
+from tawex_pin.identification.data import load_recording
+from tawex_pin.identification.physical import PhysicalFit, PhysicalFitSettings
+from tawex_pin.scenarios import patient as pt
+
+
+def _numbers(model) -> dict:
+    d = model.to_dict()
+    d["fit"] = {k: v for k, v in d["fit"].items() if k != "elapsed_s"}  # wall time
+    return d
+
+
+@pytest.fixture(scope="module")
+def slipped(tmp_path_factory):
+    d = tmp_path_factory.mktemp("slip")
+    rec = load_recording(pt.synthetic_patient(d, seed=3, duration=30.0)["recording"])
+    drift, last_fit = pt.cuff_drift_fits(rec)
+    assert drift == pt.cuff_drift(rec) and drift["moved"]
+    return rec, drift, last_fit
+
+
+def test_fit_step_takes_the_drift_fit(slipped) -> None:
+    rec, drift, last_fit = slipped
+    part = rec.slice(drift["last_part_start"])
+    again = fit_any(part, "physical")
+    taken = fit_any(part, "physical", physical_prior=last_fit)
+    assert taken.report is last_fit.report  # not fitted again
+    assert _numbers(taken) == _numbers(again)
+
+
+def test_a_prior_of_other_samples_or_settings_is_not_taken(slipped) -> None:
+    rec, drift, last_fit = slipped
+    part = rec.slice(drift["last_part_start"] + 1)  # one sample less
+    assert not last_fit.matches(part.theta, part.d_w, last_fit.settings)
+    m = fit_any(part, "physical", physical_prior=last_fit)
+    assert m.report is not last_fit.report and m.report.n_samples == part.n_samples
+    same = rec.slice(drift["last_part_start"])
+    other = dataclasses.replace(PhysicalFitSettings(), c_a_starts=(0.5,))
+    assert last_fit.matches(same.theta, same.d_w, PhysicalFitSettings())
+    assert not last_fit.matches(same.theta, same.d_w, other)
+    filtered = dataclasses.replace(PhysicalFitSettings(), filter_model=True)
+    assert not last_fit.matches(same.theta, same.d_w, filtered)
+    assert isinstance(last_fit, PhysicalFit)
