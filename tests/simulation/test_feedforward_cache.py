@@ -79,10 +79,10 @@ def test_other_content_is_not_served(paper_params) -> None:
     assert np.array_equal(_table(tm, 0.03), base)
 
 
-@pytest.mark.parametrize("size", [1])
-def test_cache_is_bounded(paper_params, size: int, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(human, "FEEDFORWARD_CACHE_SIZE", size)
+def test_cache_is_bounded(paper_params, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The oldest entry goes when the cache is full."""
+    monkeypatch.setattr(human, "FEEDFORWARD_CACHE_SIZE", 1)
     human.clear_feedforward_cache()
     for c_a in (0.2, 0.4):
         _table(build_model(paper_params.with_overrides({"wrist.c_a": c_a})), 0.02)
-    assert len(human._feedforward_cache) == size
+    assert len(human._feedforward_cache) == 1
