@@ -12,6 +12,7 @@ Deviation: Eq. 21 is implemented as the exact cancellation of the input-free rig
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import pickle
@@ -281,11 +282,12 @@ def _output_terms(x_a: np.ndarray, quat_r: np.ndarray, qd_a: np.ndarray
 
 def model_fingerprint(tm: TawexModel) -> str:
     """sha256 of what the reference feedforward of :class:`MuscleTracking` reads from the
-    model object: the parameters, the Pinocchio model (its serialisation: joints, placements,
-    inertias, limits), the closure constraints (joints, placements, type), ``S``, ``P`` and the
-    reduced damping. Computed on each call (about 1 ms), so a model changed in place gets
-    another fingerprint."""
-    h = hashlib.sha256(pickle.dumps(tm.params))
+    model object: the parameters (less their name, a label no computation reads, so ``paper``
+    and ``paper`` with ``wrist.c_a`` overridden by its own value agree), the Pinocchio model
+    (its serialisation: joints, placements, inertias, limits), the closure constraints
+    (joints, placements, type), ``S``, ``P`` and the reduced damping. Computed on each call
+    (about 1 ms), so a model changed in place gets another fingerprint."""
+    h = hashlib.sha256(pickle.dumps(dataclasses.replace(tm.params, name="")))
     h.update(tm.model.saveToString().encode())
     for name in sorted(tm.constraint_models):
         c = tm.constraint_models[name]

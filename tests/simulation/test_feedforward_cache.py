@@ -55,6 +55,9 @@ def test_other_content_is_not_served(paper_params) -> None:
     assert np.array_equal(_table(other, 0.03),
                           _fresh_rows(human.MuscleTracking(other, augmentation_reference), 0.03))
     fp = human.model_fingerprint(tm)
+    same = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}).with_overrides(
+        {"wrist.c_a": 0.37}))  # another name ("...+wrist.c_a=0.37+wrist.c_a=0.37"), same content
+    assert same.params.name != tm.params.name and human.model_fingerprint(same) == fp
     jid = tm.model.getJointId(tm.model.names[-1])
     old = tm.model.inertias[jid].copy()
     try:
