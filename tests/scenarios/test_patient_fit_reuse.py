@@ -23,8 +23,8 @@ def _numbers(model) -> dict:
 def slipped(tmp_path_factory):
     d = tmp_path_factory.mktemp("slip")
     rec = load_recording(pt.synthetic_patient(d, seed=3, duration=30.0)["recording"])
-    drift, last_fit = pt.cuff_drift_fits(rec)
-    assert drift == pt.cuff_drift(rec) and drift["moved"]
+    drift, last_fit = pt.cuff_drift_fits(rec)  # cuff_drift returns its first element
+    assert drift["moved"]
     return rec, drift, last_fit
 
 
