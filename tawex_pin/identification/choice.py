@@ -71,9 +71,9 @@ def _score(model: Any, rec: Recording, s: PhysicalFitSettings) -> float:
 
 def _fit(kind: str, rec: Recording, translation: TranslationModel | None,
          constraint: ConstraintModel | None, settings: PhysicalFitSettings, strict: bool,
-         prior: PhysicalFit | None = None) -> Any:
+         previous: PhysicalFit | None = None) -> Any:
     if kind == MODEL_KIND:
-        return fit_physical_recording(rec, settings, strict=strict, prior=prior)
+        return fit_physical_recording(rec, settings, strict=strict, previous=previous)
     return fit_wrist(rec, translation, constraint, strict=strict)
 
 
@@ -119,12 +119,12 @@ def choose_model(rec: Recording, k: int = 4, translation: TranslationModel | Non
 def fit_any(rec: Recording, model: str = "regression", translation: TranslationModel | None = None,
             constraint: ConstraintModel | None = None,
             settings: PhysicalFitSettings | None = None, strict: bool = True,
-            cv_folds: int = 4, physical_prior: PhysicalFit | None = None) -> Any:
+            cv_folds: int = 4, previous_fit: PhysicalFit | None = None) -> Any:
     """Fit the model named by ``model`` (``physical``, ``regression`` or ``auto``).
 
     The returned model's ``meta["model_choice"]`` records how it was chosen.
-    ``physical_prior``: a physical fit of ``rec`` made before, taken for the final physical
-    fit when it matches (:func:`~.physical.fit_physical_recording`'s ``prior``; the
+    ``previous_fit``: a physical fit of ``rec`` made before, taken for the final physical
+    fit when it matches (:func:`~.physical.fit_physical_recording`'s ``previous``; the
     cross-validation folds are fitted as always).
 
     Raises:
@@ -141,7 +141,7 @@ def fit_any(rec: Recording, model: str = "regression", translation: TranslationM
         kind = record["choice"]
     else:
         record["reason"] = f"requested --model {model}"
-    m = _fit(kind, rec, translation, constraint, settings, strict, physical_prior)
+    m = _fit(kind, rec, translation, constraint, settings, strict, previous_fit)
     meta = dict(m.meta)
     meta["model_choice"] = record
     if isinstance(m, PhysicalWristModel):

@@ -1006,7 +1006,7 @@ class PhysicalWristModel:
 class PhysicalFit:
     """A result of :func:`fit_physical` without a filter model, with what it was fitted on, so
     that a later fit of the same samples with the same settings can take it instead of
-    repeating it (:func:`fit_physical_recording`'s ``prior``)."""
+    repeating it (:func:`fit_physical_recording`'s ``previous``)."""
 
     wrist: WristParams
     """The fitted wrist."""
@@ -1030,14 +1030,15 @@ class PhysicalFit:
     def matches(self, theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettings
                 ) -> bool:
         """Whether this is the fit of ``theta``, ``d_w`` (bitwise the same samples) with
-        ``settings`` (equal settings) and no filter model."""
+        ``settings`` (equal settings, ``filter_model`` included; the caller takes it only
+        when no filter is modelled)."""
         return (self.settings == settings
                 and np.array_equal(self.theta, np.asarray(theta, float))
                 and np.array_equal(self.d_w, np.asarray(d_w, float)))
 
 
 def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None = None,
-                           strict: bool = True, prior: PhysicalFit | None = None
+                           strict: bool = True, previous: PhysicalFit | None = None
                            ) -> PhysicalWristModel:
     """:func:`fit_physical` on a recording, as a :class:`PhysicalWristModel`.
 
@@ -1049,8 +1050,9 @@ def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None 
         rec: The recording.
         settings: Fit settings.
         strict: Raise on a failed fit.
-        prior: A fit made before; taken instead of fitting again when it is the fit of this
-            recording's samples with these settings and no filter model is used
+        previous: A fit made before (not the Sec. 6.1 prior of ``settings.prior``); taken
+            instead of fitting again when it is the fit of this recording's samples with these
+            settings and no filter model is used
             (:meth:`PhysicalFit.matches`; the same numbers, only ``elapsed_s`` is the first
             fit's), otherwise ignored.
 
@@ -1060,8 +1062,8 @@ def fit_physical_recording(rec: Recording, settings: PhysicalFitSettings | None 
     """
     settings = settings or PhysicalFitSettings()
     spec, why = LowpassModel.from_recording(rec) if settings.filter_model else (None, "none")
-    if spec is None and prior is not None and prior.matches(rec.theta, rec.d_w, settings):
-        wrist, rep = prior.wrist, prior.report
+    if spec is None and previous is not None and previous.matches(rec.theta, rec.d_w, settings):
+        wrist, rep = previous.wrist, previous.report
     else:
         wrist, rep = fit_physical(rec.theta, rec.d_w, settings, lowpass=spec)
     if spec is None and why != "none":

@@ -582,7 +582,7 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
     moved = drift["moved"]
     fit_rec = rec.slice(drift["last_part_start"]) if moved else rec  # the compared part
     fitted = step("fit", lambda: fit_any(fit_rec, cfg.model,
-                                         physical_prior=last_fit if moved else None),
+                                         previous_fit=last_fit if moved else None),
                   lambda m: f"{getattr(m, 'kind', 'regression')} model, "
                             f"{m.meta.get('model_choice', {}).get('reason', '')}")
     save_any_model(fitted, tmp / "wrist.json")

@@ -32,16 +32,16 @@ def test_fit_step_takes_the_drift_fit(slipped) -> None:
     rec, drift, last_fit = slipped
     part = rec.slice(drift["last_part_start"])
     again = fit_any(part, "physical")
-    taken = fit_any(part, "physical", physical_prior=last_fit)
+    taken = fit_any(part, "physical", previous_fit=last_fit)
     assert taken.report is last_fit.report  # not fitted again
     assert _numbers(taken) == _numbers(again)
 
 
-def test_a_prior_of_other_samples_or_settings_is_not_taken(slipped) -> None:
+def test_a_previous_fit_of_other_samples_or_settings_is_not_taken(slipped) -> None:
     rec, drift, last_fit = slipped
     part = rec.slice(drift["last_part_start"] + 1)  # one sample less
     assert not last_fit.matches(part.theta, part.d_w, last_fit.settings)
-    m = fit_any(part, "physical", physical_prior=last_fit)
+    m = fit_any(part, "physical", previous_fit=last_fit)
     assert m.report is not last_fit.report and m.report.n_samples == part.n_samples
     same = rec.slice(drift["last_part_start"])
     other = dataclasses.replace(PhysicalFitSettings(), c_a_starts=(0.5,))
