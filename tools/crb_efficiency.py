@@ -39,14 +39,8 @@ import numpy as np
 
 from tawex_pin.identification.bounds import theta_y_dot_crb
 from tawex_pin.identification.physical import PhysicalFitSettings, fit_physical_recording
-from tawex_pin.identification.synth import (
-    add_noise,
-    lowpass,
-    random_trajectory,
-    random_wrist,
-    render_recording,
-    training_variants,
-)
+from tawex_pin.identification.robust import draw_study_wrist
+from tawex_pin.identification.synth import add_noise, lowpass
 
 
 def _pred(model: Any, tests: list[Any]) -> np.ndarray:
@@ -57,10 +51,7 @@ def study_wrist(i: int, ss: np.random.SeedSequence, seed: int, k_real: int, dura
                 variants: tuple[str, ...], settings: dict[str, PhysicalFitSettings]
                 ) -> dict[str, Any]:
     """Bounds and Monte-Carlo figures of one wrist (see the module doc)."""
-    rng = np.random.default_rng(ss)
-    wrist = random_wrist(rng)
-    tv = training_variants(rng, wrist, duration=duration)
-    tests = [render_recording(wrist, random_trajectory(rng)) for _ in range(3)]
+    wrist, tv, tests = draw_study_wrist(ss, duration)  # the robust study's draws
     truth = np.concatenate([r.theta_dot[:, 1] for r in tests])
     rms_true = float(np.sqrt(np.mean(truth**2)))
     a_true = tv["noisy"].theta_a_true

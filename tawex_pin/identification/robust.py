@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..description.params import Params, load_preset
+from ..description.params import Params, WristParams, load_preset
 from ..exceptions import ClosureError, IdentificationError, ParameterError
 from .data import Recording
 from .drift import DriftSpec, drift_recording, true_wrist_at
@@ -45,8 +45,8 @@ from .synth import (
     training_variants,
 )
 
-__all__ = ["frozen_axis_check", "jacobian_envelope_error", "relative_velocity_errors",
-           "run_drift_study", "run_online", "run_robust_study"]
+__all__ = ["draw_study_wrist", "frozen_axis_check", "jacobian_envelope_error",
+           "relative_velocity_errors", "run_drift_study", "run_online", "run_robust_study"]
 
 
 def _num(x: float) -> float | str:
@@ -134,13 +134,27 @@ def run_online(rec: Recording, settings: OnlineSettings | None = None,
             "trusted": np.array(tr), "excitation": np.array(ex), "update_us": dt}, est
 
 
+def draw_study_wrist(ss: np.random.SeedSequence, duration: float = 10.0, n_test: int = 3
+                     ) -> tuple[WristParams, dict[str, Recording], list[Recording]]:
+    """The draws of one wrist of :func:`run_robust_study`, in the study's order: the random
+    Sec. 6.1 wrist, its training recording in every variant (:func:`~.synth.training_variants`
+    of ``duration`` s) and ``n_test`` unseen noise-free test recordings.
+
+    Returns:
+        ``(wrist, variants, tests)``.
+    """
+    rng = np.random.default_rng(ss)
+    wrist = random_wrist(rng)
+    variants = training_variants(rng, wrist, duration=duration)
+    return wrist, variants, [render_recording(wrist, random_trajectory(rng))
+                             for _ in range(n_test)]
+
+
 def _wrist_row(i: int, ss: np.random.SeedSequence, variant: str, duration: float, n_test: int,
                jacobian_poses: int, preset: str, online: OnlineSettings | None,
                physical: PhysicalFitSettings) -> dict[str, Any]:
-    rng = np.random.default_rng(ss)
-    wrist = random_wrist(rng)
-    train = training_variants(rng, wrist, duration=duration)[variant]
-    tests = [render_recording(wrist, random_trajectory(rng)) for _ in range(n_test)]
+    wrist, variants, tests = draw_study_wrist(ss, duration, n_test)
+    train = variants[variant]
     params = dataclasses.replace(load_preset(preset), wrist=wrist)
     assert tests[0].theta_a_true is not None
     idx = np.linspace(0, tests[0].n_samples - 1, jacobian_poses).round().astype(int)
