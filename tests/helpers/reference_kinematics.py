@@ -44,3 +44,23 @@ def eq31(wrist, theta_a):
 def angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``|a - b|`` of angles, wrapped to [0, pi] [rad]."""
     return np.abs((a - b + np.pi) % (2 * np.pi) - np.pi)
+
+
+def random_fig5_population(n: int, seed: int) -> list:
+    """``n`` random Sec. 6.1 wrists on the paper preset, each with random Fig. 5 offsets
+    (``d_y5``, ``d_x6`` uniform in the ranges spanned by ``FIG5_CASES``), from ``seed``."""
+    import dataclasses
+
+    from tawex_pin.description.params import load_preset
+    from tawex_pin.identification.synth import random_wrist
+    from tawex_pin.kinematics.workspace import FIG5_CASES
+
+    rng = np.random.default_rng(seed)
+    base = load_preset("paper")
+    lo = {k: min(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
+    hi = {k: max(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
+    out = []
+    for _ in range(n):
+        offs = {k: float(rng.uniform(lo[k], hi[k])) for k in lo}
+        out.append(dataclasses.replace(base.with_overrides(offs), wrist=random_wrist(rng)))
+    return out

@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from helpers.reference_kinematics import angle_diff
+from helpers.reference_kinematics import angle_diff, random_fig5_population
 
 from tawex_pin.description.params import load_preset
 from tawex_pin.exceptions import ClosureError, ParameterError
@@ -60,27 +60,13 @@ def test_closed_form_equals_newton_on_the_default_grid(preset, c_a):
     assert float(np.max(closure_residual(params, TA, g_cf.theta_e))) < 1e-10
 
 
-def _random_population(n: int = 50) -> list:
-    """50 random Sec. 6.1 wrists, each with random Fig. 5 offsets (d_y5, d_x6 in the ranges
-    spanned by FIG5_CASES), on the paper preset."""
-    rng = np.random.default_rng(61)
-    base = load_preset("paper")
-    lo = {k: min(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
-    hi = {k: max(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
-    out = []
-    for _ in range(n):
-        offs = {k: float(rng.uniform(lo[k], hi[k])) for k in lo}
-        out.append(dataclasses.replace(base.with_overrides(offs), wrist=random_wrist(rng)))
-    return out
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("part", range(5))  # 5 x 10 of the 50 wrists (spread over workers)
 def test_closed_form_equals_newton_for_random_wrists_and_fig5_offsets(part):
     rud = np.radians(np.arange(-45.0, 30.0 + 1e-9, 5.0))
     fe = np.radians(np.arange(-85.0, 85.0 + 1e-9, 5.0))
     n_valid = n_extra = 0
-    members = _random_population()[10 * part:10 * part + 10]
+    members = random_fig5_population(50, 61)[10 * part:10 * part + 10]
     for params in members:
         g_cf = solve_closure_grid(params, rud, fe, method="closed_form")
         g_nt = solve_closure_grid(params, rud, fe, method="newton")

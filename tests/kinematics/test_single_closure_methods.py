@@ -4,16 +4,14 @@ verdicts of the grid's closed-form route, the same checks and the same error rea
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 import pytest
-from helpers.reference_kinematics import angle_diff
+from helpers.reference_kinematics import angle_diff, random_fig5_population
 
 from tawex_pin.description.params import load_preset
 from tawex_pin.exceptions import ClosureError, ParameterError
-from tawex_pin.identification.synth import random_wrist
 from tawex_pin.kinematics.closure import (
     closure_residual,
     resolve_closure_method,
@@ -21,7 +19,6 @@ from tawex_pin.kinematics.closure import (
     solve_closure_grid,
 )
 from tawex_pin.kinematics.exo import exo_fk, exo_joint_frames
-from tawex_pin.kinematics.workspace import FIG5_CASES
 
 RUD_10 = np.radians(np.arange(-45.0, 30.0 + 1e-9, 10.0))
 FE_10 = np.radians(np.arange(-85.0, 85.0 + 1e-9, 10.0))
@@ -72,25 +69,12 @@ def test_single_closed_form_equals_the_newton_march(preset, c_a):
     assert (p_L[..., 2, 2] > 0).all()  # elbow raised, as the march's seed
 
 
-def _random_members(n: int) -> list:
-    """Random Sec. 6.1 wrists with random Fig. 5 offsets, drawn as in test_closed_form.py."""
-    rng = np.random.default_rng(613)
-    base = load_preset("paper")
-    lo = {k: min(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
-    hi = {k: max(c[k] for c in FIG5_CASES.values()) for k in ("exo.d_y5", "exo.d_x6")}
-    out = []
-    for _ in range(n):
-        offs = {k: float(rng.uniform(lo[k], hi[k])) for k in lo}
-        out.append(dataclasses.replace(base.with_overrides(offs), wrist=random_wrist(rng)))
-    return out
-
-
 @pytest.mark.slow
 def test_single_closed_form_equals_the_march_for_random_wrists():
     rud = np.radians(np.arange(-45.0, 30.0 + 1e-9, 15.0))
     fe = np.radians(np.arange(-85.0, 85.0 + 1e-9, 17.0))
     n_closed = 0
-    for k, params in enumerate(_random_members(4)):
+    for k, params in enumerate(random_fig5_population(4, 613)):
         g_nt = solve_closure_grid(params, rud, fe, method="newton")
         g_cf = solve_closure_grid(params, rud, fe, method="closed_form")
         TA, TH, reasons = _single_verdicts(params, rud, fe, "auto")
