@@ -8,6 +8,7 @@ from its own stage and from the stages before it.
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -79,22 +80,34 @@ def _stage(mod: str) -> int:
     raise AssertionError(f"{mod}: not in any stage of STAGES (add it)")
 
 
-GRAPH = {_module_name(p): _imports(p) for p in sorted(PKG.rglob("*.py"))}
+#: The modules, named at collection; their imports are parsed once, when a test first asks.
+MODULES: tuple[str, ...] = tuple(sorted(_module_name(p) for p in PKG.rglob("*.py")))
+
+# one worker parses the package (about 0.5 s of ast.parse) for all the tests below
+pytestmark = pytest.mark.xdist_group("architecture")
+
+
+@functools.cache
+def graph() -> dict[str, set[str]]:
+    """Module name -> the tawex_pin modules it imports."""
+    return {_module_name(p): _imports(p) for p in sorted(PKG.rglob("*.py"))}
 
 
 def test_every_module_has_a_stage() -> None:
-    for mod in GRAPH:
+    assert set(graph()) == set(MODULES)
+    for mod in MODULES:
         _stage(mod)
 
 
-@pytest.mark.parametrize("mod", sorted(GRAPH))
+@pytest.mark.parametrize("mod", MODULES)
 def test_no_import_from_a_higher_stage(mod: str) -> None:
-    up = sorted(m for m in GRAPH[mod] if _stage(m) > _stage(mod))
+    up = sorted(m for m in graph()[mod] if _stage(m) > _stage(mod))
     assert not up, f"{mod} (stage {_stage(mod)}) imports from higher stages: {up}"
 
 
 def test_no_import_cycle() -> None:
     """Depth-first search for a back edge in the module graph."""
+    GRAPH = graph()
     state: dict[str, int] = {}
     stack: list[str] = []
 
@@ -122,5 +135,5 @@ def test_no_import_cycle() -> None:
 
 def test_the_graph_is_read() -> None:
     """The test can fail: the graph has the edges it must have."""
-    assert "tawex_pin.kinematics.exo" in GRAPH["tawex_pin.kinematics.closure"]
-    assert "tawex_pin.description.params" in GRAPH["tawex_pin.model"]
+    assert "tawex_pin.kinematics.exo" in graph()["tawex_pin.kinematics.closure"]
+    assert "tawex_pin.description.params" in graph()["tawex_pin.model"]

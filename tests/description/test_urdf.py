@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 import yourdfpy
 from helpers.reference_kinematics import eq31, table1_chain
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from tawex_pin.description import urdf
@@ -113,18 +113,61 @@ def _fk_check(params, theta_a, theta_e):
                                eq31(params.wrist, theta_a), atol=1e-12)
     np.testing.assert_allclose((f["E1"].inverse() * f["E2"]).homogeneous,
                                table1_chain(params.exo, theta_e)[6], atol=1e-12)
-    # yourdfpy agrees on the exoskeleton chain too
+    # yourdfpy's parse of the same text agrees on both chains too
     import io
 
     robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False)
     cfg = {f"exo_joint{i + 1}": theta_e[i] for i in range(6)}
     cfg.update({n: float(S[k] @ theta_a) for k, n in enumerate(
         ("wrist_rz1", "wrist_rx1", "wrist_rz2", "wrist_rx2"))})
-    robot.update_cfg(cfg)
-    np.testing.assert_allclose(robot.get_transform("E2", "E1"),
+    np.testing.assert_allclose(_yourdfpy_transform(robot, cfg, "E1", "E2"),
                                table1_chain(params.exo, theta_e)[6], atol=1e-12)
-    np.testing.assert_allclose(robot.get_transform("A2", "A1"),
+    np.testing.assert_allclose(_yourdfpy_transform(robot, cfg, "A1", "A2"),
                                eq31(params.wrist, theta_a), atol=1e-12)
+
+
+def _yourdfpy_transform(robot, cfg: dict[str, float], frame_from: str, frame_to: str
+                        ) -> np.ndarray:
+    """``frame_from -> frame_to`` from yourdfpy's joints (its parse of origins, axes, types).
+
+    Not ``robot.get_transform``: its trimesh scene graph keeps an edge unchanged when the new
+    matrix is within 1e-8 of the old one and drops near-identity matrices (1e-8), so a joint
+    angle below 1e-8 rad (``c_a = 6e-8`` gives one) is lost there, 1e-8 off the 1e-12 checked.
+    """
+    from trimesh import transformations as tra
+
+    by_child = {j.child: j for j in robot.robot.joints}
+
+    def from_root(link: str) -> np.ndarray:
+        T = np.eye(4)
+        while link in by_child:
+            j = by_child[link]
+            M = j.origin if j.origin is not None else np.eye(4)
+            if j.type in ("revolute", "continuous"):
+                M = M @ tra.rotation_matrix(cfg.get(j.name, 0.0), j.axis)
+            else:  # fixed, or floating at its origin (as yourdfpy's zero configuration)
+                assert j.type in ("fixed", "floating"), j.type
+            T = M @ T
+            link = j.parent
+        return T
+
+    return np.linalg.inv(from_root(frame_from)) @ from_root(frame_to)
+
+
+def test_yourdfpy_chain_is_its_own_transform(paper_params):
+    """The chain product above equals ``robot.get_transform`` where no joint angle is below
+    trimesh's 1e-8 (so it is yourdfpy's kinematics, without the scene graph's snapping)."""
+    import io
+
+    robot = yourdfpy.URDF.load(io.BytesIO(urdf.render(paper_params, "assembly").encode()),
+                               load_meshes=False)
+    rng = np.random.default_rng(3)
+    cfg = {n: float(rng.uniform(0.1, 1.0) * rng.choice([-1, 1]))
+           for n in robot.actuated_joint_names}
+    robot.update_cfg(cfg)
+    for a, b in (("E1", "E2"), ("A1", "A2"), ("A1", "E2"), ("world", "L4")):
+        np.testing.assert_allclose(_yourdfpy_transform(robot, cfg, a, b),
+                                   robot.get_transform(b, a), atol=1e-12)
 
 
 vec = st.lists(st.floats(-0.15, 0.15, allow_nan=False), min_size=3, max_size=3)
@@ -134,6 +177,9 @@ rpy = st.lists(st.floats(-30, 30, allow_nan=False), min_size=3, max_size=3)
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(c_a=st.floats(0, 1), d5=vec, d6=vec, d7=vec, ds1=vec, ds3=vec, r1=rpy, rs1=rpy,
        rs2=rpy, seed=st.integers(0, 2**31 - 1))
+# found by hypothesis: a wrist angle of 9e-9 rad that robot.get_transform dropped (see above)
+@example(c_a=5.960464477539063e-08, d5=[0.0] * 3, d6=[0.0] * 3, d7=[0.0] * 3, ds1=[0.0] * 3,
+         ds3=[0.0, 0.125, -0.03125], r1=[0.0] * 3, rs1=[0.0] * 3, rs2=[0.0] * 3, seed=549)
 def test_hypothesis_round_trip(c_a, d5, d6, d7, ds1, ds3, r1, rs1, rs2, seed):
     params = load_preset("paper").with_overrides({
         "wrist.c_a": c_a, "exo.d_5": d5, "exo.d_6": d6, "exo.d_7": d7, "wrist.d_S1": ds1,
