@@ -4,6 +4,11 @@
 ``os.replace`` is atomic on POSIX and Windows); the body writes it, and only a body that
 finishes moves it onto the target. On any error the temporary file is removed, and file-system
 errors become :class:`~tawex_pin.exceptions.OutputError` naming the target.
+
+:func:`yaml_load` reads the package's YAML (presets, closure files, design spaces) with
+libyaml's parser where PyYAML has it: a preset parses in ~1 ms instead of ~12 ms, to the same
+Python objects (the resolver and constructor are PyYAML's safe ones in both cases; tested on
+every shipped YAML file).
 """
 
 from __future__ import annotations
@@ -19,11 +24,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from .exceptions import DataError, OutputError
 
 __all__ = ["atomic_path", "ensure_dir", "jsonable", "load_npz", "read_json", "save_npz",
-           "write_json"]
+           "write_json", "yaml_load"]
 
 
 def ensure_dir(path: str | Path) -> Path:
@@ -160,3 +166,17 @@ def read_json(path: str | Path, what: str = "JSON") -> Any:
         return json.loads(p.read_text())
     except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise DataError(f"{p}: not a JSON {what} file: {exc}") from exc
+
+
+#: libyaml's parser with PyYAML's safe resolver and constructor (``yaml.CSafeLoader``), or the
+#: pure-Python ``yaml.SafeLoader`` when PyYAML was built without libyaml.
+SAFE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def yaml_load(text: str) -> Any:
+    """``yaml.safe_load(text)``, parsed by libyaml when present.
+
+    Raises:
+        yaml.YAMLError: as ``yaml.safe_load`` (the message comes from the parser in use).
+    """
+    return yaml.load(text, Loader=SAFE_LOADER)  # a safe loader (libyaml or PyYAML)

@@ -47,6 +47,7 @@ from .description.urdf import (
     render,
 )
 from .exceptions import ModelError
+from .fileio import yaml_load
 
 __all__ = [
     "FRAME_NAMES",
@@ -76,7 +77,7 @@ def load_closure_file(path: str | Path) -> dict[str, Any]:
     if not p.is_file():
         raise ModelError(f"closure side file {p} not found")
     try:
-        spec = yaml.safe_load(p.read_text())
+        spec = yaml_load(p.read_text())
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise ModelError(f"{p}: cannot read the closure side file: {exc}") from exc
     if not isinstance(spec, dict) or spec.get("format") != CLOSURE_FORMAT:

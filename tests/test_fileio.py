@@ -53,3 +53,34 @@ def test_npz_round_trip_and_errors(tmp_path):
     (tmp_path / "bad.npz").write_text("no zip")
     with pytest.raises(DataError, match="cannot read a thing"):
         load_npz(tmp_path / "bad.npz", "thing", ["x"])
+
+
+def _same(a, b) -> bool:
+    """Equal values and equal types all the way down (1 is not 1.0, a str is not a float)."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return bool(a == b) or (a != a and b != b)  # NaN
+
+
+def test_yaml_load_is_safe_load_on_every_shipped_yaml_file():
+    """libyaml's parse (when present) gives the objects PyYAML's pure-Python safe_load gives,
+    on every YAML file of the repository and on override-style snippets."""
+    import yaml
+
+    from tawex_pin.description.resources import urdf_root
+    from tawex_pin.fileio import SAFE_LOADER, yaml_load
+
+    files = sorted(urdf_root().rglob("*.yaml"))
+    assert len(files) >= 7
+    texts = [f.read_text() for f in files] + [
+        "0.37", "[0.06, 0.15, 0.028]", "{rpy_deg: [1, -2.5e-3, 30]}", "1e-3", ".inf", "~",
+        "yes", "'0.1'", "0x1F", "2026-12-16", "- a\n- 1\n- 1.0\n", ""]
+    for text in texts:
+        assert _same(yaml_load(text), yaml.safe_load(text)), text[:60]
+    with pytest.raises(yaml.YAMLError):
+        yaml_load("a: [1, 2\nb: 3")
+    assert SAFE_LOADER is getattr(yaml, "CSafeLoader", yaml.SafeLoader)

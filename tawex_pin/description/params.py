@@ -23,6 +23,7 @@ import yaml
 
 from ..checks import warn_if_degrees, warn_if_millimetres
 from ..exceptions import ParameterError, PresetError
+from ..fileio import yaml_load
 from ..rotations import exp3
 
 __all__ = [
@@ -562,7 +563,7 @@ class Params:
         """
         p = self
         for key, raw in overrides.items():
-            value = yaml.safe_load(raw) if isinstance(raw, str) else raw
+            value = yaml_load(raw) if isinstance(raw, str) else raw
             p = p._with_one(key, value)
         if overrides:
             suffix = ",".join(f"{k}={v}" for k, v in overrides.items())
@@ -731,7 +732,7 @@ def load_preset(name_or_path: str | Path = "paper", overrides: Mapping[str, Any]
             f"preset {str(name_or_path)!r} not found (available: {available_presets()})"
         )
     try:
-        data = yaml.safe_load(p.read_text())
+        data = yaml_load(p.read_text())
     except yaml.YAMLError as exc:
         raise PresetError(f"{p}: not valid YAML: {exc}") from exc
     except (OSError, UnicodeDecodeError) as exc:

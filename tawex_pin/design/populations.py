@@ -31,6 +31,7 @@ import yaml
 
 from ..description.params import WristParams
 from ..exceptions import DataError, ParameterError
+from ..fileio import yaml_load
 from ..rotations import exp3
 
 __all__ = [
@@ -148,7 +149,7 @@ def _wrists_from_file(path: Path) -> list[WristParams]:
         raise DataError(f"{path}: no such wrist population file")
     try:
         text = path.read_text()
-        data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
+        data = json.loads(text) if path.suffix == ".json" else yaml_load(text)
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, yaml.YAMLError) as exc:
         raise DataError(f"{path}: cannot read a wrist population: {exc}") from exc
     from ..identification.fit import MODEL_FORMAT, load_model

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from ..description.params import BodyInertia, InertiaParams, Params
 from ..exceptions import ParameterError, PresetError
-from ..fileio import atomic_path
+from ..fileio import atomic_path, yaml_load
 
 __all__ = [
     "BAR_BODIES",
@@ -342,7 +342,7 @@ def load_design_space(path: str | Path | None = None) -> DesignSpace:
     if not p.is_file():
         raise PresetError(f"design space {str(p)!r} not found")
     try:
-        data = yaml.safe_load(p.read_text())
+        data = yaml_load(p.read_text())
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise PresetError(f"{p}: cannot read the design space: {exc}") from exc
     return DesignSpace.from_dict(data, where=str(p))
