@@ -8,6 +8,7 @@ stderr and exit with status 2.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import sys
 import warnings
@@ -297,6 +298,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@functools.cache
+def _parser() -> argparse.ArgumentParser:
+    """One :func:`build_parser` per process (10 ms each, mostly argparse's gettext lookups):
+    parsing leaves a parser unchanged, so repeated ``main`` calls (tests, scripts) share it."""
+    return build_parser()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``tawex`` console script.
 
@@ -304,7 +312,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``tawex: warning:`` line each; an unexpected exception prints one ``tawex: internal
     error:`` line and returns 1 (``TAWEX_DEBUG=1`` shows the traceback).
     """
-    parser = build_parser()
+    parser = _parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # usage errors (one line, 2), --help and --version (0)
