@@ -159,8 +159,68 @@ class MujocoAssembly:
                 d.qvel[mv] = v[pv]
         mj.mj_forward(self.model, d)
 
+    def __post_init__(self) -> None:
+        # Index arrays of the 1-dof joints and the slices of the free joints, built once:
+        # get_state/generalized_force run every step of a twin run (a Python loop over the
+        # joints with np.r_ cost ~0.2 ms per step, the MuJoCo step itself ~0.08 ms).
+        hinge = [(ps, ms, pv, mv) for (ps, ms, kind), (pv, mv, _) in
+                 zip(self.q_map, self.v_map, strict=True) if kind != "free"]
+        def idx(k: int) -> np.ndarray:
+            return np.concatenate([np.arange(h[k].start, h[k].stop) for h in hinge]
+                                  ).astype(np.intp) if hinge else np.zeros(0, np.intp)
+        self._hinge = (idx(0), idx(1), idx(2), idx(3))
+        self._free = [(ps, ms, pv, mv) for (ps, ms, kind), (pv, mv, _) in
+                      zip(self.q_map, self.v_map, strict=True) if kind == "free"]
+        P = self.tm.P
+        self._PtP = P.T @ P
+
     def get_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The current state in Pinocchio's coordinates ``(q (24), v (22))``."""
+        d = self.data
+        q = np.zeros(self.tm.model.nq)
+        v = np.zeros(self.tm.model.nv)
+        qp, qm, vp, vm = self._hinge
+        q[qp] = d.qpos[qm]
+        v[vp] = d.qvel[vm]
+        quat = np.empty(4)
+        for ps, ms, pv, mv in self._free:
+            x = d.qpos[ms]
+            quat[:3] = x[4:7]
+            quat[3] = x[3]
+            qs = q[ps]  # a view
+            qs[:3] = x[:3]
+            qs[3:] = quat / np.linalg.norm(quat)
+            R = pin.Quaternion(qs[3:7]).toRotationMatrix()
+            w = d.qvel[mv]
+            vs = v[pv]
+            vs[:3] = R.T @ w[:3]
+            vs[3:] = w[3:]
+        return q, v
+
+    def generalized_force(self, tau_r: np.ndarray) -> np.ndarray:
+        """MuJoCo ``qfrc`` (nv) of reduced generalised forces ``τ_r`` (20).
+
+        Wrist: ``S (SᵀS)⁻¹ τ_θ``; free joints: the LOCAL force is rotated to the world frame.
+        """
+        tau = self.tm.P @ np.linalg.solve(self._PtP, np.asarray(tau_r, float))
+        out = np.zeros(self.model.nv)
+        _qp, _qm, vp, vm = self._hinge
+        out[vm] = tau[vp]
+        d = self.data
+        quat = np.empty(4)
+        for _ps, ms, pv, mv in self._free:
+            x = d.qpos[ms]
+            quat[:3] = x[4:7]
+            quat[3] = x[3]
+            R = pin.Quaternion(quat / np.linalg.norm(x[3:7])).toRotationMatrix()
+            t = tau[pv]
+            o = out[mv]
+            o[:3] = R @ t[:3]
+            o[3:] = t[3:]
+        return out
+
+    def get_state_by_joint(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`get_state` joint by joint (the reference route of the index arrays)."""
         d = self.data
         q = np.zeros(self.tm.model.nq)
         v = np.zeros(self.tm.model.nv)
@@ -176,13 +236,9 @@ class MujocoAssembly:
                 v[pv] = d.qvel[mv]
         return q, v
 
-    def generalized_force(self, tau_r: np.ndarray) -> np.ndarray:
-        """MuJoCo ``qfrc`` (nv) of reduced generalised forces ``τ_r`` (20).
-
-        Wrist: ``S (SᵀS)⁻¹ τ_θ``; free joints: the LOCAL force is rotated to the world frame.
-        """
-        tm = self.tm
-        P = tm.P
+    def generalized_force_by_joint(self, tau_r: np.ndarray) -> np.ndarray:
+        """:meth:`generalized_force` joint by joint (the reference route)."""
+        P = self.tm.P
         tau = P @ np.linalg.solve(P.T @ P, np.asarray(tau_r, float))
         out = np.zeros(self.model.nv)
         d = self.data

@@ -42,6 +42,23 @@ def test_mujoco_twin_matches_model(coupled_model: TawexModel, rng: np.random.Gen
     assert np.allclose(q2, q, atol=1e-14) and np.allclose(v2, v, atol=1e-14)
 
 
+@pytest.mark.parametrize("hold", [True, False], ids=["held", "floating"])
+def test_state_and_force_maps_equal_the_joint_by_joint_route(
+        coupled_model: TawexModel, rng: np.random.Generator, hold: bool) -> None:
+    """The index-array maps of every step are bitwise the joint-by-joint loop, free joints
+    (forearm and exoskeleton bases, rotated quaternions and velocities) included."""
+    asm = build_mujoco(coupled_model, 5e-4, hold_forearm=hold)
+    assert len(asm._free) == 2
+    for _ in range(3):
+        q, v = random_closed_state(coupled_model, rng, hold, floating_base=not hold)
+        asm.set_state(q, v)
+        asm.data.qvel[:] += rng.normal(size=asm.model.nv)  # every velocity entry moves
+        for a, b in zip(asm.get_state(), asm.get_state_by_joint(), strict=True):
+            assert np.array_equal(a, b)
+        tau = rng.normal(size=20)
+        assert np.array_equal(asm.generalized_force(tau), asm.generalized_force_by_joint(tau))
+
+
 def test_theta_a_agrees_over_5s(paper_model: TawexModel) -> None:
     """The issue's check: Pinocchio and MuJoCo θ_a within 1e-3 rad over 5 s (c_a = 0)."""
     res = compare_tracking(paper_model, duration=5.0, measure_tiny_bodies=False)
