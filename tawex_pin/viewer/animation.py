@@ -184,6 +184,6 @@ def animation_html(npz_path: str | Path, path: str | Path,
     """
     model = _model(params)
     t, q = load_log(npz_path, model)
-    with MeshcatScene() as scene:
+    with MeshcatScene(live=False) as scene:
         info = build_animation(scene, model, t, q, fps, max_frames)
         return _write(path, scene.static_html(caption=caption_of(model))), info

@@ -23,7 +23,12 @@ the live viewer and the static HTML (which replays the server's scene tree) fram
 Static HTML: ``meshcat.Visualizer.static_html()`` asks the meshcat server for the scene; the
 page inlines ``main.min.js`` and replays every command from ``data:`` URIs, so it needs no
 network (the tests check there is no ``http(s)://`` script source and render it with the
-network blocked).
+network blocked). A page that is only written (:func:`view_html`, :func:`poses_html`,
+:func:`empty_scene_html`, :func:`~tawex_pin.viewer.animation_html`) is drawn into a
+``MeshcatScene(live=False)``: the scene tree of meshcat's server, kept by the server's own
+command handler (:class:`SceneTreeWindow`) in this process, with no server subprocess, socket
+or port (~0.5 s and ~0.45 CPU-s per page less); the page is the one the server would write,
+byte for byte (tested on the same commands).
 
 Poses: :mod:`tawex_pin.viewer.poses`; log replay: :mod:`tawex_pin.viewer.animation`.
 """
@@ -42,7 +47,7 @@ import numpy as np
 from ..description.geometry import visual_items
 from ..description.params import Params
 from ..description.urdf import EXO_BODY_LINKS
-from ..exceptions import DependencyError
+from ..exceptions import DependencyError, TawexError
 from ..fileio import atomic_path
 from ..model import TawexModel, build_model
 from .poses import FIG2_POSES, POSES, Pose, solve_pose
@@ -52,6 +57,7 @@ __all__ = [
     "LINK_TO_BODY",
     "VIEW_DIRECTION",
     "MeshcatScene",
+    "SceneTreeWindow",
     "camera_framing",
     "empty_scene_html",
     "poses_html",
@@ -224,23 +230,99 @@ def camera_framing(points: np.ndarray, direction: Sequence[float] = VIEW_DIRECTI
 # --------------------------------------------------------------------------------------------
 
 
+class SceneTreeWindow:
+    """A meshcat window that keeps the scene in this process instead of a server's.
+
+    Each command goes, as :class:`meshcat.visualizer.ViewerWindow` sends it (``type``, ``path``,
+    msgpack body), to the command handler of meshcat's own server
+    (``meshcat.servers.zmqserver.ZMQWebSocketBridge.handle_zmq``) on a scene tree of this
+    object, and :meth:`get_scene` asks that handler for the static page: the HTML the server
+    would return for the same commands, without starting ``meshcat-server`` (a Python
+    subprocess with a ZeroMQ socket and a web port). There is no live viewer to open.
+    """
+
+    server_proc = None
+    """No server process (the attribute :class:`~meshcat.visualizer.ViewerWindow` has)."""
+    web_url = None
+    """No live viewer URL."""
+
+    def __init__(self) -> None:
+        _meshcat()
+        from meshcat.servers.tree import SceneTree
+        from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+        class _Bridge(ZMQWebSocketBridge):  # the server's handler without its sockets
+            def __init__(self) -> None:
+                self.tree = SceneTree()
+                self.websocket_pool: set[Any] = set()  # no browser connected
+                self.zmq_socket = self  # the handler's replies come back to send()
+                self.web_url = None
+                self.reply = b""
+
+            def send(self, data: bytes) -> None:
+                self.reply = data
+
+        self._bridge = _Bridge()
+
+    def _handle(self, frames: list[bytes]) -> bytes:
+        self._bridge.handle_zmq(frames)
+        return bytes(self._bridge.reply)
+
+    def send(self, command: Any) -> None:
+        """Apply one meshcat command (``SetObject``, ``SetTransform``, ...) to the scene tree.
+
+        Raises:
+            TawexError: the handler refused the command (its ``error:`` reply).
+        """
+        import umsgpack
+
+        data = command.lower()
+        reply = self._handle([data["type"].encode("utf-8"), data["path"].encode("utf-8"),
+                              umsgpack.packb(data)])
+        if reply != b"ok":
+            raise TawexError(f"meshcat scene tree: {data['type']} {data['path']}: "
+                             f"{reply.decode(errors='replace')}")
+
+    def get_scene(self) -> str:
+        """The static HTML of the scene (meshcat's ``get_scene`` answer)."""
+        return self._handle([b"get_scene"]).decode("utf-8")
+
+    def get_image(self) -> Any:
+        """Raises :class:`TawexError`: there is no browser to render an image (use
+        :func:`tawex_pin.viewer.browser.screenshot` on the static page)."""
+        raise TawexError("a scene kept in this process (live=False) has no browser to "
+                         "capture an image from")
+
+
 class MeshcatScene:
-    """A meshcat scene (with its own meshcat server subprocess) holding assembly drawings.
+    """A meshcat scene holding assembly drawings.
 
     Use as a context manager; :meth:`close` stops the server this object started.
 
     Args:
         zmq_url: Connect to a running ``meshcat-server`` instead of starting one.
         quiet: Swallow meshcat's own "You can open the visualizer" message.
+        live: With a meshcat server (started here unless ``zmq_url`` is given) that a browser
+            can open at :attr:`url`; ``False``: the scene is kept in this process
+            (:class:`SceneTreeWindow`), for :meth:`static_html` only (the same page, faster:
+            no server subprocess).
     """
 
     ROOT = "tawex"
 
-    def __init__(self, zmq_url: str | None = None, quiet: bool = True) -> None:
+    def __init__(self, zmq_url: str | None = None, quiet: bool = True,
+                 live: bool = True) -> None:
         meshcat = _meshcat()
-        buf = io.StringIO()
-        with contextlib.redirect_stdout(buf) if quiet else contextlib.nullcontext():
-            self.vis = meshcat.Visualizer(zmq_url=zmq_url)
+        if not live and zmq_url is not None:
+            raise TawexError(f"a scene with live=False has no server to connect to "
+                             f"(zmq_url = {zmq_url!r})")
+        self.live = bool(live)
+        if live:
+            buf = io.StringIO()
+            with contextlib.redirect_stdout(buf) if quiet else contextlib.nullcontext():
+                self.vis = meshcat.Visualizer(zmq_url=zmq_url)
+        else:
+            self.vis = meshcat.Visualizer(window=SceneTreeWindow())
         self._visualizers: list[Any] = []
         self._points: list[np.ndarray] = []
         self._set_stage()
@@ -254,7 +336,13 @@ class MeshcatScene:
 
     @property
     def url(self) -> str:
-        """URL of the live viewer."""
+        """URL of the live viewer.
+
+        Raises:
+            TawexError: the scene is not live (``live=False``).
+        """
+        if not self.live:
+            raise TawexError("this scene has no live viewer (MeshcatScene(live=False))")
         return str(self.vis.url())
 
     def close(self) -> None:
@@ -266,8 +354,9 @@ class MeshcatScene:
                 proc.wait(timeout=5)
             except Exception:  # pragma: no cover
                 proc.kill()
-        with contextlib.suppress(Exception):
-            self.vis.window.zmq_socket.close(linger=0)
+        if self.live:
+            with contextlib.suppress(Exception):
+                self.vis.window.zmq_socket.close(linger=0)
 
     # -- content --------------------------------------------------------------------------
     def _set_stage(self) -> None:
@@ -495,7 +584,7 @@ def view_html(path: str | Path, params: Params | TawexModel | None = None,
     """
     model = _model(params)
     solve_pose(model, pose)  # fail before starting a server
-    with MeshcatScene() as scene:
+    with MeshcatScene(live=False) as scene:
         build_view(scene, model, pose)
         return _write(path, scene.static_html(caption=caption_of(model)))
 
@@ -504,7 +593,7 @@ def poses_html(path: str | Path, params: Params | TawexModel | None = None,
                names: Sequence[str] = FIG2_POSES) -> Path:
     """Write the static HTML of the Fig. 2 poses side by side."""
     model = _model(params)
-    with MeshcatScene() as scene:
+    with MeshcatScene(live=False) as scene:
         build_poses(scene, model, names)
         return _write(path, scene.static_html(caption=caption_of(model)))
 
@@ -514,7 +603,7 @@ def empty_scene_html(path: str | Path) -> Path:
 
     This is the baseline the browser test compares a screenshot with.
     """
-    with MeshcatScene() as scene:
+    with MeshcatScene(live=False) as scene:
         scene.frame_camera()
         return _write(path, scene.static_html())
 

@@ -222,3 +222,60 @@ def test_live_viewer_serves_and_stops(paper_model):
         proc = scene.vis.window.server_proc
         assert proc.poll() is None
     assert proc.poll() is not None  # the server this scene started is stopped
+
+
+def test_in_process_scene_writes_the_servers_page(tmp_path, paper_model, monkeypatch):
+    """``MeshcatScene(live=False)`` (the static pages' route: meshcat's server handler on a
+    scene tree in this process) against a real ``meshcat-server`` fed the very same commands
+    (the same objects, so the same UUIDs): the page is the server's, byte for byte. The scene
+    holds the Fig. 2 poses and a log replay, so drawings, labels, camera, properties and an
+    animation all go through both routes."""
+    import contextlib
+    import io
+
+    import meshcat
+
+    from tawex_pin.viewer import scene as scene_mod
+
+    sent: list = []
+
+    class Recording(scene_mod.SceneTreeWindow):
+        def send(self, command):
+            sent.append(command)
+            super().send(command)
+
+    monkeypatch.setattr(scene_mod, "SceneTreeWindow", Recording)
+    path, _t, _q = closed_log(paper_model, tmp_path, n=6)
+    with scene_mod.MeshcatScene(live=False) as scene:
+        assert scene.vis.window.server_proc is None
+        viz.build_poses(scene, paper_model)
+        viz.build_animation(scene, paper_model, *viz.load_log(path, paper_model))
+        local = scene.vis.static_html()
+        with pytest.raises(TawexError, match="no live viewer"):
+            _ = scene.url
+    types = {c.lower()["type"] for c in sent}
+    assert {"set_object", "set_transform", "set_property", "set_animation"} <= types, types
+    with contextlib.redirect_stdout(io.StringIO()):
+        server = meshcat.Visualizer()
+    try:
+        for command in sent:
+            server.window.send(command)
+        served = server.static_html()
+    finally:
+        server.window.server_proc.terminate()
+        server.window.server_proc.wait()
+    assert served == local
+
+
+def test_in_process_scene_refuses_what_it_cannot_do():
+    from types import SimpleNamespace
+
+    from tawex_pin.viewer.scene import MeshcatScene, SceneTreeWindow
+
+    window = SceneTreeWindow()
+    with pytest.raises(TawexError, match="frobnicate /x: error: unrecognized"):
+        window.send(SimpleNamespace(lower=lambda: {"type": "frobnicate", "path": "/x"}))
+    with pytest.raises(TawexError, match="no browser"):
+        window.get_image()
+    with pytest.raises(TawexError, match=r"zmq_url = 'tcp://127.0.0.1:6000'"):
+        MeshcatScene(zmq_url="tcp://127.0.0.1:6000", live=False)
