@@ -15,6 +15,7 @@ chromium-driver``); set ``TAWEX_CHROMIUM`` to use another binary.
 from __future__ import annotations
 
 import base64
+import itertools
 import json
 import math
 import os
@@ -24,6 +25,7 @@ import signal
 import subprocess
 import tempfile
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -148,13 +150,13 @@ class BrowserSession:
 
     Chromium is started once, with the flags of :func:`chromium_command` (the same blocked
     network, the same SwiftShader WebGL), and driven over its DevTools pipe
-    (``--remote-debugging-pipe``: JSON messages on file descriptors 3 and 4). Each
-    :meth:`screenshot` opens the page in a fresh tab of the requested size and gives it the
-    same virtual-time budget as ``--virtual-time-budget`` (the page's scripts and timers run,
-    paused while network fetches are pending) before the capture, during which the clock runs
-    on in real time (paused virtual time may produce no frame to capture); the tab is closed
-    afterwards, so no shot sees another's page. A launch costs ~1.3 s and ~0.6 CPU-s on the 2-core
-    machine, which is what a session saves per screenshot after the first.
+    (``--remote-debugging-pipe``: JSON messages on file descriptors 3 and 4). Each shot opens
+    the page in a fresh tab of the requested size, closed afterwards, so no shot sees
+    another's page, and takes the steps of the command line's ``--screenshot
+    --virtual-time-budget`` (:meth:`screenshots`: real-time load, then the budget, then the
+    capture with virtual time paused; several budgets capture one load at several instants).
+    A launch costs ~1.1 CPU-s on the 2-core machine (its renderer and GPU processes
+    included), which is what a session saves per screenshot after the first.
 
     Use it as a context manager; on exit (or a timeout) Chromium's whole process group is
     killed and its temporary profile removed.
@@ -258,31 +260,24 @@ class BrowserSession:
                 return dict(msg.get("result", {}))
             self._events.append(msg)
 
-    def _wait_event(self, method: str, session: str) -> dict:
+    def _wait_event(self, method: str, session: str,
+                    match: Callable[[dict], bool] | None = None) -> dict:
         deadline = time.monotonic() + self.timeout
         while True:
             for i, ev in enumerate(self._events):
-                if ev.get("method") == method and ev.get("sessionId") == session:
+                if ev.get("method") == method and ev.get("sessionId") == session and (
+                        match is None or match(ev.get("params", {}))):
                     return self._events.pop(i)
             self._events.append(self._read(deadline))
 
     # -- screenshots ------------------------------------------------------------------------
-    def screenshot(self, page: str | Path, png: str | Path, width: int = 1600,
-                   height: int = 900, budget_ms: int = 4000) -> Screenshot:
-        """Screenshot ``page`` into ``png`` as :func:`screenshot` does, in this browser.
+    def _tab(self, width: int, height: int) -> tuple[str, str]:
+        """A blank tab of the viewport size; returns its target and session ids.
 
-        Args:
-            page: The HTML file, or an ``http(s)://`` URL.
-            png: Output PNG path (written atomically).
-            width, height: Viewport size [px].
-            budget_ms: Virtual time the page gets before the screenshot [ms].
-
-        Raises:
-            TawexError: no such page, or Chromium failed or stopped answering.
+        Tabs share the browser's default context (and so a warm renderer process): a fresh
+        ``Target.createBrowserContext`` per shot measured ~0.7 CPU-s more (a new renderer)
+        for the same pixels; each tab is closed after its shot.
         """
-        url = _page_url(page)
-        out = Path(png).resolve()
-        t0 = time.perf_counter()
         target = self._call("Target.createTarget", {"url": "about:blank"})["targetId"]
         try:
             sid = self._call("Target.attachToTarget",
@@ -290,22 +285,91 @@ class BrowserSession:
             self._call("Emulation.setDeviceMetricsOverride", {
                 "width": int(width), "height": int(height), "deviceScaleFactor": 1,
                 "mobile": False}, sid)
-            self._call("Emulation.setVirtualTimePolicy", {"policy": "pause"}, sid)
-            self._call("Page.navigate", {"url": url}, sid)
-            self._call("Emulation.setVirtualTimePolicy", {
-                "policy": "pauseIfNetworkFetchesPending", "budget": int(budget_ms)}, sid)
-            self._wait_event("Emulation.virtualTimeBudgetExpired", sid)
-            # a capture needs a new frame, which paused virtual time may never produce (seen
-            # on the loaded machine): the clock runs on in real time for the capture
-            self._call("Emulation.setVirtualTimePolicy", {"policy": "advance"}, sid)
-            data = self._call("Page.captureScreenshot", {"format": "png"}, sid)["data"]
-        finally:
+        except BaseException:
+            self._close_tab(target)
+            raise
+        return target, sid
+
+    def _close_tab(self, target: str) -> None:
+        try:
             self._call("Target.closeTarget", {"targetId": target})
+        finally:
             self._events.clear()  # nothing waits across shots
-        with atomic_path(out) as shot:
-            shot.write_bytes(base64.b64decode(data))
-        return Screenshot(path=out, seconds=time.perf_counter() - t0,
-                          command=list(self.command))
+
+    def screenshot(self, page: str | Path, png: str | Path, width: int = 1600,
+                   height: int = 900, budget_ms: int = 4000) -> Screenshot:
+        """Screenshot ``page`` into ``png`` as :func:`screenshot` does, in this browser (the
+        first shot of :meth:`screenshots`).
+
+        Args:
+            page: The HTML file, or an ``http(s)://`` URL.
+            png: Output PNG path (written atomically).
+            width, height: Viewport size [px].
+            budget_ms: Virtual time the page gets after its ``load`` event, before the
+                screenshot [ms].
+
+        Raises:
+            TawexError: no such page, or Chromium failed or stopped answering.
+        """
+        return self.screenshots(page, [(png, budget_ms)], width, height)[0]
+
+    def screenshots(self, page: str | Path, shots: Sequence[tuple[str | Path, int]],
+                    width: int = 1600, height: int = 900) -> list[Screenshot]:
+        """Load ``page`` once and capture it at several instants of virtual time.
+
+        The steps of Chromium's own ``--screenshot --virtual-time-budget`` (its headless
+        command handler), in a tab of this browser: the page loads in real time up to its
+        ``load`` event, then gets the budget (``pauseIfNetworkFetchesPending``), then is
+        captured with virtual time paused; here the budget is granted again for each further
+        shot. Each picture is the page at its instant, however long the captures take (a
+        replay between two instants of one load, with no second launch or load).
+
+        Args:
+            page: The HTML file, or an ``http(s)://`` URL.
+            shots: ``(png, budget_ms)`` pairs: ``png`` shows the page ``budget_ms`` of
+                virtual time after its ``load`` event (>= 1 ms, increasing) [ms].
+            width, height: Viewport size [px].
+
+        Returns:
+            One :class:`Screenshot` per pair; ``seconds`` counts from the start of the load.
+
+        Raises:
+            TawexError: no such page, budgets not positive and increasing, or Chromium failed
+                or stopped answering.
+        """
+        url = _page_url(page)
+        budgets = [int(b) for _, b in shots]
+        if not budgets or min(budgets) < 1 or any(b <= a for a, b in itertools.pairwise(budgets)):
+            raise TawexError(f"budgets must be >= 1 ms and increasing, got {budgets}")
+        outs = [Path(png).resolve() for png, _ in shots]
+        t0 = time.perf_counter()
+        target, sid = self._tab(width, height)
+        data, times, spent = [], [], 0
+        try:
+            self._call("Page.enable", None, sid)
+            self._call("Page.setLifecycleEventsEnabled", {"enabled": True}, sid)
+            frame = self._call("Page.navigate", {"url": url}, sid)
+            if frame.get("errorText"):
+                raise TawexError(f"Chromium could not open {url}: {frame['errorText']}")
+            # the load of this navigation (the blank page's own events carry another loader)
+            self._wait_event("Page.lifecycleEvent", sid, lambda p: (
+                p.get("name") == "load" and p.get("loaderId") == frame.get("loaderId")))
+            for budget in budgets:
+                self._call("Emulation.setVirtualTimePolicy", {
+                    "policy": "pauseIfNetworkFetchesPending", "budget": budget - spent,
+                    "maxVirtualTimeTaskStarvationCount": 9999}, sid)
+                self._wait_event("Emulation.virtualTimeBudgetExpired", sid)
+                spent = budget
+                data.append(self._call("Page.captureScreenshot", {"format": "png"},
+                                       sid)["data"])
+                times.append(time.perf_counter() - t0)
+        finally:
+            self._close_tab(target)
+        for out, b64 in zip(outs, data, strict=True):
+            with atomic_path(out) as shot:
+                shot.write_bytes(base64.b64decode(b64))
+        return [Screenshot(path=out, seconds=dt, command=list(self.command))
+                for out, dt in zip(outs, times, strict=True)]
 
 
 def _page_url(page: str | Path) -> str:

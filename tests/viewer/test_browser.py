@@ -114,18 +114,25 @@ def test_rendered_with_the_network_blocked(shots, browser, tmp_path):
     assert red.mean() > 0.9
 
 
-def test_animation_plays(tmp_path, paper_model):
-    """Two launches of their own (:func:`screenshot`), not the shared browser: the replay's
-    progress between the two budgets is what is checked, and only the command-line
-    ``--virtual-time-budget`` was seen to show it reliably on the loaded machine."""
+def test_animation_plays(tmp_path, paper_model, browser):
+    """One load of the replay page in the shared browser, captured 0.3 s and 1.1 s of virtual
+    time after its ``load`` event (:meth:`BrowserSession.screenshots`: the steps of the
+    command line's ``--virtual-time-budget``, with virtual time paused at each capture, so
+    each picture is its instant however long the capture takes on the loaded machine; this
+    test used two launches of their own at the two budgets)."""
     from helpers.logs import closed_log
 
     path, *_ = closed_log(paper_model, tmp_path)
     html, _ = viz.animation_html(path, tmp_path / "anim.html", paper_model)
-    a = load_rgb(screenshot(html, tmp_path / "a.png", 800, 450, budget_ms=300).path)
-    b = load_rgb(screenshot(html, tmp_path / "b.png", 800, 450, budget_ms=1100).path)
+    a, b = (load_rgb(s.path) for s in browser.screenshots(
+        html, [(tmp_path / "a.png", 300), (tmp_path / "b.png", 1100)], 800, 450))
     assert colour_mask(a, SKIN).sum() > 0.03 * a.shape[0] * a.shape[1]
     assert difference_share(a, b) > 0.01  # the replay moved the drawing
+    c, d = tmp_path / "c.png", tmp_path / "d.png"
+    for bad in ([(c, 500), (d, 500)], [], [(c, 0)]):
+        with pytest.raises(TawexError, match="budgets must be >= 1 ms and increasing"):
+            browser.screenshots(html, bad, 800, 450)
+    assert not c.exists() and not d.exists()
 
 
 def test_live_viewer_renders_framed(paper_model, tmp_path):
