@@ -334,8 +334,9 @@ class BrowserSession:
             One :class:`Screenshot` per pair; ``seconds`` counts from the start of the load.
 
         Raises:
-            TawexError: no such page, budgets not positive and increasing, or Chromium failed
-                or stopped answering.
+            TawexError: no such page, a page Chromium could not open (e.g. a URL with the
+                network blocked), budgets not positive and increasing, or Chromium failed or
+                stopped answering.
         """
         url = _page_url(page)
         budgets = [int(b) for _, b in shots]

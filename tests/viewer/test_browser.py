@@ -112,6 +112,10 @@ def test_rendered_with_the_network_blocked(shots, browser, tmp_path):
     assert img.shape == (200, 200, 3)
     red = (img[..., 0] > 200) & (img[..., 1] < 60)
     assert red.mean() > 0.9
+    # and a page on the network is not opened at all (one error, no PNG; not a 90 s wait)
+    with pytest.raises(TawexError, match=r"could not open https://example\.org/: net::ERR_"):
+        browser.screenshot("https://example.org/", tmp_path / "web.png", 200, 200)
+    assert not (tmp_path / "web.png").exists()
 
 
 def test_animation_plays(tmp_path, paper_model, browser):
