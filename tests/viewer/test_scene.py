@@ -228,8 +228,9 @@ def test_in_process_scene_writes_the_servers_page(tmp_path, paper_model, monkeyp
     """``MeshcatScene(live=False)`` (the static pages' route: meshcat's server handler on a
     scene tree in this process) against a real ``meshcat-server`` fed the very same commands
     (the same objects, so the same UUIDs): the page is the server's, byte for byte. The scene
-    holds the Fig. 2 poses and a log replay, so drawings, labels, camera, properties and an
-    animation all go through both routes."""
+    holds one labelled pose and a log replay, so drawings, a textured label, camera,
+    properties and an animation all go through both routes (one pose, not the five of
+    ``poses.html``: every kind of command is there; more drawings only repeat them)."""
     import contextlib
     import io
 
@@ -248,7 +249,7 @@ def test_in_process_scene_writes_the_servers_page(tmp_path, paper_model, monkeyp
     path, _t, _q = closed_log(paper_model, tmp_path, n=6)
     with scene_mod.MeshcatScene(live=False) as scene:
         assert scene.vis.window.server_proc is None
-        viz.build_poses(scene, paper_model)
+        viz.build_view(scene, paper_model, "flexion", label=True)
         viz.build_animation(scene, paper_model, *viz.load_log(path, paper_model))
         local = scene.vis.static_html()
         with pytest.raises(TawexError, match="no live viewer"):
