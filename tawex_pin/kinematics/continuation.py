@@ -1,0 +1,463 @@
+"""Newton continuation of the loop closure for a population of parameter sets (Eq. 3, 12-13).
+
+:func:`~tawex_pin.kinematics.closure.solve_closure_grid` with ``method="newton"`` solves the
+closure ``T_E1,E2(θ_e) = T_A1,A2(θ_a)`` (Eq. 3) of ONE parameter set over a grid by
+continuation: a seed at the neutral pose, a sequential march along FE, then along RUD, each
+step a first-order predictor (``∂θ_e/∂θ_a = J_e^{-1} J_w``, Eq. 12-13) and Newton. The cost
+of one grid is the Python and numpy overhead of many small sequential batches, so a design
+population paid it once per member. :func:`newton_grids` runs the SAME continuation for all
+members at once: the same seed, sweep order, sub-steps, predictor and Newton (step limit,
+iteration counts, convergence tests) per point, every numpy operation over the points of all
+members, the parameters of each point gathered from stacked arrays. Each operation that
+involves a parameter is the one of the single route with the constant operand replaced by its
+per-point copy (``A @ C`` by ``A @ C[idx]``, ``einsum("...ij,j")`` by ``einsum("...ij,...j")``),
+which numpy evaluates with the same per-matrix kernels, so each member's grid is its single
+grid bit for bit (a test compares them, with members outside the closed-form structure and
+members with points out of reach). Where the single route couples the points of one batch
+(a ``LinAlgError`` of one batched solve zeroes the step of the whole batch, the number of
+sub-steps is the batch's largest), the coupling here is per member, as there.
+
+This is the route for exoskeletons outside the closed form's structure (``R_2 .. R_6 != I``,
+:mod:`.closed_form`), and the Newton reference the closed form is checked against.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..description.params import EXO_JOINT_AXES, Params
+from ..exceptions import ClosureError, ParameterError
+from ..rotations import AXIS_ROT, log3, right_jacobian_inv, rot_x, rot_z
+from .closure import (
+    RESIDUAL_TOL,
+    ClosureGrid,
+    _grid_axis,
+    _nearest,
+    closed_form_grids,
+    resolve_closure_method,
+    solve_closure,
+    wrap_angles,
+)
+from .exo import SINGULAR_RATIO, _exo_jacobian_from_frames, sigma_ratio
+
+__all__ = ["newton_grids", "solve_closure_grids"]
+
+
+@dataclass(frozen=True, eq=False)
+class _Stack:
+    """The parameters of ``W`` members as arrays with a leading member axis.
+
+    Attributes:
+        T: ``(W, 7, 3)`` exo translations ``d_1 .. d_7`` [m].
+        R: ``(W, 7, 3, 3)`` exo constant rotations ``R_1 .. R_7`` [-].
+        lower: ``(W, 6)`` exo joint lower limits [rad].
+        upper: ``(W, 6)`` exo joint upper limits [rad].
+        S: ``(W, 4, 2)`` wrist coupling maps of Eq. 33 [-].
+        d_S: ``(W, 3, 3)`` wrist translations ``d_S1, d_S2, d_S3`` [m].
+        R_S: ``(W, 3, 3, 3)`` wrist rotations ``R_S1, R_S2, R_S3`` [-].
+    """
+
+    T: np.ndarray
+    R: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    S: np.ndarray
+    d_S: np.ndarray
+    R_S: np.ndarray
+
+    @classmethod
+    def of(cls, members: Sequence[Params]) -> _Stack:
+        ex = [p.exo for p in members]
+        wr = [p.wrist for p in members]
+        return cls(T=np.array([e.translations for e in ex], dtype=float),
+                   R=np.array([e.rotations for e in ex], dtype=float),
+                   lower=np.array([e.joint_lower for e in ex], dtype=float),
+                   upper=np.array([e.joint_upper for e in ex], dtype=float),
+                   S=np.array([w.coupling for w in wr], dtype=float),
+                   d_S=np.array([[w.d_S1, w.d_S2, w.d_S3] for w in wr], dtype=float),
+                   R_S=np.array([[w.R_S1, w.R_S2, w.R_S3] for w in wr], dtype=float))
+
+
+class _Points:
+    """The parameters of ``N`` points (each of one member), gathered once per batch.
+
+    Every array has the leading point axis; the arrays are contiguous, each the per-point copy
+    of the constant operand of :func:`~tawex_pin.kinematics.exo.exo_joint_frames` or of the
+    wrist chain (:mod:`.wrist`) it replaces.
+    """
+
+    __slots__ = ("RS", "ST", "S", "T", "R", "dS", "lower", "member", "upper")
+
+    def __init__(self, st: _Stack, member: np.ndarray) -> None:
+        self.member = member
+        self.T = [np.ascontiguousarray(st.T[member, i, :, None]) for i in range(7)]
+        self.R = [np.ascontiguousarray(st.R[member, i]) for i in range(7)]
+        self.lower = st.lower[member]
+        self.upper = st.upper[member]
+        self.S = st.S[member]
+        self.ST = np.ascontiguousarray(np.swapaxes(self.S, -1, -2))
+        self.dS = [np.ascontiguousarray(st.d_S[member, i]) for i in range(3)]
+        self.RS = [np.ascontiguousarray(st.R_S[member, i]) for i in range(3)]
+
+    def take(self, sel: np.ndarray) -> _Points:
+        out = object.__new__(_Points)
+        out.member = self.member[sel]
+        out.T = [a[sel] for a in self.T]
+        out.R = [a[sel] for a in self.R]
+        out.lower, out.upper = self.lower[sel], self.upper[sel]
+        out.S, out.ST = self.S[sel], self.ST[sel]
+        out.dS = [a[sel] for a in self.dS]
+        out.RS = [a[sel] for a in self.RS]
+        return out
+
+
+# --------------------------------------------------------------------------------------------
+# per-point kinematics: the operations of exo.py / wrist.py with gathered parameters
+# --------------------------------------------------------------------------------------------
+
+
+def _exo_frames(P: _Points, theta_e: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`~tawex_pin.kinematics.exo.exo_joint_frames` (Table 1) of ``(N, 6)`` angles."""
+    shape = theta_e.shape[:-1]
+    R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
+    p = np.zeros((*shape, 3))
+    Rs, ps = [], []
+    for i in range(6):
+        p = p + (R @ P.T[i])[..., 0]
+        R = (R @ P.R[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
+        Rs.append(R)
+        ps.append(p)
+    p_e2 = p + (R @ P.T[6])[..., 0]
+    R_e2 = R @ P.R[6]
+    return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R_e2, p_e2
+
+
+def _wrist_chain(P: _Points, theta_a: np.ndarray):
+    """The chain of :mod:`.wrist` (Eq. 31-33) of ``(N, 2)`` wrist configurations."""
+    q = (theta_a[..., None, :] @ P.ST)[..., 0, :]  # S θ_a (Eq. 33)
+    shape = q.shape[:-1]
+    R1 = P.RS[0] @ rot_z(q[..., 0])
+    p1 = P.dS[0]
+    R2 = R1 @ rot_x(q[..., 1])
+    p3 = p1 + np.einsum("...ij,...j->...i", R2, P.dS[1])
+    R3s = R2 @ P.RS[1]
+    R3 = R3s @ rot_z(q[..., 2])
+    R4 = R3 @ rot_x(q[..., 3])
+    p_a2 = p3 + np.einsum("...ij,...j->...i", R4, P.dS[2])
+    R_a2 = R4 @ P.RS[2]
+    axes = np.stack([P.RS[0][..., :, 2] * np.ones((*shape, 1)), R1[..., :, 0],
+                     R3s[..., :, 2], R3[..., :, 0]], axis=-2)
+    origins = np.stack([p1, p1, p3, p3], axis=-2)
+    return R_a2, p_a2, axes, origins
+
+
+def _wrist_transform(P: _Points, theta_a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    R, p, _, _ = _wrist_chain(P, theta_a)
+    return R, p
+
+
+def _wrist_jacobian(P: _Points, theta_a: np.ndarray) -> np.ndarray:
+    """LOCAL wrist Jacobian ``(N, 6, 2)`` of :func:`~tawex_pin.kinematics.wrist_jacobian`."""
+    R_a2, p_a2, w, origins = _wrist_chain(P, theta_a)
+    v = np.cross(w, p_a2[..., None, :] - origins)
+    Rt = np.swapaxes(R_a2, -1, -2)
+    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
+    w_loc = np.einsum("...ij,...kj->...ik", Rt, w)
+    return np.concatenate([v_loc, w_loc], axis=-2) @ P.S
+
+
+def _exo_jacobian(P: _Points, theta_e: np.ndarray) -> np.ndarray:
+    return _exo_jacobian_from_frames(*_exo_frames(P, theta_e))
+
+
+def _residual_vec(P: _Points, R_t, p_t, theta_e):
+    frames = _exo_frames(P, theta_e)
+    phi = log3(np.swapaxes(R_t, -1, -2) @ frames[2])
+    return np.concatenate([frames[3] - p_t, phi], axis=-1), frames, phi
+
+
+def _solve_per_member(member: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``solve(A, b)`` batched; where it raises (an exactly singular matrix), the solution of
+    each member whose batch holds one is zero, as the single route's batch (one member)."""
+    try:
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        out = np.zeros(np.broadcast_shapes(A.shape[:-1], b.shape[:-2] + (A.shape[-1],))
+                       + b.shape[-1:])
+        for m in np.unique(member):
+            sel = member == m
+            try:
+                out[sel] = np.linalg.solve(A[sel], b[sel])
+            except np.linalg.LinAlgError:
+                pass
+        return out
+
+
+def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
+            tol: float = RESIDUAL_TOL) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The Newton corrector of :func:`~tawex_pin.kinematics.closure._newton` (no damping):
+    ``(theta_e, residual, converged)``; a point stops when its residual is below ``tol``."""
+    R_t, p_t = _wrist_transform(P, theta_a)
+    th = np.array(theta_e, dtype=float, copy=True)
+    e, frames, phi = _residual_vec(P, R_t, p_t, th)
+    res = np.linalg.norm(e, axis=-1)
+    for _ in range(max_iter):
+        active = res > tol
+        if not np.any(active):
+            break
+        J = _exo_jacobian_from_frames(*frames)  # LOCAL at E2
+        R_c = frames[2]
+        A = np.concatenate([R_c @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
+                           axis=-2)
+        step = -_solve_per_member(P.member, A, e[..., None])[..., 0]
+        step = np.where(active[..., None], step, 0.0)
+        nrm = np.linalg.norm(step, axis=-1, keepdims=True)
+        step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
+        th = th + step
+        e, frames, phi = _residual_vec(P, R_t, p_t, th)
+        res = np.linalg.norm(e, axis=-1)
+    return th, res, res <= tol * 100
+
+
+def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.ndarray,
+           max_step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`~tawex_pin.kinematics.closure._march` of every member's batch at once.
+
+    The number of sub-steps is each member's own (its batch's largest ``|Δθ_a|`` over
+    ``max_step``); a point takes its member's sub-steps and is left alone after them.
+    """
+    dmax = np.zeros(W)
+    np.maximum.at(dmax, P.member, np.max(np.abs(ta_to - ta_from), axis=-1))
+    n_m = np.maximum(1.0, np.ceil(dmax / max_step))
+    n = n_m[P.member][:, None]  # (N, 1) sub-steps of each point
+    th = th_from
+    ok = np.ones(th.shape[:-1], bool)
+    res = np.zeros(th.shape[:-1])
+    d_ta = ta_to - ta_from
+    for k in range(1, int(np.max(n_m[P.member])) + 1):
+        sel = np.nonzero(n[:, 0] >= k)[0]
+        if sel.size == n.shape[0]:  # every point (the usual case: one grid step for all)
+            Q, a0, dd, nn, t = P, ta_from, d_ta, n, th
+        else:
+            Q, a0, dd, nn, t = P.take(sel), ta_from[sel], d_ta[sel], n[sel], th[sel]
+        ta0 = a0 + dd * ((k - 1) / nn)
+        ta1 = a0 + dd * (k / nn)
+        J_e = _exo_jacobian(Q, t)
+        J_w = _wrist_jacobian(Q, ta0)
+        dth = _solve_per_member(Q.member, J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
+        dth = np.where(np.isfinite(dth), dth, 0.0)
+        t, r, ok_k = _newton(Q, ta1, t + dth, max_iter=8)
+        if Q is P:
+            th, res = t, r
+            ok &= ok_k & (r <= 1e-10)
+        else:
+            th = th.copy()
+            th[sel], res[sel] = t, r
+            ok[sel] &= ok_k & (r <= 1e-10)
+    return th, res, ok
+
+
+# --------------------------------------------------------------------------------------------
+# the grids
+# --------------------------------------------------------------------------------------------
+
+Cell = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def _continuation(st: _Stack, alive: np.ndarray, TH: np.ndarray, RES: np.ndarray,
+                  OK: np.ndarray, TA: np.ndarray, rud: np.ndarray, fe: np.ndarray,
+                  i0: int, j0: int, max_step: float) -> None:
+    """The sweeps of :func:`~tawex_pin.kinematics.closure.solve_closure_grid` (FE in the
+    column ``j0``, coarse then fill; then RUD over all rows) for the members ``alive``, whose
+    seed at ``(i0, j0)`` is set; fills ``TH, RES, OK`` ``(W, n_fe, n_rud, ...)`` in place."""
+    W = TH.shape[0]
+    members = np.nonzero(alive)[0]
+
+    def run(mem: np.ndarray, src: tuple[np.ndarray, np.ndarray],
+            dst: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        P = _Points(st, mem)
+        th, res, ok = _march(P, W, TA[src], TA[dst], TH[(mem, *src)], max_step)
+        RES[(mem, *dst)] = res
+        TH[mem[ok], dst[0][ok], dst[1][ok]] = th[ok]
+        OK[mem[ok], dst[0][ok], dst[1][ok]] = True
+        return ok
+
+    def sweep(n_moving: int, start: int, rows: np.ndarray, cell: Cell) -> None:
+        for direction in (1, -1):
+            last = np.full((members.size, rows.size), start)
+            k = start
+            while 0 <= k + direction < n_moving:
+                nxt = k + direction
+                mem = np.broadcast_to(members[:, None], last.shape)
+                src = cell(last, np.broadcast_to(rows, last.shape))
+                live = OK[(mem, *src)]
+                if not np.any(live):
+                    break
+                src = (src[0][live], src[1][live])
+                dst = cell(np.full(src[0].shape, nxt),
+                           np.broadcast_to(rows, last.shape)[live])
+                ok = run(mem[live], src, dst)
+                wm, wl = np.nonzero(live)
+                last[wm[ok], wl[ok]] = nxt
+                k = nxt
+
+    def coarse_then_fill(values: np.ndarray, start: int, rows: np.ndarray, cell: Cell
+                         ) -> None:
+        n = values.size
+        d = float(np.median(np.diff(values))) if n > 1 else 1.0
+        stride = max(1, math.floor(math.radians(6.0) / max(d, 1e-12)))
+        coarse = np.unique(np.concatenate([np.arange(start, -1, -stride),
+                                           np.arange(start, n, stride), [0, n - 1]]))
+        sweep(coarse.size, int(np.searchsorted(coarse, start)), rows,
+              lambda k, r: cell(coarse[np.asarray(k).astype(int)], r))
+        rest = np.setdiff1d(np.arange(n), coarse)
+        if rest.size == 0:
+            return
+        M_, R_, K_ = np.meshgrid(members, rows, rest, indexing="ij")
+        M_, R_, K_ = M_.ravel(), R_.ravel(), K_.ravel()
+        shp = (rows.size, coarse.size)
+        ok_c = OK[(members[:, None, None], *cell(np.broadcast_to(coarse, shp),
+                                                 np.broadcast_to(rows[:, None], shp)))]
+        dist = np.abs(values[K_][:, None] - values[coarse][None, :])
+        line = np.searchsorted(rows, R_) if rows.size > 1 else np.zeros(R_.size, int)
+        mpos = np.searchsorted(members, M_)
+        dist = np.where(ok_c[mpos, line], dist, np.inf)
+        best = np.argmin(dist, axis=1)
+        have = np.isfinite(dist[np.arange(dist.shape[0]), best])
+        if not np.any(have):
+            return
+        run(M_[have], cell(coarse[best[have]], R_[have]), cell(K_[have], R_[have]))
+
+    # 1) along FE in the column nearest RUD = 0
+    coarse_then_fill(fe, i0, np.array([j0]), lambda k, r: (np.asarray(k, int),
+                                                            np.broadcast_to(r, np.shape(k))))
+    # 2) outward over RUD, all FE rows at once
+    sweep(rud.size, j0, np.arange(fe.size),
+          lambda k, r: (r, np.broadcast_to(k, r.shape).astype(int)))
+
+
+def newton_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
+                 max_step: float = math.radians(2.0)) -> list[ClosureGrid | ClosureError]:
+    """Newton-continuation closure grids (Eq. 3) of a population, all members at once.
+
+    Each member's grid is the one of ``solve_closure_grid(params, rud, fe, max_step,
+    method="newton")`` (bit for bit: the same operations per point, see the module
+    docstring), whatever the member's structure (``R_2 .. R_6`` need not be ``I``). The seed
+    of each member is :func:`~tawex_pin.kinematics.closure.solve_closure` at the grid point
+    nearest the neutral pose (one small Newton per member); every continuation step after it
+    is one batch over all members. The singularity test (``σ_min/σ_max`` of ``J_e`` below
+    ``SINGULAR_RATIO``), the input Jacobian ``J_eps_u`` (Eq. 12-13) and the joint limits are
+    those of the single route.
+
+    Args:
+        params_list: The parameter sets (any exoskeleton and wrist each).
+        rud: 1-D increasing RUD values [rad].
+        fe: 1-D increasing FE values [rad].
+        max_step: Largest continuation step [rad].
+
+    Returns:
+        One entry per member, in order: its :class:`~tawex_pin.kinematics.ClosureGrid`, or
+        the :class:`~tawex_pin.exceptions.ClosureError` that ``solve_closure_grid`` raises for
+        it (the neutral grid point cannot be closed).
+
+    Raises:
+        ParameterError: bad grid axes, an empty list or a ``max_step`` that is not a positive
+            number.
+    """
+    rud = _grid_axis("rud", rud)
+    fe = _grid_axis("fe", fe)
+    if not params_list:
+        raise ParameterError("params_list", "no parameter sets (empty sequence)")
+    if not (max_step > 0 and math.isfinite(max_step)):
+        raise ParameterError("max_step", f"must be a positive number of rad, got {max_step}")
+    W, n_fe, n_rud = len(params_list), fe.size, rud.size
+    TH = np.full((W, n_fe, n_rud, 6), np.nan)
+    RES = np.full((W, n_fe, n_rud), np.inf)
+    OK = np.zeros((W, n_fe, n_rud), bool)
+    j0, i0 = _nearest(rud, 0.0), _nearest(fe, 0.0)
+    errors: dict[int, ClosureError] = {}
+    for m, p in enumerate(params_list):
+        try:
+            # (as solve_closure_grid: the seed's own march uses the default step)
+            sol0 = solve_closure(p, np.array([rud[j0], fe[i0]]), method="newton")
+        except ClosureError as exc:
+            errors[m] = exc
+            continue
+        TH[m, i0, j0], RES[m, i0, j0], OK[m, i0, j0] = sol0.theta_e, sol0.residual, True
+    st = _Stack.of(params_list)
+    TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
+    alive = np.ones(W, bool)
+    alive[list(errors)] = False
+    if np.any(alive):
+        _continuation(st, alive, TH, RES, OK, TA, rud, fe, i0, j0, max_step)
+    # singularity check and Jacobian for the converged points (solve_closure_grid's)
+    J_eps = np.full((W, n_fe, n_rud, 2, 2), np.nan)
+    if np.any(OK):
+        okidx = np.argwhere(OK)
+        P = _Points(st, okidx[:, 0])
+        J_e = _exo_jacobian(P, TH[OK])
+        nonsing = sigma_ratio(J_e) >= SINGULAR_RATIO
+        J_w = _wrist_jacobian(P, TA[okidx[:, 1], okidx[:, 2]])
+        sol = np.full((J_e.shape[0], 6, 2), np.nan)
+        sol[nonsing] = np.linalg.solve(J_e[nonsing], J_w[nonsing])
+        J_eps[OK] = sol[:, :2, :]
+        bad = okidx[~nonsing]
+        OK[bad[:, 0], bad[:, 1], bad[:, 2]] = False
+    TH = np.where(OK[..., None], wrap_angles(np.nan_to_num(TH)), np.nan)
+    lo, hi = st.lower[:, None, None, :], st.upper[:, None, None, :]
+    OK &= ~np.any((TH < lo - 1e-12) | (TH > hi + 1e-12), axis=-1)
+    TH[~OK] = np.nan
+    J_eps[~OK] = np.nan
+    return [errors[m] if m in errors else
+            ClosureGrid(rud=rud, fe=fe, theta_e=TH[m], residual=RES[m], valid=OK[m],
+                        J_eps_u=J_eps[m]) for m in range(W)]
+
+
+def solve_closure_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
+                        max_step: float = math.radians(2.0), method: str = "auto"
+                        ) -> list[ClosureGrid]:
+    """Closure grids of a population by ``method``, each as :func:`solve_closure_grid` gives it.
+
+    Per member the method resolves as in
+    :func:`~tawex_pin.kinematics.closure.resolve_closure_method`; the closed-form members are
+    solved by one :func:`~tawex_pin.kinematics.closure.closed_form_grids` call, the Newton
+    members by one :func:`newton_grids` call (Eq. 3, 12-13). As in ``closed_form_grids``, a
+    member none of whose points closes (for Newton: whose neutral grid point cannot be closed)
+    gets its all-invalid grid (``theta_e`` NaN, ``residual`` inf) instead of the error.
+
+    Args:
+        params_list: The parameter sets.
+        rud: 1-D increasing RUD values [rad].
+        fe: 1-D increasing FE values [rad].
+        max_step: Largest continuation step [rad] (Newton).
+        method: ``"auto"``, ``"closed_form"`` or ``"newton"``.
+
+    Raises:
+        ParameterError: bad grid axes, an empty list, or a method that is unknown or does not
+            apply to some member.
+    """
+    rud = _grid_axis("rud", rud)
+    fe = _grid_axis("fe", fe)
+    if not params_list:
+        raise ParameterError("params_list", "no parameter sets (empty sequence)")
+    how = [resolve_closure_method(p, method) for p in params_list]
+    out: list[ClosureGrid | None] = [None] * len(params_list)
+    for name in ("closed_form", "newton"):
+        ks = [k for k, h in enumerate(how) if h == name]
+        if not ks:
+            continue
+        sub = [params_list[k] for k in ks]
+        grids = closed_form_grids(sub, rud, fe) if name == "closed_form" else \
+            newton_grids(sub, rud, fe, max_step)
+        for k, g in zip(ks, grids, strict=True):
+            out[k] = g if isinstance(g, ClosureGrid) else ClosureGrid(
+                rud=rud, fe=fe, theta_e=np.full((fe.size, rud.size, 6), np.nan),
+                residual=np.full((fe.size, rud.size), np.inf),
+                valid=np.zeros((fe.size, rud.size), bool),
+                J_eps_u=np.full((fe.size, rud.size, 2, 2), np.nan))
+    return [g for g in out if g is not None]
