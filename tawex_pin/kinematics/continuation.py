@@ -201,26 +201,36 @@ def _solve_per_member(member: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.nd
 def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
             tol: float = RESIDUAL_TOL) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The Newton corrector of :func:`~tawex_pin.kinematics.closure._newton` (no damping):
-    ``(theta_e, residual, converged)``; a point stops when its residual is below ``tol``."""
+    ``(theta_e, residual, converged)``.
+
+    A point whose residual is at most ``tol`` takes no further step (there: a zero step,
+    its frames recomputed at the same angles; here it is left out of the next iteration,
+    which gives the same numbers), so each iteration works on the points still active.
+    """
     R_t, p_t = _wrist_transform(P, theta_a)
     th = np.array(theta_e, dtype=float, copy=True)
     e, frames, phi = _residual_vec(P, R_t, p_t, th)
     res = np.linalg.norm(e, axis=-1)
+    idx = np.arange(th.shape[0])  # the points of e, frames, phi
+    Q = P
     for _ in range(max_iter):
-        active = res > tol
-        if not np.any(active):
+        act = res[idx] > tol
+        if not np.any(act):
             break
+        if not np.all(act):  # drop the converged points
+            idx, e, phi = idx[act], e[act], phi[act]
+            frames = tuple(f[act] for f in frames)  # type: ignore[assignment]
+            Q = Q.take(act)
         J = _exo_jacobian_from_frames(*frames)  # LOCAL at E2
-        R_c = frames[2]
-        A = np.concatenate([R_c @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
+        A = np.concatenate([frames[2] @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
                            axis=-2)
-        step = -_solve_per_member(P.member, A, e[..., None])[..., 0]
-        step = np.where(active[..., None], step, 0.0)
+        step = -_solve_per_member(Q.member, A, e[..., None])[..., 0]
         nrm = np.linalg.norm(step, axis=-1, keepdims=True)
         step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
-        th = th + step
-        e, frames, phi = _residual_vec(P, R_t, p_t, th)
-        res = np.linalg.norm(e, axis=-1)
+        t = th[idx] + step
+        th[idx] = t
+        e, frames, phi = _residual_vec(Q, R_t[idx], p_t[idx], t)
+        res[idx] = np.linalg.norm(e, axis=-1)
     return th, res, res <= tol * 100
 
 

@@ -49,9 +49,10 @@ def exo_joint_frames(exo: ExoParams, theta_e: np.ndarray
     R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
     p = np.zeros((*shape, 3))
     Rs, ps = [], []
+    d, Rc = exo.translations, exo.rotations  # (properties that build their tuple per access)
     for i in range(6):
-        p = p + R @ exo.translations[i]
-        R = (R @ exo.rotations[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
+        p = p + R @ d[i]
+        R = (R @ Rc[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
         Rs.append(R)
         ps.append(p)
     p_e2 = p + R @ exo.d_7

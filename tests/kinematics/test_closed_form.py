@@ -18,6 +18,7 @@ from tawex_pin.kinematics.closure import (
     resolve_closure_method,
     solve_closure_grid,
 )
+from tawex_pin.kinematics.continuation import newton_grids
 from tawex_pin.kinematics.exo import exo_fk, exo_jacobian, exo_joint_frames
 from tawex_pin.kinematics.workspace import FIG5_CASES, workspace_map, workspace_maps
 from tawex_pin.kinematics.wrist import wrist_jacobian, wrist_transform
@@ -45,14 +46,38 @@ def _assert_same_closures(g_cf, g_nt, tol: float = 1e-10, params=None) -> int:
     return int(extra.sum())
 
 
+PRESETS_CA = [(preset, c_a) for preset in ("paper", "authors-code") for c_a in (0.0, 0.37, 1.0)]
+RANDOM_RUD = np.radians(np.arange(-45.0, 30.0 + 1e-9, 5.0))
+RANDOM_FE = np.radians(np.arange(-85.0, 85.0 + 1e-9, 5.0))
+
+
+@pytest.fixture(scope="module")
+def newton_default_grids():
+    """Today's Newton continuation on the default grid for both presets and c_a in {0, 0.37, 1},
+    all six in one population call (newton_grids: each grid is the one of
+    ``solve_closure_grid(method="newton")``, test_newton_population.py)."""
+    params = {key: load_preset(key[0], {"wrist.c_a": key[1]}) for key in PRESETS_CA}
+    grids = newton_grids(list(params.values()), RUD_1, FE_1)
+    return {key: (params[key], g) for key, g in zip(params, grids, strict=True)}
+
+
+@pytest.fixture(scope="module")
+def newton_random_grids():
+    """The 50 random Sec. 6.1 wrists with random Fig. 5 offsets and their Newton grids, in one
+    population call."""
+    members = random_fig5_population(50, 61)
+    return list(zip(members, newton_grids(members, RANDOM_RUD, RANDOM_FE), strict=True))
+
+
 @pytest.mark.slow
+@pytest.mark.xdist_group("closed_form_default_grid")
 @pytest.mark.parametrize("preset", ["paper", "authors-code"])
 @pytest.mark.parametrize("c_a", [0.0, 0.37, 1.0])
-def test_closed_form_equals_newton_on_the_default_grid(preset, c_a):
-    params = load_preset(preset, {"wrist.c_a": c_a})
+def test_closed_form_equals_newton_on_the_default_grid(preset, c_a, newton_default_grids):
+    params, g_nt = newton_default_grids[preset, c_a]
     assert resolve_closure_method(params, "auto") == "closed_form"
+    assert not isinstance(g_nt, ClosureError)
     g_cf = solve_closure_grid(params, RUD_1, FE_1, method="closed_form")
-    g_nt = solve_closure_grid(params, RUD_1, FE_1, method="newton")
     assert g_cf.valid.all()
     _assert_same_closures(g_cf, g_nt)
     # the residual of the closed form, recomputed by the Table-1 chain of kinematics.py
@@ -61,18 +86,17 @@ def test_closed_form_equals_newton_on_the_default_grid(preset, c_a):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("part", range(5))  # 5 x 10 of the 50 wrists (spread over workers)
-def test_closed_form_equals_newton_for_random_wrists_and_fig5_offsets(part):
-    rud = np.radians(np.arange(-45.0, 30.0 + 1e-9, 5.0))
-    fe = np.radians(np.arange(-85.0, 85.0 + 1e-9, 5.0))
+@pytest.mark.xdist_group("closed_form_random_wrists")
+@pytest.mark.parametrize("part", range(5))  # 5 x 10 of the 50 wrists
+def test_closed_form_equals_newton_for_random_wrists_and_fig5_offsets(part, newton_random_grids):
     n_valid = n_extra = 0
-    members = random_fig5_population(50, 61)[10 * part:10 * part + 10]
-    for params in members:
-        g_cf = solve_closure_grid(params, rud, fe, method="closed_form")
-        g_nt = solve_closure_grid(params, rud, fe, method="newton")
+    members = newton_random_grids[10 * part:10 * part + 10]
+    for params, g_nt in members:
+        assert not isinstance(g_nt, ClosureError)
+        g_cf = solve_closure_grid(params, RANDOM_RUD, RANDOM_FE, method="closed_form")
         n_extra += _assert_same_closures(g_cf, g_nt, params=params)
         n_valid += int(g_cf.valid.sum())
-    assert n_valid > 0.9 * len(members) * rud.size * fe.size
+    assert n_valid > 0.9 * len(members) * RANDOM_RUD.size * RANDOM_FE.size
     # the continuation gives up at a few corner points near the wrist singularity
     # (θ5 ~ 88 deg) that the pointwise closed form closes (checked above): 2 of the 28000
     assert n_extra <= 3

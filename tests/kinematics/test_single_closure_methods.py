@@ -18,6 +18,7 @@ from tawex_pin.kinematics.closure import (
     solve_closure,
     solve_closure_grid,
 )
+from tawex_pin.kinematics.continuation import newton_grids
 from tawex_pin.kinematics.exo import exo_fk, exo_joint_frames
 
 RUD_10 = np.radians(np.arange(-45.0, 30.0 + 1e-9, 10.0))
@@ -46,9 +47,22 @@ def _single_verdicts(params, rud, fe, method):
     return TA, TH, reasons
 
 
+PRESETS_CA = [(preset, c_a) for preset in ("paper", "authors-code") for c_a in (0.0, 0.37, 1.0)]
+
+
+@pytest.fixture(scope="module")
+def newton_grids_10():
+    """The Newton grids of the 10-degree grid for both presets and c_a in {0, 0.37, 1}, in one
+    population call (each is ``solve_closure_grid(method="newton")``'s grid,
+    test_newton_population.py)."""
+    params = [load_preset(preset, {"wrist.c_a": c_a}) for preset, c_a in PRESETS_CA]
+    return dict(zip(PRESETS_CA, newton_grids(params, RUD_10, FE_10), strict=True))
+
+
+@pytest.mark.xdist_group("single_closure_newton_grids_10")
 @pytest.mark.parametrize("preset", ["paper", "authors-code"])
 @pytest.mark.parametrize("c_a", [0.0, 0.37, 1.0])
-def test_single_closed_form_equals_the_newton_march(preset, c_a):
+def test_single_closed_form_equals_the_newton_march(preset, c_a, newton_grids_10):
     params = load_preset(preset, {"wrist.c_a": c_a})
     assert resolve_closure_method(params, "auto") == "closed_form"
     rng = np.random.default_rng(int(100 * c_a) + len(preset))
@@ -59,8 +73,8 @@ def test_single_closed_form_equals_the_newton_march(preset, c_a):
         for method in ("auto", "closed_form"):
             _same(solve_closure(params, ta, method=method), march)
     # every point of a 10-degree grid against the Newton grid (the march's path, batched)
-    g = solve_closure_grid(params, RUD_10, FE_10, method="newton")
-    assert g.valid.all()
+    g = newton_grids_10[preset, c_a]
+    assert not isinstance(g, ClosureError) and g.valid.all()
     TA, TH, reasons = _single_verdicts(params, RUD_10, FE_10, "auto")
     assert reasons == {}
     assert float(np.max(angle_diff(TH, g.theta_e))) <= 1e-10
@@ -74,8 +88,10 @@ def test_single_closed_form_equals_the_march_for_random_wrists():
     rud = np.radians(np.arange(-45.0, 30.0 + 1e-9, 15.0))
     fe = np.radians(np.arange(-85.0, 85.0 + 1e-9, 17.0))
     n_closed = 0
-    for k, params in enumerate(random_fig5_population(4, 613)):
-        g_nt = solve_closure_grid(params, rud, fe, method="newton")
+    members = random_fig5_population(4, 613)
+    for k, (params, g_nt) in enumerate(zip(members, newton_grids(members, rud, fe),
+                                           strict=True)):
+        assert not isinstance(g_nt, ClosureError)
         g_cf = solve_closure_grid(params, rud, fe, method="closed_form")
         TA, TH, reasons = _single_verdicts(params, rud, fe, "auto")
         ok = ~np.isnan(TH[..., 0])

@@ -1,0 +1,96 @@
+"""The population Newton continuation (kinematics.continuation) equals the single-member route
+``solve_closure_grid(method="newton")`` member by member; solve_closure_grids dispatches per
+member as solve_closure_grid does."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from helpers.reference_kinematics import random_fig5_population
+
+from tawex_pin.description.params import load_preset
+from tawex_pin.exceptions import ClosureError, ParameterError
+from tawex_pin.kinematics.closed_form import closed_form_unsupported
+from tawex_pin.kinematics.closure import solve_closure_grid
+from tawex_pin.kinematics.continuation import newton_grids, solve_closure_grids
+
+# 5 degrees in RUD (3 sub-steps of the 2-degree march per grid step), 3 degrees in FE (the
+# FE line is coarse, every 6 degrees, then filled: both paths of the continuation run)
+RUD = np.radians(np.arange(-45.0, 30.0 + 1e-9, 5.0))
+FE = np.radians(np.arange(-84.0, 84.0 + 1e-9, 3.0))
+
+
+def _members():
+    paper = load_preset("paper")
+    tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]},
+                                   "exo.R_5": {"rpy_deg": [1.0, 0.0, 3.0]}})
+    far = paper.with_overrides({"wrist.d_S3": [0.06, 0.12, 0.028]})  # part out of reach
+    lim = paper.with_overrides({"exo.joint_upper": [math.pi] * 5 + [0.5]})  # joint limits
+    away = paper.with_overrides({"wrist.d_S1": [0.0, 0.45, 0.0]})  # the seed fails
+    return [*random_fig5_population(1, 5), tilted, far, lim, away]
+
+
+def test_population_newton_equals_the_single_route():
+    members = _members()
+    assert closed_form_unsupported(members[1].exo) is not None  # R_3, R_5 != I
+    grids = newton_grids(members, RUD, FE)
+    assert len(grids) == len(members)
+    n_invalid = []
+    for k, (p, g) in enumerate(zip(members, grids, strict=True)):
+        try:
+            ref = solve_closure_grid(p, RUD, FE, method="newton")
+        except ClosureError as exc:
+            assert isinstance(g, ClosureError), k
+            assert (str(g), g.reason) == (str(exc), exc.reason)
+            continue
+        assert not isinstance(g, ClosureError), k
+        np.testing.assert_array_equal(g.valid, ref.valid, err_msg=str(k))
+        v = ref.valid
+        assert float(np.max(np.abs(g.theta_e[v] - ref.theta_e[v]))) <= 1e-12, k
+        assert np.isnan(g.theta_e[~v]).all() and np.isnan(g.J_eps_u[~v]).all()
+        np.testing.assert_allclose(g.J_eps_u[v], ref.J_eps_u[v], rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(g.residual, ref.residual, rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(g.rud, ref.rud)
+        np.testing.assert_array_equal(g.fe, ref.fe)
+        n_invalid.append(int((~v).sum()))
+    # the far wrist loses points (the march restarts from the last valid one: its own
+    # sub-steps), the joint limits remove others, the seed of the last one fails
+    assert n_invalid[2] > 0 and n_invalid[3] > 0 and isinstance(grids[-1], ClosureError)
+    assert n_invalid[0] == n_invalid[1] == 0
+
+
+def test_solve_closure_grids_dispatches_per_member():
+    members = _members()
+    paper = load_preset("paper")
+    rud, fe = RUD[::3], FE[::5]
+    grids = solve_closure_grids([paper, members[1], members[-1]], rud, fe)
+    np.testing.assert_array_equal(
+        grids[0].theta_e, solve_closure_grid(paper, rud, fe, method="closed_form").theta_e)
+    ref = solve_closure_grid(members[1], rud, fe)  # auto: Newton (R_3 != I)
+    np.testing.assert_array_equal(grids[1].theta_e, ref.theta_e)
+    np.testing.assert_array_equal(grids[1].valid, ref.valid)
+    # the unreachable member: the all-invalid grid, as closed_form_grids gives
+    assert not grids[2].valid.any() and np.isinf(grids[2].residual).all()
+    assert np.isnan(grids[2].theta_e).all() and np.isnan(grids[2].J_eps_u).all()
+    nt = solve_closure_grids([paper], rud, fe, method="newton")[0]
+    np.testing.assert_array_equal(nt.theta_e,
+                                  solve_closure_grid(paper, rud, fe, method="newton").theta_e)
+
+
+def test_population_input_is_checked():
+    paper = load_preset("paper")
+    with pytest.raises(ParameterError, match="empty"):
+        newton_grids([], RUD, FE)
+    with pytest.raises(ParameterError, match="empty"):
+        solve_closure_grids([], RUD, FE)
+    with pytest.raises(ParameterError, match="max_step"):
+        newton_grids([paper], RUD, FE, max_step=0.0)
+    with pytest.raises(ParameterError, match="increasing"):
+        newton_grids([paper], RUD[::-1], FE)
+    with pytest.raises(ParameterError, match="unknown closure method"):
+        solve_closure_grids([paper], RUD, FE, method="fast")
+    tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]}})
+    with pytest.raises(ParameterError, match="closed_form does not apply"):
+        solve_closure_grids([paper, tilted], RUD, FE, method="closed_form")
