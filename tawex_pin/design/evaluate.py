@@ -51,8 +51,8 @@ from ..kinematics.closure import (
     ClosureGrid,
     closed_form_grids,
     resolve_closure_method,
-    solve_closure_grid,
 )
+from ..kinematics.continuation import newton_grids
 from ..kinematics.workspace import GAMMA_POOR, envelope_radius, jacobian_metrics
 from .collision import body_placements, min_clearance
 from .populations import Population
@@ -163,9 +163,11 @@ def closure_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray
     The same grids as one :func:`~tawex_pin.kinematics.solve_closure_grid` per parameter set
     (bitwise: a test compares them), but the members that share one exoskeleton with the
     closed-form structure (the wrists of one design) are solved together by one
-    :func:`~tawex_pin.kinematics.closed_form.closure_batch` call; the others one by one. A set
-    whose grid has no closing point gives its :class:`~tawex_pin.exceptions.ClosureError` in
-    its place (the one ``solve_closure_grid`` raises).
+    :func:`~tawex_pin.kinematics.closed_form.closure_batch` call; the others (Newton
+    continuation) together by one :func:`~tawex_pin.kinematics.continuation.newton_grids`
+    call. A set whose grid has no closing point gives its
+    :class:`~tawex_pin.exceptions.ClosureError` in its place (the one ``solve_closure_grid``
+    raises).
     """
     out: list[ClosureGrid | ClosureError | None] = [None] * len(params_list)
     groups: dict[int, list[int]] = {}
@@ -179,12 +181,11 @@ def closure_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray
                 "no point of the grid closes (closed form): the exoskeleton cannot reach the "
                 "hand IMU with these parameters", residual=float(np.min(g.residual)),
                 reason="unreachable")
-    for k, p in enumerate(params_list):
-        if out[k] is None:
-            try:
-                out[k] = solve_closure_grid(p, rud, fe)
-            except ClosureError as exc:
-                out[k] = exc
+    rest = [k for k in range(len(params_list)) if out[k] is None]
+    if rest:  # outside the structure: one population Newton continuation (bitwise the same)
+        for k, r in zip(rest, newton_grids([params_list[k] for k in rest], rud, fe),
+                        strict=True):
+            out[k] = r
     return [g for g in out if g is not None]
 
 

@@ -90,7 +90,7 @@ class _Points:
     wrist chain (:mod:`.wrist`) it replaces.
     """
 
-    __slots__ = ("RS", "ST", "S", "T", "R", "dS", "lower", "member", "upper")
+    __slots__ = ("R", "RS", "S", "ST", "T", "dS", "lower", "member", "upper")
 
     def __init__(self, st: _Stack, member: np.ndarray) -> None:
         self.member = member
@@ -187,8 +187,7 @@ def _solve_per_member(member: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.nd
     try:
         return np.linalg.solve(A, b)
     except np.linalg.LinAlgError:
-        out = np.zeros(np.broadcast_shapes(A.shape[:-1], b.shape[:-2] + (A.shape[-1],))
-                       + b.shape[-1:])
+        out = np.zeros(b.shape)  # (A: (N, n, n), b: (N, n, k))
         for m in np.unique(member):
             sel = member == m
             try:
@@ -219,7 +218,7 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
             break
         if not np.all(act):  # drop the converged points
             idx, e, phi = idx[act], e[act], phi[act]
-            frames = tuple(f[act] for f in frames)  # type: ignore[assignment]
+            frames = tuple(f[act] for f in frames)
             Q = Q.take(act)
         J = _exo_jacobian_from_frames(*frames)  # LOCAL at E2
         A = np.concatenate([frames[2] @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],

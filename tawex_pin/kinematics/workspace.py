@@ -29,7 +29,8 @@ from ..description.params import Params, WristParams
 from ..exceptions import ParameterError
 from ..fileio import load_npz, save_npz
 from . import closed_form as _cf
-from .closure import resolve_closure_method, solve_closure, solve_closure_grid
+from .closure import ClosureGrid, resolve_closure_method, solve_closure, solve_closure_grid
+from .continuation import newton_grids
 
 __all__ = [
     "FIG5_CASES",
@@ -342,7 +343,9 @@ def workspace_maps(params: Params, wrists: Sequence[WristParams | Params],
     together by :func:`tawex_pin.closed_form.closure_batch` (no loop over members or points),
     so a population costs the same per point as one map, on a coarse grid as on a fine one.
     Members outside the structure (``method="auto"``) or all members (``method="newton"``)
-    run :func:`workspace_map` with Newton continuation, one by one.
+    run the Newton continuation of :func:`workspace_map`, all together in one
+    :func:`tawex_pin.kinematics.continuation.newton_grids` call (each member's grid is its
+    single grid, bit for bit).
 
     Args:
         params: The base parameter set; its exoskeleton is used with :class:`WristParams`
@@ -359,7 +362,8 @@ def workspace_maps(params: Params, wrists: Sequence[WristParams | Params],
         the batched time (the total divided by the batch size), ``label`` the preset name and
         the member index (``paper[3]``), or the member's own name for a :class:`Params`.
         Each map's :meth:`WorkspaceMap.summary` gives the summary statistics. A member none of
-        whose points closes gets an all-invalid map (:func:`workspace_map` raises instead).
+        whose points closes (Newton: whose neutral pose does not close) gets an all-invalid map
+        (:func:`workspace_map` raises instead).
 
     Raises:
         ParameterError: for an empty population, a member that is neither
@@ -406,10 +410,22 @@ def workspace_maps(params: Params, wrists: Sequence[WristParams | Params],
         for i, k in enumerate(fast):
             maps[k] = _map_from_arrays(rud, fe, J[i], TH[i], RES[i], OK[i], share, labels[k],
                                        {nm: v[i] for nm, v in meas.items()})
-    for k, h in enumerate(how):
-        if h == "newton":
-            m = workspace_map(members[k], step_deg, rud_range_deg, fe_range_deg, "newton")
-            maps[k] = dataclasses.replace(m, label=labels[k])
+    slow = [k for k, h in enumerate(how) if h == "newton"]
+    if slow:
+        t0 = time.perf_counter()
+        rud = np.radians(_grid(*rud_range_deg, step_deg))
+        fe = np.radians(_grid(*fe_range_deg, step_deg))
+        grids = newton_grids([members[k] for k in slow], rud, fe)
+        share = (time.perf_counter() - t0) / len(slow)
+        for k, g in zip(slow, grids, strict=True):
+            if isinstance(g, ClosureGrid):
+                maps[k] = _map_from_arrays(rud, fe, g.J_eps_u, g.theta_e, g.residual, g.valid,
+                                           share, labels[k])
+            else:  # the neutral pose does not close: no point closes
+                shape = (fe.size, rud.size)
+                maps[k] = _map_from_arrays(
+                    rud, fe, np.full((*shape, 2, 2), np.nan), np.full((*shape, 6), np.nan),
+                    np.full(shape, np.inf), np.zeros(shape, bool), share, labels[k])
     return [m for m in maps if m is not None]
 
 

@@ -94,3 +94,30 @@ def test_population_input_is_checked():
     tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]}})
     with pytest.raises(ParameterError, match="closed_form does not apply"):
         solve_closure_grids([paper, tilted], RUD, FE, method="closed_form")
+
+
+def test_population_maps_and_design_grids_use_the_population_route():
+    """workspace_maps and design.evaluate.closure_grids solve their Newton members together:
+    the same arrays as one workspace_map / solve_closure_grid per member; a member whose
+    neutral pose does not close gets an all-invalid map there, its ClosureError here."""
+    from tawex_pin.design.evaluate import closure_grids
+    from tawex_pin.kinematics.workspace import workspace_map, workspace_maps
+
+    paper = load_preset("paper")
+    tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]}})
+    away = tilted.with_overrides({"wrist.d_S1": [0.0, 0.45, 0.0]})
+    maps = workspace_maps(paper, [tilted, paper.wrist, away], step_deg=10.0)
+    ref = workspace_map(tilted, step_deg=10.0)
+    for f in ("theta_e", "J_eps_u", "residual", "valid", "gamma", "sigma_ratio"):
+        assert getattr(maps[0], f).tobytes() == getattr(ref, f).tobytes(), f
+    assert maps[1].valid.all()
+    assert not maps[2].valid.any() and np.isinf(maps[2].residual).all()
+    assert maps[2].summary()["min_gamma"] is None
+    with pytest.raises(ClosureError, match="neutral"):
+        workspace_map(away, step_deg=10.0)
+    rud, fe = RUD[::2], FE[::4]
+    grids = closure_grids([tilted, paper, away], rud, fe)
+    g_ref = solve_closure_grid(tilted, rud, fe)
+    for f in ("theta_e", "J_eps_u", "residual", "valid"):
+        assert getattr(grids[0], f).tobytes() == getattr(g_ref, f).tobytes(), f
+    assert isinstance(grids[2], ClosureError) and grids[2].reason == "unreachable"
