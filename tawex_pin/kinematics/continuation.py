@@ -29,14 +29,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import warn_outside_range
 from ..description.params import EXO_JOINT_AXES, Params
 from ..exceptions import ClosureError, ParameterError
 from ..rotations import AXIS_ROT, log3, right_jacobian_inv, rot_x, rot_z
 from .closure import (
+    ELBOW_RAISED_GUESS,
     RESIDUAL_TOL,
     ClosureGrid,
+    _check_not_singular,
     _grid_axis,
     _nearest,
+    _within_limits,
     closed_form_grids,
     resolve_closure_method,
     solve_closure,
@@ -233,6 +237,87 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
     return th, res, res <= tol * 100
 
 
+def _seed_newton(P: _Points, theta_e: np.ndarray, max_iter: int, damping: float,
+                 tol: float = RESIDUAL_TOL) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The damped Newton of the seed (:func:`~tawex_pin.kinematics.closure._seed`: at
+    ``θ_a = 0``, Levenberg-Marquardt steps ``(AᵀA + λI)^{-1} Aᵀ e``) of one point per member.
+
+    Returns ``(theta_e, residual, converged)``, or ``None`` where the single route would take
+    its exception path (a batched solve that raises): the caller then runs that route.
+    """
+    theta_a = np.zeros((theta_e.shape[0], 2))
+    R_t, p_t = _wrist_transform(P, theta_a)
+    th = np.array(theta_e, dtype=float, copy=True)
+    e, frames, phi = _residual_vec(P, R_t, p_t, th)
+    res = np.linalg.norm(e, axis=-1)
+    eye = np.eye(6)
+    for _ in range(max_iter):
+        active = res > tol
+        if not np.any(active):
+            break
+        J = _exo_jacobian_from_frames(*frames)
+        A = np.concatenate([frames[2] @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
+                           axis=-2)
+        At = np.swapaxes(A, -1, -2)
+        H = At @ A + damping * eye
+        step = -np.linalg.solve(H, (At @ e[..., None]))[..., 0]
+        step = np.where(active[..., None], step, 0.0)
+        nrm = np.linalg.norm(step, axis=-1, keepdims=True)
+        step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
+        th = th + step
+        e, frames, phi = _residual_vec(P, R_t, p_t, th)
+        res = np.linalg.norm(e, axis=-1)
+    return th, res, res <= tol * 100
+
+
+def _seeds(st: _Stack, params_list: Sequence[Params], theta_a: np.ndarray
+           ) -> list[tuple[np.ndarray, float] | ClosureError]:
+    """``solve_closure(params, theta_a, method="newton")`` of every member: ``(theta_e,
+    residual)`` or the error it raises.
+
+    At ``θ_a = 0`` (the grid holds the neutral pose) the first damped Newton of the seeds runs
+    for all members at once (:func:`_seed_newton`); a member it leaves unconverged (the single
+    route retries with more damping), or any ``θ_a != 0`` (a march after the seed), or a
+    batched solve that raises, takes :func:`~tawex_pin.kinematics.closure.solve_closure`
+    itself, as does a member that fails a check (to raise its exact error).
+    """
+    W = len(params_list)
+
+    def single(m: int) -> tuple[np.ndarray, float] | ClosureError:
+        try:
+            sol = solve_closure(params_list[m], theta_a, method="newton")
+        except ClosureError as exc:
+            return exc
+        return sol.theta_e, sol.residual
+
+    if not np.array_equal(theta_a, np.zeros(2)):
+        return [single(m) for m in range(W)]
+    P = _Points(st, np.arange(W))
+    try:
+        th, res, ok = _seed_newton(P, np.broadcast_to(ELBOW_RAISED_GUESS, (W, 6)), 60, 1e-6)
+    except np.linalg.LinAlgError:
+        return [single(m) for m in range(W)]
+    _, p_L, _, _ = _exo_frames(P, th)
+    raised = p_L[..., 2, 2] > 0.0  # closure._elbow_raised
+    J = _exo_jacobian(P, th)
+    out: list[tuple[np.ndarray, float] | ClosureError] = []
+    for m, p in enumerate(params_list):
+        if not (ok[m] and raised[m]):
+            out.append(single(m))
+            continue
+        r = float(res[m])
+        try:  # solve_closure's checks after the march (none here: θ_a = 0 is the seed)
+            _check_not_singular(J[m], theta_a, r)
+            t = _within_limits(p, theta_a, th[m], r)
+        except ClosureError:
+            out.append(single(m))
+            continue
+        warn_outside_range(f"closure at theta_a = {np.degrees(theta_a).round(4).tolist()} deg",
+                           theta_a, p.wrist.rud_range, p.wrist.fe_range, stacklevel=4)
+        out.append((t, r))
+    return out
+
+
 def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.ndarray,
            max_step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`~tawex_pin.kinematics.closure._march` of every member's batch at once.
@@ -389,16 +474,14 @@ def newton_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
     RES = np.full((W, n_fe, n_rud), np.inf)
     OK = np.zeros((W, n_fe, n_rud), bool)
     j0, i0 = _nearest(rud, 0.0), _nearest(fe, 0.0)
-    errors: dict[int, ClosureError] = {}
-    for m, p in enumerate(params_list):
-        try:
-            # (as solve_closure_grid: the seed's own march uses the default step)
-            sol0 = solve_closure(p, np.array([rud[j0], fe[i0]]), method="newton")
-        except ClosureError as exc:
-            errors[m] = exc
-            continue
-        TH[m, i0, j0], RES[m, i0, j0], OK[m, i0, j0] = sol0.theta_e, sol0.residual, True
     st = _Stack.of(params_list)
+    errors: dict[int, ClosureError] = {}
+    # (as solve_closure_grid: the seed's own march, if any, uses the default step)
+    for m, s0 in enumerate(_seeds(st, params_list, np.array([rud[j0], fe[i0]]))):
+        if isinstance(s0, ClosureError):
+            errors[m] = s0
+        else:
+            TH[m, i0, j0], RES[m, i0, j0], OK[m, i0, j0] = s0[0], s0[1], True
     TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
     alive = np.ones(W, bool)
     alive[list(errors)] = False

@@ -121,3 +121,20 @@ def test_population_maps_and_design_grids_use_the_population_route():
     for f in ("theta_e", "J_eps_u", "residual", "valid"):
         assert getattr(grids[0], f).tobytes() == getattr(g_ref, f).tobytes(), f
     assert isinstance(grids[2], ClosureError) and grids[2].reason == "unreachable"
+
+
+def test_an_exactly_singular_solve_zeroes_only_its_members_batch():
+    """The single route's batched solve raises for an exactly singular matrix and takes a zero
+    step for its whole batch (one member); the population route does that per member."""
+    from tawex_pin.kinematics.continuation import _solve_per_member
+
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(6, 6, 6))
+    b = rng.normal(size=(6, 6, 1))
+    A[4] = 0.0
+    member = np.array([0, 0, 1, 1, 2, 2])
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.solve(A, b)
+    x = _solve_per_member(member, A, b)
+    np.testing.assert_array_equal(x[4:], 0.0)
+    np.testing.assert_array_equal(x[:4], np.linalg.solve(A[:4], b[:4]))
