@@ -23,13 +23,16 @@ FE = np.radians(np.arange(-84.0, 84.0 + 1e-9, 3.0))
 
 
 def _members():
+    """A random Fig. 5 wrist; an exoskeleton outside the closed-form structure (R_3, R_5 != I)
+    whose joint 6 limit removes points; a wrist with points out of reach (the march restarts
+    from the last valid point of a line: its own sub-steps); one whose seed does not close."""
     paper = load_preset("paper")
     tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]},
-                                   "exo.R_5": {"rpy_deg": [1.0, 0.0, 3.0]}})
-    far = paper.with_overrides({"wrist.d_S3": [0.06, 0.12, 0.028]})  # part out of reach
-    lim = paper.with_overrides({"exo.joint_upper": [math.pi] * 5 + [0.5]})  # joint limits
-    away = paper.with_overrides({"wrist.d_S1": [0.0, 0.45, 0.0]})  # the seed fails
-    return [*random_fig5_population(1, 5), tilted, far, lim, away]
+                                   "exo.R_5": {"rpy_deg": [1.0, 0.0, 3.0]},
+                                   "exo.joint_upper": [math.pi] * 5 + [0.5]})
+    far = paper.with_overrides({"wrist.d_S3": [0.06, 0.12, 0.028]})
+    away = paper.with_overrides({"wrist.d_S1": [0.0, 0.45, 0.0]})
+    return [*random_fig5_population(1, 5), tilted, far, away]
 
 
 def test_population_newton_equals_the_single_route():
@@ -55,16 +58,15 @@ def test_population_newton_equals_the_single_route():
         np.testing.assert_array_equal(g.rud, ref.rud)
         np.testing.assert_array_equal(g.fe, ref.fe)
         n_invalid.append(int((~v).sum()))
-    # the far wrist loses points (the march restarts from the last valid one: its own
-    # sub-steps), the joint limits remove others, the seed of the last one fails
-    assert n_invalid[2] > 0 and n_invalid[3] > 0 and isinstance(grids[-1], ClosureError)
-    assert n_invalid[0] == n_invalid[1] == 0
+    assert n_invalid[0] == 0 and n_invalid[1] > 0 and n_invalid[2] > 0
+    assert isinstance(grids[-1], ClosureError)
 
 
 def test_solve_closure_grids_dispatches_per_member():
     members = _members()
     paper = load_preset("paper")
-    rud, fe = RUD[::3], FE[::5]
+    rud, fe = RUD[::3], FE[1::10]  # no FE = 0: the seeds march to FE = 9 deg
+    assert not np.any(fe == 0.0)
     grids = solve_closure_grids([paper, members[1], members[-1]], rud, fe)
     np.testing.assert_array_equal(
         grids[0].theta_e, solve_closure_grid(paper, rud, fe, method="closed_form").theta_e)
