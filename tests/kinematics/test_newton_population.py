@@ -65,20 +65,20 @@ def test_population_newton_equals_the_single_route():
 def test_solve_closure_grids_dispatches_per_member():
     members = _members()
     paper = load_preset("paper")
-    rud, fe = RUD[::3], FE[1::10]  # no FE = 0: the seeds march to FE = 9 deg
-    assert not np.any(fe == 0.0)
+    rud = np.radians([-10.0, 0.0, 10.0])
+    fe = np.radians([-8.0, 3.0, 14.0])  # no FE = 0: the seeds march to FE = 3 deg
     grids = solve_closure_grids([paper, members[1], members[-1]], rud, fe)
     np.testing.assert_array_equal(
         grids[0].theta_e, solve_closure_grid(paper, rud, fe, method="closed_form").theta_e)
     ref = solve_closure_grid(members[1], rud, fe)  # auto: Newton (R_3 != I)
-    np.testing.assert_array_equal(grids[1].theta_e, ref.theta_e)
-    np.testing.assert_array_equal(grids[1].valid, ref.valid)
+    for f in ("theta_e", "J_eps_u", "residual", "valid"):
+        assert getattr(grids[1], f).tobytes() == getattr(ref, f).tobytes(), f
     # the unreachable member: the all-invalid grid, as closed_form_grids gives
     assert not grids[2].valid.any() and np.isinf(grids[2].residual).all()
     assert np.isnan(grids[2].theta_e).all() and np.isnan(grids[2].J_eps_u).all()
     nt = solve_closure_grids([paper], rud, fe, method="newton")[0]
-    np.testing.assert_array_equal(nt.theta_e,
-                                  solve_closure_grid(paper, rud, fe, method="newton").theta_e)
+    assert nt.theta_e.tobytes() == solve_closure_grid(paper, rud, fe,
+                                                      method="newton").theta_e.tobytes()
 
 
 def test_population_input_is_checked():
@@ -99,29 +99,27 @@ def test_population_input_is_checked():
 
 
 def test_population_maps_and_design_grids_use_the_population_route():
-    """workspace_maps and design.evaluate.closure_grids solve their Newton members together:
-    the same arrays as one workspace_map / solve_closure_grid per member; a member whose
-    neutral pose does not close gets an all-invalid map there, its ClosureError here."""
+    """workspace_maps and design.evaluate.closure_grids solve their Newton members together
+    (workspace_maps against workspace_map: test_closed_form.py); a member whose neutral pose
+    does not close gets an all-invalid map there, its ClosureError here."""
     from tawex_pin.design.evaluate import closure_grids
     from tawex_pin.kinematics.workspace import workspace_map, workspace_maps
 
     paper = load_preset("paper")
     tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]}})
     away = tilted.with_overrides({"wrist.d_S1": [0.0, 0.45, 0.0]})
-    maps = workspace_maps(paper, [tilted, paper.wrist, away], step_deg=10.0)
-    ref = workspace_map(tilted, step_deg=10.0)
-    for f in ("theta_e", "J_eps_u", "residual", "valid", "gamma", "sigma_ratio"):
-        assert getattr(maps[0], f).tobytes() == getattr(ref, f).tobytes(), f
-    assert maps[1].valid.all()
+    box = {"step_deg": 10.0, "rud_range_deg": (-20.0, 20.0), "fe_range_deg": (-30.0, 30.0)}
+    maps = workspace_maps(paper, [tilted, paper.wrist, away], **box)
+    assert maps[0].valid.all() and maps[1].valid.all()
     assert not maps[2].valid.any() and np.isinf(maps[2].residual).all()
-    assert maps[2].summary()["min_gamma"] is None
+    assert np.isnan(maps[2].theta_e).all() and maps[2].summary()["min_gamma"] is None
     with pytest.raises(ClosureError, match="neutral"):
-        workspace_map(away, step_deg=10.0)
-    rud, fe = RUD[::2], FE[::4]
-    grids = closure_grids([tilted, paper, away], rud, fe)
-    g_ref = solve_closure_grid(tilted, rud, fe)
+        workspace_map(away, **box)
+    grids = closure_grids([tilted, paper, away], maps[0].rud, maps[0].fe)
+    g_ref = solve_closure_grid(tilted, maps[0].rud, maps[0].fe)
     for f in ("theta_e", "J_eps_u", "residual", "valid"):
         assert getattr(grids[0], f).tobytes() == getattr(g_ref, f).tobytes(), f
+        assert getattr(grids[0], f).tobytes() == getattr(maps[0], f).tobytes(), f
     assert isinstance(grids[2], ClosureError) and grids[2].reason == "unreachable"
 
 
