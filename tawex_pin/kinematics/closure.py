@@ -293,7 +293,7 @@ def _march(params: Params, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.n
     for k in range(1, n + 1):
         ta0 = ta_from + (ta_to - ta_from) * ((k - 1) / n)
         ta1 = ta_from + (ta_to - ta_from) * (k / n)
-        J_e = exo_jacobian(params.exo, th)
+        J_e = J  # at th: the previous Newton's, from the frames at th (= exo_jacobian(exo, th))
         J_w = wrist_jacobian(params.wrist, ta0)
         try:
             dth = np.linalg.solve(J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]

@@ -202,9 +202,11 @@ def _solve_per_member(member: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.nd
 
 
 def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
-            tol: float = RESIDUAL_TOL) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            tol: float = RESIDUAL_TOL, need_J: bool = False
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The Newton corrector of :func:`~tawex_pin.kinematics.closure._newton` (no damping):
-    ``(theta_e, residual, converged)``.
+    ``(theta_e, residual, converged, J_e)``, ``J_e`` (the exo Jacobian at ``theta_e``, from
+    the last frames of each point) only with ``need_J``.
 
     A point whose residual is at most ``tol`` takes no further step (there: a zero step,
     its frames recomputed at the same angles; here it is left out of the next iteration,
@@ -215,12 +217,15 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
     e, frames, phi = _residual_vec(P, R_t, p_t, th)
     res = np.linalg.norm(e, axis=-1)
     idx = np.arange(th.shape[0])  # the points of e, frames, phi
+    J_out = np.empty((th.shape[0], 6, 6)) if need_J else None
     Q = P
     for _ in range(max_iter):
         act = res[idx] > tol
         if not np.any(act):
             break
         if not np.all(act):  # drop the converged points
+            if J_out is not None:
+                J_out[idx[~act]] = _exo_jacobian_from_frames(*(f[~act] for f in frames))
             idx, e, phi = idx[act], e[act], phi[act]
             frames = tuple(f[act] for f in frames)
             Q = Q.take(act)
@@ -234,7 +239,9 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
         th[idx] = t
         e, frames, phi = _residual_vec(Q, R_t[idx], p_t[idx], t)
         res[idx] = np.linalg.norm(e, axis=-1)
-    return th, res, res <= tol * 100
+    if J_out is not None:
+        J_out[idx] = _exo_jacobian_from_frames(*frames)
+    return th, res, res <= tol * 100, J_out
 
 
 def _seed_newton(P: _Points, theta_e: np.ndarray, max_iter: int, damping: float,
@@ -333,26 +340,33 @@ def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: 
     ok = np.ones(th.shape[:-1], bool)
     res = np.zeros(th.shape[:-1])
     d_ta = ta_to - ta_from
-    for k in range(1, int(np.max(n_m[P.member])) + 1):
+    J = _exo_jacobian(P, th)  # at th; then each Newton's (closure._march: the same numbers)
+    k_max = int(np.max(n_m[P.member]))
+    for k in range(1, k_max + 1):
         sel = np.nonzero(n[:, 0] >= k)[0]
         if sel.size == n.shape[0]:  # every point (the usual case: one grid step for all)
-            Q, a0, dd, nn, t = P, ta_from, d_ta, n, th
+            Q, a0, dd, nn, t, J_e = P, ta_from, d_ta, n, th, J
         else:
-            Q, a0, dd, nn, t = P.take(sel), ta_from[sel], d_ta[sel], n[sel], th[sel]
+            Q, a0, dd, nn, t, J_e = (P.take(sel), ta_from[sel], d_ta[sel], n[sel], th[sel],
+                                     J[sel])
         ta0 = a0 + dd * ((k - 1) / nn)
         ta1 = a0 + dd * (k / nn)
-        J_e = _exo_jacobian(Q, t)
         J_w = _wrist_jacobian(Q, ta0)
         dth = _solve_per_member(Q.member, J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
         dth = np.where(np.isfinite(dth), dth, 0.0)
-        t, r, ok_k = _newton(Q, ta1, t + dth, max_iter=8)
+        t, r, ok_k, J_n = _newton(Q, ta1, t + dth, max_iter=8, need_J=k < k_max)
         if Q is P:
             th, res = t, r
             ok &= ok_k & (r <= 1e-10)
+            if J_n is not None:
+                J = J_n
         else:
             th = th.copy()
             th[sel], res[sel] = t, r
             ok[sel] &= ok_k & (r <= 1e-10)
+            if J_n is not None:
+                J = J.copy()
+                J[sel] = J_n
     return th, res, ok
 
 
