@@ -17,6 +17,12 @@ members with points out of reach). Where the single route couples the points of 
 (a ``LinAlgError`` of one batched solve zeroes the step of the whole batch, the number of
 sub-steps is the batch's largest), the coupling here is per member, as there.
 
+Newton leaves a converged point out of its next iterations (the single route gives it a zero
+step and recomputes its frames at the same angles: the same numbers). The one case where
+that differs: the single route's solve also factorises the converged points' matrices, so an
+EXACTLY singular one (a zero pivot, which raises) would zero the steps of its whole batch; a
+zero pivot needs exact cancellation in a Jacobian of sines and cosines and has not been seen.
+
 This is the route for exoskeletons outside the closed form's structure (``R_2 .. R_6 != I``,
 :mod:`.closed_form`), and the Newton reference the closed form is checked against.
 """
