@@ -38,7 +38,7 @@ import numpy as np
 from ..checks import warn_outside_range
 from ..description.params import EXO_JOINT_AXES, Params
 from ..exceptions import ClosureError, ParameterError
-from ..rotations import AXIS_ROT, log3, right_jacobian_inv, rot_x, rot_z
+from ..rotations import AXIS_ROT, AXIS_VEC, log3, right_jacobian_inv, rot_x, rot_z
 from .closure import (
     ELBOW_RAISED_GUESS,
     RESIDUAL_TOL,
@@ -52,7 +52,7 @@ from .closure import (
     solve_closure,
     wrap_angles,
 )
-from .exo import SINGULAR_RATIO, _exo_jacobian_from_frames, sigma_ratio
+from .exo import SINGULAR_RATIO, sigma_ratio
 
 __all__ = ["newton_grids", "solve_closure_grids"]
 
@@ -130,9 +130,17 @@ class _Points:
 # --------------------------------------------------------------------------------------------
 
 
-def _exo_frames(P: _Points, theta_e: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`~tawex_pin.kinematics.exo.exo_joint_frames` (Table 1) of ``(N, 6)`` angles."""
+_Frames = tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]
+
+
+def _exo_frames(P: _Points, theta_e: np.ndarray) -> _Frames:
+    """:func:`~tawex_pin.kinematics.exo.exo_joint_frames` (Table 1) of ``(N, 6)`` angles, with
+    the rotations of L1..L6 as a list (not stacked: :func:`_jacobian` reads them one by one).
+
+    Returns:
+        ``(R_L, p_L, R_E2, p_E2)``: six ``(N, 3, 3)``, ``(N, 6, 3)`` [m], ``(N, 3, 3)``,
+        ``(N, 3)`` [m].
+    """
     shape = theta_e.shape[:-1]
     R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
     p = np.zeros((*shape, 3))
@@ -144,7 +152,23 @@ def _exo_frames(P: _Points, theta_e: np.ndarray
         ps.append(p)
     p_e2 = p + (R @ P.T[6])[..., 0]
     R_e2 = R @ P.R[6]
-    return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R_e2, p_e2
+    return Rs, np.stack(ps, axis=-2), R_e2, p_e2
+
+
+def _take(f: _Frames, sel: np.ndarray) -> _Frames:
+    return [r[sel] for r in f[0]], f[1][sel], f[2][sel], f[3][sel]
+
+
+def _jacobian(f: _Frames) -> np.ndarray:
+    """:func:`~tawex_pin.kinematics.exo._exo_jacobian_from_frames` (the same operations):
+    the LOCAL ``(N, 6, 6)`` exo Jacobian at E2."""
+    R_L, p_L, R_e2, p_e2 = f
+    axes = np.stack([R_L[i] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)], axis=-2)
+    v = np.cross(axes, p_e2[..., None, :] - p_L)
+    Rt = np.swapaxes(R_e2, -1, -2)
+    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
+    w_loc = np.einsum("...ij,...kj->...ik", Rt, axes)
+    return np.concatenate([v_loc, w_loc], axis=-2)
 
 
 def _wrist_chain(P: _Points, theta_a: np.ndarray):
@@ -182,7 +206,7 @@ def _wrist_jacobian(P: _Points, theta_a: np.ndarray) -> np.ndarray:
 
 
 def _exo_jacobian(P: _Points, theta_e: np.ndarray) -> np.ndarray:
-    return _exo_jacobian_from_frames(*_exo_frames(P, theta_e))
+    return _jacobian(_exo_frames(P, theta_e))
 
 
 def _residual_vec(P: _Points, R_t, p_t, theta_e):
@@ -231,11 +255,11 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
             break
         if not np.all(act):  # drop the converged points
             if J_out is not None:
-                J_out[idx[~act]] = _exo_jacobian_from_frames(*(f[~act] for f in frames))
+                J_out[idx[~act]] = _jacobian(_take(frames, ~act))
             idx, e, phi = idx[act], e[act], phi[act]
-            frames = tuple(f[act] for f in frames)
+            frames = _take(frames, act)
             Q = Q.take(act)
-        J = _exo_jacobian_from_frames(*frames)  # LOCAL at E2
+        J = _jacobian(frames)  # LOCAL at E2
         A = np.concatenate([frames[2] @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
                            axis=-2)
         step = -_solve_per_member(Q.member, A, e[..., None])[..., 0]
@@ -246,7 +270,7 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
         e, frames, phi = _residual_vec(Q, R_t[idx], p_t[idx], t)
         res[idx] = np.linalg.norm(e, axis=-1)
     if J_out is not None:
-        J_out[idx] = _exo_jacobian_from_frames(*frames)
+        J_out[idx] = _jacobian(frames)
     return th, res, res <= tol * 100, J_out
 
 
@@ -268,7 +292,7 @@ def _seed_newton(P: _Points, theta_e: np.ndarray, max_iter: int, damping: float,
         active = res > tol
         if not np.any(active):
             break
-        J = _exo_jacobian_from_frames(*frames)
+        J = _jacobian(frames)
         A = np.concatenate([frames[2] @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
                            axis=-2)
         At = np.swapaxes(A, -1, -2)
