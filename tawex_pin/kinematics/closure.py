@@ -30,6 +30,7 @@ from .exo import (
     _exo_jacobian_from_frames,
     exo_jacobian,
     exo_joint_frames,
+    is_regular,
     sigma_ratio,
 )
 from .wrist import wrist_jacobian, wrist_transform
@@ -752,7 +753,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     J_eps = np.full((n_fe, n_rud, 2, 2), np.nan)
     if np.any(OK):
         J_e = exo_jacobian(params.exo, TH[OK])
-        nonsing = sigma_ratio(J_e) >= SINGULAR_RATIO
+        nonsing = is_regular(J_e)  # (the verdict of sigma_ratio(J_e) >= SINGULAR_RATIO)
         J_w = wrist_jacobian(params.wrist, TA[OK])
         sol = np.full((J_e.shape[0], 6, 2), np.nan)
         sol[nonsing] = np.linalg.solve(J_e[nonsing], J_w[nonsing])

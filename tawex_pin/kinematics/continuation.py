@@ -52,7 +52,7 @@ from .closure import (
     solve_closure,
     wrap_angles,
 )
-from .exo import SINGULAR_RATIO, sigma_ratio
+from .exo import is_regular
 
 __all__ = ["newton_grids", "solve_closure_grids"]
 
@@ -537,7 +537,7 @@ def newton_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
         okidx = np.argwhere(OK)
         P = _Points(st, okidx[:, 0])
         J_e = _exo_jacobian(P, TH[OK])
-        nonsing = sigma_ratio(J_e) >= SINGULAR_RATIO
+        nonsing = is_regular(J_e)  # (the verdict of sigma_ratio(J_e) >= SINGULAR_RATIO)
         J_w = _wrist_jacobian(P, TA[okidx[:, 1], okidx[:, 2]])
         sol = np.full((J_e.shape[0], 6, 2), np.nan)
         sol[nonsing] = np.linalg.solve(J_e[nonsing], J_w[nonsing])

@@ -24,6 +24,7 @@ __all__ = [
     "exo_ik",
     "exo_jacobian",
     "exo_joint_frames",
+    "is_regular",
     "sigma_ratio",
 ]
 
@@ -88,6 +89,33 @@ def sigma_ratio(J_e: np.ndarray) -> np.ndarray:
     """``σ_min/σ_max`` of (batched) exo Jacobians, 0 for a zero matrix."""
     s = np.linalg.svd(J_e, compute_uv=False)
     return s[..., -1] / np.maximum(s[..., 0], 1e-300)
+
+
+def is_regular(J_e: np.ndarray) -> np.ndarray:
+    """The verdict ``sigma_ratio(J_e) >= SINGULAR_RATIO`` of batched ``(..., n, n)`` Jacobians,
+    by an SVD only where a determinant bound cannot decide.
+
+    With ``σ_1 >= ... >= σ_n``: ``σ_n = |det J| / (σ_1 ... σ_{n-1})`` and, by the AM-GM
+    inequality, ``σ_1 ... σ_{n-1} <= (||J||_F² / (n-1))^{(n-1)/2}``; with ``σ_1 <= ||J||_F``,
+    ``σ_n/σ_1 >= |det J| (n-1)^{(n-1)/2} / ||J||_F^n`` (Guggenheimer, Edelman & Johnson 1995;
+    the bound of :meth:`~tawex_pin.kinematics.closure.InputJacobianSolver.leading_inverse_rows`).
+    A matrix whose bound is at least twice :data:`SINGULAR_RATIO` is regular (the margin covers
+    the rounding of the LU determinant and of the SVD, ~1e-16 relative here, so the SVD test
+    says regular too); every other one (near-singular, singular, non-finite) gets the SVD
+    test itself, so the verdict is the SVD's. On the paper's workspace the bound is ~1e-4: a
+    ~8x cheaper test than the SVD of every matrix.
+    """
+    J_e = np.asarray(J_e, dtype=float)
+    n = J_e.shape[-1]
+    with np.errstate(all="ignore"):
+        det = np.abs(np.linalg.det(J_e)) if J_e.size else np.zeros(J_e.shape[:-2])
+        fro2 = np.einsum("...ij,...ij->...", J_e, J_e)
+        out = (fro2 < 1e30) & np.isfinite(det) & (det > 0.0) & (
+            det * float(n - 1) ** (0.5 * (n - 1)) >= 2.0 * SINGULAR_RATIO * fro2 ** (0.5 * n))
+    rest = ~out
+    if np.any(rest):
+        out[rest] = sigma_ratio(J_e[rest]) >= SINGULAR_RATIO
+    return out
 
 
 def exo_ik(exo: ExoParams, R_t: np.ndarray, p_t: np.ndarray, theta_e0: np.ndarray,

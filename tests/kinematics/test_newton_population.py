@@ -138,3 +138,26 @@ def test_an_exactly_singular_solve_zeroes_only_its_members_batch():
     x = _solve_per_member(member, A, b)
     np.testing.assert_array_equal(x[4:], 0.0)
     np.testing.assert_array_equal(x[:4], np.linalg.solve(A[:4], b[:4]))
+
+
+def test_is_regular_is_the_svd_verdict():
+    """exo.is_regular (the grids' singularity test) gives sigma_ratio >= SINGULAR_RATIO exactly,
+    around the threshold, for singular and zero matrices and for regular ones (most decided by
+    its determinant bound without the SVD); a non-finite matrix raises as the SVD does."""
+    from tawex_pin.kinematics.exo import SINGULAR_RATIO, is_regular, sigma_ratio
+
+    rng = np.random.default_rng(17)
+    A = rng.normal(size=(400, 6, 6))
+    U, s, Vt = np.linalg.svd(A)
+    s[:200, -1] = s[:200, 0] * np.logspace(-11, -5, 200)  # across the threshold 1e-8
+    A = U @ (s[..., None] * Vt)
+    A[0] = 0.0
+    A[1, :, 0] = A[1, :, 1]
+    ref = sigma_ratio(A) >= SINGULAR_RATIO
+    np.testing.assert_array_equal(is_regular(A), ref)
+    assert 0 < ref[:200].sum() < 198 and ref[200:].all()
+    assert is_regular(np.zeros((0, 6, 6))).shape == (0,)
+    A[2, 3, 3] = np.nan
+    for f in (is_regular, sigma_ratio):
+        with pytest.raises(np.linalg.LinAlgError):
+            f(A[:3])
