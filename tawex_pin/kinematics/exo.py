@@ -110,8 +110,8 @@ def is_regular(J_e: np.ndarray) -> np.ndarray:
     with np.errstate(all="ignore"):
         det = np.abs(np.linalg.det(J_e)) if J_e.size else np.zeros(J_e.shape[:-2])
         fro2 = np.einsum("...ij,...ij->...", J_e, J_e)
-        out = (fro2 < 1e30) & np.isfinite(det) & (det > 0.0) & (
-            det * float(n - 1) ** (0.5 * (n - 1)) >= 2.0 * SINGULAR_RATIO * fro2 ** (0.5 * n))
+        out = np.asarray((fro2 < 1e30) & np.isfinite(det) & (det > 0.0) & (
+            det * float(n - 1) ** (0.5 * (n - 1)) >= 2.0 * SINGULAR_RATIO * fro2 ** (0.5 * n)))
     rest = ~out
     if np.any(rest):
         out[rest] = sigma_ratio(J_e[rest]) >= SINGULAR_RATIO
