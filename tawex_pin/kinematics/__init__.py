@@ -4,6 +4,8 @@
 * :mod:`.exo`: the exoskeleton chain of Table 1 (FK, LOCAL Jacobian, IK) and the package's one
   singularity measure.
 * :mod:`.closure`: the loop closure E2 = A2 (Eq. 3) and the input Jacobian ``J_eps_u``.
+* :mod:`.continuation`: the Newton-continuation grids of :mod:`.closure` for a population at
+  once (every member's grid bitwise its single grid).
 * :mod:`.closed_form`: the closed-form closure when ``R_2..R_6 = I`` (``docs/closure.md``),
   batched over grids and parameter populations.
 * :mod:`.workspace`: Eq. 34 measures and workspace maps (Fig. 5); figures in
@@ -31,6 +33,7 @@ from .closure import (
     solve_closure_grid,
     wrap_angles,
 )
+from .continuation import newton_grids, solve_closure_grids
 from .exo import SINGULAR_RATIO, exo_fk, exo_ik, exo_jacobian, exo_joint_frames, sigma_ratio
 from .workspace import (
     FIG5_CASES,
@@ -72,12 +75,14 @@ __all__ = [
     "has_closed_form",
     "input_jacobian",
     "jacobian_metrics",
+    "newton_grids",
     "point_analysis",
     "resolve_closure_method",
     "sigma_ratio",
     "singular_values_2x2",
     "solve_closure",
     "solve_closure_grid",
+    "solve_closure_grids",
     "workspace_map",
     "workspace_maps",
     "wrap_angles",
