@@ -81,6 +81,7 @@ class _Stack:
 
     @classmethod
     def of(cls, members: Sequence[Params]) -> _Stack:
+        """Stack the exoskeletons and wrists of ``members`` (one row each)."""
         ex = [p.exo for p in members]
         wr = [p.wrist for p in members]
         return cls(T=np.array([e.translations for e in ex], dtype=float),
@@ -100,25 +101,23 @@ class _Points:
     wrist chain (:mod:`.wrist`) it replaces.
     """
 
-    __slots__ = ("R", "RS", "S", "ST", "T", "dS", "lower", "member", "upper")
+    __slots__ = ("R", "RS", "S", "ST", "T", "dS", "member")
 
     def __init__(self, st: _Stack, member: np.ndarray) -> None:
         self.member = member
         self.T = [np.ascontiguousarray(st.T[member, i, :, None]) for i in range(7)]
         self.R = [np.ascontiguousarray(st.R[member, i]) for i in range(7)]
-        self.lower = st.lower[member]
-        self.upper = st.upper[member]
         self.S = st.S[member]
         self.ST = np.ascontiguousarray(np.swapaxes(self.S, -1, -2))
         self.dS = [np.ascontiguousarray(st.d_S[member, i]) for i in range(3)]
         self.RS = [np.ascontiguousarray(st.R_S[member, i]) for i in range(3)]
 
     def take(self, sel: np.ndarray) -> _Points:
+        """The points ``sel`` (an index or boolean array)."""
         out = object.__new__(_Points)
         out.member = self.member[sel]
         out.T = [a[sel] for a in self.T]
         out.R = [a[sel] for a in self.R]
-        out.lower, out.upper = self.lower[sel], self.upper[sel]
         out.S, out.ST = self.S[sel], self.ST[sel]
         out.dS = [a[sel] for a in self.dS]
         out.RS = [a[sel] for a in self.RS]
