@@ -75,6 +75,7 @@ from .fit import (
     MODEL_VERSION,
     LMSettings,
     _excitation_reasons,
+    _r_factor,
 )
 
 __all__ = [
@@ -792,8 +793,18 @@ def fit_physical(theta: np.ndarray, d_w: np.ndarray, settings: PhysicalFitSettin
 
 
 def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_start: float,
-            n: int, elapsed: float, excitation_reasons: list[str], filter_model: str = "none"
-            ) -> PhysicalFitReport:
+            n: int, elapsed: float, excitation_reasons: list[str], filter_model: str = "none",
+            direct_svd: bool = False) -> PhysicalFitReport:
+    """The fit report: standard errors and the scaled condition number from the SVD of the
+    reference-scaled Jacobian.
+
+    The singular values and right singular vectors are those of the triangular factor of the
+    tall Jacobian (:func:`~.fit._r_factor`, batched small QRs): the same numbers as the SVD of
+    the ``(6N + 2 [+ 19]) × 19`` matrix itself (to rounding, ~1e-12 relative), without its
+    multi-threaded BLAS calls, which on a loaded 2-core machine cost 10-100 ms a report.
+    ``direct_svd`` takes the SVD of the tall matrix (the former route, kept for the test that
+    compares both).
+    """
     r, J = prob.evaluate(prob.full(res.x)[1:] if c_bound is not None else res.x)
     r_data = r[:6 * n].reshape(n, 6)
     n_free = N_PARAMS - (1 if c_bound is not None else 0)
@@ -801,9 +812,13 @@ def _report(prob: _Problem, res: Any, x: np.ndarray, c_bound: float | None, c_st
     scales = REFERENCE_SCALES[free]
     Js = J * scales
     n_rows = 6 * n + 2  # data and gauge rows; the prior rows (a regulariser) are left out
-    s_data = np.linalg.svd(Js[:n_rows], compute_uv=False)
+    if direct_svd:
+        s_data = np.linalg.svd(Js[:n_rows], compute_uv=False)
+        _, s, Vt = np.linalg.svd(Js, full_matrices=False)
+    else:
+        s_data = np.linalg.svd(_r_factor(Js[:n_rows]), compute_uv=False)
+        _, s, Vt = np.linalg.svd(_r_factor(Js))
     scond = float(s_data[0] / s_data[-1]) if s_data[-1] > 0 else math.inf
-    _, s, Vt = np.linalg.svd(Js, full_matrices=False)
     dof = max(6 * n - 2 * n - (n_free - 2), 1)
     sigma2 = float(np.sum(r_data**2)) / dof
     keep = s > s[0] / COND_UNIDENTIFIABLE

@@ -16,6 +16,7 @@ from tawex_pin.identification.choice import (
     load_any_model,
     save_any_model,
 )
+from tawex_pin.identification.fit import COND_UNIDENTIFIABLE
 from tawex_pin.identification.jacobian import true_wrist_jacobian_euler
 from tawex_pin.identification.physical import (
     PARAM_NAMES,
@@ -194,3 +195,36 @@ def test_auto_choice_keeps_the_regression_for_a_wrist_outside_eq_31() -> None:
     cv = choose_model(Recording(t=tr.t, theta=th, d_w=d), k=2)
     assert cv["choice"] == "regression", cv["mean_scores"]
     assert cv["mean_scores"]["physical"] > 3 * cv["mean_scores"]["regression"]
+
+
+@pytest.mark.parametrize(("c_a", "prior"), [(0.4, True), (0.0, False)])
+def test_report_from_the_triangular_factor_equals_the_direct_svd(c_a, prior) -> None:
+    """The report's SVD of the tall scaled Jacobian's triangular factor (the default) gives the
+    direct SVD's standard errors and condition number to 1e-10 relative; a rank-deficient fit
+    (``c_a = 0``, no prior: condition number ~1e16, its smallest singular value is rounding)
+    has the same verdicts on both routes."""
+    import dataclasses
+
+    from tawex_pin.identification.physical import _fit_starts, _report
+
+    rng = np.random.default_rng(31)
+    rec = render_recording(random_wrist(rng, c_a=c_a), random_trajectory(rng, duration=1.0))
+    th, d = rec.theta[::2], rec.d_w[::2]  # 100 samples: the SVDs, not the fit, are compared
+    th = th + rng.normal(0.0, 1e-3, th.shape)
+    settings = PhysicalFitSettings(prior=prior)
+    x0 = pack_params(dataclasses.replace(WristParams(), c_a=0.5, R_S1=np.eye(3),
+                                         R_S2=np.eye(3), R_S3=np.eye(3)))
+    res, prob, x, c_bound, c_start = _fit_starts(th, d, settings, [(x0, 0.5)], x0)
+    new, old = (_report(prob, res, x, c_bound, c_start, th.shape[0], 0.0, [],
+                        direct_svd=direct) for direct in (False, True))
+    np.testing.assert_array_equal(np.isinf(new.std_errors), np.isinf(old.std_errors))
+    fin = np.isfinite(old.std_errors)
+    np.testing.assert_allclose(new.std_errors[fin], old.std_errors[fin], rtol=1e-10, atol=0)
+    assert (new.verdict, new.param_verdicts) == (old.verdict, old.param_verdicts)
+    if old.scaled_condition_number < COND_UNIDENTIFIABLE:
+        assert new.scaled_condition_number == pytest.approx(old.scaled_condition_number,
+                                                            rel=1e-10)
+        assert new.reasons == old.reasons
+    else:
+        assert c_a == 0.0 and new.scaled_condition_number >= COND_UNIDENTIFIABLE
+        assert new.verdict == "unidentifiable"
