@@ -197,34 +197,36 @@ def test_auto_choice_keeps_the_regression_for_a_wrist_outside_eq_31() -> None:
     assert cv["mean_scores"]["physical"] > 3 * cv["mean_scores"]["regression"]
 
 
-@pytest.mark.parametrize(("c_a", "prior"), [(0.4, True), (0.0, False)])
-def test_report_from_the_triangular_factor_equals_the_direct_svd(c_a, prior) -> None:
+@pytest.mark.parametrize(("c_a", "noise", "prior"), [(0.4, 1e-3, True), (0.0, 0.0, False)])
+def test_report_from_the_triangular_factor_equals_the_direct_svd(c_a, noise, prior) -> None:
     """The report's SVD of the tall scaled Jacobian's triangular factor (the default) gives the
-    direct SVD's standard errors and condition number to 1e-10 relative; a rank-deficient fit
-    (``c_a = 0``, no prior: condition number ~1e16, its smallest singular value is rounding)
-    has the same verdicts on both routes."""
-    import dataclasses
+    direct SVD's standard errors and condition number to 1e-10 relative. A rank-deficient
+    problem (noise-free ``c_a = 0``, no prior, at the truth: condition number ~1e16, the
+    smallest singular value is rounding on either route) gets the same verdicts.
 
+    The SVDs, not the fit, are compared: 100 samples, LM started at the truth, at most 10
+    evaluations."""
+    from tawex_pin.identification.fit import LMSettings
     from tawex_pin.identification.physical import _fit_starts, _report
 
     rng = np.random.default_rng(31)
-    rec = render_recording(random_wrist(rng, c_a=c_a), random_trajectory(rng, duration=1.0))
-    th, d = rec.theta[::2], rec.d_w[::2]  # 100 samples: the SVDs, not the fit, are compared
-    th = th + rng.normal(0.0, 1e-3, th.shape)
-    settings = PhysicalFitSettings(prior=prior)
-    x0 = pack_params(dataclasses.replace(WristParams(), c_a=0.5, R_S1=np.eye(3),
-                                         R_S2=np.eye(3), R_S3=np.eye(3)))
-    res, prob, x, c_bound, c_start = _fit_starts(th, d, settings, [(x0, 0.5)], x0)
+    w = random_wrist(rng, c_a=c_a)
+    rec = render_recording(w, random_trajectory(rng, duration=1.0))
+    th, d = rec.theta[::2] + rng.normal(0.0, noise, (100, 3)), rec.d_w[::2]
+    x0 = pack_params(canonical_gauge(w)[0])
+    settings = PhysicalFitSettings(prior=prior, lm=LMSettings(max_nfev=10))
+    res, prob, x, c_bound, c_start = _fit_starts(th, d, settings, [(x0, c_a)], x0)
     new, old = (_report(prob, res, x, c_bound, c_start, th.shape[0], 0.0, [],
                         direct_svd=direct) for direct in (False, True))
     np.testing.assert_array_equal(np.isinf(new.std_errors), np.isinf(old.std_errors))
     fin = np.isfinite(old.std_errors)
     np.testing.assert_allclose(new.std_errors[fin], old.std_errors[fin], rtol=1e-10, atol=0)
     assert (new.verdict, new.param_verdicts) == (old.verdict, old.param_verdicts)
-    if old.scaled_condition_number < COND_UNIDENTIFIABLE:
+    if c_a > 0:
+        assert old.scaled_condition_number < COND_UNIDENTIFIABLE
         assert new.scaled_condition_number == pytest.approx(old.scaled_condition_number,
                                                             rel=1e-10)
         assert new.reasons == old.reasons
     else:
-        assert c_a == 0.0 and new.scaled_condition_number >= COND_UNIDENTIFIABLE
+        assert min(new.scaled_condition_number, old.scaled_condition_number) > 1e15
         assert new.verdict == "unidentifiable"
