@@ -18,7 +18,7 @@ and one test trajectory, true against estimated velocities.
 
 Seeding: one :class:`numpy.random.SeedSequence` per wrist and per re-training set, spawned from
 ``seed``; results do not depend on the number of worker processes. Work is spread over
-processes with :class:`concurrent.futures.ProcessPoolExecutor`.
+processes with one :class:`concurrent.futures.ProcessPoolExecutor` for both stages.
 """
 
 from __future__ import annotations
@@ -242,19 +242,35 @@ def _retrain_task(args: tuple[int, np.random.SeedSequence, dict[str, Any], Study
     return out
 
 
-def _map(fn: Any, tasks: list[Any], workers: int, desc: str = "study") -> list[dict[str, Any]]:
+def _map(fn: Any, tasks: list[Any], pool: ProcessPoolExecutor | None, workers: int,
+         desc: str = "study") -> list[dict[str, Any]]:
+    """``fn`` over ``tasks`` in order, in ``pool`` (or here, without one or for one task)."""
     out: list[dict[str, Any]] = []
     with Progress(len(tasks), desc, "fit set") as bar:
-        if workers <= 1 or len(tasks) <= 1:
+        if pool is None or len(tasks) <= 1:
             for t in tasks:
                 out.append(fn(t))
                 bar.update()
             return out
-        with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as ex:
-            for r in ex.map(fn, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
-                out.append(r)
-                bar.update()
+        for r in pool.map(fn, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
+            out.append(r)
+            bar.update()
     return out
+
+
+def _worker_pool(workers: int, n_tasks: int) -> ProcessPoolExecutor | None:
+    """One process pool for both stages of the study (``None`` when serial).
+
+    The modules a task imports lazily (``scipy.optimize`` for the fits, ``scipy.signal`` for
+    the low-pass of the ``filtered`` variant, ~1 s together) are imported here first, so
+    forked workers inherit them instead of each importing them again.
+    """
+    if workers <= 1 or n_tasks <= 1:
+        return None
+    import scipy.optimize  # noqa: F401
+    import scipy.signal  # noqa: F401
+
+    return ProcessPoolExecutor(max_workers=min(workers, n_tasks))
 
 
 def _stats(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
@@ -369,12 +385,18 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path | None = None,
     t0 = time.perf_counter()
     root = np.random.SeedSequence(cfg.seed)
     ss_wrists, ss_retrain = root.spawn(2)
-    rows = _map(_wrist_task, [(i, s, cfg) for i, s in enumerate(ss_wrists.spawn(cfg.n_wrists))],
-                workers, "study: wrists")
-    worst = _worst_index(rows)
-    fig9 = _map(_retrain_task, [(i, s, rows[worst]["wrist"], cfg)
-                                for i, s in enumerate(ss_retrain.spawn(cfg.n_retrain))], workers,
-                "study: re-training (Fig. 9)")
+    pool = _worker_pool(workers, max(cfg.n_wrists, cfg.n_retrain))
+    try:
+        rows = _map(_wrist_task,
+                    [(i, s, cfg) for i, s in enumerate(ss_wrists.spawn(cfg.n_wrists))], pool,
+                    workers, "study: wrists")
+        worst = _worst_index(rows)
+        fig9 = _map(_retrain_task, [(i, s, rows[worst]["wrist"], cfg)
+                                    for i, s in enumerate(ss_retrain.spawn(cfg.n_retrain))],
+                    pool, workers, "study: re-training (Fig. 9)")
+    finally:
+        if pool is not None:
+            pool.shutdown()
     stats = _stats(rows)
     result: dict[str, Any] = {
         "config": cfg.to_dict(), "variants": list(VARIANTS),
