@@ -543,6 +543,22 @@ class ConsistencyReport:
                 "nis_fraction": self.nis_fraction, "passed": self.passed}
 
 
+def _chi2_quantiles(dof: int, probabilities: tuple[float, float] = (0.025, 0.975)) -> np.ndarray:
+    """Quantiles of the chi-square distribution with ``dof`` degrees of freedom.
+
+    ``2 P^{-1}(dof/2, p)`` with the inverse regularised lower incomplete gamma function: the
+    formula of ``scipy.stats.chi2.ppf`` (the same numbers, bitwise), from ``scipy.special``,
+    which costs ~0.4 s to import instead of ~1 s for ``scipy.stats``.
+
+    Args:
+        dof: Degrees of freedom (> 0).
+        probabilities: Lower-tail probabilities in (0, 1).
+    """
+    from scipy.special import gammaincinv
+
+    return 2.0 * gammaincinv(dof / 2, np.asarray(probabilities, dtype=float))
+
+
 def consistency_check(model: TawexModel | Params, n_runs: int = 30, n_steps: int = 200,
                       rng: np.random.Generator | None = None, R_scale: float = 1.0,
                       accel_psd: tuple[float, float] = (0.5, 1e-3),
@@ -589,9 +605,7 @@ def consistency_check(model: TawexModel | Params, n_runs: int = 30, n_steps: int
             nees[i, k] = err @ np.linalg.solve(kf.P, err)
     anees = nees.mean(axis=0)
     anis = nis[:, 1:].mean(axis=0)
-    from scipy import stats  # scipy.stats costs ~1-2.6 s to import: only when used
-
-    lo, hi = stats.chi2.ppf([0.025, 0.975], 12 * n_runs) / n_runs
+    lo, hi = _chi2_quantiles(12 * n_runs) / n_runs
     b = (float(lo), float(hi))
     sel_e = anees[skip:]
     sel_n = anis[max(skip - 1, 0):]

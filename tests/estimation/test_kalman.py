@@ -168,3 +168,14 @@ def test_diverged_state_is_reported_not_returned(paper_model) -> None:
     with pytest.raises(EstimationError, match=r"not finite|diverged|positive definite"):
         kf.update(0.005, _reading(0.005, th_e))
     np.testing.assert_array_equal(kf.P, P)
+
+
+def test_chi2_quantiles_are_scipy_stats_chi2_ppf() -> None:
+    """The NEES/NIS bounds from scipy.special equal scipy.stats.chi2.ppf bitwise."""
+    from scipy import stats
+
+    from tawex_pin.estimation.kalman import _chi2_quantiles
+
+    for dof in (1, 12, 60, 300, 360, 12_000):
+        np.testing.assert_array_equal(_chi2_quantiles(dof),
+                                      stats.chi2.ppf([0.025, 0.975], dof))
