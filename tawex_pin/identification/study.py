@@ -267,7 +267,7 @@ def _worker_pool(workers: int, n_tasks: int) -> ProcessPoolExecutor | None:
     """
     if workers <= 1 or n_tasks <= 1:
         return None
-    import scipy.optimize  # noqa: F401
+    import scipy.optimize
     import scipy.signal  # noqa: F401
 
     return ProcessPoolExecutor(max_workers=min(workers, n_tasks))

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -11,6 +13,7 @@ from tawex_pin.description.params import Params, WristParams, load_preset
 from tawex_pin.identification.data import Recording
 from tawex_pin.identification.fit import FittedWristModel, fit_wrist
 from tawex_pin.identification.models import ConstraintModel
+from tawex_pin.identification.online import OnlineSettings, OnlineWristEstimator
 from tawex_pin.identification.synth import (
     random_trajectory,
     random_wrist,
@@ -68,6 +71,32 @@ def random_params(id_params: Params, random_case: dict[str, object]) -> Params:
     wrist = random_case["wrist"]
     assert isinstance(wrist, WristParams)
     return dataclasses.replace(id_params, wrist=wrist)
+
+
+#: xdist group of the modules that use :func:`online_fed_8s` (built once per worker).
+ONLINE_GROUP = "identification-online-fed-8s"
+
+
+@pytest.fixture(scope="session")
+def _online_fed_8s_source() -> tuple[OnlineWristEstimator, WristParams]:
+    rng = np.random.default_rng(3)
+    w = random_wrist(rng, c_a=0.45)
+    rec = render_recording(w, random_trajectory(rng, duration=8.0))
+    est = OnlineWristEstimator(OnlineSettings(memory_s=math.inf))
+    for k in range(rec.n_samples):
+        est.update(rec.theta[k], rec.d_w[k])
+    return est, w
+
+
+@pytest.fixture()
+def online_fed_8s(_online_fed_8s_source: tuple[OnlineWristEstimator, WristParams]
+                  ) -> tuple[OnlineWristEstimator, WristParams]:
+    """An online estimator (no forgetting) fed sample by sample with 8 s of noise-free data of
+    a random wrist (seed 3, ``c_a = 0.45``), and that wrist. Fed once per session; each test
+    gets its own deep copy (the same state, bitwise), so a test that updates it changes no
+    other test's estimator. Modules using it carry ``xdist_group(ONLINE_GROUP)``."""
+    est, w = _online_fed_8s_source
+    return copy.deepcopy(est), w
 
 
 @pytest.fixture()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
@@ -23,17 +24,16 @@ from tawex_pin.identification.synth import (
 )
 from tawex_pin.kinematics import input_jacobian, solve_closure
 
+#: the group of conftest.ONLINE_GROUP: this module shares the session fixture online_fed_8s
+pytestmark = pytest.mark.xdist_group("identification-online-fed-8s")
+
 
 @pytest.fixture(scope="module")
-def converged() -> tuple[OnlineWristEstimator, WristParams]:
-    """An estimator fed 8 s of noise-free data of a random wrist."""
-    rng = np.random.default_rng(3)
-    w = random_wrist(rng, c_a=0.45)
-    rec = render_recording(w, random_trajectory(rng, duration=8.0))
-    est = OnlineWristEstimator(OnlineSettings(memory_s=math.inf))
-    for k in range(rec.n_samples):
-        est.update(rec.theta[k], rec.d_w[k])
-    return est, w
+def converged(_online_fed_8s_source) -> tuple[OnlineWristEstimator, WristParams]:
+    """An estimator fed 8 s of noise-free data of a random wrist (a copy of the session's
+    :func:`online_fed_8s`, shared by this module's tests as before)."""
+    est, w = _online_fed_8s_source
+    return copy.deepcopy(est), w
 
 
 def test_kernel_equals_the_batched_jacobians() -> None:

@@ -32,6 +32,9 @@ from tawex_pin.identification.synth import (
     synth_recording,
 )
 
+#: the group of conftest.ONLINE_GROUP: this module shares the session fixture online_fed_8s
+pytestmark = pytest.mark.xdist_group("identification-online-fed-8s")
+
 
 def test_window_kernel_equals_the_batched_jacobians() -> None:
     rng = np.random.default_rng(2)
@@ -163,7 +166,8 @@ def test_recursive_mode_is_still_there() -> None:
     assert dataclasses.replace(est.settings, chunk=3).chunk == 3
 
 
-def test_online_jacobian_current_is_at_the_estimate_pose(paper_model, paper_params) -> None:
+def test_online_jacobian_current_is_at_the_estimate_pose(online_fed_8s, paper_model,
+                                                          paper_params) -> None:
     """``OnlineJacobian.current`` evaluates Ĵ_w at the given estimate's pose, not at the last
     absorbed one (second route: the chart of :class:`PhysicalWristModel` and
     :func:`kinematics.input_jacobian`)."""
@@ -172,10 +176,7 @@ def test_online_jacobian_current_is_at_the_estimate_pose(paper_model, paper_para
     from tawex_pin.kinematics.wrist import wrist_transform
     from tawex_pin.rotations import euler_zyx_from_matrix
 
-    rng = np.random.default_rng(3)
-    w = random_wrist(rng, c_a=0.45)
-    rec = render_recording(w, random_trajectory(rng, duration=8.0))
-    est = _fed(rec, OnlineSettings(memory_s=math.inf))
+    est, w = online_fed_8s  # 8 s of noise-free data of a c_a = 0.45 wrist, fed sample by sample
     prov = OnlineJacobian(paper_model, est)
     params = dataclasses.replace(paper_params, wrist=w)
     for ta in (np.array([0.1, -0.2]), np.array([-0.25, 0.5])):
