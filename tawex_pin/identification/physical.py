@@ -196,6 +196,48 @@ class _Pose:
     p3: np.ndarray  # (N, 3) second rotation centre
 
 
+def _rate_inverse_rt(theta: np.ndarray, R_w: np.ndarray) -> np.ndarray:
+    """``E(Θ)^{-1} R_wᵀ`` (N, 3, 3): body angular velocity to Euler rates, times ``R_wᵀ``.
+
+    Closed form ``E^{-1} = [[1, sx ty, cx ty], [0, cx, -sx], [0, sx/cy, cx/cy]]`` (``cx, sx``
+    of ``θx``, ``cy = cos θy``, ``ty = tan θy``), ~10x fewer operations than the batched LAPACK
+    solve ``np.linalg.solve(E(Θ), R_wᵀ)`` it replaces; the same numbers to rounding (1e-15
+    relative for ``|θy| < 1.4``, tested against the solve). Where it is not finite (non-finite
+    angles) the solve is used, as before.
+    """
+    cx, sx = np.cos(theta[..., 0]), np.sin(theta[..., 0])
+    cy, ty = np.cos(theta[..., 1]), np.tan(theta[..., 1])
+    Rt = np.swapaxes(R_w, -1, -2)
+    r1, r2 = Rt[..., 1, :], Rt[..., 2, :]
+    M = np.empty(R_w.shape)
+    M[..., 0, :] = Rt[..., 0, :] + (sx * ty)[..., None] * r1 + (cx * ty)[..., None] * r2
+    M[..., 1, :] = cx[..., None] * r1 - sx[..., None] * r2
+    M[..., 2, :] = (sx / cy)[..., None] * r1 + (cx / cy)[..., None] * r2
+    if not np.all(np.isfinite(M)):
+        return np.linalg.solve(euler_zyx_rate_matrix(theta), Rt)
+    return M
+
+
+def _solve_2x2(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A^{-1} B`` for a batch of 2×2 matrices ``A`` (N, 2, 2) and ``B`` (N, 2, k).
+
+    Cramer's rule (the normal matrices ``J_aᵀ J_a`` of the latent poses: symmetric, positive
+    definite, condition numbers ~1-1e3), the same numbers as the batched LAPACK solve
+    ``np.linalg.solve(A, B)`` it replaces to rounding times the condition number (tested
+    against the solve), at a quarter of its cost. Where the result is not finite (a singular
+    ``A``) the solve is used, so it raises :class:`numpy.linalg.LinAlgError` as before.
+    """
+    a, b, c, d = A[..., 0, 0], A[..., 0, 1], A[..., 1, 0], A[..., 1, 1]
+    det = (a * d - b * c)[..., None]
+    X = np.empty(np.broadcast_shapes(A.shape[:-2], B.shape[:-2]) + B.shape[-2:])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        X[..., 0, :] = (d[..., None] * B[..., 0, :] - b[..., None] * B[..., 1, :]) / det
+        X[..., 1, :] = (a[..., None] * B[..., 1, :] - c[..., None] * B[..., 0, :]) / det
+    if not np.all(np.isfinite(X)):
+        return np.linalg.solve(A, B)
+    return X
+
+
 def _chain(x: np.ndarray, R: tuple[np.ndarray, np.ndarray, np.ndarray], a: np.ndarray
            ) -> _Pose:
     c = x[0]
@@ -261,7 +303,7 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     P = _chain(x, rots, a)
     n = a.shape[0]
     c = x[0]
-    M = np.linalg.solve(euler_zyx_rate_matrix(P.theta), np.swapaxes(P.R_w, -1, -2))  # E^-1 Rᵀ
+    M = _rate_inverse_rt(P.theta, P.R_w)  # E^-1 Rᵀ
     r1 = P.d - x[1:4]
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
@@ -301,7 +343,7 @@ def _latent_jacobian(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarr
     :func:`pose_jacobians`)."""
     c = x[0]
     P = _chain(x, rots, a)
-    M = np.linalg.solve(euler_zyx_rate_matrix(P.theta), np.swapaxes(P.R_w, -1, -2))
+    M = _rate_inverse_rt(P.theta, P.R_w)
     r1 = P.d - x[1:4]
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
@@ -635,7 +677,7 @@ class _Problem:
             r = self._residual(x, y)
             Ja = Ja * self.w[:, None]
             JaT = np.swapaxes(Ja, -1, -2)
-            step = -np.linalg.solve(JaT @ Ja, JaT @ r[..., None])[..., 0]
+            step = -_solve_2x2(JaT @ Ja, JaT @ r[..., None])[..., 0]
             big = np.max(np.abs(step), axis=-1, keepdims=True)
             step = np.where(big > 0.2, step * 0.2 / np.maximum(big, 1e-300), step)
             a = a + step
@@ -654,7 +696,7 @@ class _Problem:
         x = self.full(z)
         r, Jx, Ja = self.solve_latent(x)
         JaT = np.swapaxes(Ja, -1, -2)
-        Jred = Jx - Ja @ np.linalg.solve(JaT @ Ja, JaT @ Jx)
+        Jred = Jx - Ja @ _solve_2x2(JaT @ Ja, JaT @ Jx)
         g, G = _gauge_rows(x, self.R_ref)
         res = np.concatenate([r.reshape(-1), self.gauge_w * g])
         J = np.concatenate([Jred.reshape(-1, N_PARAMS), self.gauge_w * G])

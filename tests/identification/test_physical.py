@@ -230,3 +230,40 @@ def test_report_from_the_triangular_factor_equals_the_direct_svd(c_a, noise, pri
     else:
         assert min(new.scaled_condition_number, old.scaled_condition_number) > 1e15
         assert new.verdict == "unidentifiable"
+
+
+def test_closed_form_rate_inverse_equals_the_lapack_solve() -> None:
+    """``E(Θ)^{-1} R_wᵀ`` of the fit's Jacobians: the closed form against the former route,
+    the batched LAPACK solve, on poses up to |θy| = 1.4 rad."""
+    from tawex_pin.identification.physical import _rate_inverse_rt
+    from tawex_pin.rotations import euler_zyx_rate_matrix, matrix_from_euler_zyx
+
+    rng = np.random.default_rng(41)
+    theta = rng.uniform(-np.pi, np.pi, (500, 3))
+    theta[:, 1] = rng.uniform(-1.4, 1.4, 500)
+    R = matrix_from_euler_zyx(theta)
+    old = np.linalg.solve(euler_zyx_rate_matrix(theta), np.swapaxes(R, -1, -2))
+    new = _rate_inverse_rt(theta, R)
+    scale = np.max(np.abs(old), axis=(-2, -1), keepdims=True)
+    np.testing.assert_allclose(new / scale, old / scale, rtol=0, atol=1e-15)
+
+
+def test_2x2_solve_equals_the_lapack_solve(wrist) -> None:
+    """The latent-pose normal equations ``(J_aᵀ J_a) X = J_aᵀ J_x`` of a fit: Cramer's rule
+    against the former route, the batched LAPACK solve (relative to the solution's size);
+    a singular matrix still raises."""
+    from tawex_pin.identification.physical import _solve_2x2
+
+    rng = np.random.default_rng(42)
+    a = rng.uniform(-0.6, 0.6, (400, 2))
+    _, Jx, Ja, _ = pose_jacobians(pack_params(wrist), a)
+    w = np.array([1 / 0.01] * 3 + [1 / 0.002] * 3)[:, None]
+    Jx, Ja = Jx * w, Ja * w
+    JaT = np.swapaxes(Ja, -1, -2)
+    A, B = JaT @ Ja, JaT @ Jx
+    old = np.linalg.solve(A, B)
+    new = _solve_2x2(A, B)
+    scale = np.max(np.abs(old), axis=(-2, -1), keepdims=True)
+    np.testing.assert_allclose(new / scale, old / scale, rtol=0, atol=1e-13)
+    with pytest.raises(np.linalg.LinAlgError):
+        _solve_2x2(np.ones((1, 2, 2)), np.ones((1, 2, 3)))
