@@ -56,7 +56,11 @@ def test_errors_are_one_line_and_nonzero(tmp_path: Path, capsys) -> None:
 
 
 def test_study_quick_json(tmp_path: Path, capsys, monkeypatch) -> None:
-    tiny = StudyConfig(n_wrists=2, n_test=1, n_retrain=1, jacobian_poses=0, duration=3.0)
+    """``study --quick --json`` and the reproduce step on a tiny study, in-process
+    (``workers=1``: no process pool to start; the results do not depend on the worker count,
+    tests/identification/test_study.py checks that with 2 workers)."""
+    tiny = StudyConfig(n_wrists=2, n_test=1, n_retrain=1, jacobian_poses=0, duration=3.0,
+                       workers=1)
     monkeypatch.setattr(StudyConfig, "quick", classmethod(lambda cls, **kw: tiny))
     code, out, _ = run(capsys, "study", "--quick", "--out", str(tmp_path / "s"), "--json",
                        "--no-plots")
