@@ -37,9 +37,12 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
 
 
 def test_study_is_seeded_and_independent_of_workers(tiny) -> None:
+    """The 2-worker study equals the serial one; another seed draws another first wrist (one
+    wrist is enough for that: the wrists are drawn from the seed before any fit)."""
     serial = run_study(StudyConfig(workers=1, **TINY), plots=False)
     assert _strip(serial) == _strip(tiny[0])
-    other = run_study(StudyConfig(workers=1, **{**TINY, "seed": 6, "n_retrain": 0}), plots=False)
+    other = run_study(StudyConfig(workers=1, **{**TINY, "seed": 6, "n_retrain": 0,
+                                                "n_wrists": 1}), plots=False)
     assert other["per_wrist"][0]["wrist"] != serial["per_wrist"][0]["wrist"]
 
 
