@@ -599,6 +599,10 @@ class ConstraintModel:
         p = _params_array(p_theta, self.n_params, "p_Theta")
         R = matrix_from_euler_zyx(th) if R_theta is None else R_theta
         phi, _ = self._phi(R, p)
+        return self._evaluate_at(phi, p)
+
+    def _evaluate_at(self, phi: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """:meth:`evaluate` from ``Φ`` (:meth:`_phi`)."""
         f1, _, G, _ = self._terms(phi, derivs=False)
         return f1 + G @ p[3:]
 
@@ -618,6 +622,11 @@ class ConstraintModel:
         p = _params_array(p_theta, self.n_params, "p_Theta")
         R = matrix_from_euler_zyx(th) if R_theta is None else R_theta
         phi, R_phi = self._phi(R, p)
+        return self._param_jacobian_at(phi, R_phi, p)
+
+    def _param_jacobian_at(self, phi: np.ndarray, R_phi: np.ndarray, p: np.ndarray
+                           ) -> np.ndarray:
+        """:meth:`param_jacobian` from ``Φ`` and ``R_Φ`` (:meth:`_phi`)."""
         _, dF, G = self._dF_dphi(phi, p)
         # row vector dF E(Φ)^{-1}, then times -R_Φ^T J_r
         a = _row_times_rate_inv(dF, phi)

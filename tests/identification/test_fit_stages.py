@@ -161,3 +161,26 @@ def test_newton_switch_setting_is_checked() -> None:
     for bad in (0, -3, 2.5, True):
         with pytest.raises(ParameterError, match="newton_after"):
             LMSettings(newton_after=bad)  # type: ignore[arg-type]
+
+
+def test_plain_route_is_lm_on_the_model_methods() -> None:
+    """The plain route keeps ``Φ`` of the point LM has just evaluated for its Jacobian there:
+    bit for bit the LM run on ``ConstraintModel.evaluate`` / ``param_jacobian`` (the former
+    route, driven here directly)."""
+    from scipy.optimize import least_squares
+
+    rec, _ = _study_case(0, "noisy")
+    th = rec.theta
+    model = ConstraintModel()
+    R = matrix_from_euler_zyx(th)
+    ref = least_squares(
+        lambda p: np.concatenate([model.evaluate(th, p, R), model.penalty_residuals(p)]),
+        model.initial_params(),
+        jac=lambda p: np.concatenate([model.param_jacobian(th, p, R),
+                                      model.penalty_jacobian(p)]),
+        method="lm", ftol=PLAIN.ftol, xtol=PLAIN.xtol, gtol=PLAIN.gtol,
+        max_nfev=PLAIN.max_nfev)
+    rep = fit_constraint(th, settings=PLAIN)
+    assert (rep.nfev, rep.status) == (ref.nfev, ref.status)
+    np.testing.assert_array_equal(rep.params, ref.x)
+    assert rep.cost == float(ref.cost)
