@@ -200,7 +200,7 @@ def _rate_inverse_rt(theta: np.ndarray, R_w: np.ndarray) -> np.ndarray:
     """``E(Θ)^{-1} R_wᵀ`` (N, 3, 3): body angular velocity to Euler rates, times ``R_wᵀ``.
 
     Closed form ``E^{-1} = [[1, sx ty, cx ty], [0, cx, -sx], [0, sx/cy, cx/cy]]`` (``cx, sx``
-    of ``θx``, ``cy = cos θy``, ``ty = tan θy``), ~10x fewer operations than the batched LAPACK
+    of ``θx``, ``cy = cos θy``, ``ty = tan θy``), a fifth of the cost of the batched LAPACK
     solve ``np.linalg.solve(E(Θ), R_wᵀ)`` it replaces; the same numbers to rounding (1e-15
     relative for ``|θy| < 1.4``, tested against the solve). Where it is not finite (non-finite
     angles) the solve is used, as before.
