@@ -16,6 +16,7 @@ from tawex_pin.identification.choice import (
     load_any_model,
     save_any_model,
 )
+from tawex_pin.identification.fit import COND_UNIDENTIFIABLE
 from tawex_pin.identification.jacobian import true_wrist_jacobian_euler
 from tawex_pin.identification.physical import (
     PARAM_NAMES,
@@ -194,3 +195,75 @@ def test_auto_choice_keeps_the_regression_for_a_wrist_outside_eq_31() -> None:
     cv = choose_model(Recording(t=tr.t, theta=th, d_w=d), k=2)
     assert cv["choice"] == "regression", cv["mean_scores"]
     assert cv["mean_scores"]["physical"] > 3 * cv["mean_scores"]["regression"]
+
+
+@pytest.mark.parametrize(("c_a", "noise", "prior"), [(0.4, 1e-3, True), (0.0, 0.0, False)])
+def test_report_from_the_triangular_factor_equals_the_direct_svd(c_a, noise, prior) -> None:
+    """The report's SVD of the tall scaled Jacobian's triangular factor (the default) gives the
+    direct SVD's standard errors and condition number to 1e-10 relative. A rank-deficient
+    problem (noise-free ``c_a = 0``, no prior, at the truth: condition number ~1e16, the
+    smallest singular value is rounding on either route) gets the same verdicts.
+
+    The SVDs, not the fit, are compared: 100 samples, LM started at the truth, at most 10
+    evaluations."""
+    from tawex_pin.identification.fit import LMSettings
+    from tawex_pin.identification.physical import _fit_starts, _report
+
+    rng = np.random.default_rng(31)
+    w = random_wrist(rng, c_a=c_a)
+    rec = render_recording(w, random_trajectory(rng, duration=1.0))
+    th, d = rec.theta[::2] + rng.normal(0.0, noise, (100, 3)), rec.d_w[::2]
+    x0 = pack_params(canonical_gauge(w)[0])
+    settings = PhysicalFitSettings(prior=prior, lm=LMSettings(max_nfev=10))
+    res, prob, x, c_bound, c_start = _fit_starts(th, d, settings, [(x0, c_a)], x0)
+    new, old = (_report(prob, res, x, c_bound, c_start, th.shape[0], 0.0, [],
+                        direct_svd=direct) for direct in (False, True))
+    np.testing.assert_array_equal(np.isinf(new.std_errors), np.isinf(old.std_errors))
+    fin = np.isfinite(old.std_errors)
+    np.testing.assert_allclose(new.std_errors[fin], old.std_errors[fin], rtol=1e-10, atol=0)
+    assert (new.verdict, new.param_verdicts) == (old.verdict, old.param_verdicts)
+    if c_a > 0:
+        assert old.scaled_condition_number < COND_UNIDENTIFIABLE
+        assert new.scaled_condition_number == pytest.approx(old.scaled_condition_number,
+                                                            rel=1e-10)
+        assert new.reasons == old.reasons
+    else:
+        assert min(new.scaled_condition_number, old.scaled_condition_number) > 1e15
+        assert new.verdict == "unidentifiable"
+
+
+def test_closed_form_rate_inverse_equals_the_lapack_solve() -> None:
+    """``E(Θ)^{-1} R_wᵀ`` of the fit's Jacobians: the closed form against the former route,
+    the batched LAPACK solve, on poses up to |θy| = 1.4 rad."""
+    from tawex_pin.identification.physical import _rate_inverse_rt
+    from tawex_pin.rotations import euler_zyx_rate_matrix, matrix_from_euler_zyx
+
+    rng = np.random.default_rng(41)
+    theta = rng.uniform(-np.pi, np.pi, (500, 3))
+    theta[:, 1] = rng.uniform(-1.4, 1.4, 500)
+    R = matrix_from_euler_zyx(theta)
+    old = np.linalg.solve(euler_zyx_rate_matrix(theta), np.swapaxes(R, -1, -2))
+    new = _rate_inverse_rt(theta, R)
+    scale = np.max(np.abs(old), axis=(-2, -1), keepdims=True)
+    np.testing.assert_allclose(new / scale, old / scale, rtol=0, atol=1e-15)
+
+
+def test_2x2_solve_equals_the_lapack_solve(wrist) -> None:
+    """The latent-pose normal equations ``(J_aᵀ J_a) X = J_aᵀ J_x`` of a fit: Cramer's rule
+    against the former route, the batched LAPACK solve (relative to the solution's size);
+    a singular matrix still raises."""
+    from tawex_pin.identification.physical import _solve_2x2
+
+    rng = np.random.default_rng(42)
+    a = rng.uniform(-0.6, 0.6, (400, 2))
+    _, Jx, Ja, _ = pose_jacobians(pack_params(wrist), a)
+    w = np.array([1 / 0.01] * 3 + [1 / 0.002] * 3)[:, None]
+    Jx, Ja = Jx * w, Ja * w
+    JaT = np.swapaxes(Ja, -1, -2)
+    A, B = JaT @ Ja, JaT @ Jx
+    old = np.linalg.solve(A, B)
+    new = _solve_2x2(A, B)
+    scale = np.max(np.abs(old), axis=(-2, -1), keepdims=True)
+    np.testing.assert_allclose(new / scale, old / scale, rtol=0, atol=1e-13)
+    with pytest.raises(np.linalg.LinAlgError):
+        _solve_2x2(np.ones((1, 2, 2)), np.ones((1, 2, 3)))
