@@ -2,11 +2,28 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from tawex_pin.description.params import Params, load_preset
 from tawex_pin.model import TawexModel, build_model
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """With xdist workers (``-n N``, N >= 2), each worker gets one BLAS/OpenMP thread, as the
+    package's own worker pools do (:data:`~tawex_pin.design.executors.WORKER_THREADS_ENV`):
+    two workers of two threads each on two cores oversubscribe them (measured: the
+    identification tests took 38.8 CPU-s with two BLAS threads, 31.5 with one). Runs in the
+    controller before the workers start, which inherit the environment; a value the user set
+    is kept."""
+    n = getattr(config.option, "numprocesses", None)
+    if n is not None and (not isinstance(n, int) or n >= 2):  # 'auto'/'logical' or N >= 2
+        from tawex_pin.design.executors import WORKER_THREADS_ENV
+
+        for k, v in WORKER_THREADS_ENV.items():
+            os.environ.setdefault(k, v)
 
 
 @pytest.fixture(scope="session")
