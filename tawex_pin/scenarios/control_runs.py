@@ -312,6 +312,29 @@ def band_rms(t: np.ndarray, x: np.ndarray, t0: float, t1: float,
     return float(np.sqrt(np.mean(np.sum(y[sel] ** 2, axis=1))))
 
 
+def _continue_run(sim: Any, base: Any, k_on: int, every: int, rec: _Recorder,
+                  muscle: HeldInput, dist: Any) -> Any:
+    """The run of ``rec`` as the continuation of the no-control run ``base`` (full log, one
+    row per step) from step ``k_on``, the first controller tick after switch-on; None if
+    ``rec`` commands anything but zero before it (then it needs a run of its own).
+
+    ``rec`` first gets the ticks before ``k_on`` with the measurements of ``base``'s states
+    (``Simulator.measurement``, as the simulator builds them), so its controller's estimator,
+    reference filters and limiter hold what they would after those ticks of a run of its own.
+    The muscle input needs no replay: it is a fresh :class:`HeldInput`, evaluated at
+    ``k_on`` as at every tick.
+    """
+    h = 1.0 / sim.config.rate
+    for k in range(0, k_on, every):
+        t = k * h
+        u = rec(t, sim.measurement(t, base.q[k], base.v[k]))
+        if not (np.shape(u) == (2,) and u[0] == 0.0 and u[1] == 0.0):
+            return None
+    later = sim.run(base.q[k_on], base.v[k_on], u_a=muscle, controller=rec, w=dist,
+                    start_step=k_on)
+    return base.continued(later)
+
+
 def _torque_stats(rec: _Recorder, dt: float, t0: float = 0.0) -> dict[str, Any]:
     t = np.array(rec.t)
     u = np.array(rec.u).reshape(-1, 2)
@@ -484,7 +507,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
            quick: bool = False, out_dir: str | Path | None = None, kalman: bool = False,
            controllers: Sequence[str] | None = None, integrator: str = "rk4",
            rate: float = 2000.0, progress: bool | None = None, jacobian: str = "offline",
-           disturbance: TremorDisturbance | None = None) -> dict[str, Any]:
+           disturbance: TremorDisturbance | None = None,
+           shared_start: bool = True) -> dict[str, Any]:
     """Tremor suppression (paper Fig. 13).
 
     Args:
@@ -510,6 +534,10 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         jacobian: Source of the controllers' ``Ĵ_eps_u`` (:class:`JacobianSource`).
         disturbance: The tremor torque (default: the authors' 17 tones drawn from ``seed``;
             the patient workflow passes one calibrated on a recording).
+        shared_start: Simulate the time before switch-on once (the no-control run: every
+            controller commands zero until then) and continue each controller's run from it,
+            its controller fed the same measurements first; the same numbers as ``False``
+            (every run from ``t = 0``) bit for bit, 25-37 % less simulation per controller.
 
     Returns:
         The JSON summary: per controller ``tremor_rms_before_rad``, ``tremor_rms_after_rad``,
@@ -567,8 +595,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
     traces: dict[str, Any] = {}
     stab: dict[str, Any] = {}
     t_log = None
-    bar = Progress(len(names), "tremor", "controller", enabled=progress, every=0.0)
-    for name in names:
+
+    def build(name: str) -> tuple[_Recorder, HeldInput]:
         est = _estimator(tm, kalman, seed)
         ctrl: Controller
         if name == "no_control":
@@ -582,11 +610,31 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
                                kappas=kap, gain=1.0 if name == "active_mrac_tuned" else 0.2)
         rep = getattr(ctrl, "stability", None)
         stab[name] = None if rep is None else rep.to_dict()
-        rec = _Recorder(SafetyLimiter(SwitchOn(ctrl, t_on), lim))
-        muscle = HeldInput(MuscleTracking(tm, hold, hold_forearm=False, feedforward="state"),
-                           dt_c)
+        return (_Recorder(SafetyLimiter(SwitchOn(ctrl, t_on), lim)),
+                HeldInput(MuscleTracking(tm, hold, hold_forearm=False, feedforward="state"),
+                          dt_c))
+
+    # Before switch-on every controller commands exactly zero, so each run is the no-control
+    # run up to the first controller tick after t_on (k_on): the others replay its ticks into
+    # their controllers (estimators, reference filters and limiter see what they saw in a run
+    # of their own) and continue the simulation from its state at k_on (bitwise the runs of
+    # their own, tested; shared_start=False runs each from t = 0).
+    h_sim = 1.0 / cfg.rate  # the simulator's times are k * h_sim
+    k_on = next((k for k in range(0, cfg.n_steps, every) if k * h_sim > t_on), cfg.n_steps)
+    base: Any = None
+    bar = Progress(len(names), "tremor", "controller", enabled=progress, every=0.0)
+    for name in names:
+        rec, muscle = build(name)
         t0 = time.perf_counter()
-        log = sim.run(q0, v0, u_a=muscle, controller=rec, w=dist)
+        log = None
+        if base is not None:
+            log = _continue_run(sim, base, k_on, every, rec, muscle, dist)
+            if log is None:  # a command before switch-on: this controller's own run
+                rec, muscle = build(name)
+        if log is None:
+            log = sim.run(q0, v0, u_a=muscle, controller=rec, w=dist)
+        if name == "no_control" and shared_start and 0 < k_on < cfg.n_steps:
+            base = log
         wall = time.perf_counter() - t0
         err = log.theta_a  # truth reference: the default pose θ_a = 0
         before = band_rms(log.t, err, min(2.0, 0.5 * t_on), t_on)

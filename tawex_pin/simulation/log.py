@@ -56,6 +56,27 @@ class SimulationLog:
     ARRAYS = ("t", "q", "v", "theta_a", "theta_a_dot", "theta_e", "theta_e_dot", "u_a", "u_e",
               "w", "residual_position", "residual_rotation", "lambda_c", "kinetic", "potential")
 
+    def continued(self, later: SimulationLog) -> SimulationLog:
+        """This log's rows before ``later`` begins, then ``later``'s: the log of a run
+        continued from one of its rows (:meth:`~tawex_pin.simulation.Simulator.run` with
+        ``start_step``). ``later`` must begin at one of this log's times, bit for bit.
+
+        Raises:
+            SimulationError: ``later`` does not begin at a time of this log.
+        """
+        from ..exceptions import SimulationError
+
+        t1 = float(later.t[0]) if later.t.size else float("nan")
+        k = int(np.searchsorted(self.t, t1))
+        if not (k < self.t.size and self.t[k] == t1):
+            raise SimulationError(f"the continued log begins at t = {t1:.9g} s, not at a time "
+                                  f"of this log (t in [{self.t[0]:.6g}, {self.t[-1]:.6g}] s)")
+        arrays = {name: np.concatenate([getattr(self, name)[:k], getattr(later, name)])
+                  for name in self.ARRAYS}
+        meta = {**later.meta, "steps": int(self.meta.get("steps", 0)),
+                "continued_at_s": t1}
+        return SimulationLog(**arrays, meta=meta)
+
     @property
     def energy(self) -> np.ndarray:
         """Total mechanical energy (n) [J]."""

@@ -308,8 +308,15 @@ class Simulator:
 
         return accel, rk4
 
-    def check_initial_state(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Raise :class:`SimulationError` unless ``(q, v)`` closes and is consistent."""
+    def check_initial_state(self, q: np.ndarray, v: np.ndarray, continued: bool = False
+                            ) -> None:
+        """Raise :class:`SimulationError` unless ``(q, v)`` closes and is consistent.
+
+        ``continued``: ``(q, v)`` is a state a run reached (``run(start_step=...)``): it must
+        close within the run's own divergence bound ``max_residual`` (the Baumgarte-stabilised
+        run holds its closures and velocity constraints only to that order, not to
+        ``initial_tolerance``), so the velocity and coupling checks are not repeated.
+        """
         tm, cfg = self.tm, self.config
         if q.shape != (tm.model.nq,) or v.shape != (tm.model.nv,):
             raise SimulationError(f"initial state must have q ({tm.model.nq}) and v "
@@ -317,12 +324,18 @@ class Simulator:
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             raise SimulationError("initial state is not finite")
         ct = constraint_terms(tm, q, v, cfg.hold_forearm, 0.0, cfg.hold_pose)
-        tol = cfg.initial_tolerance
+        tol = cfg.max_residual if continued else cfg.initial_tolerance
         if ct.residual_position > tol or ct.residual_rotation > tol:
             raise SimulationError(
                 f"initial state does not close: closure error {ct.residual_position:.3g} m, "
                 f"{ct.residual_rotation:.3g} rad (tolerance {tol:g}); start from "
                 "tawex_pin.simulate.initial_state()")
+        if continued:
+            rc = self.dynamics.exo_jacobian_rcond(q)
+            if rc < cfg.singular_rcond:
+                raise SimulationError(f"initial configuration is singular (exo Jacobian "
+                                      f"sigma_min/sigma_max = {rc:.3g})")
+            return
         N = coupling_null_space(tm.S)
         cq = float(np.max(np.abs(N.T @ q[tm.q_wrist])))
         cv = float(np.max(np.abs(N.T @ v[tm.v_wrist])))
@@ -341,8 +354,8 @@ class Simulator:
 
     # -- the run --------------------------------------------------------------------------
     def run(self, q0: np.ndarray, v0: np.ndarray, u_a: MuscleInput | None = None,
-            controller: ControlLaw | Controller | None = None, w: Disturbance | None = None
-            ) -> SimulationLog:
+            controller: ControlLaw | Controller | None = None, w: Disturbance | None = None,
+            *, start_step: int = 0) -> SimulationLog:
         """Integrate from ``(q0, v0)``.
 
         Args:
@@ -351,6 +364,13 @@ class Simulator:
             controller: A :class:`~tawex_pin.signals.Controller` (its ``update`` is called) or a
                 function ``controller(t, measurement) -> u_e`` (2), at the controller rate.
             w: Disturbance ``w(t)`` (2 or 8), sampled per step.
+            start_step: Full route only: start at step ``k0 = start_step`` (time ``k0 / rate``)
+                with ``(q0, v0)`` the state a run reached there, e.g. a row of its log; the
+                steps from ``k0`` on are the ones an uninterrupted run makes, operation for
+                operation (bitwise the same rows, tested), given inputs in the same state.
+                Must be a controller tick (the held command is sampled afresh there) and a
+                multiple of ``log_every``, below the step count; the state must close
+                within ``max_residual``; the log holds the rows from ``k0`` on.
 
         Raises:
             SimulationError: for a non-closing initial state, a non-finite or badly shaped
@@ -360,16 +380,28 @@ class Simulator:
         tm, cfg = self.tm, self.config
         q = np.array(q0, dtype=float)
         v = np.array(v0, dtype=float)
-        self.check_initial_state(q, v)
+        n = cfg.n_steps
+        every = int(cfg.log_every)
+        k0 = start_step
+        if k0 != 0:
+            step = every * round(cfg.rate / cfg.controller_rate) // math.gcd(
+                every, round(cfg.rate / cfg.controller_rate))
+            if (isinstance(k0, bool) or not isinstance(k0, (int, np.integer))
+                    or not 0 <= k0 < n or k0 % step):
+                raise SimulationError(f"start_step must be an integer multiple of {step} "
+                                      f"(log_every and the controller period in steps) in "
+                                      f"[0, {n}), got {k0!r}")
+            if cfg.resolved_route == "held":
+                raise SimulationError("start_step needs the full route (route='full')")
+            k0 = int(k0)
+        self.check_initial_state(q, v, continued=k0 > 0)
         law: ControlLaw | None = (controller.update if isinstance(controller, Controller)
                                   else controller)
         if cfg.resolved_route == "held":
             return self._warn_range(self._run_held(q, v, u_a, law, w))
         h = 1.0 / cfg.rate
-        n = cfg.n_steps
-        every = int(cfg.log_every)
         ctrl_every = round(cfg.rate / cfg.controller_rate)
-        n_rows = n // every + 1
+        n_rows = (n - k0) // every + 1
         nc = self.dynamics.n_closure_rows
         check_memory("simulation log", 8.0 * n_rows * (
             tm.model.nq + tm.model.nv + 34 + nc + 5),
@@ -390,8 +422,8 @@ class Simulator:
         prepare = getattr(u_a, "prepare", None)
         if callable(prepare):  # inputs with tabulated terms (MuscleTracking)
             prepare(n * h)
-        show = cfg.progress if cfg.progress is not None else n > 20000
-        bar = Progress(n, "simulate", "step") if show else None
+        show = cfg.progress if cfg.progress is not None else n - k0 > 20000
+        bar = Progress(n - k0, "simulate", "step") if show else None
         S_pinv, qw, vw, qe, ve = self._S_pinv, tm.q_wrist, tm.v_wrist, tm.q_exo, tm.v_exo
         model, edata = tm.model, self._edata
         u_e = np.zeros(2)
@@ -412,10 +444,10 @@ class Simulator:
 
         def fail(msg: str, k: int) -> SimulationError:
             err = SimulationError(msg)
-            err.log = self._make_log(Lt, L, Lres, Lrot, LT, LV, row, k, t0, info)  # type: ignore[attr-defined]
+            err.log = self._make_log(Lt, L, Lres, Lrot, LT, LV, row, k - k0, t0, info)  # type: ignore[attr-defined]
             return err
 
-        k = 0
+        k = k0
         try:
             while True:
                 t = k * h
@@ -475,19 +507,20 @@ class Simulator:
                                f"or a speed above {cfg.max_speed:g})", k)
                 q, v = q_new, v_new
                 k += 1
-                if bar is not None and k % 500 == 0:
+                if bar is not None and (k - k0) % 500 == 0:
                     bar.update(500)
         except DynamicsError as exc:
             raise fail(f"dynamics failed at t = {k * h:.6g} s: {exc}", k) from exc
         except SimulationError as exc:
             if not hasattr(exc, "log"):  # e.g. a bad input: attach the log so far
                 exc.log = self._make_log(  # type: ignore[attr-defined]
-                    Lt, L, Lres, Lrot, LT, LV, row, k, t0, info)
+                    Lt, L, Lres, Lrot, LT, LV, row, k - k0, t0, info)
             raise
         finally:
             if bar is not None:
                 bar.close()
-        return self._warn_range(self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n, t0, info))
+        return self._warn_range(self._make_log(Lt, L, Lres, Lrot, LT, LV, row, n - k0, t0,
+                                               info))
 
     def _warn_range(self, log: SimulationLog) -> SimulationLog:
         """Warn once when the simulated wrist left the examined range of motion (either

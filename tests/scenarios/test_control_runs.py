@@ -97,3 +97,32 @@ def test_tremor_disturbance_and_band_rms():
     # a 6 Hz sine of amplitude A has band RMS A/√2; a 1 Hz one is rejected
     x = np.stack([0.1 * np.sin(2 * np.pi * 6 * t), 0.3 * np.sin(2 * np.pi * 1 * t)], 1)
     assert band_rms(t, x, 1.0, 3.0) == pytest.approx(0.1 / np.sqrt(2), rel=0.03)
+
+
+def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
+    """Every controller's run continued from the no-control run's state at the first tick
+    after switch-on (``shared_start``, the default) equals its run from ``t = 0``, bit for
+    bit: the JSON numbers and every trace. With the BMFLC reference (its filters observe
+    from the start) and the noisy sensors + Kalman filter (their random draws come in the
+    replayed ticks), at ``0 < c_a < 1`` (the ``kkt_update`` engine; tests/simulation/
+    test_continued_run.py has both engines). A 1 s run: the claim is operation-for-operation
+    equality, not its length."""
+    def strip(x):
+        if isinstance(x, dict):
+            return {k: strip(v) for k, v in x.items() if "seconds" not in k and k != "files"}
+        return [strip(v) for v in x] if isinstance(x, list) else x
+
+    params = paper_params.with_overrides({"wrist.c_a": 0.37})
+    docs = {}
+    for shared in (False, True):
+        out = tmp_path / str(shared)
+        docs[shared] = tremor(params, duration=1.0, rate=1000.0, kalman=True,
+                              controllers=("passive_pd", "active_mrac_bmflc"), seed=3,
+                              out_dir=out, progress=False, shared_start=shared)
+    assert strip(docs[True]) == strip(docs[False])
+    assert docs[True]["controllers"]["active_mrac_bmflc"]["peak_torque_nm"] > 0.0
+    with np.load(tmp_path / "False" / "fig13.npz") as a, \
+            np.load(tmp_path / "True" / "fig13.npz") as b:
+        assert sorted(a.files) == sorted(b.files)
+        for k in a.files:
+            np.testing.assert_array_equal(b[k], a[k], err_msg=k)
