@@ -32,6 +32,7 @@ window. Each function writes PNGs, an NPZ of the traces (200 Hz) and a JSON summ
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -312,8 +313,8 @@ def band_rms(t: np.ndarray, x: np.ndarray, t0: float, t1: float,
     return float(np.sqrt(np.mean(np.sum(y[sel] ** 2, axis=1))))
 
 
-def _continue_run(sim: Any, base: Any, k_on: int, every: int, rec: _Recorder,
-                  muscle: HeldInput, dist: Any) -> Any:
+def _continue_run(sim: Any, base: Any, k_on: int, every: int, rec: Callable[..., Any],
+                  muscle: Any, dist: Any) -> Any:
     """The run of ``rec`` as the continuation of the no-control run ``base`` (full log, one
     row per step) from step ``k_on``, the first controller tick after switch-on; None if
     ``rec`` commands anything but zero before it (then it needs a run of its own).
@@ -322,7 +323,8 @@ def _continue_run(sim: Any, base: Any, k_on: int, every: int, rec: _Recorder,
     (``Simulator.measurement``, as the simulator builds them), so its controller's estimator,
     reference filters and limiter hold what they would after those ticks of a run of its own.
     The muscle input needs no replay: it is a fresh :class:`HeldInput`, evaluated at
-    ``k_on`` as at every tick.
+    ``k_on`` as at every tick. A failing continuation raises the simulator's error with its
+    log joined to ``base``'s rows before ``k_on``.
     """
     h = 1.0 / sim.config.rate
     for k in range(0, k_on, every):
@@ -330,8 +332,16 @@ def _continue_run(sim: Any, base: Any, k_on: int, every: int, rec: _Recorder,
         u = rec(t, sim.measurement(t, base.q[k], base.v[k]))
         if not (np.shape(u) == (2,) and u[0] == 0.0 and u[1] == 0.0):
             return None
-    later = sim.run(base.q[k_on], base.v[k_on], u_a=muscle, controller=rec, w=dist,
-                    start_step=k_on)
+    try:
+        later = sim.run(base.q[k_on], base.v[k_on], u_a=muscle, controller=rec, w=dist,
+                        start_step=k_on)
+    except SimulationError as exc:  # the error's log from t = 0, as a run of its own has
+        part = getattr(exc, "log", None)
+        if part is not None:
+            exc.log = (base.continued(part) if part.t.size else  # type: ignore[attr-defined]
+                       dataclasses.replace(base, **{name: getattr(base, name)[:k_on]
+                                                    for name in base.ARRAYS}))
+        raise
     return base.continued(later)
 
 

@@ -126,3 +126,34 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
         assert sorted(a.files) == sorted(b.files)
         for k in a.files:
             np.testing.assert_array_equal(b[k], a[k], err_msg=k)
+
+
+def test_a_failing_continuation_reports_the_log_from_the_start(paper_model):
+    """A controller that commands NaN after switch-on: the simulator's error carries the log
+    from t = 0 (the shared rows, then the continued ones), as a run of its own would; a
+    controller that commands anything before switch-on is not continued (None)."""
+    from tawex_pin.dynamics.reduction import initial_state
+    from tawex_pin.exceptions import SimulationError
+    from tawex_pin.scenarios.control_runs import _continue_run
+    from tawex_pin.simulation.simulator import SimulationConfig, Simulator
+
+    sim = Simulator(paper_model, SimulationConfig(duration=0.1, rate=1000.0,
+                                                  hold_forearm=False, progress=False))
+    q0, v0 = initial_state(paper_model, np.zeros(2), hold_forearm=False)
+
+    def w(t):
+        return np.array([0.05 * np.sin(40 * t), 0.0])
+
+    base = sim.run(q0, v0, controller=lambda t, m: np.zeros(2), w=w)
+    k_on = 50  # a tick (every 5 steps at 1 kHz)
+
+    for t_bad, rows in ((0.055, 55), (0.05, 50)):  # a later tick; the first tick, k_on
+        def bad(t, m, t_bad=t_bad):
+            return np.array([np.nan, 0.0]) if t >= t_bad - 1e-9 else np.zeros(2)
+
+        with pytest.raises(SimulationError, match="controller output") as err:
+            _continue_run(sim, base, k_on, 5, bad, None, w)
+        log = err.value.log
+        assert log.t[0] == 0.0 and log.t.size == rows  # the rows before the failing step
+        np.testing.assert_array_equal(log.q, base.q[:rows])
+    assert _continue_run(sim, base, k_on, 5, lambda t, m: np.full(2, 1e-3), None, w) is None
