@@ -105,8 +105,8 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
     bit: the JSON numbers and every trace. With the BMFLC reference (its filters observe
     from the start) and the noisy sensors + Kalman filter (their random draws come in the
     replayed ticks), at ``0 < c_a < 1`` (the ``kkt_update`` engine; tests/simulation/
-    test_continued_run.py has both engines). A 1 s run: the claim is operation-for-operation
-    equality, not its length."""
+    test_continued_run.py has every engine). A 0.5 s run at 1 kHz (switch-on at 0.1875 s):
+    the claim is operation-for-operation equality, not its length."""
     def strip(x):
         if isinstance(x, dict):
             return {k: strip(v) for k, v in x.items() if "seconds" not in k and k != "files"}
@@ -116,7 +116,7 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
     docs = {}
     for shared in (False, True):
         out = tmp_path / str(shared)
-        docs[shared] = tremor(params, duration=1.0, rate=1000.0, kalman=True,
+        docs[shared] = tremor(params, duration=0.5, rate=1000.0, kalman=True,
                               controllers=("passive_pd", "active_mrac_bmflc"), seed=3,
                               out_dir=out, progress=False, shared_start=shared)
     assert strip(docs[True]) == strip(docs[False])

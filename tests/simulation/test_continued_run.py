@@ -27,15 +27,18 @@ def _inputs():
     return {"u_a": u_a, "controller": ctrl, "w": w}
 
 
-@pytest.mark.parametrize("method", ["auto", "kkt_update"])
-def test_continued_run_is_the_uninterrupted_run(coupled_model: TawexModel, method: str
-                                                ) -> None:
-    """Floating forearm, every input kind: the log continued at step 120 (a controller tick)
-    equals the uninterrupted log bitwise from there on; the joined log equals it
-    completely."""
+def test_continued_run_is_the_uninterrupted_run(coupled_model: TawexModel) -> None:
+    """Floating forearm, every input kind, every engine of the full route (``auto``:
+    locked-joint ``constraint_dynamics`` at c_a = 0, 1, ``kkt`` inside; ``kkt_update``
+    inside): the log continued at step 120 (a controller tick) equals the uninterrupted log
+    bitwise from there on; the joined log equals it completely."""
     tm = coupled_model
-    if method == "kkt_update" and tm.params.wrist.c_a in (0.0, 1.0):
-        method = "auto"
+    methods = ("auto",) if tm.params.wrist.c_a in (0.0, 1.0) else ("auto", "kkt_update")
+    for method in methods:
+        _check_continued(tm, method)
+
+
+def _check_continued(tm: TawexModel, method: str) -> None:
     q0, v0 = initial_state(tm, np.radians([4.0, -6.0]), hold_forearm=False)
     cfg = SimulationConfig(duration=0.1, rate=2000.0, hold_forearm=False, method=method,
                            progress=False)
