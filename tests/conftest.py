@@ -33,6 +33,24 @@ def coupled_model(request: pytest.FixtureRequest, paper_params: Params) -> Tawex
     return build_model(paper_params.with_overrides({"wrist.c_a": request.param}))
 
 
+@pytest.fixture(scope="session")
+def bench_quick_json() -> tuple[int, str]:
+    """Exit code and stdout of the suite's one ``tawex bench --quick --json`` (issue 11: the
+    suite runs the quick benchmark once). Its users (tests/cli/test_bench.py,
+    tests/bench/test_kinematics_bench.py) carry ``xdist_group("bench_quick")``, so one worker
+    runs it."""
+    import contextlib
+    import io
+
+    from tawex_pin.cli.main import main
+
+    pytest.importorskip("mujoco")  # the dynamics area compares with MuJoCo
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(["bench", "--quick", "--json"])
+    return code, buf.getvalue()
+
+
 @pytest.fixture()
 def rng() -> np.random.Generator:
     """A seeded generator (same numbers in every test run)."""

@@ -1,4 +1,8 @@
-"""``tawex bench``: one quick run through the CLI proves every area runs (no timing asserted)."""
+"""``tawex bench``: one quick run through the CLI proves every area runs (no timing asserted).
+
+The run is the session fixture ``bench_quick_json`` (tests/conftest.py): the suite runs
+``bench --quick`` once (issue 11), here and in tests/bench/test_kinematics_bench.py.
+"""
 
 from __future__ import annotations
 
@@ -6,17 +10,17 @@ import json
 
 import pytest
 
-from tawex_pin.bench import AREAS, run_all
+from tawex_pin.bench import AREAS, format_area, run_all
 from tawex_pin.cli.main import main
 from tawex_pin.exceptions import ParameterError
 
+pytestmark = pytest.mark.xdist_group("bench_quick")  # shares the session's one quick run
 
-def test_bench_quick_json_has_every_area_and_figure(capsys) -> None:
+
+def test_bench_quick_json_has_every_area_and_figure(bench_quick_json) -> None:
     """One quick run: every area of the explicit list, each figure with its same-run baseline
     and a finite ratio where it has a baseline."""
-    pytest.importorskip("mujoco")
-    code = main(["bench", "--quick", "--json"])
-    out = capsys.readouterr().out
+    code, out = bench_quick_json
     assert code == 0
     res = json.loads(out)
     assert res["quick"] is True
@@ -38,12 +42,16 @@ def test_bench_quick_json_has_every_area_and_figure(capsys) -> None:
     assert len(names) == len(set(names))
 
 
-def test_bench_text_and_bad_area(capsys) -> None:
+def test_bench_text_and_bad_area(capsys, bench_quick_json) -> None:
     """Text output names the area and the baseline; an unknown area is refused (exit 2 from
-    the parser, ParameterError from the API) before anything runs."""
-    code = main(["bench", "--quick", "--area", "identification"])
-    out = capsys.readouterr().out
-    assert code == 0
+    the parser, ParameterError from the API) before anything runs.
+
+    The text is :func:`format_area` of the quick run's identification area (the lines
+    ``tawex bench`` without ``--json`` echoes as each area finishes), not a second run."""
+    res = json.loads(bench_quick_json[1])["areas"]["identification"]
+    lines = format_area("identification", res)
+    assert len(lines) == 1 + len(res["figures"])
+    out = "\n".join(lines)
     assert out.startswith("identification (") and "finite-difference Jacobian" in out
     assert main(["bench", "--area", "nope"]) == 2  # a one-line usage error, nothing run
     err = capsys.readouterr().err.strip().splitlines()
