@@ -61,13 +61,29 @@ def test_workspace_json(capsys, tmp_path):
         assert key in d
 
 
-def test_workspace_fig5(capsys, tmp_path):
-    png = tmp_path / "fig5.png"
-    code, out, _ = run(capsys, "workspace", "--fig5", "--step", "5", "--png", str(png),
-                       "--json")
-    assert code == 0 and png.is_file()
-    d = json.loads(out)
-    assert set(d["cases"]) == {"a", "b", "c", "d"}
+@pytest.fixture(scope="module")
+def fig5_run(tmp_path_factory):
+    """One ``workspace --fig5 --step 5 --png DIR/my_fig.png`` (text output) for the two tests
+    below (each used to run its own Fig. 5; the ``--json`` output is checked by
+    test_fig5_json_needs_no_png_and_no_matplotlib): ``(code, stdout, stderr, dir, png)``."""
+    import contextlib
+    import io
+
+    d = tmp_path_factory.mktemp("fig5")
+    png = d / "my_fig.png"
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["workspace", "--fig5", "--step", "5", "--png", str(png)])
+    return code, out.getvalue(), err.getvalue(), d, png
+
+
+def test_workspace_fig5(fig5_run):
+    code, out, _, d, png = fig5_run
+    assert code == 0 and png.is_file() and png.stat().st_size > 1000
+    doc = json.loads((d / "fig5.json").read_text())
+    assert set(doc["cases"]) == {"a", "b", "c", "d"}
+    assert [line[:3] for line in out.splitlines()[:4]] == ["(a)", "(b)", "(c)", "(d)"]
+    assert f"wrote {png}" in out
 
 
 def test_urdf_write_and_check(capsys, tmp_path):
@@ -115,10 +131,9 @@ def test_workspace_fig5_too_coarse_writes_nothing(capsys, tmp_path):
     assert not out.exists() or list(out.iterdir()) == []
 
 
-def test_workspace_fig5_png_path_in_json(capsys, tmp_path):
+def test_workspace_fig5_png_path_in_json(fig5_run):
     """fig5.json names the PNG where it really is (no move after writing)."""
-    png = tmp_path / "my_fig.png"
-    code, _, _ = run(capsys, "workspace", "--fig5", "--step", "10", "--png", str(png))
+    code, _, _, tmp_path, png = fig5_run
     assert code == 0 and png.is_file() and not (tmp_path / "fig5.png").exists()
     doc = json.loads((tmp_path / "fig5.json").read_text())
     assert doc["png"] == str(png)
