@@ -116,7 +116,10 @@ def _fk_check(params, theta_a, theta_e):
     # yourdfpy's parse of the same text agrees on both chains too
     import io
 
-    robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False)
+    # its parse only (origins, axes, types): no trimesh scene graph, which the chain product
+    # below does not read (test_yourdfpy_chain_is_its_own_transform compares the two)
+    robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False,
+                               build_scene_graph=False)
     cfg = {f"exo_joint{i + 1}": theta_e[i] for i in range(6)}
     cfg.update({n: float(S[k] @ theta_a) for k, n in enumerate(
         ("wrist_rz1", "wrist_rx1", "wrist_rz2", "wrist_rx2"))})
