@@ -88,17 +88,12 @@ def test_optimise_bad_design_space_exits_2_before_writing(capsys, tmp_path):
     assert not out.exists()
 
 
-@pytest.mark.slow
-def test_evaluate_on_a_running_dask_scheduler_matches_local(capsys):
-    """--scheduler ADDRESS: a real (LocalCluster) scheduler reached by address."""
-    distributed = pytest.importorskip("distributed")
-    argv = ["design", "evaluate", "--population", "random:2", "--seed", "4", "--step", "15",
-            "--json"]
-    local = _json_out(capsys, [*argv, "--workers", "1"])
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
-        remote = _json_out(capsys, [*argv, "--scheduler", cluster.scheduler_address])
-    assert remote["percentiles"] == local["percentiles"]
+def test_evaluate_on_an_unreachable_dask_scheduler_exits_2(capsys):
+    """--scheduler ADDRESS that nothing listens on: one line, exit 2. (The run on a real
+    LocalCluster's scheduler reached by address, compared with the local run, is in
+    tests/design/test_evaluate.py::test_process_pool_and_dask_local_cluster_give_identical_arrays,
+    on the cluster that test starts.)"""
+    pytest.importorskip("distributed")
     assert main(["design", "evaluate", "--scheduler", "tcp://127.0.0.1:1", "--population",
                  "random:1", "--step", "15", "--scheduler-timeout", "0.5"]) == 2
     assert "cannot reach dask scheduler" in capsys.readouterr().err

@@ -35,11 +35,29 @@ def _identical(a, b):
 
 
 @pytest.mark.slow
-def test_process_pool_and_dask_local_cluster_give_identical_arrays(paper_params, serial):
+def test_process_pool_and_dask_local_cluster_give_identical_arrays(paper_params, serial,
+                                                                   capsys):
+    """Also ``tawex design evaluate --scheduler ADDRESS`` on the scheduler of that
+    LocalCluster (a second client reaching it by address) gives the local percentiles: one
+    cluster for both routes (the CLI check used to start its own)."""
+    import json
+
+    from distributed import default_client
+
+    from tawex_pin.cli.main import main
+
     with local_executor(2) as pool:
         _identical(serial, evaluate_design(paper_params, POP, SETTINGS, pool, chunk_size=2))
+    argv = ["design", "evaluate", "--population", "random:2", "--seed", "4", "--step", "15",
+            "--json"]
+    assert main([*argv, "--workers", "1"]) == 0
+    local = json.loads(capsys.readouterr().out)
     with dask_executor(None, workers=2) as ex:
         _identical(serial, evaluate_design(paper_params, POP, SETTINGS, ex, chunk_size=2))
+        address = default_client().scheduler.address  # the client dask_executor made
+        assert main([*argv, "--scheduler", address]) == 0
+        remote = json.loads(capsys.readouterr().out)
+    assert remote["percentiles"] == local["percentiles"]
     _identical(serial, evaluate_design(paper_params, POP, SETTINGS, SerialExecutor(),
                                        chunk_size=2))
 
