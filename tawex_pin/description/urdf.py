@@ -45,7 +45,6 @@ __all__ = [
     "MUJOCO_BOUND_INERTIA",
     "MUJOCO_BOUND_MASS",
     "RENDER_CACHE_SIZE",
-    "VALIDATED_CACHE_SIZE",
     "GeneratedUrdfs",
     "check_drift",
     "clear_render_cache",
@@ -241,10 +240,9 @@ def _templates_signature(template: Path) -> str:
 
 
 def clear_render_cache() -> None:
-    """Forget every URDF text :func:`render` has cached (and :func:`generate` validated)."""
+    """Forget every URDF text :func:`render` has cached."""
     with _render_lock:
         _render_cache.clear()
-        _validated.clear()
 
 
 def render(params: Params, which: str = "assembly") -> str:
@@ -394,39 +392,13 @@ class GeneratedUrdfs:
         return self.files[name]
 
 
-VALIDATED_CACHE_SIZE = 96
-"""URDF texts :func:`generate` remembers as validated (least recently used dropped first)."""
-_validated: OrderedDict[tuple[str, str], None] = OrderedDict()
-
-
-def _validate_once(text: str, which: str) -> None:
-    """:func:`validate_urdf`, skipped for a text this process has already validated as
-    ``which`` (the checks read nothing but the text: the same text passes again). Keyed by the
-    sha256 of the text; a failure is never remembered (it raises again)."""
-    key = (which, hashlib.sha256(text.encode()).hexdigest())
-    with _render_lock:
-        if key in _validated:
-            _validated.move_to_end(key)
-            return
-    validate_urdf(text, which)
-    with _render_lock:
-        _validated[key] = None
-        while len(_validated) > VALIDATED_CACHE_SIZE:
-            _validated.popitem(last=False)
-
-
 def generate(params: Params) -> GeneratedUrdfs:
-    """Render and validate the three URDFs, the closure side file and the template parameters.
-
-    A URDF text already validated in this process (a repeated :func:`generate`,
-    :func:`write` or :func:`check_drift` of the same parameters) is not validated again:
-    :func:`validate_urdf` depends on the text only, so it would pass again.
-    """
+    """Render and validate the three URDFs, the closure side file and the template parameters."""
     files: dict[str, str] = {}
     tparams = template_parameters(params)
     for which, stem in SUBSYSTEMS.items():
         text = _render(params, which, tparams)
-        _validate_once(text, which)
+        validate_urdf(text, which)
         files[f"{stem}.urdf"] = text
     header = (f"# generated with tawex_pin {__version__} from preset {params.name!r}; "
               "format tawex-closures/1 (docs/urdf.md). Do not edit.\n")

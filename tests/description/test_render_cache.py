@@ -109,32 +109,3 @@ def test_two_built_models_share_no_mutable_state(paper_params):
         np.testing.assert_array_equal(m2.model.inertias[i].inertia, ref.inertias[i].inertia)
         np.testing.assert_array_equal(m2.model.jointPlacements[i].homogeneous,
                                       ref.jointPlacements[i].homogeneous)
-
-
-def test_generate_validates_a_text_once_and_a_failure_every_time(monkeypatch, paper_params):
-    """A repeated generate() skips validate_urdf on the texts it has validated (the same files
-    as a generate() that validates everything); a text that fails is refused every time."""
-    urdf.clear_render_cache()
-    calls: list[str] = []
-    real = urdf.validate_urdf
-
-    def counted(text: str, which: str = "assembly") -> None:
-        calls.append(which)
-        real(text, which)
-
-    monkeypatch.setattr(urdf, "validate_urdf", counted)
-    first = urdf.generate(paper_params)
-    assert sorted(calls) == ["assembly", "exo", "forearm"]
-    again = urdf.generate(paper_params)
-    assert len(calls) == 3 and again.files == first.files
-    other = paper_params.with_overrides({"exo.d_y5": 0.041})
-    urdf.generate(other)
-    assert len(calls) == 6  # other texts (each header holds the parameters' digest)
-    urdf.clear_render_cache()  # forgets the validations too
-    assert urdf.generate(paper_params).files == first.files and len(calls) == 9
-    text = urdf.render(paper_params, "exo")
-    bad = text.replace('<mass value="', '<mass value="x', 1)
-    for _ in range(2):
-        with pytest.raises(urdf.UrdfError, match="malformed"):
-            urdf._validate_once(bad, "exo")
-    assert calls[-2:] == ["exo", "exo"]
