@@ -21,18 +21,12 @@ import math
 import os
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..checks import check_output_path
 from ..exceptions import DataError, ParameterError
-from ..identification.data import load_recording, save_recording
-from ..identification.evaluate import evaluate_recording
-from ..identification.fit import FittedWristModel
-from ..identification.models import PAPER_C_D, PAPER_C_THETA, ConstraintModel, TranslationModel
-from ..identification.physical import PARAM_NAMES, PhysicalWristModel
-from ..identification.study import StudyConfig, run_study, study_summary
 from .common import (
     bounded_type,
     common_parser,
@@ -48,7 +42,19 @@ from .common import (
     unit_interval,
 )
 
+if TYPE_CHECKING:
+    from ..identification.fit import FittedWristModel
+
 __all__ = ["add_parsers", "add_subparser"]
+
+# The identification package (Pinocchio, the controllers' Jacobians, SciPy) is imported by the
+# commands that run, not to build the parser: every ``tawex`` start-up (``--help`` and usage
+# errors included) would pay for it. These are its Eq. 57 defaults, shown in ``identify fit
+# --help``; tests/cli/test_main.py checks them against tawex_pin.identification.models.
+PAPER_C_D: tuple[float, float] = (0.0, 0.0)
+"""``identification.models.PAPER_C_D``: weights of F_d,2 and F_d,3 (Eq. 57)."""
+PAPER_C_THETA: tuple[float, float, float] = (1e-1, 1e-2, 1e-2)
+"""``identification.models.PAPER_C_THETA``: weights of F_Theta,2..4 (Eq. 57)."""
 
 LONG_RECORDING = 100_000
 """Samples above which ``identify fit`` says that the fit takes long."""
@@ -73,6 +79,8 @@ def _fit_summary(model: FittedWristModel) -> dict[str, Any]:
 
 
 def _physical_summary(model: Any) -> dict[str, Any]:
+    from ..identification.physical import PARAM_NAMES
+
     rep = model.report
     out: dict[str, Any] = {"model": "physical", "success": model.success,
                            "verdict": model.verdict, "problems": model.problems()}
@@ -86,6 +94,9 @@ def _physical_summary(model: Any) -> dict[str, Any]:
 
 def _cmd_fit(args: argparse.Namespace) -> int:
     from ..identification.choice import fit_any, save_any_model
+    from ..identification.data import load_recording
+    from ..identification.models import ConstraintModel, TranslationModel
+    from ..identification.physical import PhysicalWristModel
 
     refuse_params(args, "identify fit", "the fit uses the recording only (the exoskeleton "
                                         "parameters enter at 'identify evaluate')")
@@ -132,6 +143,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from ..identification.choice import load_any_model
+    from ..identification.evaluate import evaluate_recording
 
     if getattr(args, "wrist", None):  # the recording's meta.wrist is the reference here
         raise DataError("identify evaluate: --wrist does not apply (the model is compared with "
@@ -163,6 +175,7 @@ def _held_wrist_fields(args: argparse.Namespace) -> tuple[str, ...]:
 
 
 def _cmd_synth(args: argparse.Namespace) -> int:
+    from ..identification.data import load_recording, save_recording
     from ..identification.synth import synth_recording
 
     check_output_path(args.out, what="recording")
@@ -227,6 +240,8 @@ def _cmd_synth(args: argparse.Namespace) -> int:
 
 
 def _cmd_study(args: argparse.Namespace) -> int:
+    from ..identification.study import StudyConfig, run_study, study_summary
+
     check_output_path(args.out, directory=True, what="study")
     params = params_from_args(args)
     held = _held_wrist_fields(args)
@@ -260,6 +275,7 @@ def _memory(text: str) -> float:
 
 
 def _cmd_online(args: argparse.Namespace) -> int:
+    from ..identification.data import load_recording
     from ..identification.online import OnlineSettings
     from ..identification.online_report import online_report
 

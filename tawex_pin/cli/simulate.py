@@ -16,20 +16,23 @@ from ..checks import check_output_path
 from ..exceptions import TawexError
 from .common import dump_json, duration_s, params_from_args, rate_hz, seed_int
 
-__all__ = ["add_parsers", ]
+__all__ = ["SCENARIO_NAMES", "add_parsers", ]
+
+SCENARIO_NAMES: tuple[str, ...] = ("augmentation", "passive", "tracking", "tremor")
+"""``sorted(tawex_pin.scenarios.SCENARIOS)``, the ``simulate`` choices: named here so that
+building the parser does not import the scenarios package (the controllers, Pinocchio, the
+simulator), which every ``tawex`` start-up would pay; tests/cli/test_main.py checks it."""
 
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
     """Register ``simulate`` and ``validate`` on the ``tawex`` sub-command parser."""
-    from ..scenarios import SCENARIOS
-
     p = subparsers.add_parser(
         "simulate", parents=[common], help="run a Sec. 6.2 simulation scenario",
         description="Simulate the closed forearm-TAWEx assembly (Pinocchio constrained "
                     "dynamics, RK4). passive: no damping or inputs, forearm held, energy "
                     "check; tracking: the muscle tracks the augmentation reference (Fig. 11 "
                     "set-up).")
-    p.add_argument("scenario", choices=sorted(SCENARIOS), help="scenario name")
+    p.add_argument("scenario", choices=list(SCENARIO_NAMES), help="scenario name")
     p.add_argument("--duration", type=duration_s, default=None,
                    help="simulated time [s], up to 3600 (default: the scenario's)")
     p.add_argument("--rate", type=rate_hz, default=None,

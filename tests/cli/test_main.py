@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from tawex_pin.cli.main import build_parser, main
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(capsys, *argv):
@@ -99,6 +103,28 @@ def test_help_documents_units():
     sub = subprocess.run([sys.executable, "-m", "tawex_pin", "jacobian", "--help"],
                          capture_output=True, text=True, check=True).stdout
     assert "[deg]" in sub and "SI units" in sub
+
+
+def test_parser_constants_match_their_packages_and_the_parser_imports_none_of_them():
+    """The simulate choices, the view poses and the identify-fit defaults are named in the CLI
+    so that building the parser does not import the scenarios, viewer or identification
+    packages (Pinocchio, SciPy, the controllers): they equal the packages' values, and a fresh
+    process that builds the parser (what ``--help`` and usage errors do) imports none of them."""
+    from tawex_pin.cli import identify, simulate, view
+    from tawex_pin.identification.models import PAPER_C_D, PAPER_C_THETA
+    from tawex_pin.scenarios import SCENARIOS
+    from tawex_pin.viewer.poses import POSES
+
+    assert simulate.SCENARIO_NAMES == tuple(sorted(SCENARIOS))
+    assert view.POSES == POSES and list(view.POSES) == list(POSES)
+    assert identify.PAPER_C_D == PAPER_C_D and identify.PAPER_C_THETA == PAPER_C_THETA
+    code = ("import sys\nfrom tawex_pin.cli.main import build_parser\nbuild_parser()\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('pinocchio', 'scipy') "
+            "or m.startswith(('tawex_pin.scenarios', 'tawex_pin.viewer', "
+            "'tawex_pin.identification', 'tawex_pin.model', 'tawex_pin.control'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+    assert out.strip() == "[]", out
 
 
 def test_file_system_errors_are_one_line(capsys, tmp_path):
