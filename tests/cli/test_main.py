@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from tawex_pin.cli.main import build_parser, main
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(capsys, *argv):
@@ -61,13 +65,29 @@ def test_workspace_json(capsys, tmp_path):
         assert key in d
 
 
-def test_workspace_fig5(capsys, tmp_path):
-    png = tmp_path / "fig5.png"
-    code, out, _ = run(capsys, "workspace", "--fig5", "--step", "5", "--png", str(png),
-                       "--json")
-    assert code == 0 and png.is_file()
-    d = json.loads(out)
-    assert set(d["cases"]) == {"a", "b", "c", "d"}
+@pytest.fixture(scope="module")
+def fig5_run(tmp_path_factory):
+    """One ``workspace --fig5 --step 5 --png DIR/my_fig.png`` (text output) for the two tests
+    below (each used to run its own Fig. 5; the ``--json`` output is checked by
+    test_fig5_json_needs_no_png_and_no_matplotlib): ``(code, stdout, stderr, dir, png)``."""
+    import contextlib
+    import io
+
+    d = tmp_path_factory.mktemp("fig5")
+    png = d / "my_fig.png"
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["workspace", "--fig5", "--step", "5", "--png", str(png)])
+    return code, out.getvalue(), err.getvalue(), d, png
+
+
+def test_workspace_fig5(fig5_run):
+    code, out, _, d, png = fig5_run
+    assert code == 0 and png.is_file() and png.stat().st_size > 1000
+    doc = json.loads((d / "fig5.json").read_text())
+    assert set(doc["cases"]) == {"a", "b", "c", "d"}
+    assert [line[:3] for line in out.splitlines()[:4]] == ["(a)", "(b)", "(c)", "(d)"]
+    assert f"wrote {png}" in out
 
 
 def test_urdf_write_and_check(capsys, tmp_path):
@@ -83,6 +103,28 @@ def test_help_documents_units():
     sub = subprocess.run([sys.executable, "-m", "tawex_pin", "jacobian", "--help"],
                          capture_output=True, text=True, check=True).stdout
     assert "[deg]" in sub and "SI units" in sub
+
+
+def test_parser_constants_match_their_packages_and_the_parser_imports_none_of_them():
+    """The simulate choices, the view poses and the identify-fit defaults are named in the CLI
+    so that building the parser does not import the scenarios, viewer or identification
+    packages (Pinocchio, SciPy, the controllers): they equal the packages' values, and a fresh
+    process that builds the parser (what ``--help`` and usage errors do) imports none of them."""
+    from tawex_pin.cli import identify, simulate, view
+    from tawex_pin.identification.models import PAPER_C_D, PAPER_C_THETA
+    from tawex_pin.scenarios import SCENARIOS
+    from tawex_pin.viewer.poses import POSES
+
+    assert simulate.SCENARIO_NAMES == tuple(sorted(SCENARIOS))
+    assert view.POSES == POSES and list(view.POSES) == list(POSES)
+    assert identify.PAPER_C_D == PAPER_C_D and identify.PAPER_C_THETA == PAPER_C_THETA
+    code = ("import sys\nfrom tawex_pin.cli.main import build_parser\nbuild_parser()\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('pinocchio', 'scipy') "
+            "or m.startswith(('tawex_pin.scenarios', 'tawex_pin.viewer', "
+            "'tawex_pin.identification', 'tawex_pin.model', 'tawex_pin.control'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+    assert out.strip() == "[]", out
 
 
 def test_file_system_errors_are_one_line(capsys, tmp_path):
@@ -115,10 +157,9 @@ def test_workspace_fig5_too_coarse_writes_nothing(capsys, tmp_path):
     assert not out.exists() or list(out.iterdir()) == []
 
 
-def test_workspace_fig5_png_path_in_json(capsys, tmp_path):
+def test_workspace_fig5_png_path_in_json(fig5_run):
     """fig5.json names the PNG where it really is (no move after writing)."""
-    png = tmp_path / "my_fig.png"
-    code, _, _ = run(capsys, "workspace", "--fig5", "--step", "10", "--png", str(png))
+    code, _, _, tmp_path, png = fig5_run
     assert code == 0 and png.is_file() and not (tmp_path / "fig5.png").exists()
     doc = json.loads((tmp_path / "fig5.json").read_text())
     assert doc["png"] == str(png)
