@@ -223,26 +223,37 @@ def _digest_of(sorted_text: str) -> str:
 
 
 RENDER_CACHE_SIZE = 32
-"""Rendered URDF texts :func:`render` keeps (least recently used dropped first)."""
+"""Rendered URDF texts :func:`render` keeps (least recently used dropped first); as many
+xacro outputs are kept under their name-free key (see :func:`render`)."""
 _render_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
+_body_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
 _render_lock = threading.Lock()
 
+#: The template parameter that only names the parameter set (it reaches the header comment,
+#: never the xacro output, while no template file mentions it).
+_NAME_KEY = "preset"
 
-def _templates_signature(template: Path) -> str:
+
+def _templates_signature(template: Path) -> tuple[str, bool]:
     """sha256 of the names and bytes of every file in the template's directory (the template
-    and its includes): an edited template gives another cache key, whatever its mtime."""
+    and its includes): an edited template gives another cache key, whatever its mtime; and
+    whether any of them mentions :data:`_NAME_KEY` (then the name is part of the xacro key)."""
     h = hashlib.sha256(str(template).encode())
+    named = False
     for f in sorted(template.parent.iterdir()):
         if f.is_file():
+            data = f.read_bytes()
             h.update(b"\0" + f.name.encode() + b"\0")
-            h.update(f.read_bytes())
-    return h.hexdigest()
+            h.update(data)
+            named = named or _NAME_KEY.encode() in data
+    return h.hexdigest(), named
 
 
 def clear_render_cache() -> None:
-    """Forget every URDF text :func:`render` has cached."""
+    """Forget every URDF text and xacro output :func:`render` has cached."""
     with _render_lock:
         _render_cache.clear()
+        _body_cache.clear()
 
 
 def render(params: Params, which: str = "assembly") -> str:
@@ -253,8 +264,12 @@ def render(params: Params, which: str = "assembly") -> str:
     the preset name), the template files' names and content and the package version: a
     repeated render of the same parameters returns the same string without running xacro; new
     parameters or an edited template (whatever its mtime) run xacro again
-    (:func:`clear_render_cache` empties the cache). :func:`generate`, :func:`write`,
-    :func:`check_drift` and :func:`tawex_pin.model.build_model` render through it.
+    (:func:`clear_render_cache` empties the cache). xacro's output is also kept under the same
+    key without the preset name, which the templates never read: parameter sets that differ
+    only in their name (``paper`` and ``paper+wrist.c_a=0.37``: ``c_a`` lives in the closure
+    file) share one xacro run, and only the header comment differs. :func:`generate`,
+    :func:`write`, :func:`check_drift` and :func:`tawex_pin.model.build_model` render through
+    it.
 
     Raises:
         UrdfError: unknown subsystem or a xacro failure.
@@ -264,33 +279,51 @@ def render(params: Params, which: str = "assembly") -> str:
     return _render(params, which, template_parameters(params))
 
 
+def _key(which: str, doc: dict[str, Any], signature: str) -> tuple[str, ...]:
+    # the document itself (JSON, 0.2 ms; the YAML dump costs 5-15 ms in its Python
+    # representer), order included, so equal keys are equal template parameters
+    content = json.dumps(doc, ensure_ascii=False, separators=(",", ":"))
+    return (which, hashlib.sha256(content.encode()).hexdigest(), signature, __version__)
+
+
+def _remember(cache: OrderedDict[tuple[str, ...], str], key: tuple[str, ...], text: str) -> None:
+    with _render_lock:
+        cache[key] = text
+        cache.move_to_end(key)
+        while len(cache) > RENDER_CACHE_SIZE:
+            cache.popitem(last=False)
+
+
 def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
     """:func:`render` with the template parameters of ``params`` already built."""
     template = template_dir() / f"{which}.urdf.xacro"
     try:
-        signature = _templates_signature(template)
+        signature, named = _templates_signature(template)
     except OSError as exc:
         raise UrdfError(f"cannot read the xacro templates in {template.parent}: {exc}") from exc
-    # the key: the document itself (JSON, 0.2 ms; the YAML dump costs 5-15 ms in its Python
-    # representer), order included, so equal keys are equal template parameters
-    content = json.dumps(tparams, ensure_ascii=False, separators=(",", ":"))
-    key = (which, hashlib.sha256(content.encode()).hexdigest(), signature, __version__)
+    key = _key(which, tparams, signature)
     with _render_lock:
         text = _render_cache.get(key)
         if text is not None:
             _render_cache.move_to_end(key)
             return text
-    text = _render_xacro(params, tparams, template, _digest_of(_dump(tparams, sort_keys=True)))
+    body_doc = tparams if named else {k: v for k, v in tparams.items() if k != _NAME_KEY}
+    body_key = _key(which, body_doc, signature)
     with _render_lock:
-        _render_cache[key] = text
-        _render_cache.move_to_end(key)
-        while len(_render_cache) > RENDER_CACHE_SIZE:
-            _render_cache.popitem(last=False)
+        body = _body_cache.get(body_key)
+        if body is not None:
+            _body_cache.move_to_end(body_key)
+    if body is None:
+        body = _xacro_output(tparams, template)
+        _remember(_body_cache, body_key, body)
+    text = _with_header(body, template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
+    _remember(_render_cache, key, text)
     return text
 
 
-def _render_xacro(params: Params, tparams: dict[str, Any], template: Path, digest: str) -> str:
-    """Run xacro on ``template`` with ``tparams`` written to a temporary YAML file."""
+def _xacro_output(tparams: dict[str, Any], template: Path) -> str:
+    """Run xacro on ``template`` with ``tparams`` written to a temporary YAML file; the
+    document as ``toprettyxml`` writes it, without the header comment."""
     import xacro
 
     with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
@@ -304,13 +337,44 @@ def _render_xacro(params: Params, tparams: dict[str, Any], template: Path, diges
             xacro.process_doc(doc, mappings={"params": str(ppath)})
         except Exception as exc:  # xacro raises plain exceptions
             raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
-    header = (
+    text: str = doc.toprettyxml(indent="  ")
+    return text
+
+
+def _header(template: Path, name: str, digest: str) -> str:
+    return (
         f" generated from urdf/xacro/{template.name} with tawex_pin {__version__} (xacro), "
-        f"preset {params.name!r}, template parameters sha256:{digest}. "
+        f"preset {name!r}, template parameters sha256:{digest}. "
         "Do not edit: run `tawex urdf -o DIR` "
     )
+
+
+def _with_header(body: str, template: Path, name: str, digest: str) -> str:
+    """``body`` with the header comment as the document's first node: the text
+    ``toprettyxml`` writes for the document with that comment inserted (after the XML
+    declaration, one line of its own; tested against that route)."""
+    decl, sep, rest = body.partition("\n")
+    comment = xml.dom.minidom.Comment(_header(template, name, digest)).toxml()
+    return f"{decl}{sep}{comment}\n{rest}"
+
+
+def _render_with_minidom_header(params: Params, which: str) -> str:
+    """The reference route of :func:`render`: one xacro run and the header comment inserted
+    into its DOM (``doc.insertBefore``), no cache."""
+    import xacro
+
+    tparams = template_parameters(params)
+    template = template_dir() / f"{which}.urdf.xacro"
+    with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
+        ppath = Path(tmp) / "params.yaml"
+        ppath.write_text(_dump(tparams, sort_keys=False))
+        xacro.init_stacks(str(template))
+        doc = xacro.parse(None, str(template))
+        xacro.process_doc(doc, mappings={"params": str(ppath)})
+    header = _header(template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
     doc.insertBefore(xml.dom.minidom.Comment(header), doc.firstChild)
-    return doc.toprettyxml(indent="  ")
+    text: str = doc.toprettyxml(indent="  ")
+    return text
 
 
 # --------------------------------------------------------------------------------------------

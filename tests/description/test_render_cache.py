@@ -109,3 +109,44 @@ def test_two_built_models_share_no_mutable_state(paper_params):
         np.testing.assert_array_equal(m2.model.inertias[i].inertia, ref.inertias[i].inertia)
         np.testing.assert_array_equal(m2.model.jointPlacements[i].homogeneous,
                                       ref.jointPlacements[i].homogeneous)
+
+
+def test_texts_equal_the_minidom_header_route_and_names_share_one_xacro_run(
+        monkeypatch, paper_params):
+    """The header joined to a cached xacro output is the text of one xacro run with the
+    comment inserted into its DOM (odd names, other parameters, every subsystem); parameter
+    sets that differ only in their name (``c_a`` is in the closure file, not the URDF) run
+    xacro once between them."""
+    urdf.clear_render_cache()
+    runs: list[str] = []
+    real = urdf._xacro_output
+
+    def counted(tparams, template):
+        runs.append(template.name)
+        return real(tparams, template)
+
+    monkeypatch.setattr(urdf, "_xacro_output", counted)
+    for p in _variants(paper_params):
+        for which in ("assembly", "exo"):
+            assert urdf.render(p, which) == urdf._render_with_minidom_header(p, which), p.name
+    # paper, authors-code, the third variant: 3 documents x 2 subsystems; the renamed
+    # papers reuse the paper's xacro output
+    assert len(runs) == 6
+    c_a = paper_params.with_overrides({"wrist.c_a": 0.6})
+    assert urdf.template_parameters(c_a)["preset"] != urdf.template_parameters(
+        paper_params)["preset"]
+    text = urdf.render(c_a, "assembly")
+    assert len(runs) == 6 and "paper+wrist.c_a=0.6" in text.splitlines()[1]
+
+
+def test_a_template_that_reads_the_name_keeps_it_in_the_key(tmp_path, monkeypatch, paper_params):
+    root = tmp_path / "urdf"
+    shutil.copytree(urdf.urdf_root(), root)
+    monkeypatch.setenv("TAWEX_URDF_DIR", str(root))
+    macro = root / "xacro" / "exo.urdf.xacro"
+    text = macro.read_text()
+    macro.write_text(text.replace("</robot>", '<link name="${P[\'preset\'][:1]}_named"/></robot>'))
+    urdf.clear_render_cache()
+    a = urdf.render(paper_params, "exo")
+    b = urdf.render(dataclasses.replace(paper_params, name="zeta"), "exo")
+    assert '<link name="p_named"/>' in a and '<link name="z_named"/>' in b
