@@ -7,7 +7,18 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AUGMENTATION_AMPLITUDE", "augmentation_reference"]
+__all__ = ["AUGMENTATION_AMPLITUDE", "POSES", "augmentation_reference"]
+
+#: Named poses of paper Fig. 2 (b-e) and the neutral pose: name -> (RUD, FE) [deg]. Here, on
+#: the ground floor, so that the CLI lists them without importing the viewer (the model,
+#: Pinocchio); :mod:`tawex_pin.viewer.poses` solves them.
+POSES: dict[str, tuple[float, float]] = {
+    "default": (0.0, 0.0),
+    "flexion": (0.0, -75.0),
+    "extension": (0.0, 75.0),
+    "ulnar": (-45.0, 0.0),
+    "radial": (25.0, 0.0),
+}
 
 AUGMENTATION_AMPLITUDE = (math.pi / 8, math.pi / 4)
 """Per-axis amplitude ``A`` [RUD, FE] of the augmentation reference [rad]."""

@@ -17,21 +17,10 @@ import numpy as np
 
 from ..checks import check_output_path
 from ..exceptions import DependencyError, ParameterError
+from ..references import POSES
 from .common import angle_deg, bounded_type, params_from_args
 
 __all__ = ["POSES", "add_parsers", ]
-
-POSES: dict[str, tuple[float, float]] = {
-    "default": (0.0, 0.0),
-    "flexion": (0.0, -75.0),
-    "extension": (0.0, 75.0),
-    "ulnar": (-45.0, 0.0),
-    "radial": (25.0, 0.0),
-}
-"""``tawex_pin.viewer.poses.POSES`` (name -> (RUD, FE) [deg], Fig. 2), for the ``--pose``
-choices and help: named here so that building the parser does not import the viewer (the
-model, Pinocchio), which every ``tawex`` start-up would pay; tests/cli/test_main.py checks it."""
-
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
     """Register ``view`` on the ``tawex`` sub-command parser."""

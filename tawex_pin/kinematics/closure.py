@@ -242,6 +242,15 @@ def closure_residual(params: Params, theta_a: np.ndarray, theta_e: np.ndarray) -
     return np.linalg.norm(e, axis=-1)
 
 
+def limited_step(step: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """Newton's step where ``active``, zero elsewhere, scaled to a norm of at most 0.5 rad so a
+    bad start cannot jump branches (the single and the population continuation share it)."""
+    step = np.where(active[..., None], step, 0.0)
+    nrm = np.linalg.norm(step, axis=-1, keepdims=True)
+    out: np.ndarray = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
+    return out
+
+
 def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
             tol: float = RESIDUAL_TOL, damping: float = 0.0):
     """Batched Newton on the closure; returns (theta_e, residual, converged, J_e)."""
@@ -268,11 +277,7 @@ def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: 
             except np.linalg.LinAlgError:
                 step = -np.linalg.lstsq(A.reshape(6, 6), e.reshape(6), rcond=None)[0].reshape(
                     e.shape) if A.ndim == 2 else np.zeros_like(e)
-        step = np.where(active[..., None], step, 0.0)
-        # limit the step so a bad start cannot jump branches
-        nrm = np.linalg.norm(step, axis=-1, keepdims=True)
-        step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
-        th = th + step
+        th = th + limited_step(step, active)
         e, frames, phi = _residual_vec(exo, R_t, p_t, th)
         res = np.linalg.norm(e, axis=-1)
     J = _exo_jacobian_from_frames(*frames)
@@ -633,6 +638,17 @@ def closed_form_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.nda
             for m in range(len(params_list))]
 
 
+def coarse_indices(values: np.ndarray, start: int) -> np.ndarray:
+    """The continuation's coarse points of a grid axis: every index ~6 degrees apart from
+    ``start`` both ways, and the two ends (the single and the population route share them)."""
+    n = values.size
+    d = float(np.median(np.diff(values))) if n > 1 else 1.0
+    stride = max(1, math.floor(math.radians(6.0) / max(d, 1e-12)))
+    out: np.ndarray = np.unique(np.concatenate([np.arange(start, -1, -stride),
+                                                np.arange(start, n, stride), [0, n - 1]]))
+    return out
+
+
 def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
                        max_step: float = math.radians(2.0), method: str = "auto"
                        ) -> ClosureGrid:
@@ -715,10 +731,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
         in one batch, each from its nearest solved coarse point on the same line.
         """
         n = values.size
-        d = float(np.median(np.diff(values))) if n > 1 else 1.0
-        stride = max(1, math.floor(math.radians(6.0) / max(d, 1e-12)))
-        coarse = np.unique(np.concatenate([np.arange(start, -1, -stride),
-                                           np.arange(start, n, stride), [0, n - 1]]))
+        coarse = coarse_indices(values, start)
         sweep(coarse.size, int(np.searchsorted(coarse, start)), rows,
               lambda k, r: cell(coarse[np.broadcast_to(k, r.shape).astype(int)], r))
         rest = np.setdiff1d(np.arange(n), coarse)

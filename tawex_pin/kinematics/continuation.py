@@ -48,6 +48,8 @@ from .closure import (
     _nearest,
     _within_limits,
     closed_form_grids,
+    coarse_indices,
+    limited_step,
     resolve_closure_method,
     solve_closure,
     wrap_angles,
@@ -297,10 +299,7 @@ def _seed_newton(P: _Points, theta_e: np.ndarray, max_iter: int, damping: float,
         At = np.swapaxes(A, -1, -2)
         H = At @ A + damping * eye
         step = -np.linalg.solve(H, (At @ e[..., None]))[..., 0]
-        step = np.where(active[..., None], step, 0.0)
-        nrm = np.linalg.norm(step, axis=-1, keepdims=True)
-        step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
-        th = th + step
+        th = th + limited_step(step, active)
         e, frames, phi = _residual_vec(P, R_t, p_t, th)
         res = np.linalg.norm(e, axis=-1)
     return th, res, res <= tol * 100
@@ -446,10 +445,7 @@ def _continuation(st: _Stack, alive: np.ndarray, TH: np.ndarray, RES: np.ndarray
     def coarse_then_fill(values: np.ndarray, start: int, rows: np.ndarray, cell: Cell
                          ) -> None:
         n = values.size
-        d = float(np.median(np.diff(values))) if n > 1 else 1.0
-        stride = max(1, math.floor(math.radians(6.0) / max(d, 1e-12)))
-        coarse = np.unique(np.concatenate([np.arange(start, -1, -stride),
-                                           np.arange(start, n, stride), [0, n - 1]]))
+        coarse = coarse_indices(values, start)
         sweep(coarse.size, int(np.searchsorted(coarse, start)), rows,
               lambda k, r: cell(coarse[np.asarray(k).astype(int)], r))
         rest = np.setdiff1d(np.arange(n), coarse)

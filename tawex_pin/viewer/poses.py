@@ -15,18 +15,9 @@ import numpy as np
 from ..exceptions import ClosureError, ParameterError
 from ..kinematics.closure import closure_residual, solve_closure
 from ..model import TawexModel
+from ..references import POSES
 
 __all__ = ["FIG2_POSES", "POSES", "Pose", "outside_range", "pose_theta_a", "solve_pose"]
-
-
-#: Named poses of paper Fig. 2 (b-e) and the neutral pose: name -> (RUD, FE) [deg].
-POSES: dict[str, tuple[float, float]] = {
-    "default": (0.0, 0.0),
-    "flexion": (0.0, -75.0),
-    "extension": (0.0, 75.0),
-    "ulnar": (-45.0, 0.0),
-    "radial": (25.0, 0.0),
-}
 
 
 FIG2_POSES = tuple(POSES)
