@@ -9,7 +9,6 @@ import xml.dom.minidom
 import numpy as np
 import pinocchio as pin
 import pytest
-import yourdfpy
 from helpers.reference_kinematics import eq31, table1_chain
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
@@ -118,6 +117,8 @@ def _fk_check(params, theta_a, theta_e):
 
     # its parse only (origins, axes, types): no trimesh scene graph, which the chain product
     # below does not read (test_yourdfpy_chain_is_its_own_transform compares the two)
+    import yourdfpy  # (here, not at collection: 0.5-0.8 s with trimesh, on every worker)
+
     robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False,
                                build_scene_graph=False)
     cfg = {f"exo_joint{i + 1}": theta_e[i] for i in range(6)}
@@ -161,6 +162,8 @@ def test_yourdfpy_chain_is_its_own_transform(paper_params):
     """The chain product above equals ``robot.get_transform`` where no joint angle is below
     trimesh's 1e-8 (so it is yourdfpy's kinematics, without the scene graph's snapping)."""
     import io
+
+    import yourdfpy
 
     robot = yourdfpy.URDF.load(io.BytesIO(urdf.render(paper_params, "assembly").encode()),
                                load_meshes=False)
