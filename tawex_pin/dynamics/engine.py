@@ -21,6 +21,7 @@ package's one singularity measure (:data:`~tawex_pin.kinematics.exo.SINGULAR_RAT
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -161,6 +162,76 @@ class ConstrainedDynamics:
         out[iv] = ar
         self.lambda_c = self._data.lambda_c
         return out
+
+    def damped(self, damp: np.ndarray) -> Callable[[np.ndarray, np.ndarray, np.ndarray],
+                                                   np.ndarray]:
+        """``f(q, v, τ_in) = self(q, v, τ_in - damp * (P⁺ v))`` with every operand bound.
+
+        The hot path of the simulator's full route (four calls per RK4 step): the same
+        operations in the same order as :meth:`__call__` (and :meth:`_kkt_update`), so the
+        same bits (tested), without the method dispatch, the attribute look-ups and the
+        extra Python frames of ``__call__``. :attr:`lambda_c` is set as ``__call__`` sets it.
+
+        Args:
+            damp: Reduced viscous damping (20) [N m s/rad, N s/m], ``τ_r = τ_in - damp P⁺ v``.
+        """
+        P_force, P_pinv, model = self.P_force, self.P_pinv, self._model
+        cms, cds = self._cms, self._cds
+        constraint_dynamics = pin.constraintDynamics
+        if self.method == "kkt_update":
+            dcl, Bc, BcT, C, Cq = self._data_cl, self._Bc, self._BcT, self._C, self._Cq
+            nc = self.n_closure_rows
+            al = self.alpha
+            two_al, al_al = 2.0 * al, al * al  # (2.0 * al * x is (2.0 * al) * x)
+            qw = self.tm.q_wrist
+            array = np.array
+
+            def kkt_update(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
+                a = constraint_dynamics(model, dcl, q, v, P_force @ (tau_in - damp * (P_pinv @ v)),
+                                        cms, cds)
+                X = dcl.constraint_chol.solve(Bc)
+                a00, a01, a10, a11 = (BcT @ X).ravel().tolist()
+                r0, r1 = (C @ a + (two_al * (C @ v) + al_al * (Cq @ q[qw]))).tolist()
+                det = a00 * a11 - a01 * a10
+                d = X @ array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
+                self.lambda_c = dcl.lambda_c - d[:nc]
+                return a + d[nc:]
+
+            return kkt_update
+        if self.method == "kkt":
+            def kkt(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
+                return self(q, v, tau_in - damp * (P_pinv @ v))
+
+            return kkt
+        data, iq, iv, P_force_r = self._data, self._iq, self._iv, self._P_force_r
+        nv_full = self._nv_full
+        zeros = np.zeros
+
+        def reduced(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
+            ar = constraint_dynamics(model, data, q[iq], v[iv],
+                                     P_force_r @ (tau_in - damp * (P_pinv @ v)), cms, cds)
+            out = zeros(nv_full)
+            out[iv] = ar
+            self.lambda_c = data.lambda_c
+            return out
+
+        return reduced
+
+    def residual_function(self) -> Callable[[], tuple[float, float]]:
+        """:meth:`closure_residual` with its operands bound (the same numbers, tested)."""
+        cd_list, log3, sqrt = self._cd_list, pin.log3, math.sqrt
+
+        def closure_residual() -> tuple[float, float]:
+            pos = rot = 0.0
+            for cd in cd_list:
+                M = cd.c1Mc2
+                t = M.translation
+                w = log3(M.rotation)
+                pos = max(pos, sqrt(float(t @ t)))
+                rot = max(rot, sqrt(float(w @ w)))
+            return pos, rot
+
+        return closure_residual
 
     def _kkt_update(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``kkt_update``: closures-only solve, then the rank-2 update for the coupling rows."""

@@ -218,6 +218,10 @@ class Simulator:
         self._ff = [tm.v_forearm, tm.v_exo_base]
         self._edata = tm.model.createData()
         self._held: tuple[np.ndarray, HeldDynamics] | None = None
+        self._reference_steps = False
+        """Full route: run with the written-out reference pieces (:meth:`_accel`,
+        :meth:`_rk4`, :meth:`measurement`, ``closure_residual``) instead of the bound ones
+        (tests compare the two routes bit for bit)."""
 
     # -- helpers --------------------------------------------------------------------------
     def measurement(self, t: float, q: np.ndarray, v: np.ndarray) -> Measurement:
@@ -270,37 +274,36 @@ class Simulator:
         in the tangent space at ``q``, the free-flyer blocks mapped by
         ``dexp⁻¹ = Jlog6(exp6(ξ))``). The same operations in the same order as
         :meth:`_accel`, :meth:`_dexpinv` and :meth:`_rk4` always had (bitwise the same
-        trajectories), without the per-call attribute look-ups.
+        trajectories), without the per-call attribute look-ups; ``accel`` is the engine's
+        :meth:`~tawex_pin.dynamics.ConstrainedDynamics.damped` (one Python frame per stage).
         """
-        eng, damp, P_pinv = self.dynamics, self._damp, self._P_pinv
+        accel = self.dynamics.damped(self._damp)
         model = self.tm.model
         integrate, Jlog6, exp6 = pin.integrate, pin.Jlog6, pin.exp6
         f1, f2 = self._ff
 
-        def accel(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
-            return eng(q, v, tau_in - damp * (P_pinv @ v))
-
-        def dexpinv(xi: np.ndarray, vel: np.ndarray) -> np.ndarray:
-            out = vel.copy()
-            out[f1] = Jlog6(exp6(xi[f1])) @ vel[f1]
-            out[f2] = Jlog6(exp6(xi[f2])) @ vel[f2]
-            return out
-
         def rk4(q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, a1: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
+            # the stage velocities k_i = dexp⁻¹(ξ) v_i written out (as _dexpinv)
             hh = 0.5 * h
             xi = hh * v
             v2 = v + hh * a1
             a2 = accel(integrate(model, q, xi), v2, tau)
-            k2 = dexpinv(xi, v2)
+            k2 = v2.copy()
+            k2[f1] = Jlog6(exp6(xi[f1])) @ v2[f1]
+            k2[f2] = Jlog6(exp6(xi[f2])) @ v2[f2]
             xi = hh * k2
             v3 = v + hh * a2
             a3 = accel(integrate(model, q, xi), v3, tau)
-            k3 = dexpinv(xi, v3)
+            k3 = v3.copy()
+            k3[f1] = Jlog6(exp6(xi[f1])) @ v3[f1]
+            k3[f2] = Jlog6(exp6(xi[f2])) @ v3[f2]
             xi = h * k3
             v4 = v + h * a3
             a4 = accel(integrate(model, q, xi), v4, tau)
-            k4 = dexpinv(xi, v4)
+            k4 = v4.copy()
+            k4[f1] = Jlog6(exp6(xi[f1])) @ v4[f1]
+            k4[f2] = Jlog6(exp6(xi[f2])) @ v4[f2]
             h6 = h / 6.0
             q_new = integrate(model, q, h6 * (v + 2.0 * k2 + 2.0 * k3 + k4))
             v_new = v + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
@@ -429,10 +432,25 @@ class Simulator:
         u_e = np.zeros(2)
         ua8 = np.zeros(8)
         w8 = np.zeros(8)
-        accel, rk4 = self._full_stepper()
         eng = self.dynamics
-        closure_residual, rcond = eng.closure_residual, eng.exo_jacobian_rcond
-        measurement = self.measurement
+        rcond = eng.exo_jacobian_rcond
+        measurement: Callable[[float, np.ndarray, np.ndarray], Measurement]
+        accel: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+        rk4: Callable[[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray],
+                      tuple[np.ndarray, np.ndarray]]
+        if self._reference_steps:
+            accel, rk4 = self._accel, self._rk4
+            closure_residual, measurement = eng.closure_residual, self.measurement
+        else:
+            accel, rk4 = self._full_stepper()
+            closure_residual = eng.residual_function()
+
+            def measurement(t: float, q: np.ndarray, v: np.ndarray) -> Measurement:
+                # :meth:`measurement` with its operands bound (the same arrays)
+                return Measurement(t, S_pinv @ q[qw], S_pinv @ v[vw], q[qe].copy(),
+                                   v[ve].copy(), q.copy(), v.copy())
+        tau = np.zeros(20)
+        max_speed = cfg.max_speed
         kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
         Lq, Lv, Lta, Ltad, Lte, Lted, Lua, Lue, Lw, Llam = (L[k] for k in (
             "q", "v", "theta_a", "theta_a_dot", "theta_e", "theta_e_dot", "u_a", "u_e", "w",
@@ -467,7 +485,7 @@ class Simulator:
                         _load_input(ua8, "muscle input u_a", u_a(t, meas), t)
                     if w is not None:
                         _load_input(w8, "disturbance w", w(t), t)
-                tau = np.zeros(20)
+                tau[:] = 0.0
                 tau[A_ORDER] = ua8 + w8
                 tau[e_lo:e_hi] += u_e
                 a1 = accel(q, v, tau)
@@ -502,7 +520,7 @@ class Simulator:
                 else:
                     v_new = v + h * a1
                     q_new = pin.integrate(model, q, h * v_new)
-                if not (np.isfinite(q_new).all() and np.abs(v_new).max() <= cfg.max_speed):
+                if not (np.isfinite(q_new).all() and np.abs(v_new).max() <= max_speed):
                     raise fail(f"simulation diverged at t = {t + h:.6g} s (state not finite "
                                f"or a speed above {cfg.max_speed:g})", k)
                 q, v = q_new, v_new
