@@ -187,6 +187,11 @@ class SimulationConfig:
 
 
 def _check_input(name: str, x: Any, sizes: tuple[int, ...], t: float) -> np.ndarray:
+    # the common case (a finite float64 vector of a right size) without formatting the name
+    # (the per-step path); anything else goes through finite_vector's checks and messages
+    if (type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 1 and x.size in sizes
+            and all(map(math.isfinite, x.tolist()))):
+        return x
     return finite_vector(f"{name} at t = {t:.6g} s", x, sizes, SimulationError)
 
 
@@ -194,7 +199,8 @@ def _load_input(buf: np.ndarray, name: str, x: Any, t: float) -> None:
     """Check an input of 2 (``θ_a`` rows) or 8 entries and write it into the 8-buffer ``buf``
     (the rows it does not give are zero)."""
     x = _check_input(name, x, (2, 8), t)
-    buf[:] = 0.0
+    if x.size != 8:
+        buf[:] = 0.0
     buf[:x.size] = x
 
 
