@@ -458,9 +458,12 @@ class Simulator:
         tau = np.zeros(20)
         max_speed = cfg.max_speed
         kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
-        Lq, Lv, Lta, Ltad, Lte, Lted, Lua, Lue, Lw, Llam = (L[k] for k in (
-            "q", "v", "theta_a", "theta_a_dot", "theta_e", "theta_e_dot", "u_a", "u_e", "w",
-            "lambda_c"))
+        mechanical = pin.computeMechanicalEnergy
+        reference = self._reference_steps
+        dot, inf = np.dot, math.inf
+        max_speed2 = (0.999 * max_speed) ** 2
+        Lq, Lv, Lta, Ltad, Lua, Lue, Lw, Llam = (L[k] for k in (
+            "q", "v", "theta_a", "theta_a_dot", "u_a", "u_e", "w", "lambda_c"))
         max_res, rcond_min, semi = cfg.max_residual, cfg.singular_rcond, cfg.integrator != "rk4"
         e_lo, e_hi = R_EXO.start, R_EXO.start + 2
         row = 0
@@ -496,8 +499,10 @@ class Simulator:
                 tau[e_lo:e_hi] += u_e
                 a1 = accel(q, v, tau)
                 res, rot = closure_residual()
-                finite = bool(np.isfinite(a1).all())
-                if not (finite and res <= max_res and rot <= max_res):
+                # a finite a1·a1 proves every entry finite; otherwise the entries decide
+                if not ((dot(a1, a1) < inf or bool(np.isfinite(a1).all()))
+                        and res <= max_res and rot <= max_res):
+                    finite = bool(np.isfinite(a1).all())
                     raise fail(f"simulation diverged at t = {t:.6g} s (closure error "
                                f"{res:.3g} m, {rot:.3g} rad; accelerations "
                                f"{'finite' if finite else 'not finite'}): "
@@ -508,16 +513,19 @@ class Simulator:
                     Lv[row] = v
                     Lta[row] = S_pinv @ q[qw]
                     Ltad[row] = S_pinv @ v[vw]
-                    Lte[row] = q[qe]
-                    Lted[row] = v[ve]
                     Lua[row] = ua8
                     Lue[row] = u_e
                     Lw[row] = w8
                     Llam[row] = eng.lambda_c
                     Lres[row] = res
                     Lrot[row] = rot
-                    LT[row] = kinetic(model, edata, q, v)
-                    LV[row] = potential(model, edata, q)
+                    if reference:
+                        LT[row] = kinetic(model, edata, q, v)
+                        LV[row] = potential(model, edata, q)
+                    else:  # one pass for both (the same numbers, tested)
+                        mechanical(model, edata, q, v)
+                        LT[row] = edata.kinetic_energy
+                        LV[row] = edata.potential_energy
                     row += 1
                 if k >= n:
                     break
@@ -526,7 +534,9 @@ class Simulator:
                 else:
                     v_new = v + h * a1
                     q_new = pin.integrate(model, q, h * v_new)
-                if not (np.isfinite(q_new).all() and np.abs(v_new).max() <= max_speed):
+                # q·q finite and v·v <= (0.999 max)² prove the bounds; otherwise the entries
+                if not ((dot(q_new, q_new) < inf and dot(v_new, v_new) <= max_speed2)
+                        or (np.isfinite(q_new).all() and np.abs(v_new).max() <= max_speed)):
                     raise fail(f"simulation diverged at t = {t + h:.6g} s (state not finite "
                                f"or a speed above {cfg.max_speed:g})", k)
                 q, v = q_new, v_new
@@ -829,6 +839,9 @@ class Simulator:
     def _make_log(self, Lt, L, Lres, Lrot, LT, LV, rows: int, steps: int,
                   t0: float, info: dict[str, Any]) -> SimulationLog:
         cfg = self.config
+        # the exo columns are copies of the logged q, v columns (not written per step)
+        L["theta_e"][:rows] = L["q"][:rows, self.tm.q_exo]
+        L["theta_e_dot"][:rows] = L["v"][:rows, self.tm.v_exo]
         meta = {"rate": cfg.rate, "controller_rate": cfg.controller_rate,
                 "integrator": cfg.integrator, "method": self.dynamics.method,
                 "hold_forearm": cfg.hold_forearm, "damping": cfg.damping,
