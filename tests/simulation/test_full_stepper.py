@@ -30,3 +30,28 @@ def test_bound_stepper_is_bitwise_the_reference_step(coupled_model: TawexModel,
                 assert np.array_equal(q_new, q_ref) and np.array_equal(v_new, v_ref)
                 # and the step moved the floating bases (the dexp⁻¹ blocks matter)
                 assert np.max(np.abs(pin.difference(tm.model, q, q_new)[tm.v_forearm])) > 0
+
+
+def test_engine_damped_call_is_bitwise_the_call(coupled_model: TawexModel,
+                                                rng: np.random.Generator) -> None:
+    """``ConstrainedDynamics.damped(d)(q, v, τ)`` == ``eng(q, v, τ - d * (P⁺ v))`` bit for
+    bit, accelerations and closure forces, for every method that applies at this ``c_a``;
+    the bound residual == ``closure_residual``."""
+    from tawex_pin.dynamics.engine import ConstrainedDynamics
+
+    tm = coupled_model
+    ends = tm.params.wrist.c_a in (0.0, 1.0)
+    methods = ["kkt", "kkt_update"] + (["constraint_dynamics"] if ends else [])
+    damp = tm.damping_reduced.copy()
+    for method in methods:
+        eng = ConstrainedDynamics(tm, False, None, method)
+        f, res = eng.damped(damp), eng.residual_function()
+        for _ in range(3):
+            q, v = random_closed_state(tm, rng, False, speed=2.0)
+            tau = rng.normal(size=20)
+            a_ref = np.array(eng(q, v, tau - damp * (eng.P_pinv @ v)), copy=True)
+            lam_ref, r_ref = np.array(eng.lambda_c, copy=True), eng.closure_residual()
+            a = np.array(f(q, v, tau), copy=True)
+            assert np.array_equal(a, a_ref), method
+            assert np.array_equal(eng.lambda_c, lam_ref), method
+            assert res() == r_ref, method
