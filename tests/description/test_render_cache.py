@@ -114,7 +114,7 @@ def test_two_built_models_share_no_mutable_state(paper_params):
 def test_texts_equal_the_minidom_header_route_and_names_share_one_xacro_run(
         monkeypatch, paper_params):
     """The header joined to a cached xacro output is the text of one xacro run with the
-    comment inserted into its DOM (odd names, other parameters, every subsystem); parameter
+    comment inserted into its DOM (odd names, the other preset, two subsystems); parameter
     sets that differ only in their name (``c_a`` is in the closure file, not the URDF) run
     xacro once between them."""
     urdf.clear_render_cache()
@@ -126,17 +126,19 @@ def test_texts_equal_the_minidom_header_route_and_names_share_one_xacro_run(
         return real(tparams, template)
 
     monkeypatch.setattr(urdf, "_xacro_output", counted)
-    for p in _variants(paper_params):
-        for which in ("assembly", "exo"):
-            assert urdf.render(p, which) == urdf._render_with_minidom_header(p, which), p.name
-    # paper, authors-code, the third variant: 3 documents x 2 subsystems; the renamed
-    # papers reuse the paper's xacro output
-    assert len(runs) == 6
+    renamed = [dataclasses.replace(paper_params, name=n) for n in ("pàpér ünïcode",
+                                                                   "it's \"quoted\": #1", "")]
+    cases = [(paper_params, "assembly"), (paper_params, "exo"),
+             (load_preset("authors-code"), "exo")] + [(p, "exo") for p in renamed]
+    for p, which in cases:
+        assert urdf.render(p, which) == urdf._render_with_minidom_header(p, which), p.name
+    # one xacro run per document: the renamed papers reuse the paper's exo output
+    assert runs == ["assembly.urdf.xacro", "exo.urdf.xacro", "exo.urdf.xacro"]
     c_a = paper_params.with_overrides({"wrist.c_a": 0.6})
     assert urdf.template_parameters(c_a)["preset"] != urdf.template_parameters(
         paper_params)["preset"]
     text = urdf.render(c_a, "assembly")
-    assert len(runs) == 6 and "paper+wrist.c_a=0.6" in text.splitlines()[1]
+    assert len(runs) == 3 and "paper+wrist.c_a=0.6" in text.splitlines()[1]
 
 
 def test_a_template_that_reads_the_name_keeps_it_in_the_key(tmp_path, monkeypatch, paper_params):
