@@ -39,10 +39,29 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 110) -> Path:
     """
     p = Path(path)
     try:
+        _drop_placeholder_engine(fig)
         with atomic_path(p) as tmp:
             fig.savefig(tmp, dpi=dpi)
     finally:
         pyplot().close(fig)
     return p
+
+
+def _drop_placeholder_engine(fig: Any) -> None:
+    """Remove the placeholder layout engine ``fig.tight_layout()`` leaves behind.
+
+    ``savefig`` draws a figure that has a layout engine twice: once with rendering disabled so
+    the engine can lay it out at the saving dpi, then for real. The placeholder lays nothing
+    out (``tight_layout`` has already set the subplot parameters), so its first draw only costs
+    time (~40 % of such a figure's save). Without it the same picture is drawn once (pixel for
+    pixel, tests/test_plotting.py). Only when the rcParams would not put another engine in its
+    place (``figure.autolayout``, ``figure.constrained_layout.use``)."""
+    import matplotlib as mpl
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    if (isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine)
+            and not mpl.rcParams["figure.autolayout"]
+            and not mpl.rcParams["figure.constrained_layout.use"]):
+        fig.set_layout_engine(None)
 
 
