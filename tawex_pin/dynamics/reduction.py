@@ -22,6 +22,8 @@ Deviation: Eq. 16a's ``J_λ,a q̇_a`` is read as ``J̇_λ,a q̇_a`` (the drift).
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -75,6 +77,35 @@ def _alpha(tm: TawexModel, baumgarte: float | None) -> float:
     if not (math.isfinite(a) and a >= 0):
         raise DynamicsError(f"Baumgarte factor must be finite and >= 0, got {a}")
     return a
+
+
+_scratch = threading.local()
+_SCRATCH_MODELS = 8
+
+
+def _scratch_data(model: pin.Model) -> pin.Data:
+    """One reusable ``pin.Data`` of ``model`` per thread for the reference routes below.
+
+    ``model.createData()`` costs 150-380 µs for the assembly, as much as the algorithms it
+    serves (``constraint_terms`` ~225 µs): these functions create none per call. Every
+    algorithm used on it (``crba``, whose upper triangle only is read, ``nonLinearEffects``,
+    ``computeJointJacobians``, ``forwardKinematics``, the constraint calc and Jacobian)
+    rewrites what is read afterwards, and each caller takes copies before another call can
+    reuse it, so the results are bitwise those of a fresh ``Data`` (tested). Per thread, for
+    the last :data:`_SCRATCH_MODELS` models (the model is held, so its id cannot be reused).
+    """
+    cache: OrderedDict[int, tuple[pin.Model, pin.Data]] | None = getattr(_scratch, "d", None)
+    if cache is None:
+        cache = _scratch.d = OrderedDict()
+    entry = cache.get(id(model))
+    if entry is None or entry[0] is not model:
+        entry = (model, model.createData())
+        cache[id(model)] = entry
+        while len(cache) > _SCRATCH_MODELS:
+            cache.popitem(last=False)
+    else:
+        cache.move_to_end(id(model))
+    return entry[1]
 
 
 def _drift(pdata: pin.Data, cms: Sequence[pin.RigidConstraintModel],
@@ -148,7 +179,7 @@ def constraint_terms(tm: TawexModel, q: np.ndarray, v: np.ndarray | None = None,
     q, v = _state(tm, q, v)
     alpha = _alpha(tm, baumgarte)
     model = tm.model
-    data = model.createData()
+    data = _scratch_data(model)
     cms, cds = tm.constraint_set(hold_forearm, alpha, hold_pose)
     pin.computeJointJacobians(model, data, q)
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
@@ -198,7 +229,8 @@ def subsystem_dynamics(tm: TawexModel, q: np.ndarray, v: np.ndarray,
         damping: Include the viscous damping ``params.dynamics.damping_*`` in ``H``.
     """
     q, v = _state(tm, q, v)
-    model, data = tm.model, tm.model.createData()
+    model = tm.model
+    data = _scratch_data(model)
     M = pin.crba(model, data, q)
     M = np.triu(M) + np.triu(M, 1).T
     b = pin.nonLinearEffects(model, data, q, v)
