@@ -26,6 +26,7 @@ import threading
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -108,6 +109,31 @@ def _scratch_data(model: pin.Model) -> pin.Data:
     return entry[1]
 
 
+def _scratch_constraints(tm: TawexModel, hold_forearm: bool, alpha: float,
+                         hold_pose: pin.SE3 | None
+                         ) -> tuple[pin.StdVec_RigidConstraintModel,
+                                    pin.StdVec_RigidConstraintData]:
+    """The constraint models and datas of :meth:`TawexModel.constraint_set`, built once per
+    model, hold, α and hold pose and thread (50 µs a set); ``cm.calc`` rewrites the datas, so
+    :func:`constraint_terms` gives bitwise what a fresh set gives (tested)."""
+    cache: OrderedDict[tuple[object, ...], tuple[pin.Model, Any, Any]] | None = getattr(
+        _scratch, "c", None)
+    if cache is None:
+        cache = _scratch.c = OrderedDict()
+    pose = None if hold_pose is None else np.asarray(hold_pose.homogeneous, float).tobytes()
+    key = (id(tm.model), id(tm.closures), bool(hold_forearm), float(alpha), pose)
+    entry = cache.get(key)
+    if entry is None or entry[0] is not tm.model or entry[1] is not tm.closures:
+        entry = (tm.model, tm.closures, tm.constraint_set(hold_forearm, alpha, hold_pose))
+        cache[key] = entry
+        while len(cache) > 4 * _SCRATCH_MODELS:
+            cache.popitem(last=False)
+    else:
+        cache.move_to_end(key)
+    sets: tuple[pin.StdVec_RigidConstraintModel, pin.StdVec_RigidConstraintData] = entry[2]
+    return sets
+
+
 def _drift(pdata: pin.Data, cms: Sequence[pin.RigidConstraintModel],
            cds: Sequence[pin.RigidConstraintData], J: np.ndarray, v: np.ndarray, alpha: float,
            out: np.ndarray) -> None:
@@ -180,7 +206,7 @@ def constraint_terms(tm: TawexModel, q: np.ndarray, v: np.ndarray | None = None,
     alpha = _alpha(tm, baumgarte)
     model = tm.model
     data = _scratch_data(model)
-    cms, cds = tm.constraint_set(hold_forearm, alpha, hold_pose)
+    cms, cds = _scratch_constraints(tm, hold_forearm, alpha, hold_pose)
     pin.computeJointJacobians(model, data, q)
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
     for cm, cd in zip(cms, cds, strict=True):

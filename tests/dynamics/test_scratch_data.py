@@ -1,6 +1,6 @@
-"""The reference routes' reused ``pin.Data`` (``reduction._scratch_data``): bitwise the results
-of a fresh ``Data`` per call, over a sequence of states, models and hold options that leaves
-every kind of stale content in it."""
+"""The reference routes' reused ``pin.Data`` and constraint sets (``reduction._scratch_data``,
+``_scratch_constraints``): bitwise the results of fresh ones per call, over a sequence of
+states, models and hold options that leaves every kind of stale content in them."""
 
 from __future__ import annotations
 
@@ -44,6 +44,8 @@ def test_reused_data_gives_the_fresh_data_results(coupled_model, paper_model, mo
     calls = _calls(models, np.random.default_rng(5))
     reused = [_arrays(c()) for c in calls]
     monkeypatch.setattr(reduction, "_scratch_data", lambda model: model.createData())
+    monkeypatch.setattr(reduction, "_scratch_constraints",
+                        lambda tm, hold, alpha, pose: tm.constraint_set(hold, alpha, pose))
     fresh = [_arrays(c()) for c in calls]
     n = 0
     for a, b in zip(reused, fresh, strict=True):
