@@ -84,6 +84,27 @@ _scratch = threading.local()
 _SCRATCH_MODELS = 8
 
 
+def _per_thread(slot: str, key: tuple[object, ...], owners: tuple[object, ...],
+                build: Any, size: int) -> Any:
+    """``build()`` kept in this thread's LRU ``slot`` under ``key`` (at most ``size``
+    entries); an entry counts only while ``owners`` are the very objects it was built for
+    (they are held, so the ids in ``key`` cannot be reused by other objects)."""
+    cache: OrderedDict[tuple[object, ...], tuple[tuple[object, ...], Any]] | None = getattr(
+        _scratch, slot, None)
+    if cache is None:
+        cache = OrderedDict()
+        setattr(_scratch, slot, cache)
+    entry = cache.get(key)
+    if entry is None or any(a is not b for a, b in zip(entry[0], owners, strict=True)):
+        entry = (owners, build())
+        cache[key] = entry
+        while len(cache) > size:
+            cache.popitem(last=False)
+    else:
+        cache.move_to_end(key)
+    return entry[1]
+
+
 def _scratch_data(model: pin.Model) -> pin.Data:
     """One reusable ``pin.Data`` of ``model`` per thread for the reference routes below.
 
@@ -93,20 +114,11 @@ def _scratch_data(model: pin.Model) -> pin.Data:
     ``computeJointJacobians``, ``forwardKinematics``, the constraint calc and Jacobian)
     rewrites what is read afterwards, and each caller takes copies before another call can
     reuse it, so the results are bitwise those of a fresh ``Data`` (tested). Per thread, for
-    the last :data:`_SCRATCH_MODELS` models (the model is held, so its id cannot be reused).
+    the last :data:`_SCRATCH_MODELS` models.
     """
-    cache: OrderedDict[int, tuple[pin.Model, pin.Data]] | None = getattr(_scratch, "d", None)
-    if cache is None:
-        cache = _scratch.d = OrderedDict()
-    entry = cache.get(id(model))
-    if entry is None or entry[0] is not model:
-        entry = (model, model.createData())
-        cache[id(model)] = entry
-        while len(cache) > _SCRATCH_MODELS:
-            cache.popitem(last=False)
-    else:
-        cache.move_to_end(id(model))
-    return entry[1]
+    data: pin.Data = _per_thread("d", (id(model),), (model,), model.createData,
+                                 _SCRATCH_MODELS)
+    return data
 
 
 def _scratch_constraints(tm: TawexModel, hold_forearm: bool, alpha: float,
@@ -116,21 +128,11 @@ def _scratch_constraints(tm: TawexModel, hold_forearm: bool, alpha: float,
     """The constraint models and datas of :meth:`TawexModel.constraint_set`, built once per
     model, hold, α and hold pose and thread (50 µs a set); ``cm.calc`` rewrites the datas, so
     :func:`constraint_terms` gives bitwise what a fresh set gives (tested)."""
-    cache: OrderedDict[tuple[object, ...], tuple[pin.Model, Any, Any]] | None = getattr(
-        _scratch, "c", None)
-    if cache is None:
-        cache = _scratch.c = OrderedDict()
     pose = None if hold_pose is None else np.asarray(hold_pose.homogeneous, float).tobytes()
     key = (id(tm.model), id(tm.closures), bool(hold_forearm), float(alpha), pose)
-    entry = cache.get(key)
-    if entry is None or entry[0] is not tm.model or entry[1] is not tm.closures:
-        entry = (tm.model, tm.closures, tm.constraint_set(hold_forearm, alpha, hold_pose))
-        cache[key] = entry
-        while len(cache) > 4 * _SCRATCH_MODELS:
-            cache.popitem(last=False)
-    else:
-        cache.move_to_end(key)
-    sets: tuple[pin.StdVec_RigidConstraintModel, pin.StdVec_RigidConstraintData] = entry[2]
+    sets: tuple[pin.StdVec_RigidConstraintModel, pin.StdVec_RigidConstraintData] = _per_thread(
+        "c", key, (tm.model, tm.closures),
+        lambda: tm.constraint_set(hold_forearm, alpha, hold_pose), 4 * _SCRATCH_MODELS)
     return sets
 
 
