@@ -286,6 +286,14 @@ def _key(which: str, doc: dict[str, Any], signature: str) -> tuple[str, ...]:
     return (which, hashlib.sha256(content.encode()).hexdigest(), signature, __version__)
 
 
+def _recall(cache: OrderedDict[tuple[str, ...], str], key: tuple[str, ...]) -> str | None:
+    with _render_lock:
+        text = cache.get(key)
+        if text is not None:
+            cache.move_to_end(key)
+        return text
+
+
 def _remember(cache: OrderedDict[tuple[str, ...], str], key: tuple[str, ...], text: str) -> None:
     with _render_lock:
         cache[key] = text
@@ -302,17 +310,12 @@ def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
     except OSError as exc:
         raise UrdfError(f"cannot read the xacro templates in {template.parent}: {exc}") from exc
     key = _key(which, tparams, signature)
-    with _render_lock:
-        text = _render_cache.get(key)
-        if text is not None:
-            _render_cache.move_to_end(key)
-            return text
+    text = _recall(_render_cache, key)
+    if text is not None:
+        return text
     body_doc = tparams if named else {k: v for k, v in tparams.items() if k != _NAME_KEY}
     body_key = _key(which, body_doc, signature)
-    with _render_lock:
-        body = _body_cache.get(body_key)
-        if body is not None:
-            _body_cache.move_to_end(body_key)
+    body = _recall(_body_cache, body_key)
     if body is None:
         body = _xacro_output(tparams, template)
         _remember(_body_cache, body_key, body)
@@ -321,9 +324,9 @@ def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
     return text
 
 
-def _xacro_output(tparams: dict[str, Any], template: Path) -> str:
+def _xacro_doc(tparams: dict[str, Any], template: Path) -> xml.dom.minidom.Document:
     """Run xacro on ``template`` with ``tparams`` written to a temporary YAML file; the
-    document as ``toprettyxml`` writes it, without the header comment."""
+    processed document, without the header comment."""
     import xacro
 
     with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
@@ -337,7 +340,13 @@ def _xacro_output(tparams: dict[str, Any], template: Path) -> str:
             xacro.process_doc(doc, mappings={"params": str(ppath)})
         except Exception as exc:  # xacro raises plain exceptions
             raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
-    text: str = doc.toprettyxml(indent="  ")
+    return doc
+
+
+def _xacro_output(tparams: dict[str, Any], template: Path) -> str:
+    """The xacro output as ``toprettyxml`` writes it, without the header comment (what the
+    name-free cache keeps)."""
+    text: str = _xacro_doc(tparams, template).toprettyxml(indent="  ")
     return text
 
 
@@ -361,16 +370,9 @@ def _with_header(body: str, template: Path, name: str, digest: str) -> str:
 def _render_with_minidom_header(params: Params, which: str) -> str:
     """The reference route of :func:`render`: one xacro run and the header comment inserted
     into its DOM (``doc.insertBefore``), no cache."""
-    import xacro
-
     tparams = template_parameters(params)
     template = template_dir() / f"{which}.urdf.xacro"
-    with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
-        ppath = Path(tmp) / "params.yaml"
-        ppath.write_text(_dump(tparams, sort_keys=False))
-        xacro.init_stacks(str(template))
-        doc = xacro.parse(None, str(template))
-        xacro.process_doc(doc, mappings={"params": str(ppath)})
+    doc = _xacro_doc(tparams, template)
     header = _header(template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
     doc.insertBefore(xml.dom.minidom.Comment(header), doc.firstChild)
     text: str = doc.toprettyxml(indent="  ")
