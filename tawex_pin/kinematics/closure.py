@@ -13,8 +13,8 @@ exoskeleton has its structure, else reached by Newton continuation from that pos
 
 from __future__ import annotations
 
+import functools
 import math
-import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -242,13 +242,17 @@ def closure_residual(params: Params, theta_a: np.ndarray, theta_e: np.ndarray) -
     return np.linalg.norm(e, axis=-1)
 
 
-def limited_step(step: np.ndarray, active: np.ndarray) -> np.ndarray:
-    """Newton's step where ``active``, zero elsewhere, scaled to a norm of at most 0.5 rad so a
-    bad start cannot jump branches (the single and the population continuation share it)."""
-    step = np.where(active[..., None], step, 0.0)
+def clipped_step(step: np.ndarray) -> np.ndarray:
+    """Newton's step scaled to a norm of at most 0.5 rad, so a bad start cannot jump branches
+    (the single and the population continuation share it)."""
     nrm = np.linalg.norm(step, axis=-1, keepdims=True)
     out: np.ndarray = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
     return out
+
+
+def limited_step(step: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """:func:`clipped_step` of Newton's step where ``active``, zero elsewhere."""
+    return clipped_step(np.where(active[..., None], step, 0.0))
 
 
 def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
@@ -409,8 +413,8 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             f"theta_a = {theta_a.tolist()} rad outside [-{MAX_ANGLE:.4g}, {MAX_ANGLE:.4g}] rad "
             f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
             "to", theta_a=theta_a, reason="unreachable")
-    if method != "auto":  # (auto is resolved only when needed: ~0.1 ms, not on the guess path)
-        resolve_closure_method(params, method)
+    resolved = None if method == "auto" else resolve_closure_method(params, method)
+    # (auto is resolved only when needed: ~0.1 ms, not on the guess path)
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):
@@ -422,7 +426,7 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             th = _within_limits(params, theta_a, th, float(res))
             return _solved(params, ClosureSolution(
                 theta_a, th, float(res), J, wrist_jacobian(params.wrist, theta_a)), warn_range)
-    if resolve_closure_method(params, method) == "closed_form":
+    if (resolved or resolve_closure_method(params, method)) == "closed_form":
         th, res, J = _closed_form_point(params, theta_a)
     else:
         th, res, J = _march_to(params, theta_a, max_step)
@@ -457,25 +461,11 @@ def _march_to(params: Params, theta_a: np.ndarray, max_step: float
     return th, res, J
 
 
-_STACKED_EXO: dict[int, tuple[ExoParams, _cf.StackedExo]] = {}
-"""The stacked exoskeleton of recent :func:`_closed_form_point` calls by ``id`` (the entry
-holds the object, so its id is not reused while cached; a few entries)."""
-
-
-_STACKED_LOCK = threading.Lock()
-
-
+@functools.lru_cache(maxsize=8)
 def _stacked_exo(exo: ExoParams) -> _cf.StackedExo:
-    with _STACKED_LOCK:
-        hit = _STACKED_EXO.get(id(exo))
-        if hit is not None and hit[0] is exo:
-            return hit[1]
-    stacked = _cf.StackedExo.from_params([exo])
-    with _STACKED_LOCK:
-        while len(_STACKED_EXO) >= 8:
-            _STACKED_EXO.pop(next(iter(_STACKED_EXO)))
-        _STACKED_EXO[id(exo)] = (exo, stacked)
-    return stacked
+    """The stacked exoskeleton of recent :func:`_closed_form_point` calls (``ExoParams`` hashes
+    by identity: frozen, ``eq=False``; the cache holds the object, so it is not reused)."""
+    return _cf.StackedExo.from_params([exo])
 
 
 def _closed_form_point(params: Params, theta_a: np.ndarray
@@ -559,6 +549,14 @@ class ClosureGrid:
     """``(n_fe, n_rud)`` True where the closure converged (< 1e-10) and is not singular."""
     J_eps_u: np.ndarray
     """``(n_fe, n_rud, 2, 2)`` input Jacobian; NaN where not valid."""
+
+    @classmethod
+    def all_invalid(cls, rud: np.ndarray, fe: np.ndarray) -> ClosureGrid:
+        """The grid of a member no point of which closes (``theta_e`` NaN, ``residual`` inf)."""
+        shape = (fe.size, rud.size)
+        return cls(rud=rud, fe=fe, theta_e=np.full((*shape, 6), np.nan),
+                   residual=np.full(shape, np.inf), valid=np.zeros(shape, bool),
+                   J_eps_u=np.full((*shape, 2, 2), np.nan))
 
 
 def _grid_axis(name: str, values: np.ndarray) -> np.ndarray:

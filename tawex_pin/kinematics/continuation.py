@@ -47,6 +47,7 @@ from .closure import (
     _grid_axis,
     _nearest,
     _within_limits,
+    clipped_step,
     closed_form_grids,
     coarse_indices,
     limited_step,
@@ -264,9 +265,7 @@ def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
         A = np.concatenate([frames[2] @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
                            axis=-2)
         step = -_solve_per_member(Q.member, A, e[..., None])[..., 0]
-        nrm = np.linalg.norm(step, axis=-1, keepdims=True)
-        step = step * np.minimum(1.0, 0.5 / np.maximum(nrm, 1e-300))
-        t = th[idx] + step
+        t = th[idx] + clipped_step(step)
         th[idx] = t
         e, frames, phi = _residual_vec(Q, R_t[idx], p_t[idx], t)
         res[idx] = np.linalg.norm(e, axis=-1)
@@ -332,9 +331,9 @@ def _seeds(st: _Stack, params_list: Sequence[Params], theta_a: np.ndarray
         th, res, ok = _seed_newton(P, np.broadcast_to(ELBOW_RAISED_GUESS, (W, 6)), 60, 1e-6)
     except np.linalg.LinAlgError:
         return [single(m) for m in range(W)]
-    _, p_L, _, _ = _exo_frames(P, th)
-    raised = p_L[..., 2, 2] > 0.0  # closure._elbow_raised
-    J = _exo_jacobian(P, th)
+    frames = _exo_frames(P, th)
+    raised = frames[1][..., 2, 2] > 0.0  # closure._elbow_raised
+    J = _jacobian(frames)
     out: list[tuple[np.ndarray, float] | ClosureError] = []
     for m, p in enumerate(params_list):
         if not (ok[m] and raised[m]):
@@ -586,9 +585,5 @@ def solve_closure_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.n
         grids = closed_form_grids(sub, rud, fe) if name == "closed_form" else \
             newton_grids(sub, rud, fe, max_step)
         for k, g in zip(ks, grids, strict=True):
-            out[k] = g if isinstance(g, ClosureGrid) else ClosureGrid(
-                rud=rud, fe=fe, theta_e=np.full((fe.size, rud.size, 6), np.nan),
-                residual=np.full((fe.size, rud.size), np.inf),
-                valid=np.zeros((fe.size, rud.size), bool),
-                J_eps_u=np.full((fe.size, rud.size, 2, 2), np.nan))
+            out[k] = g if isinstance(g, ClosureGrid) else ClosureGrid.all_invalid(rud, fe)
     return [g for g in out if g is not None]

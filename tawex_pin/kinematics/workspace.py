@@ -29,8 +29,8 @@ from ..description.params import Params, WristParams
 from ..exceptions import ParameterError
 from ..fileio import load_npz, save_npz
 from . import closed_form as _cf
-from .closure import ClosureGrid, resolve_closure_method, solve_closure, solve_closure_grid
-from .continuation import newton_grids
+from .closure import resolve_closure_method, solve_closure, solve_closure_grid
+from .continuation import solve_closure_grids
 
 __all__ = [
     "FIG5_CASES",
@@ -387,11 +387,11 @@ def workspace_maps(params: Params, wrists: Sequence[WristParams | Params],
         raise ParameterError("wrists", "the population is empty (give at least one wrist)")
     how = [resolve_closure_method(p, method) for p in members]
     maps: list[WorkspaceMap | None] = [None] * len(members)
+    rud = np.radians(_grid(*rud_range_deg, step_deg))
+    fe = np.radians(_grid(*fe_range_deg, step_deg))
     fast = [k for k, h in enumerate(how) if h == "closed_form"]
     if fast:
         t0 = time.perf_counter()
-        rud = np.radians(_grid(*rud_range_deg, step_deg))
-        fe = np.radians(_grid(*fe_range_deg, step_deg))
         TA = np.stack(np.meshgrid(rud, fe), axis=-1)
         exos = [members[k].exo for k in fast]
         shared = all(e is exos[0] for e in exos)
@@ -411,21 +411,13 @@ def workspace_maps(params: Params, wrists: Sequence[WristParams | Params],
             maps[k] = _map_from_arrays(rud, fe, J[i], TH[i], RES[i], OK[i], share, labels[k],
                                        {nm: v[i] for nm, v in meas.items()})
     slow = [k for k, h in enumerate(how) if h == "newton"]
-    if slow:
+    if slow:  # (a member whose neutral pose does not close gets its all-invalid grid)
         t0 = time.perf_counter()
-        rud = np.radians(_grid(*rud_range_deg, step_deg))
-        fe = np.radians(_grid(*fe_range_deg, step_deg))
-        grids = newton_grids([members[k] for k in slow], rud, fe)
+        grids = solve_closure_grids([members[k] for k in slow], rud, fe, method="newton")
         share = (time.perf_counter() - t0) / len(slow)
         for k, g in zip(slow, grids, strict=True):
-            if isinstance(g, ClosureGrid):
-                maps[k] = _map_from_arrays(rud, fe, g.J_eps_u, g.theta_e, g.residual, g.valid,
-                                           share, labels[k])
-            else:  # the neutral pose does not close: no point closes
-                shape = (fe.size, rud.size)
-                maps[k] = _map_from_arrays(
-                    rud, fe, np.full((*shape, 2, 2), np.nan), np.full((*shape, 6), np.nan),
-                    np.full(shape, np.inf), np.zeros(shape, bool), share, labels[k])
+            maps[k] = _map_from_arrays(rud, fe, g.J_eps_u, g.theta_e, g.residual, g.valid,
+                                       share, labels[k])
     return [m for m in maps if m is not None]
 
 
