@@ -217,22 +217,6 @@ class ConstrainedDynamics:
 
         return reduced
 
-    def residual_function(self) -> Callable[[], tuple[float, float]]:
-        """:meth:`closure_residual` with its operands bound (the same numbers, tested)."""
-        cd_list, log3, sqrt = self._cd_list, pin.log3, math.sqrt
-
-        def closure_residual() -> tuple[float, float]:
-            pos = rot = 0.0
-            for cd in cd_list:
-                M = cd.c1Mc2
-                t = M.translation
-                w = log3(M.rotation)
-                pos = max(pos, sqrt(float(t @ t)))
-                rot = max(rot, sqrt(float(w @ w)))
-            return pos, rot
-
-        return closure_residual
-
     def _kkt_update(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``kkt_update``: closures-only solve, then the rank-2 update for the coupling rows."""
         dcl = self._data_cl

@@ -339,23 +339,18 @@ class Simulator:
                 f"initial state does not close: closure error {ct.residual_position:.3g} m, "
                 f"{ct.residual_rotation:.3g} rad (tolerance {tol:g}); start from "
                 "tawex_pin.simulate.initial_state()")
-        if continued:
-            rc = self.dynamics.exo_jacobian_rcond(q)
-            if rc < cfg.singular_rcond:
-                raise SimulationError(f"initial configuration is singular (exo Jacobian "
-                                      f"sigma_min/sigma_max = {rc:.3g})")
-            return
-        N = coupling_null_space(tm.S)
-        cq = float(np.max(np.abs(N.T @ q[tm.q_wrist])))
-        cv = float(np.max(np.abs(N.T @ v[tm.v_wrist])))
-        jv = float(np.max(np.abs(ct.J @ v)))
-        if cq > tol:
-            raise SimulationError(f"initial wrist joints break the coupling q_w = S θ_a "
-                                  f"(error {cq:.3g} rad)")
-        if max(cv, jv) > tol:
-            raise SimulationError(f"initial velocity violates the constraints (error "
-                                  f"{max(cv, jv):.3g}); project it with "
-                                  "tawex_pin.dynamics.project_velocity()")
+        if not continued:
+            N = coupling_null_space(tm.S)
+            cq = float(np.max(np.abs(N.T @ q[tm.q_wrist])))
+            cv = float(np.max(np.abs(N.T @ v[tm.v_wrist])))
+            jv = float(np.max(np.abs(ct.J @ v)))
+            if cq > tol:
+                raise SimulationError(f"initial wrist joints break the coupling q_w = S θ_a "
+                                      f"(error {cq:.3g} rad)")
+            if max(cv, jv) > tol:
+                raise SimulationError(f"initial velocity violates the constraints (error "
+                                      f"{max(cv, jv):.3g}); project it with "
+                                      "tawex_pin.dynamics.project_velocity()")
         rc = self.dynamics.exo_jacobian_rcond(q)
         if rc < cfg.singular_rcond:
             raise SimulationError(f"initial configuration is singular (exo Jacobian "
@@ -391,10 +386,10 @@ class Simulator:
         v = np.array(v0, dtype=float)
         n = cfg.n_steps
         every = int(cfg.log_every)
+        ctrl_every = round(cfg.rate / cfg.controller_rate)
         k0 = start_step
         if k0 != 0:
-            step = every * round(cfg.rate / cfg.controller_rate) // math.gcd(
-                every, round(cfg.rate / cfg.controller_rate))
+            step = math.lcm(every, ctrl_every)
             if (isinstance(k0, bool) or not isinstance(k0, (int, np.integer))
                     or not 0 <= k0 < n or k0 % step):
                 raise SimulationError(f"start_step must be an integer multiple of {step} "
@@ -409,7 +404,6 @@ class Simulator:
         if cfg.resolved_route == "held":
             return self._warn_range(self._run_held(q, v, u_a, law, w))
         h = 1.0 / cfg.rate
-        ctrl_every = round(cfg.rate / cfg.controller_rate)
         n_rows = (n - k0) // every + 1
         nc = self.dynamics.n_closure_rows
         check_memory("simulation log", 8.0 * n_rows * (
@@ -449,7 +443,7 @@ class Simulator:
             closure_residual, measurement = eng.closure_residual, self.measurement
         else:
             accel, rk4 = self._full_stepper()
-            closure_residual = eng.residual_function()
+            closure_residual = eng.closure_residual
 
             def measurement(t: float, q: np.ndarray, v: np.ndarray) -> Measurement:
                 # :meth:`measurement` with its operands bound (the same arrays)

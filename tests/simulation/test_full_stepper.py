@@ -36,7 +36,7 @@ def test_engine_damped_call_is_bitwise_the_call(coupled_model: TawexModel,
                                                 rng: np.random.Generator) -> None:
     """``ConstrainedDynamics.damped(d)(q, v, τ)`` == ``eng(q, v, τ - d * (P⁺ v))`` bit for
     bit, accelerations and closure forces, for every method that applies at this ``c_a``;
-    the bound residual == ``closure_residual``."""
+    the closure residual it leaves == the call's."""
     from tawex_pin.dynamics.engine import ConstrainedDynamics
 
     tm = coupled_model
@@ -45,7 +45,7 @@ def test_engine_damped_call_is_bitwise_the_call(coupled_model: TawexModel,
     damp = tm.damping_reduced.copy()
     for method in methods:
         eng = ConstrainedDynamics(tm, False, None, method)
-        f, res = eng.damped(damp), eng.residual_function()
+        f = eng.damped(damp)
         for _ in range(3):
             q, v = random_closed_state(tm, rng, False, speed=2.0)
             tau = rng.normal(size=20)
@@ -54,4 +54,4 @@ def test_engine_damped_call_is_bitwise_the_call(coupled_model: TawexModel,
             a = np.array(f(q, v, tau), copy=True)
             assert np.array_equal(a, a_ref), method
             assert np.array_equal(eng.lambda_c, lam_ref), method
-            assert res() == r_ref, method
+            assert eng.closure_residual() == r_ref, method
