@@ -462,7 +462,7 @@ class PhysicalFitSettings:
             raise ParameterError("physical.c_a_starts",
                                  f"need values in [0, 1], got {self.c_a_starts!r}")
         it = self.filter_iterations
-        if isinstance(it, bool) or int(it) != it or not 1 <= it <= 20:
+        if isinstance(it, bool) or not isinstance(it, (int, np.integer)) or not 1 <= it <= 20:
             raise ParameterError("physical.filter_iterations",
                                  f"must be an integer in [1, 20], got {it!r}")
 

@@ -88,7 +88,7 @@ def test_a_slice_of_a_filtered_recording_is_fitted_as_raw_poses(clean_pair) -> N
     assert math.isfinite(m.report.cost)
 
 
-@pytest.mark.parametrize("bad", [0, 21, 2.5, True])
+@pytest.mark.parametrize("bad", [0, 21, 2.5, 2.0, "2", True])
 def test_filter_iterations_are_validated(bad) -> None:
     with pytest.raises(ParameterError, match="filter_iterations"):
         PhysicalFitSettings(filter_iterations=bad)
