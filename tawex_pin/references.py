@@ -1,4 +1,6 @@
-"""Reference trajectories of the paper's simulations (authors' settings)."""
+"""Reference trajectories of the paper's simulations (authors' settings), and the paper's
+named constants the command line shows without importing the packages that use them (the
+Fig. 2 poses, the Eq. 57 weights)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AUGMENTATION_AMPLITUDE", "POSES", "augmentation_reference"]
+__all__ = ["AUGMENTATION_AMPLITUDE", "PAPER_C_D", "PAPER_C_THETA", "POSES",
+           "augmentation_reference"]
 
 #: Named poses of paper Fig. 2 (b-e) and the neutral pose: name -> (RUD, FE) [deg]. Here, on
 #: the ground floor, so that the CLI lists them without importing the viewer (the model,
@@ -19,6 +22,14 @@ POSES: dict[str, tuple[float, float]] = {
     "ulnar": (-45.0, 0.0),
     "radial": (25.0, 0.0),
 }
+
+#: Eq. 57: scaling constants ``[c_d,2, c_d,3]`` of the translational model. The paper prints
+#: ``c_d = [1 0]`` and says "it is only necessary to keep F_d,1"; the facts sheet confirms that
+#: only ``F_d,1`` is kept, hence both supplemental weights are 0. (Here, with the poses, so
+#: the CLI shows them without importing the identification package.)
+PAPER_C_D: tuple[float, float] = (0.0, 0.0)
+#: Eq. 57: scaling constants ``[c_Θ,2, c_Θ,3, c_Θ,4]`` of the rotational constraint model.
+PAPER_C_THETA: tuple[float, float, float] = (1e-1, 1e-2, 1e-2)
 
 AUGMENTATION_AMPLITUDE = (math.pi / 8, math.pi / 4)
 """Per-axis amplitude ``A`` [RUD, FE] of the augmentation reference [rad]."""

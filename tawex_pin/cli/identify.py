@@ -27,6 +27,7 @@ import numpy as np
 
 from ..checks import check_output_path
 from ..exceptions import DataError, ParameterError
+from ..references import PAPER_C_D, PAPER_C_THETA
 from .common import (
     bounded_type,
     common_parser,
@@ -46,15 +47,6 @@ if TYPE_CHECKING:
     from ..identification.fit import FittedWristModel
 
 __all__ = ["add_parsers", "add_subparser"]
-
-# The identification package (Pinocchio, the controllers' Jacobians, SciPy) is imported by the
-# commands that run, not to build the parser: every ``tawex`` start-up (``--help`` and usage
-# errors included) would pay for it. These are its Eq. 57 defaults, shown in ``identify fit
-# --help``; tests/cli/test_main.py checks them against tawex_pin.identification.models.
-PAPER_C_D: tuple[float, float] = (0.0, 0.0)
-"""``identification.models.PAPER_C_D``: weights of F_d,2 and F_d,3 (Eq. 57)."""
-PAPER_C_THETA: tuple[float, float, float] = (1e-1, 1e-2, 1e-2)
-"""``identification.models.PAPER_C_THETA``: weights of F_Theta,2..4 (Eq. 57)."""
 
 LONG_RECORDING = 100_000
 """Samples above which ``identify fit`` says that the fit takes long."""
@@ -303,6 +295,10 @@ def _cmd_robust_study(args: argparse.Namespace) -> int:
         raise ParameterError("drift_wrists", f"must be >= 0, got {args.drift_wrists}")
     if args.seed < 0:
         raise ParameterError("seed", f"must be >= 0, got {args.seed}")
+    if args.filter_model == "on" and args.variant != "filtered":
+        raise ParameterError("--filter-model", f"on models the Sec. 6.1 low-pass of the "
+                             f"filtered variant; --variant {args.variant} has none (use "
+                             "--variant filtered or --filter-model off)")
     from ..identification.physical import PhysicalFitSettings
 
     result: dict[str, Any] = {"offline_online": run_robust_study(
@@ -326,6 +322,8 @@ def _cmd_robust_study(args: argparse.Namespace) -> int:
         dump_json(result)
         return 0
     oo = result["offline_online"]
+    print(f"robust study: {args.wrists} wrists, variant {args.variant}, {args.duration:g} s, "
+          f"physical fit filter model {args.filter_model}")
     for k, v in oo["summary"].items():
         print(f"{k:<36} median {v['median']:.4g}  worst {v['worst']:.4g}")
     print("checks:", oo["checks"])

@@ -20,7 +20,7 @@ from ..exceptions import DependencyError, ParameterError
 from ..references import POSES
 from .common import angle_deg, bounded_type, params_from_args
 
-__all__ = ["POSES", "add_parsers", ]
+__all__ = ["add_parsers"]
 
 def add_parsers(subparsers: Any, common: argparse.ArgumentParser) -> None:
     """Register ``view`` on the ``tawex`` sub-command parser."""

@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import IdentificationError, ParameterError
+from ..references import PAPER_C_D, PAPER_C_THETA
 from ..rotations import (
     Mat3,
     euler_zyx_from_matrix,
@@ -76,14 +77,6 @@ __all__ = [
     "zyx_matrix",
     "zyx_rate_matrix",
 ]
-
-#: Eq. 57: scaling constants ``[c_d,2, c_d,3]`` of the translational model. The paper prints
-#: ``c_d = [1 0]`` and says "it is only necessary to keep F_d,1"; the facts sheet confirms that
-#: only ``F_d,1`` is kept, hence both supplemental weights are 0.
-PAPER_C_D: tuple[float, float] = (0.0, 0.0)
-#: Eq. 57: scaling constants ``[c_Θ,2, c_Θ,3, c_Θ,4]`` of the rotational constraint model.
-PAPER_C_THETA: tuple[float, float, float] = (1e-1, 1e-2, 1e-2)
-
 
 def _check_weight(name: str, value: Any) -> float:
     try:

@@ -80,6 +80,8 @@ CASES = [
      "--set wrist.c_a would be replaced"),
     ("parameters", "identify synth -o {t}/r.csv --c-a 0.2 --set wrist.c_a=0.3",
      "--c-a: 0.2 contradicts --set wrist.c_a=0.3"),
+    ("parameters", "identify robust-study --filter-model on --variant noisy --out {t}/rs",
+     "--variant noisy has none"),
     ("recording", "identify fit {t}/none.csv -o {t}/m.json", "no such recording file"),
     ("recording", "identify fit {t}/degrees.csv -o {t}/m.json", "(degrees given?)"),
 ]

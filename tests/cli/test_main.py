@@ -106,18 +106,20 @@ def test_help_documents_units():
 
 
 def test_parser_constants_match_their_packages_and_the_parser_imports_none_of_them():
-    """The simulate choices, the view poses and the identify-fit defaults are named in the CLI
-    so that building the parser does not import the scenarios, viewer or identification
-    packages (Pinocchio, SciPy, the controllers): they equal the packages' values, and a fresh
-    process that builds the parser (what ``--help`` and usage errors do) imports none of them."""
+    """The simulate choices are named in the CLI and the view poses and identify-fit defaults
+    come from tawex_pin.references, so that building the parser does not import the
+    scenarios, viewer or identification packages (Pinocchio, SciPy, the controllers): they are
+    the packages' values, and a fresh process that builds the parser (what ``--help`` and
+    usage errors do) imports none of them."""
     from tawex_pin.cli import identify, simulate, view
     from tawex_pin.identification.models import PAPER_C_D, PAPER_C_THETA
     from tawex_pin.scenarios import SCENARIOS
     from tawex_pin.viewer.poses import POSES
 
     assert simulate.SCENARIO_NAMES == tuple(sorted(SCENARIOS))
-    assert view.POSES == POSES and list(view.POSES) == list(POSES)
-    assert identify.PAPER_C_D == PAPER_C_D and identify.PAPER_C_THETA == PAPER_C_THETA
+    # the poses and the Eq. 57 weights are the packages' own objects (tawex_pin.references)
+    assert view.POSES is POSES
+    assert identify.PAPER_C_D is PAPER_C_D and identify.PAPER_C_THETA is PAPER_C_THETA
     code = ("import sys\nfrom tawex_pin.cli.main import build_parser\nbuild_parser()\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('pinocchio', 'scipy') "
             "or m.startswith(('tawex_pin.scenarios', 'tawex_pin.viewer', "
