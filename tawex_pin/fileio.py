@@ -8,7 +8,7 @@ errors become :class:`~tawex_pin.exceptions.OutputError` naming the target.
 :func:`yaml_load` reads the package's YAML (presets, closure files, design spaces) with
 libyaml's parser where PyYAML has it: a preset parses in ~1 ms instead of ~12 ms, to the same
 Python objects (the resolver and constructor are PyYAML's safe ones in both cases; tested on
-every shipped YAML file).
+every shipped YAML file). :func:`yaml_dump` is its writing twin (libyaml's emitter).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ import yaml
 from .exceptions import DataError, OutputError
 
 __all__ = ["atomic_path", "ensure_dir", "jsonable", "load_npz", "read_json", "save_npz",
-           "write_json", "yaml_load"]
+           "write_json", "yaml_dump", "yaml_load"]
 
 
 def ensure_dir(path: str | Path) -> Path:
@@ -180,3 +180,15 @@ def yaml_load(text: str) -> Any:
         yaml.YAMLError: as ``yaml.safe_load`` (the message comes from the parser in use).
     """
     return yaml.load(text, Loader=SAFE_LOADER)  # a safe loader (libyaml or PyYAML)
+
+
+#: libyaml's emitter with PyYAML's safe representer (``yaml.CSafeDumper``), or the pure-Python
+#: ``yaml.SafeDumper`` without libyaml.
+SAFE_DUMPER: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def yaml_dump(doc: Any, sort_keys: bool = True) -> str:
+    """``yaml.safe_dump(doc, sort_keys=sort_keys)``, emitted by libyaml when present (the same
+    text where both were compared: the URDF template parameters)."""
+    text: str = yaml.dump(doc, Dumper=SAFE_DUMPER, sort_keys=sort_keys)
+    return text

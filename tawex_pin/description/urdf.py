@@ -33,7 +33,7 @@ import yaml
 
 from .._version import __version__
 from ..exceptions import OutputError, UrdfError
-from ..fileio import ensure_dir
+from ..fileio import ensure_dir, yaml_dump
 from ..rotations import rpy_from_matrix
 from .collision import urdf_collision_items
 from .geometry import visual_items
@@ -205,17 +205,12 @@ def closure_spec(params: Params) -> dict[str, Any]:
     }
 
 
-# libyaml's emitter (4 ms for the template parameters instead of 27 ms): the same text as
-# yaml.safe_dump for these documents (string keys fixed by template_parameters, string values;
-# tests/description/test_urdf.py compares both on the presets, random parameters and odd
-# preset names). Without libyaml: the pure-Python SafeDumper, as before.
-_SAFE_DUMPER: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-
-
 def _dump(doc: Any, sort_keys: bool) -> str:
-    """``yaml.safe_dump(doc, sort_keys=sort_keys)``, with libyaml's emitter when present."""
-    text: str = yaml.dump(doc, Dumper=_SAFE_DUMPER, sort_keys=sort_keys)
-    return text
+    """The template parameters as YAML: :func:`~tawex_pin.fileio.yaml_dump` (libyaml's emitter,
+    4 ms instead of 27 ms; the text of ``yaml.safe_dump`` for these string-keyed documents of
+    strings, compared on the presets, random parameters and odd preset names in
+    tests/description/test_render_cache.py)."""
+    return yaml_dump(doc, sort_keys)
 
 
 def _digest_of(sorted_text: str) -> str:

@@ -583,8 +583,7 @@ def view_html(path: str | Path, params: Params | TawexModel | None = None,
         ClosureError: the pose is out of reach.
     """
     model = _model(params)
-    solve_pose(model, pose)  # fail before starting a server
-    with MeshcatScene(live=False) as scene:
+    with MeshcatScene(live=False) as scene:  # (build_view raises before anything is written)
         build_view(scene, model, pose)
         return _write(path, scene.static_html(caption=caption_of(model)))
 

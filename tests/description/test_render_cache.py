@@ -13,6 +13,7 @@ import pinocchio as pin
 import pytest
 import yaml
 
+from tawex_pin import fileio
 from tawex_pin.description import urdf
 from tawex_pin.description.params import load_preset
 from tawex_pin.model import build_model
@@ -40,7 +41,7 @@ def test_cached_render_is_the_fresh_render_also_without_libyaml(monkeypatch, pap
     first = urdf.render(paper_params, "exo")
     assert urdf.render(paper_params, "exo") is first  # from the cache: the same string
     urdf.clear_render_cache()
-    monkeypatch.setattr(urdf, "_SAFE_DUMPER", yaml.SafeDumper)  # libyaml absent
+    monkeypatch.setattr(fileio, "SAFE_DUMPER", yaml.SafeDumper)  # libyaml absent
     fresh = urdf.render(paper_params, "exo")
     assert fresh is not first and fresh == first
     # the header's digest is the sha256 of the pure-Python dump, as before the cache
