@@ -127,6 +127,7 @@ class ConstrainedDynamics:
             self._P_force_r = np.ascontiguousarray(self.P_force[self._iv])  # rows of τ kept
             self._nv_full = model.nv
         self._cd_list = list(self._cds)  # StdVec items are references; a list iterates fast
+        self._solve = self._bound_solve()
 
     @property
     def model(self) -> pin.Model:
@@ -139,58 +140,54 @@ class ConstrainedDynamics:
         The forces of this call are left in :attr:`lambda_c`. Non-finite results are returned
         as they are (the caller checks); use :meth:`acceleration` for a checked call.
         """
-        if self.method == "kkt_update":
-            return self._kkt_update(q, v, self.P_force @ tau_r)
-        if self.method == "kkt":
-            tau = self.P_force @ tau_r
-            model, data = self._model, self._data
-            # closures only: Pinocchio's own drift and Baumgarte terms, read off as γ = -J a
-            a_cl = pin.constraintDynamics(model, self._data_cl, q, v, tau, self._cms, self._cds)
-            nc = self.n_closure_rows
-            J, g = self._J, self._gamma
-            J[:nc] = pin.getConstraintsJacobian(model, self._data_cl, self._cms, self._cds)
-            g[:nc] = -(J[:nc] @ a_cl)
-            al = self.alpha
-            g[nc:] = 2.0 * al * (self._C @ v) + al * al * (self._Cq @ q[self.tm.q_wrist])
-            acc = pin.forwardDynamics(model, data, q, v, tau, J, g, 0.0)
-            self.lambda_c = data.lambda_c[:nc]
-            return acc
-        iv = self._iv
-        ar = pin.constraintDynamics(self._model, self._data, q[self._iq], v[iv],
-                                    self._P_force_r @ tau_r, self._cms, self._cds)
-        out = np.zeros(self._nv_full)
-        out[iv] = ar
-        self.lambda_c = self._data.lambda_c
-        return out
+        if self.method == "constraint_dynamics":  # on the reduced model
+            return self._solve(q, v, self._P_force_r @ tau_r)
+        return self._solve(q, v, self.P_force @ tau_r)
 
     def damped(self, damp: np.ndarray) -> Callable[[np.ndarray, np.ndarray, np.ndarray],
                                                    np.ndarray]:
         """``f(q, v, τ_in) = self(q, v, τ_in - damp * (P⁺ v))`` with every operand bound.
 
-        The hot path of the simulator's full route (four calls per RK4 step): the same
-        operations in the same order as :meth:`__call__` (and :meth:`_kkt_update`), so the
-        same bits (tested), without the method dispatch, the attribute look-ups and the
-        extra Python frames of ``__call__``. :attr:`lambda_c` is set as ``__call__`` sets it.
+        The hot path of the simulator's full route (four calls per RK4 step): the bound solve
+        of :meth:`__call__` on the same forces, so the same bits (tested), without the method
+        dispatch, the attribute look-ups and the extra Python frames of ``__call__``.
+        :attr:`lambda_c` is set as ``__call__`` sets it.
 
         Args:
             damp: Reduced viscous damping (20) [N m s/rad, N s/m], ``τ_r = τ_in - damp P⁺ v``.
         """
-        P_force, P_pinv, model = self.P_force, self.P_pinv, self._model
-        cms, cds = self._cms, self._cds
+        P_pinv, solve = self.P_pinv, self._solve
+        # the reduced route solves on the kept rows, the others on the assembly's forces
+        P_force = self._P_force_r if self.method == "constraint_dynamics" else self.P_force
+
+        def damped(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
+            return solve(q, v, P_force @ (tau_in - damp * (P_pinv @ v)))
+
+        return damped
+
+    def _bound_solve(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+        """The method's solve on joint forces (the assembly's; the reduced model's for the
+        reduced route), with its operands bound. Sets :attr:`lambda_c`.
+
+        ``kkt``: the closures-only solve gives Pinocchio's drift and Baumgarte terms (read off
+        as ``γ = -J a``), then one KKT solve with the two coupling rows. ``kkt_update``: the
+        closures-only solve, then the rank-2 update for the coupling rows. Reduced:
+        ``constraintDynamics`` on the locked-joint model, scattered to the assembly's velocity.
+        """
+        model, cms, cds = self._model, self._cms, self._cds
         constraint_dynamics = pin.constraintDynamics
         if self.method == "kkt_update":
             dcl, Bc, BcT, C, Cq = self._data_cl, self._Bc, self._BcT, self._C, self._Cq
             nc = self.n_closure_rows
             al = self.alpha
-            two_al, al_al = 2.0 * al, al * al  # (2.0 * al * x is (2.0 * al) * x)
+            two_al, al_al = 2.0 * al, al * al
             qw = self.tm.q_wrist
             array = np.array
 
-            def kkt_update(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
-                a = constraint_dynamics(model, dcl, q, v, P_force @ (tau_in - damp * (P_pinv @ v)),
-                                        cms, cds)
-                X = dcl.constraint_chol.solve(Bc)
-                a00, a01, a10, a11 = (BcT @ X).ravel().tolist()
+            def kkt_update(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+                a = constraint_dynamics(model, dcl, q, v, tau, cms, cds)
+                X = dcl.constraint_chol.solve(Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
+                a00, a01, a10, a11 = (BcT @ X).ravel().tolist()  # C G Cᵀ (2x2)
                 r0, r1 = (C @ a + (two_al * (C @ v) + al_al * (Cq @ q[qw]))).tolist()
                 det = a00 * a11 - a01 * a10
                 d = X @ array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
@@ -199,39 +196,31 @@ class ConstrainedDynamics:
 
             return kkt_update
         if self.method == "kkt":
-            def kkt(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
-                return self(q, v, tau_in - damp * (P_pinv @ v))
+            data, J, g, Cm, Cqk = self._data, self._J, self._gamma, self._C, self._Cq
+            dcl, nc, al, qwk = self._data_cl, self.n_closure_rows, self.alpha, self.tm.q_wrist
+            get_jacobian, forward_dynamics = pin.getConstraintsJacobian, pin.forwardDynamics
+
+            def kkt(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+                a_cl = constraint_dynamics(model, dcl, q, v, tau, cms, cds)
+                J[:nc] = get_jacobian(model, dcl, cms, cds)
+                g[:nc] = -(J[:nc] @ a_cl)
+                g[nc:] = 2.0 * al * (Cm @ v) + al * al * (Cqk @ q[qwk])
+                acc = forward_dynamics(model, data, q, v, tau, J, g, 0.0)
+                self.lambda_c = data.lambda_c[:nc]
+                return acc
 
             return kkt
-        data, iq, iv, P_force_r = self._data, self._iq, self._iv, self._P_force_r
-        nv_full = self._nv_full
+        data, iq, iv, nv_full = self._data, self._iq, self._iv, self._nv_full
         zeros = np.zeros
 
-        def reduced(q: np.ndarray, v: np.ndarray, tau_in: np.ndarray) -> np.ndarray:
-            ar = constraint_dynamics(model, data, q[iq], v[iv],
-                                     P_force_r @ (tau_in - damp * (P_pinv @ v)), cms, cds)
+        def reduced(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+            ar = constraint_dynamics(model, data, q[iq], v[iv], tau, cms, cds)
             out = zeros(nv_full)
             out[iv] = ar
             self.lambda_c = data.lambda_c
             return out
 
         return reduced
-
-    def _kkt_update(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """``kkt_update``: closures-only solve, then the rank-2 update for the coupling rows."""
-        dcl = self._data_cl
-        a = pin.constraintDynamics(self._model, dcl, q, v, tau, self._cms, self._cds)
-        X = dcl.constraint_chol.solve(self._Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
-        a00, a01, a10, a11 = (self._BcT @ X).ravel().tolist()  # C G Cᵀ (2x2)
-        al = self.alpha
-        tm = self.tm
-        r0, r1 = (self._C @ a + (2.0 * al * (self._C @ v)
-                                 + al * al * (self._Cq @ q[tm.q_wrist]))).tolist()
-        det = a00 * a11 - a01 * a10
-        d = X @ np.array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
-        nc = self.n_closure_rows
-        self.lambda_c = dcl.lambda_c - d[:nc]
-        return a + d[nc:]
 
     def input_response(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray,
                        B_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
