@@ -111,9 +111,9 @@ def _check_dask(args: argparse.Namespace) -> None:
 
 
 def _workers(args: argparse.Namespace) -> int:
-    from ..design.evaluate import _cpus
+    from ..design.executors import usable_cpus
 
-    return args.workers or _cpus()
+    return args.workers or usable_cpus()
 
 
 def _setup(args: argparse.Namespace, quick: bool = False) -> tuple[Any, Any, Any, Any]:

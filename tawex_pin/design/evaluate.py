@@ -395,13 +395,6 @@ def warm_up(executor: Executor, workers: int, rounds: int = 5) -> int:
     return len(seen)
 
 
-def _cpus() -> int:
-    import os
-
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
-               else (os.cpu_count() or 1))
-
-
 def _chunks(indices: np.ndarray, size: int) -> list[np.ndarray]:
     return [indices[i:i + size] for i in range(0, indices.size, size)]
 
@@ -447,9 +440,9 @@ def evaluate_designs(designs: Sequence[Params], population: Population,
     wrists = population.members(idx.tolist())  # validates the indices, before any work
     chunks = _chunks(np.arange(idx.size), int(chunk_size))
     if executor == "process":
-        from .executors import local_executor
+        from .executors import local_executor, usable_cpus
 
-        with local_executor(min(len(chunks) * len(designs), _cpus())) as pool:
+        with local_executor(min(len(chunks) * len(designs), usable_cpus())) as pool:
             return evaluate_designs(designs, population, st, pool, chunk_size, idx.tolist(),
                                     progress)
     if isinstance(executor, str) and executor != "serial":

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..exceptions import DependencyError, ParameterError
 
-__all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor"]
+__all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor", "usable_cpus"]
 
 #: Thread counts of the BLAS/OpenMP libraries in spawned workers (each worker is one task
 #: stream; with the default one thread per core, two workers on two cores oversubscribe them:
@@ -25,6 +25,13 @@ __all__ = ["SerialExecutor", "dask_executor", "executor_for", "local_executor"]
 #: and 2.40 s against 4.25 s with one thread per worker). A variable the user has set is kept.
 WORKER_THREADS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
                       "MKL_NUM_THREADS": "1"}
+
+
+def usable_cpus() -> int:
+    """Cores this process may run on (its affinity mask where the OS has one, else all)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
 
 
 class SerialExecutor(Executor):

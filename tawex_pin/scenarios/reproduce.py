@@ -33,7 +33,7 @@ from ..description.params import Params
 from ..exceptions import DependencyError
 from ..fileio import ensure_dir, write_json
 from . import reproduce_worker as rw
-from .reproduce_worker import cpu_count, cpu_seconds, run_step
+from .reproduce_worker import cpu_seconds, run_step
 
 __all__ = ["SHORT_STEP_S", "STEPS", "Step", "default_jobs", "reproduce", "schedule"]
 
@@ -143,7 +143,7 @@ def _design(params: Params, out: Path, quick: bool) -> dict[str, Any]:
     """A small design optimisation (issue 12) into ``out/design``: quick 12 wrists at 10 deg
     and budgets 10/8; otherwise 40 wrists at 5 deg, 3 CMA-ES and 3 NSGA-II generations."""
     from ..design.evaluate import Constraints, EvaluationSettings
-    from ..design.executors import local_executor
+    from ..design.executors import local_executor, usable_cpus
     from ..design.optimise import OptimiseSettings
     from ..design.populations import Population
     from ..design.report import optimise_and_report
@@ -155,7 +155,7 @@ def _design(params: Params, out: Path, quick: bool) -> dict[str, Any]:
           else OptimiseSettings(budget=28, popsize=9, pareto_budget=36, pareto_popsize=12))
     # one pool for the whole step (the "process" executor spawned a new one per generation);
     # the chunks, and so the numbers, are the same on any executor
-    with local_executor(rw.step_pool_workers or cpu_count()) as pool:
+    with local_executor(rw.step_pool_workers or usable_cpus()) as pool:
         r = optimise_and_report(params, load_design_space(), pop, evs, Constraints(), st,
                                 pool, 10, out / "design", progress=False)
     c = r["cmaes"]
@@ -244,7 +244,9 @@ def default_jobs() -> int:
     """Steps run at once by default: ``min(2, cores)`` (two steps fill the two cores of the
     reference machine; with more cores the identification study and the design optimisation
     share the rest through their own pools, :func:`.reproduce_worker.inner_workers`)."""
-    return min(2, cpu_count())
+    from ..design.executors import usable_cpus
+
+    return min(2, usable_cpus())
 
 
 def reproduce(params: Params, out_dir: str | Path, quick: bool = False,

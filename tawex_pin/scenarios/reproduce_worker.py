@@ -37,7 +37,7 @@ from typing import IO, Any
 
 from ..exceptions import TawexError
 
-__all__ = ["GRACE_S", "cpu_count", "cpu_seconds", "inner_workers", "run_pool", "run_step"]
+__all__ = ["GRACE_S", "cpu_seconds", "inner_workers", "run_pool", "run_step"]
 
 #: Processes a step's own pool may start (the identification study's workers, the design
 #: optimisation's executor); ``None``: every core (``jobs = 1``). A worker sets it to
@@ -50,17 +50,12 @@ _MARK = "\x1e"
 _HEADER = struct.Struct("<Q")
 
 
-def cpu_count() -> int:
-    """Cores this process may run on (its affinity mask where the OS has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
-
-
 def inner_workers(jobs: int) -> int | None:
     """Processes of a step's own pool when ``jobs`` steps run at once: ``cpus // jobs`` (at
     least 1); ``None`` (all cores) for ``jobs = 1``."""
-    return None if jobs <= 1 else max(1, cpu_count() // jobs)
+    from ..design.executors import usable_cpus
+
+    return None if jobs <= 1 else max(1, usable_cpus() // jobs)
 
 
 def cpu_seconds() -> float:
