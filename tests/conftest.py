@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 
 import numpy as np
@@ -24,6 +25,19 @@ def pytest_configure(config: pytest.Config) -> None:
 
         for k, v in WORKER_THREADS_ENV.items():
             os.environ.setdefault(k, v)
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Keep the garbage collector's full passes off what collection imported: after it, the
+    objects alive (modules, test items, ~250k objects) move to the permanent generation
+    (``gc.freeze``), and a young collection waits for 10000 allocations instead of 700. The
+    suite's tests make much cyclic garbage (xacro's DOMs, figures), and each full pass over a
+    worker's ~400k objects took 0.1-0.2 s: 8-11 CPU-s of the two workers went to the
+    collector, 5-6 with this (measured with ``gc.callbacks``). Test processes only: the package
+    leaves the collector as Python sets it."""
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(10_000, 10, 10)
 
 
 @pytest.fixture(scope="session")
