@@ -183,15 +183,24 @@ class ConstrainedDynamics:
             two_al, al_al = 2.0 * al, al * al
             qw = self.tm.q_wrist
             array = np.array
+            # Pinocchio hands out internal references: the bound solve and the force view
+            # follow every later factorisation of dcl (no attribute look-up per call)
+            chol_solve, lam_cl = dcl.constraint_chol.solve, dcl.lambda_c
 
             def kkt_update(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
                 a = constraint_dynamics(model, dcl, q, v, tau, cms, cds)
-                X = dcl.constraint_chol.solve(Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
-                a00, a01, a10, a11 = (BcT @ X).ravel().tolist()  # C G Cᵀ (2x2)
-                r0, r1 = (C @ a + (two_al * (C @ v) + al_al * (Cq @ q[qw]))).tolist()
+                X = chol_solve(Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
+                (a00, a01), (a10, a11) = (BcT @ X).tolist()  # C G Cᵀ (2x2)
+                # r = C a + (2α C v + α² Cq q_w): the products as before, the 2-vector
+                # arithmetic on floats (the same IEEE operations, fewer numpy calls)
+                ca0, ca1 = (C @ a).tolist()
+                cv0, cv1 = (C @ v).tolist()
+                cq0, cq1 = (Cq @ q[qw]).tolist()
+                r0 = ca0 + (two_al * cv0 + al_al * cq0)
+                r1 = ca1 + (two_al * cv1 + al_al * cq1)
                 det = a00 * a11 - a01 * a10
                 d = X @ array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
-                self.lambda_c = dcl.lambda_c - d[:nc]
+                self.lambda_c = lam_cl - d[:nc]
                 return a + d[nc:]
 
             return kkt_update

@@ -286,30 +286,39 @@ class Simulator:
         accel = self.dynamics.damped(self._damp)
         model = self.tm.model
         integrate, Jlog6, exp6 = pin.integrate, pin.Jlog6, pin.exp6
+        dot, multiply, copyto = np.dot, np.multiply, np.copyto
         f1, f2 = self._ff
+        # the tangent ξ and the stage velocities k2..k4 live in buffers of the stepper (a
+        # step's arrays are consumed within the step), with views on their free-flyer
+        # blocks: the blocks dexp⁻¹ v_i are written in place (np.dot's out, the same BLAS
+        # product as @), so a stage makes fewer temporaries and Python operations
+        nv = model.nv
+        xi, k2, k3, k4 = (np.empty(nv) for _ in range(4))
+        xi1, xi2 = xi[f1], xi[f2]
+        k21, k22, k31, k32, k41, k42 = k2[f1], k2[f2], k3[f1], k3[f2], k4[f1], k4[f2]
 
         def rk4(q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float, a1: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
             # the stage velocities k_i = dexp⁻¹(ξ) v_i written out (as _dexpinv)
             hh = 0.5 * h
-            xi = hh * v
+            multiply(hh, v, out=xi)
             v2 = v + hh * a1
             a2 = accel(integrate(model, q, xi), v2, tau)
-            k2 = v2.copy()
-            k2[f1] = Jlog6(exp6(xi[f1])) @ v2[f1]
-            k2[f2] = Jlog6(exp6(xi[f2])) @ v2[f2]
-            xi = hh * k2
+            copyto(k2, v2)
+            dot(Jlog6(exp6(xi1)), v2[f1], out=k21)
+            dot(Jlog6(exp6(xi2)), v2[f2], out=k22)
+            multiply(hh, k2, out=xi)
             v3 = v + hh * a2
             a3 = accel(integrate(model, q, xi), v3, tau)
-            k3 = v3.copy()
-            k3[f1] = Jlog6(exp6(xi[f1])) @ v3[f1]
-            k3[f2] = Jlog6(exp6(xi[f2])) @ v3[f2]
-            xi = h * k3
+            copyto(k3, v3)
+            dot(Jlog6(exp6(xi1)), v3[f1], out=k31)
+            dot(Jlog6(exp6(xi2)), v3[f2], out=k32)
+            multiply(h, k3, out=xi)
             v4 = v + h * a3
             a4 = accel(integrate(model, q, xi), v4, tau)
-            k4 = v4.copy()
-            k4[f1] = Jlog6(exp6(xi[f1])) @ v4[f1]
-            k4[f2] = Jlog6(exp6(xi[f2])) @ v4[f2]
+            copyto(k4, v4)
+            dot(Jlog6(exp6(xi1)), v4[f1], out=k41)
+            dot(Jlog6(exp6(xi2)), v4[f2], out=k42)
             h6 = h / 6.0
             q_new = integrate(model, q, h6 * (v + 2.0 * k2 + 2.0 * k3 + k4))
             v_new = v + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
