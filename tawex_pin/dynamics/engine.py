@@ -304,6 +304,28 @@ class ConstrainedDynamics:
             rot = max(rot, math.sqrt(float(w @ w)))
         return pos, rot
 
+    def bound_residual(self) -> Callable[[], tuple[float, float]]:
+        """:meth:`closure_residual` with its operands bound (the simulator's per-step check):
+        the same products and square roots, so the same floats (tested), without the
+        attribute look-ups, ``float`` conversions and ``max`` calls of each evaluation."""
+        cd_list, log3, sqrt = self._cd_list, pin.log3, math.sqrt
+
+        def residual() -> tuple[float, float]:
+            pos = rot = 0.0
+            for cd in cd_list:
+                M = cd.c1Mc2
+                t = M.translation
+                w = log3(M.rotation)
+                p = sqrt(t.dot(t))
+                r = sqrt(w.dot(w))
+                if p > pos:  # as max(pos, p): a NaN never replaces the running value
+                    pos = p
+                if r > rot:
+                    rot = r
+            return pos, rot
+
+        return residual
+
     def exo_jacobian_rcond(self, q: np.ndarray) -> float:
         """``σ_min/σ_max`` of the LOCAL exo Jacobian at E2 on ``θ_e`` (singularity measure)."""
         tm = self.tm

@@ -452,7 +452,7 @@ class Simulator:
             closure_residual, measurement = eng.closure_residual, self.measurement
         else:
             accel, rk4 = self._full_stepper()
-            closure_residual = eng.closure_residual
+            closure_residual = eng.bound_residual()
 
             def measurement(t: float, q: np.ndarray, v: np.ndarray) -> Measurement:
                 # :meth:`measurement` with its operands bound (the same arrays)

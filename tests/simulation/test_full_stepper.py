@@ -55,3 +55,27 @@ def test_engine_damped_call_is_bitwise_the_call(coupled_model: TawexModel,
             assert np.array_equal(a, a_ref), method
             assert np.array_equal(eng.lambda_c, lam_ref), method
             assert eng.closure_residual() == r_ref, method
+
+
+def test_bound_residual_is_the_closure_residual(coupled_model: TawexModel,
+                                                rng: np.random.Generator) -> None:
+    """The engine's bound residual (the simulator's per-step check) gives the floats of
+    ``closure_residual`` bit for bit: closed and perturbed (open) states, floating and held
+    forearm, and a non-finite state (NaN entries do not replace the running maximum in
+    either)."""
+    from tawex_pin.dynamics.engine import ConstrainedDynamics
+
+    tm = coupled_model
+    for hold in (False, True):
+        eng = ConstrainedDynamics(tm, hold)
+        bound = eng.bound_residual()
+        for scale in (0.0, 1e-3, 0.3):
+            q, v = random_closed_state(tm, rng, hold, speed=2.0)
+            q = pin.integrate(tm.model, q, scale * rng.normal(size=tm.model.nv))
+            eng(q, v, rng.normal(size=20))
+            got, want = bound(), eng.closure_residual()
+            assert type(got[0]) is type(want[0]) is float
+            assert np.array([got]).tobytes() == np.array([want]).tobytes()
+        q[0] = np.nan
+        eng(q, v, np.zeros(20))
+        assert np.array([bound()]).tobytes() == np.array([eng.closure_residual()]).tobytes()
