@@ -105,6 +105,11 @@ def _engine_for(tm: TawexModel, engine: ConstrainedDynamics | None, hold_forearm
     return engine
 
 
+_B_ROWS: dict[bytes, np.ndarray] = {}
+"""The input directions ``B_r`` (20 x m) of :func:`_input_response` by their ``q_a`` rows
+(constant: built once, read-only)."""
+
+
 def _input_response(eng: ConstrainedDynamics, q: np.ndarray, v: np.ndarray, v_r: np.ndarray,
                     cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(q̈_a(0) (8), A (8 x m))`` with ``q̈_a(u) = q̈_a(0) + A u`` for a muscle input ``u``
@@ -113,8 +118,12 @@ def _input_response(eng: ConstrainedDynamics, q: np.ndarray, v: np.ndarray, v_r:
     if not rc >= SINGULAR_RATIO:
         raise DynamicsError(f"singular configuration: exo Jacobian sigma_min/sigma_max = "
                             f"{rc:.3g}")
-    B_r = np.zeros((20, cols.size))
-    B_r[A_ORDER[cols], np.arange(cols.size)] = 1.0
+    B_r = _B_ROWS.get(cols.tobytes())
+    if B_r is None:
+        B_r = np.zeros((20, cols.size))
+        B_r[A_ORDER[cols], np.arange(cols.size)] = 1.0
+        B_r.flags.writeable = False
+        _B_ROWS[cols.tobytes()] = B_r
     a, X = eng.input_response(q, v, -(eng.tm.damping_reduced * v_r), B_r)
     return (eng.P_pinv @ a)[A_ORDER], (eng.P_pinv @ X)[A_ORDER]
 
@@ -233,6 +242,11 @@ def muscle_input(tm: TawexModel, q: np.ndarray, v: np.ndarray, ref: MuscleRefere
     return u
 
 
+_REF_ROTATIONS: dict[bytes, np.ndarray] = {}
+"""Rotation matrices of the reference orientations :func:`_output_terms` saw, by the
+quaternion's bytes (a few kept)."""
+
+
 def _output_terms(x_a: np.ndarray, quat_r: np.ndarray, qd_a: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The output terms of Eq. 17-19 in one pass, as
@@ -250,7 +264,14 @@ def _output_terms(x_a: np.ndarray, quat_r: np.ndarray, qd_a: np.ndarray
     """
     M_a = pin.XYZQUATToSE3(x_a)
     R_a = M_a.rotation
-    R_r = pin.Quaternion(np.asarray(quat_r, float)).toRotationMatrix()
+    qr = np.asarray(quat_r, float)
+    R_r = _REF_ROTATIONS.get(qr.tobytes())
+    if R_r is None:  # (a constant reference: one conversion, kept read-only)
+        R_r = pin.Quaternion(qr).toRotationMatrix()
+        R_r.flags.writeable = False
+        if len(_REF_ROTATIONS) >= 16:
+            _REF_ROTATIONS.clear()
+        _REF_ROTATIONS[qr.tobytes()] = R_r
     ax, ay, az, aw = x_a[3:].tolist()
     bx, by, bz, bw = (-quat_r[0], -quat_r[1], -quat_r[2], quat_r[3])  # conjugate
     # e = ξ_a ξ̄_r (Hamilton product, vector part first)

@@ -127,6 +127,7 @@ class ConstrainedDynamics:
             self._P_force_r = np.ascontiguousarray(self.P_force[self._iv])  # rows of τ kept
             self._nv_full = model.nv
         self._cd_list = list(self._cds)  # StdVec items are references; a list iterates fast
+        self._rhs_cache: dict[tuple[tuple[int, ...], bytes], tuple[int, np.ndarray]] = {}
         self._solve = self._bound_solve()
 
     @property
@@ -254,6 +255,27 @@ class ConstrainedDynamics:
             results are returned as they are (the caller checks).
         """
         a = np.array(self(q, v, tau_r), copy=True)
+        nc = self.n_closure_rows
+        m, rhs = self._input_rhs(B_r)
+        if self.method in ("kkt", "kkt_update"):
+            Y = self._data_cl.constraint_chol.solve(rhs)[nc:]  # [G_cl F B_r, G_cl Cᵀ]
+            GC = Y[:, m:]
+            X = Y[:, :m] - GC @ np.linalg.solve(self._C @ GC, self._C @ Y[:, :m])
+            return a, X
+        X = np.zeros((self.tm.model.nv, m))
+        X[self._iv] = self._data.constraint_chol.solve(rhs)[nc:]
+        return a, X
+
+    def _input_rhs(self, B_r: np.ndarray) -> tuple[int, np.ndarray]:
+        """``(m, rhs)`` of :meth:`input_response`: the KKT right-hand side of the input
+        directions (``[0; F B_r]``, with ``[0; Cᵀ]`` beside it for the coupling rows),
+        built once per ``B_r`` (its content; a few kept) since it does not depend on the
+        state. Pinocchio's solve reads it without writing (tested)."""
+        B = np.asarray(B_r, dtype=float)
+        key = (B.shape, B.tobytes())
+        hit = self._rhs_cache.get(key)
+        if hit is not None:
+            return hit
         Tc = self.P_force @ B_r  # full-joint force directions (22 x m)
         m = Tc.shape[1]
         nc = self.n_closure_rows
@@ -261,15 +283,14 @@ class ConstrainedDynamics:
             rhs = np.zeros((nc + self._model.nv, m + 2))
             rhs[nc:, :m] = Tc
             rhs[nc:, m:] = self._C.T
-            Y = self._data_cl.constraint_chol.solve(rhs)[nc:]  # [G_cl F B_r, G_cl Cᵀ]
-            GC = Y[:, m:]
-            X = Y[:, :m] - GC @ np.linalg.solve(self._C @ GC, self._C @ Y[:, :m])
-            return a, X
-        rhs = np.zeros((nc + self._model.nv, m))
-        rhs[nc:] = Tc[self._iv]
-        X = np.zeros((self.tm.model.nv, m))
-        X[self._iv] = self._data.constraint_chol.solve(rhs)[nc:]
-        return a, X
+        else:
+            rhs = np.zeros((nc + self._model.nv, m))
+            rhs[nc:] = Tc[self._iv]
+        rhs.flags.writeable = False
+        if len(self._rhs_cache) >= 8:
+            self._rhs_cache.clear()
+        self._rhs_cache[key] = (m, rhs)
+        return m, rhs
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray | None = None
                      ) -> tuple[np.ndarray, np.ndarray]:

@@ -107,6 +107,29 @@ def test_input_response_is_the_affine_map(coupled_model: TawexModel,
             assert np.max(np.abs(a + X @ u - a_u)) < 1e-9 * max(1.0, np.max(np.abs(a_u)))
 
 
+def test_input_response_kept_rhs_is_the_fresh_one(coupled_model: TawexModel,
+                                                  rng: np.random.Generator) -> None:
+    """The right-hand side ``input_response`` keeps per ``B_r`` gives the maps of a fresh
+    engine (one that builds it for the call) bit for bit, after other states and another
+    ``B_r`` went through the same engine: Pinocchio's solve leaves it as it was."""
+    tm = coupled_model
+    methods = ["kkt", "kkt_update"] + (["constraint_dynamics"] if tm.params.wrist.c_a in (0.0, 1.0)
+                                     else [])
+    B_r = np.zeros((20, 8))
+    B_r[A_ORDER, np.arange(8)] = 1.0
+    B_w = B_r[:, :2].copy()
+    for method in methods:
+        kept = dy.ConstrainedDynamics(tm, False, method=method)
+        for _ in range(3):
+            q, v = random_closed_state(tm, rng, False, speed=1.0)
+            tau = rng.normal(size=20)
+            for B in (B_r, B_w):
+                fresh = dy.ConstrainedDynamics(tm, False, method=method)
+                a, X = kept.input_response(q, v, tau, B)
+                a_f, X_f = fresh.input_response(q, v, tau, B)
+                assert a.tobytes() == a_f.tobytes() and X.tobytes() == X_f.tobytes()
+
+
 def test_muscle_tracking_state_routes(paper_model: TawexModel,
                                       rng: np.random.Generator) -> None:
     """MuscleTracking(feedforward="state") gives the same input on both routes."""
