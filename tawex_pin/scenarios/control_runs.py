@@ -136,6 +136,12 @@ class HeldInput:
         self._next = -math.inf
         self._u: np.ndarray | None = None
 
+    def holds(self, t: float) -> bool:
+        """True when a call at ``t`` returns the held value unchanged, whatever the
+        measurement (the simulator's cue to skip building one; see
+        :meth:`Simulator.run <tawex_pin.simulation.simulator.Simulator.run>`)."""
+        return self._u is not None and not t >= self._next - 1e-12
+
     def __call__(self, t: float, measurement: Any) -> np.ndarray:
         """The held value."""
         if self._u is None or t >= self._next - 1e-12:

@@ -373,7 +373,12 @@ class Simulator:
 
         Args:
             q0, v0: Initial state (must close; see :func:`initial_state`).
-            u_a: Muscle input ``u_a(t, measurement)`` (2 or 8 entries), sampled per step.
+            u_a: Muscle input ``u_a(t, measurement)`` (2 or 8 entries), sampled per step. An
+                input that holds its value (a zero-order hold) may say so with a method
+                ``holds(t) -> bool``: True promises that ``u_a(t, m)`` would return the numbers
+                of its previous call for any ``m``; the full route then keeps the values it
+                loaded at that call (in this run) instead of building a measurement and
+                calling it (the same numbers; the reference route always calls).
             controller: A :class:`~tawex_pin.signals.Controller` (its ``update`` is called) or a
                 function ``controller(t, measurement) -> u_e`` (2), at the controller rate.
             w: Disturbance ``w(t)`` (2 or 8), sampled per step.
@@ -447,6 +452,10 @@ class Simulator:
         accel: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
         rk4: Callable[[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray],
                       tuple[np.ndarray, np.ndarray]]
+        # u_a's hold cue (bound route only): a held step keeps ua8 as loaded this run
+        cue = None if self._reference_steps else getattr(u_a, "holds", None)
+        holds: Callable[[float], bool] | None = cue if callable(cue) else None
+        held_ok = False  # ua8 holds a value u_a returned in this run
         if self._reference_steps:
             accel, rk4 = self._accel, self._rk4
             closure_residual, measurement = eng.closure_residual, self.measurement
@@ -492,9 +501,10 @@ class Simulator:
                             meas = measurement(t, q, v)
                             u_e = _check_input("controller output u_e", law(t, meas),
                                                (2,), t)
-                    if u_a is not None:
+                    if u_a is not None and not (held_ok and holds is not None and holds(t)):
                         meas = meas or measurement(t, q, v)
                         _load_input(ua8, "muscle input u_a", u_a(t, meas), t)
+                        held_ok = True
                     if w is not None:
                         _load_input(w8, "disturbance w", w(t), t)
                 tau[:] = 0.0

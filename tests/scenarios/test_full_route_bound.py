@@ -59,3 +59,49 @@ def test_bound_full_route_is_bitwise_the_reference_route(paper_params, c_a: floa
         assert np.array_equal(a, b), f.name
     assert np.max(np.abs(new.u_e)) > 0 and np.max(np.abs(new.u_a)) > 0
     assert np.max(np.abs(new.w)) > 0 and np.ptp(new.theta_a) > 0
+
+
+class _CountingHold(HeldInput):
+    """A :class:`HeldInput` that counts the simulator's calls."""
+
+    def __init__(self, fn, period: float) -> None:
+        super().__init__(fn, period)
+        self.calls = 0
+
+    def __call__(self, t: float, measurement) -> np.ndarray:
+        self.calls += 1
+        return super().__call__(t, measurement)
+
+
+def test_held_muscle_input_is_sampled_only_when_it_changes(paper_model: TawexModel) -> None:
+    """A :class:`HeldInput` says when it holds (``holds``): the bound route then neither builds
+    a measurement nor calls it, the reference route calls it every step; the logs are the same
+    bit for bit, also for a second run with the same (already holding) input object, whose
+    first step is sampled afresh (the value it holds comes from the previous run)."""
+    tm = paper_model
+    cfg = SimulationConfig(duration=0.05, rate=1000.0, hold_forearm=False, progress=False)
+    q0, v0 = initial_state(tm, np.zeros(2), hold_forearm=False)
+    dist = TremorDisturbance.draw(np.random.default_rng(5))
+    logs = {}
+    for reference in (False, True):
+        sim = Simulator(tm, cfg)
+        sim._reference_steps = reference
+        calls = []
+
+        def fn(t: float, m, calls=calls) -> np.ndarray:
+            calls.append(t)
+            return np.array([0.02 * np.sin(50 * t), 0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+        u_a = _CountingHold(fn, 1.0 / cfg.controller_rate)
+        logs[reference] = [sim.run(q0, v0, u_a=u_a, w=dist), sim.run(q0, v0, u_a=u_a, w=dist)]
+        n = cfg.n_steps
+        # fn at the ticks of the first run; the second run starts inside the hold period
+        # the first one left (the input keeps its state), so it holds the first run's value
+        assert len(calls) == n // 5
+        # the bound route: the first run's ticks, and the first step of the second run
+        assert u_a.calls == (2 * n if reference else n // 5 + 1)
+    for new, ref in zip(logs[False], logs[True], strict=True):
+        for f in dataclasses.fields(new):
+            if f.name != "meta":
+                assert np.array_equal(getattr(new, f.name), getattr(ref, f.name)), f.name
+    assert np.max(np.abs(logs[False][1].u_a)) > 0
