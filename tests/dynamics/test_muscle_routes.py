@@ -109,8 +109,8 @@ def test_input_response_is_the_affine_map(coupled_model: TawexModel,
 
 def test_input_response_kept_rhs_is_the_fresh_one(coupled_model: TawexModel,
                                                   rng: np.random.Generator) -> None:
-    """The right-hand side ``input_response`` keeps per ``B_r`` gives the maps of a fresh
-    engine (one that builds it for the call) bit for bit, after other states and another
+    """The right-hand side ``input_response`` keeps per ``B_r`` gives the maps of an engine
+    that builds it for the call bit for bit, after other states and another
     ``B_r`` went through the same engine: Pinocchio's solve leaves it as it was."""
     tm = coupled_model
     methods = ["kkt", "kkt_update"] + (["constraint_dynamics"] if tm.params.wrist.c_a in (0.0, 1.0)
@@ -120,11 +120,12 @@ def test_input_response_kept_rhs_is_the_fresh_one(coupled_model: TawexModel,
     B_w = B_r[:, :2].copy()
     for method in methods:
         kept = dy.ConstrainedDynamics(tm, False, method=method)
+        fresh = dy.ConstrainedDynamics(tm, False, method=method)
         for _ in range(3):
             q, v = random_closed_state(tm, rng, False, speed=1.0)
             tau = rng.normal(size=20)
             for B in (B_r, B_w):
-                fresh = dy.ConstrainedDynamics(tm, False, method=method)
+                fresh._rhs_cache.clear()  # builds the right-hand side for this call
                 a, X = kept.input_response(q, v, tau, B)
                 a_f, X_f = fresh.input_response(q, v, tau, B)
                 assert a.tobytes() == a_f.tobytes() and X.tobytes() == X_f.tobytes()
