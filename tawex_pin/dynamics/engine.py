@@ -127,6 +127,7 @@ class ConstrainedDynamics:
             self._P_force_r = np.ascontiguousarray(self.P_force[self._iv])  # rows of τ kept
             self._nv_full = model.nv
         self._cd_list = list(self._cds)  # StdVec items are references; a list iterates fast
+        self._rhs_cache: dict[tuple[tuple[int, ...], bytes], tuple[int, np.ndarray]] = {}
         self._solve = self._bound_solve()
 
     @property
@@ -183,15 +184,24 @@ class ConstrainedDynamics:
             two_al, al_al = 2.0 * al, al * al
             qw = self.tm.q_wrist
             array = np.array
+            # Pinocchio hands out internal references: the bound solve and the force view
+            # follow every later factorisation of dcl (no attribute look-up per call)
+            chol_solve, lam_cl = dcl.constraint_chol.solve, dcl.lambda_c
 
             def kkt_update(q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
                 a = constraint_dynamics(model, dcl, q, v, tau, cms, cds)
-                X = dcl.constraint_chol.solve(Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
-                a00, a01, a10, a11 = (BcT @ X).ravel().tolist()  # C G Cᵀ (2x2)
-                r0, r1 = (C @ a + (two_al * (C @ v) + al_al * (Cq @ q[qw]))).tolist()
+                X = chol_solve(Bc)  # [·; G Cᵀ] = K⁻¹ [0; Cᵀ]
+                (a00, a01), (a10, a11) = (BcT @ X).tolist()  # C G Cᵀ (2x2)
+                # r = C a + (2α C v + α² Cq q_w): the products as before, the 2-vector
+                # arithmetic on floats (the same IEEE operations, fewer numpy calls)
+                ca0, ca1 = (C @ a).tolist()
+                cv0, cv1 = (C @ v).tolist()
+                cq0, cq1 = (Cq @ q[qw]).tolist()
+                r0 = ca0 + (two_al * cv0 + al_al * cq0)
+                r1 = ca1 + (two_al * cv1 + al_al * cq1)
                 det = a00 * a11 - a01 * a10
                 d = X @ array(((a01 * r1 - a11 * r0) / det, (a10 * r0 - a00 * r1) / det))
-                self.lambda_c = dcl.lambda_c - d[:nc]
+                self.lambda_c = lam_cl - d[:nc]
                 return a + d[nc:]
 
             return kkt_update
@@ -245,6 +255,27 @@ class ConstrainedDynamics:
             results are returned as they are (the caller checks).
         """
         a = np.array(self(q, v, tau_r), copy=True)
+        nc = self.n_closure_rows
+        m, rhs = self._input_rhs(B_r)
+        if self.method in ("kkt", "kkt_update"):
+            Y = self._data_cl.constraint_chol.solve(rhs)[nc:]  # [G_cl F B_r, G_cl Cᵀ]
+            GC = Y[:, m:]
+            X = Y[:, :m] - GC @ np.linalg.solve(self._C @ GC, self._C @ Y[:, :m])
+            return a, X
+        X = np.zeros((self.tm.model.nv, m))
+        X[self._iv] = self._data.constraint_chol.solve(rhs)[nc:]
+        return a, X
+
+    def _input_rhs(self, B_r: np.ndarray) -> tuple[int, np.ndarray]:
+        """``(m, rhs)`` of :meth:`input_response`: the KKT right-hand side of the input
+        directions (``[0; F B_r]``, with ``[0; Cᵀ]`` beside it for the coupling rows),
+        built once per ``B_r`` (its content; a few kept) since it does not depend on the
+        state. Pinocchio's solve reads it without writing (tested)."""
+        B = np.asarray(B_r, dtype=float)
+        key = (B.shape, B.tobytes())
+        hit = self._rhs_cache.get(key)
+        if hit is not None:
+            return hit
         Tc = self.P_force @ B_r  # full-joint force directions (22 x m)
         m = Tc.shape[1]
         nc = self.n_closure_rows
@@ -252,15 +283,14 @@ class ConstrainedDynamics:
             rhs = np.zeros((nc + self._model.nv, m + 2))
             rhs[nc:, :m] = Tc
             rhs[nc:, m:] = self._C.T
-            Y = self._data_cl.constraint_chol.solve(rhs)[nc:]  # [G_cl F B_r, G_cl Cᵀ]
-            GC = Y[:, m:]
-            X = Y[:, :m] - GC @ np.linalg.solve(self._C @ GC, self._C @ Y[:, :m])
-            return a, X
-        rhs = np.zeros((nc + self._model.nv, m))
-        rhs[nc:] = Tc[self._iv]
-        X = np.zeros((self.tm.model.nv, m))
-        X[self._iv] = self._data.constraint_chol.solve(rhs)[nc:]
-        return a, X
+        else:
+            rhs = np.zeros((nc + self._model.nv, m))
+            rhs[nc:] = Tc[self._iv]
+        rhs.flags.writeable = False
+        if len(self._rhs_cache) >= 8:
+            self._rhs_cache.clear()
+        self._rhs_cache[key] = (m, rhs)
+        return m, rhs
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau_r: np.ndarray | None = None
                      ) -> tuple[np.ndarray, np.ndarray]:
@@ -294,6 +324,28 @@ class ConstrainedDynamics:
             pos = max(pos, math.sqrt(float(t @ t)))
             rot = max(rot, math.sqrt(float(w @ w)))
         return pos, rot
+
+    def bound_residual(self) -> Callable[[], tuple[float, float]]:
+        """:meth:`closure_residual` with its operands bound (the simulator's per-step check):
+        the same products and square roots, so the same floats (tested), without the
+        attribute look-ups, ``float`` conversions and ``max`` calls of each evaluation."""
+        cd_list, log3, sqrt = self._cd_list, pin.log3, math.sqrt
+
+        def residual() -> tuple[float, float]:
+            pos = rot = 0.0
+            for cd in cd_list:
+                M = cd.c1Mc2
+                t = M.translation
+                w = log3(M.rotation)
+                p = sqrt(t.dot(t))
+                r = sqrt(w.dot(w))
+                if p > pos:  # as max(pos, p): a NaN never replaces the running value
+                    pos = p
+                if r > rot:
+                    rot = r
+            return pos, rot
+
+        return residual
 
     def exo_jacobian_rcond(self, q: np.ndarray) -> float:
         """``σ_min/σ_max`` of the LOCAL exo Jacobian at E2 on ``θ_e`` (singularity measure)."""
