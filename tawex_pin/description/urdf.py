@@ -1,10 +1,11 @@
 """URDF generation from the xacro templates in ``urdf/xacro``: render, validate, write, check drift.
 
-Pipeline: :class:`~tawex_pin.params.Params` -> *template parameters* (a YAML document of strings
-the templates read with ``xacro.load_yaml``: every transform as ``xyz``/``rpy``, every body's
-inertial block, every joint) -> ``xacro`` (the PyPI package, no ROS) -> URDF text with a
-"generated from ... with ..." header -> validation (physical inertias, parsed by yourdfpy and by
-Pinocchio) -> files. The same template parameters are written beside the URDFs, so
+Pipeline: :class:`~tawex_pin.params.Params` -> *template parameters* (a document of strings:
+every transform as ``xyz``/``rpy``, every body's inertial block, every joint) -> ``xacro`` (the
+PyPI package, no ROS; in process the document is handed over as the argument ``params_data``,
+the xacro command reads it from the YAML file ``params`` with ``xacro.load_yaml``) -> URDF text
+with a "generated from ... with ..." header -> validation (physical inertias, parsed by yourdfpy
+and by Pinocchio) -> files. The same template parameters are written beside the URDFs, so
 ``xacro urdf/xacro/assembly.urdf.xacro params:=urdf/generated/tawex.params.yaml`` reproduces
 them with the plain xacro command.
 
@@ -320,21 +321,39 @@ def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
 
 
 def _xacro_doc(tparams: dict[str, Any], template: Path) -> xml.dom.minidom.Document:
-    """Run xacro on ``template`` with ``tparams`` written to a temporary YAML file; the
-    processed document, without the header comment."""
+    """Run xacro on ``template`` with ``tparams`` given in memory; the processed document,
+    without the header comment.
+
+    The templates take the document as the argument ``params_data`` (wrapped as
+    ``xacro.load_yaml`` wraps what it reads) and read the file ``params`` only without it: no
+    YAML dump, temporary file and pure-Python YAML parse (a third of a render), the same
+    document as :func:`_xacro_doc_from_file` (the ``xacro`` command's route; tested equal).
+    """
     import xacro
 
+    return _run_xacro(template, {"params_data": xacro.YamlListWrapper.wrap(tparams)})
+
+
+def _xacro_doc_from_file(tparams: dict[str, Any], template: Path) -> xml.dom.minidom.Document:
+    """The reference route of :func:`_xacro_doc`: ``tparams`` written to a temporary YAML file
+    that the template reads with ``xacro.load_yaml``, as the plain ``xacro`` command does."""
     with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
         ppath = Path(tmp) / "params.yaml"
         ppath.write_text(_dump(tparams, sort_keys=False))
-        try:
-            # xacro resolves includes relative to the file on its stack: an absolute template
-            # path needs no change of the working directory (process-wide state)
-            xacro.init_stacks(str(template))
-            doc = xacro.parse(None, str(template))
-            xacro.process_doc(doc, mappings={"params": str(ppath)})
-        except Exception as exc:  # xacro raises plain exceptions
-            raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
+        return _run_xacro(template, {"params": str(ppath)})
+
+
+def _run_xacro(template: Path, mappings: dict[str, Any]) -> xml.dom.minidom.Document:
+    import xacro
+
+    try:
+        # xacro resolves includes relative to the file on its stack: an absolute template
+        # path needs no change of the working directory (process-wide state)
+        xacro.init_stacks(str(template))
+        doc = xacro.parse(None, str(template))
+        xacro.process_doc(doc, mappings=mappings)
+    except Exception as exc:  # xacro raises plain exceptions
+        raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
     return doc
 
 
@@ -363,11 +382,12 @@ def _with_header(body: str, template: Path, name: str, digest: str) -> str:
 
 
 def _render_with_minidom_header(params: Params, which: str) -> str:
-    """The reference route of :func:`render`: one xacro run and the header comment inserted
-    into its DOM (``doc.insertBefore``), no cache."""
+    """The reference route of :func:`render`: one xacro run that reads the parameter file
+    (:func:`_xacro_doc_from_file`) and the header comment inserted into its DOM
+    (``doc.insertBefore``), no cache."""
     tparams = template_parameters(params)
     template = template_dir() / f"{which}.urdf.xacro"
-    doc = _xacro_doc(tparams, template)
+    doc = _xacro_doc_from_file(tparams, template)
     header = _header(template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
     doc.insertBefore(xml.dom.minidom.Comment(header), doc.firstChild)
     text: str = doc.toprettyxml(indent="  ")

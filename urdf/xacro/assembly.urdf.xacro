@@ -8,7 +8,10 @@
   <xacro:include filename="macros.xacro"/>
   <xacro:include filename="forearm.xacro"/>
   <xacro:include filename="exo.xacro"/>
-  <xacro:property name="P" value="${xacro.load_yaml(params)}"/>
+  <!-- the parameter file; tawex_pin passes the same document in memory as the argument
+       params_data (no YAML parse: a third of a render), the xacro command leaves it empty -->
+  <xacro:arg name="params_data" default=""/>
+  <xacro:property name="P" value="${xacro.arg('params_data') or xacro.load_yaml(params)}"/>
   <xacro:tawex_mujoco_import M="${P['mujoco']}"/>
   <link name="world"/>
   <joint name="forearm_base" type="floating">
