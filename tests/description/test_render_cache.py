@@ -19,6 +19,18 @@ from tawex_pin.description.params import load_preset
 from tawex_pin.model import build_model
 
 
+@pytest.fixture(autouse=True)
+def _renders_of_the_other_tests_kept():
+    """Several tests here empty the render cache to see xacro run; what the worker's other
+    tests had rendered is put back afterwards (each entry would cost them a xacro run again,
+    25-60 ms). The tests start from the same cache as before."""
+    saved = [(cache, list(cache.items())) for cache in (urdf._render_cache, urdf._body_cache)]
+    yield
+    for cache, items in saved:
+        for key, text in items:
+            urdf._remember(cache, key, text)
+
+
 def _variants(paper_params):
     rng = np.random.default_rng(11)
     out = [paper_params, load_preset("authors-code"), paper_params.with_overrides(
