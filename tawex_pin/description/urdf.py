@@ -223,6 +223,7 @@ RENDER_CACHE_SIZE = 32
 xacro outputs are kept under their name-free key (see :func:`render`)."""
 _render_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
 _body_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
+_validated: OrderedDict[tuple[str, str], None] = OrderedDict()  # (subsystem, sha256 of a text)
 _render_lock = threading.Lock()
 
 #: The template parameter that only names the parameter set (it reaches the header comment,
@@ -246,10 +247,12 @@ def _templates_signature(template: Path) -> tuple[str, bool]:
 
 
 def clear_render_cache() -> None:
-    """Forget every URDF text and xacro output :func:`render` has cached."""
+    """Forget every URDF text and xacro output :func:`render` has cached (and which texts
+    :func:`generate` has validated)."""
     with _render_lock:
         _render_cache.clear()
         _body_cache.clear()
+        _validated.clear()
 
 
 def render(params: Params, which: str = "assembly") -> str:
@@ -298,8 +301,11 @@ def _remember(cache: OrderedDict[tuple[str, ...], str], key: tuple[str, ...], te
             cache.popitem(last=False)
 
 
-def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
-    """:func:`render` with the template parameters of ``params`` already built."""
+def _render(params: Params, which: str, tparams: dict[str, Any],
+            digests: dict[str, str] | None = None) -> str:
+    """:func:`render` with the template parameters of ``params`` already built; ``digests``
+    keeps their header digest for the next subsystem (:func:`generate`: one sorted dump, not
+    three)."""
     template = template_dir() / f"{which}.urdf.xacro"
     try:
         signature, named = _templates_signature(template)
@@ -315,7 +321,10 @@ def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
     if body is None:
         body = _xacro_output(tparams, template)
         _remember(_body_cache, body_key, body)
-    text = _with_header(body, template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
+    digests = {} if digests is None else digests
+    if "digest" not in digests:
+        digests["digest"] = _digest_of(_dump(tparams, sort_keys=True))
+    text = _with_header(body, template, params.name, digests["digest"])
     _remember(_render_cache, key, text)
     return text
 
@@ -458,6 +467,22 @@ def validate_urdf(text: str, which: str = "assembly") -> None:
         raise UrdfError(f"{which}: Pinocchio model has nq={model.nq}, expected {expected}")
 
 
+def _validate_once(text: str, which: str) -> None:
+    """:func:`validate_urdf`, skipped for a text it has passed before in this process (by
+    sha256; :data:`RENDER_CACHE_SIZE` remembered): its verdict depends on the text alone, and
+    :func:`write` then :func:`check_drift` validate the same three texts (12 ms) again."""
+    key = (which, hashlib.sha256(text.encode()).hexdigest())
+    with _render_lock:
+        if key in _validated:
+            _validated.move_to_end(key)
+            return
+    validate_urdf(text, which)
+    with _render_lock:
+        _validated[key] = None
+        while len(_validated) > RENDER_CACHE_SIZE:
+            _validated.popitem(last=False)
+
+
 # --------------------------------------------------------------------------------------------
 # files
 # --------------------------------------------------------------------------------------------
@@ -477,9 +502,10 @@ def generate(params: Params) -> GeneratedUrdfs:
     """Render and validate the three URDFs, the closure side file and the template parameters."""
     files: dict[str, str] = {}
     tparams = template_parameters(params)
+    digests: dict[str, str] = {}
     for which, stem in SUBSYSTEMS.items():
-        text = _render(params, which, tparams)
-        validate_urdf(text, which)
+        text = _render(params, which, tparams, digests)
+        _validate_once(text, which)
         files[f"{stem}.urdf"] = text
     header = (f"# generated with tawex_pin {__version__} from preset {params.name!r}; "
               "format tawex-closures/1 (docs/urdf.md). Do not edit.\n")

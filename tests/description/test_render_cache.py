@@ -186,3 +186,35 @@ def test_in_memory_parameters_give_the_parameter_file_text(paper_params):
         template = urdf.template_dir() / f"{which}.urdf.xacro"
         assert (urdf._xacro_doc(doc, template).toprettyxml(indent="  ")
                 == urdf._xacro_doc_from_file(doc, template).toprettyxml(indent="  ")), which
+
+
+def test_generate_validates_a_text_once_and_digests_once(monkeypatch, tmp_path, paper_params):
+    """write then check_drift validate each of the three texts once; a text not seen before
+    is validated, and its three renders share one header digest (a renamed preset: new texts
+    on the xacro outputs of the paper)."""
+    seen: list[str] = []
+    real = urdf.validate_urdf
+
+    def counted(text, which="assembly"):
+        seen.append(which)
+        return real(text, which)
+
+    monkeypatch.setattr(urdf, "validate_urdf", counted)
+    urdf._validated.clear()
+    first = urdf.write(paper_params, tmp_path)
+    assert urdf.check_drift(paper_params, tmp_path) == []
+    assert sorted(seen) == ["assembly", "exo", "forearm"]
+    dumps: list[bool] = []
+    real_dump = urdf._dump
+
+    def dump(doc, sort_keys):
+        dumps.append(sort_keys)
+        return real_dump(doc, sort_keys)
+
+    monkeypatch.setattr(urdf, "_dump", dump)
+    renamed = urdf.generate(dataclasses.replace(paper_params, name="validated once"))
+    assert dumps == [True, False] and len(seen) == 6  # one digest; the params file
+    assert all("'validated once'" in renamed[f"{s}.urdf"] for s in urdf.SUBSYSTEMS.values())
+    urdf._validated.clear()
+    assert {p.name: p.read_text() for p in first} == urdf.generate(paper_params).files
+    assert len(seen) == 9
