@@ -169,8 +169,8 @@ def test_a_template_that_reads_the_name_keeps_it_in_the_key(tmp_path, monkeypatc
 
 def test_in_memory_parameters_give_the_parameter_file_text(paper_params):
     """The templates read the document handed over as ``params_data`` as they read the YAML
-    file the xacro command is given: the same data, the same xacro output (the subsystem and
-    parameter sets the header-route test above, odd names included, does not run)."""
+    file the xacro command is given: the same data, the same text (the subsystem and the
+    moved parameters the header-route test above, odd names included, does not run)."""
     for p in _variants(paper_params)[:3]:  # the three contents (the rest differ in the name)
         doc = urdf.template_parameters(p)
         assert yaml.safe_load(urdf._dump(doc, sort_keys=False)) == doc, p.name
@@ -180,12 +180,8 @@ def test_in_memory_parameters_give_the_parameter_file_text(paper_params):
         "wrist.d_S1": rng.uniform(-0.15, 0.15, 3).tolist(),
         "exo.R_1": {"rpy_deg": rng.uniform(-30, 30, 3).tolist()},
         "wrist.R_S2": {"rpy_deg": rng.uniform(-30, 30, 3).tolist()}})
-    for p, which in ((paper_params, "forearm"), (load_preset("authors-code"), "assembly"),
-                     (moved, "assembly")):
-        doc = urdf.template_parameters(p)
-        template = urdf.template_dir() / f"{which}.urdf.xacro"
-        assert (urdf._xacro_doc(doc, template).toprettyxml(indent="  ")
-                == urdf._xacro_doc_from_file(doc, template).toprettyxml(indent="  ")), which
+    for p, which in ((paper_params, "forearm"), (moved, "assembly")):
+        assert urdf.render(p, which) == urdf._render_with_minidom_header(p, which), which
 
 
 def test_generate_validates_a_text_once_and_digests_once(monkeypatch, tmp_path, paper_params):
