@@ -6,8 +6,9 @@ PyPI package, no ROS; in process the document is handed over as the argument ``p
 the xacro command reads it from the YAML file ``params`` with ``xacro.load_yaml``) -> URDF text
 with a "generated from ... with ..." header -> validation (physical inertias, parsed by yourdfpy
 and by Pinocchio) -> files. The same template parameters are written beside the URDFs, so
-``xacro urdf/xacro/assembly.urdf.xacro params:=urdf/generated/tawex.params.yaml`` reproduces
-them with the plain xacro command.
+``xacro urdf/xacro/assembly.urdf.xacro params:=../generated/tawex.params.yaml`` reproduces
+them with the plain xacro command (xacro takes a relative ``params`` from the template's
+directory).
 
 The loop closures and the wrist coupling cannot live in a URDF tree; they go to the *closure side
 file* ``tawex_assembly.closures.yaml`` (format ``tawex-closures/1``, see
