@@ -1,12 +1,14 @@
 """URDF generation from the xacro templates in ``urdf/xacro``: render, validate, write, check drift.
 
-Pipeline: :class:`~tawex_pin.params.Params` -> *template parameters* (a YAML document of strings
-the templates read with ``xacro.load_yaml``: every transform as ``xyz``/``rpy``, every body's
-inertial block, every joint) -> ``xacro`` (the PyPI package, no ROS) -> URDF text with a
-"generated from ... with ..." header -> validation (physical inertias, parsed by yourdfpy and by
-Pinocchio) -> files. The same template parameters are written beside the URDFs, so
-``xacro urdf/xacro/assembly.urdf.xacro params:=urdf/generated/tawex.params.yaml`` reproduces
-them with the plain xacro command.
+Pipeline: :class:`~tawex_pin.params.Params` -> *template parameters* (a document of strings:
+every transform as ``xyz``/``rpy``, every body's inertial block, every joint) -> ``xacro`` (the
+PyPI package, no ROS; in process the document is handed over as the argument ``params_data``,
+the xacro command reads it from the YAML file ``params`` with ``xacro.load_yaml``) -> URDF text
+with a "generated from ... with ..." header -> validation (physical inertias, parsed by yourdfpy
+and by Pinocchio) -> files. The same template parameters are written beside the URDFs, so
+``xacro urdf/xacro/assembly.urdf.xacro params:=../generated/tawex.params.yaml`` reproduces
+them with the plain xacro command (xacro takes a relative ``params`` from the template's
+directory).
 
 The loop closures and the wrist coupling cannot live in a URDF tree; they go to the *closure side
 file* ``tawex_assembly.closures.yaml`` (format ``tawex-closures/1``, see
@@ -222,6 +224,7 @@ RENDER_CACHE_SIZE = 32
 xacro outputs are kept under their name-free key (see :func:`render`)."""
 _render_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
 _body_cache: OrderedDict[tuple[str, ...], str] = OrderedDict()
+_validated: OrderedDict[tuple[str, str], None] = OrderedDict()  # (subsystem, sha256 of a text)
 _render_lock = threading.Lock()
 
 #: The template parameter that only names the parameter set (it reaches the header comment,
@@ -245,10 +248,12 @@ def _templates_signature(template: Path) -> tuple[str, bool]:
 
 
 def clear_render_cache() -> None:
-    """Forget every URDF text and xacro output :func:`render` has cached."""
+    """Forget every URDF text and xacro output :func:`render` has cached (and which texts
+    :func:`generate` has validated)."""
     with _render_lock:
         _render_cache.clear()
         _body_cache.clear()
+        _validated.clear()
 
 
 def render(params: Params, which: str = "assembly") -> str:
@@ -297,8 +302,11 @@ def _remember(cache: OrderedDict[tuple[str, ...], str], key: tuple[str, ...], te
             cache.popitem(last=False)
 
 
-def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
-    """:func:`render` with the template parameters of ``params`` already built."""
+def _render(params: Params, which: str, tparams: dict[str, Any],
+            digests: dict[str, str] | None = None) -> str:
+    """:func:`render` with the template parameters of ``params`` already built; ``digests``
+    keeps their header digest for the next subsystem (:func:`generate`: one sorted dump, not
+    three)."""
     template = template_dir() / f"{which}.urdf.xacro"
     try:
         signature, named = _templates_signature(template)
@@ -314,27 +322,48 @@ def _render(params: Params, which: str, tparams: dict[str, Any]) -> str:
     if body is None:
         body = _xacro_output(tparams, template)
         _remember(_body_cache, body_key, body)
-    text = _with_header(body, template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
+    digests = {} if digests is None else digests
+    if "digest" not in digests:
+        digests["digest"] = _digest_of(_dump(tparams, sort_keys=True))
+    text = _with_header(body, template, params.name, digests["digest"])
     _remember(_render_cache, key, text)
     return text
 
 
 def _xacro_doc(tparams: dict[str, Any], template: Path) -> xml.dom.minidom.Document:
-    """Run xacro on ``template`` with ``tparams`` written to a temporary YAML file; the
-    processed document, without the header comment."""
+    """Run xacro on ``template`` with ``tparams`` given in memory; the processed document,
+    without the header comment.
+
+    The templates take the document as the argument ``params_data`` (wrapped as
+    ``xacro.load_yaml`` wraps what it reads) and read the file ``params`` only without it: no
+    YAML dump, temporary file and pure-Python YAML parse (a third of a render), the same
+    document as :func:`_xacro_doc_from_file` (the ``xacro`` command's route; tested equal).
+    """
     import xacro
 
+    return _run_xacro(template, {"params_data": xacro.YamlListWrapper.wrap(tparams)})
+
+
+def _xacro_doc_from_file(tparams: dict[str, Any], template: Path) -> xml.dom.minidom.Document:
+    """The reference route of :func:`_xacro_doc`: ``tparams`` written to a temporary YAML file
+    that the template reads with ``xacro.load_yaml``, as the plain ``xacro`` command does."""
     with tempfile.TemporaryDirectory(prefix="tawex_xacro_") as tmp:
         ppath = Path(tmp) / "params.yaml"
         ppath.write_text(_dump(tparams, sort_keys=False))
-        try:
-            # xacro resolves includes relative to the file on its stack: an absolute template
-            # path needs no change of the working directory (process-wide state)
-            xacro.init_stacks(str(template))
-            doc = xacro.parse(None, str(template))
-            xacro.process_doc(doc, mappings={"params": str(ppath)})
-        except Exception as exc:  # xacro raises plain exceptions
-            raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
+        return _run_xacro(template, {"params": str(ppath)})
+
+
+def _run_xacro(template: Path, mappings: dict[str, Any]) -> xml.dom.minidom.Document:
+    import xacro
+
+    try:
+        # xacro resolves includes relative to the file on its stack: an absolute template
+        # path needs no change of the working directory (process-wide state)
+        xacro.init_stacks(str(template))
+        doc = xacro.parse(None, str(template))
+        xacro.process_doc(doc, mappings=mappings)
+    except Exception as exc:  # xacro raises plain exceptions
+        raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
     return doc
 
 
@@ -363,11 +392,12 @@ def _with_header(body: str, template: Path, name: str, digest: str) -> str:
 
 
 def _render_with_minidom_header(params: Params, which: str) -> str:
-    """The reference route of :func:`render`: one xacro run and the header comment inserted
-    into its DOM (``doc.insertBefore``), no cache."""
+    """The reference route of :func:`render`: one xacro run that reads the parameter file
+    (:func:`_xacro_doc_from_file`) and the header comment inserted into its DOM
+    (``doc.insertBefore``), no cache."""
     tparams = template_parameters(params)
     template = template_dir() / f"{which}.urdf.xacro"
-    doc = _xacro_doc(tparams, template)
+    doc = _xacro_doc_from_file(tparams, template)
     header = _header(template, params.name, _digest_of(_dump(tparams, sort_keys=True)))
     doc.insertBefore(xml.dom.minidom.Comment(header), doc.firstChild)
     text: str = doc.toprettyxml(indent="  ")
@@ -438,6 +468,22 @@ def validate_urdf(text: str, which: str = "assembly") -> None:
         raise UrdfError(f"{which}: Pinocchio model has nq={model.nq}, expected {expected}")
 
 
+def _validate_once(text: str, which: str) -> None:
+    """:func:`validate_urdf`, skipped for a text it has passed before in this process (by
+    sha256; :data:`RENDER_CACHE_SIZE` remembered): its verdict depends on the text alone, and
+    :func:`write` then :func:`check_drift` validate the same three texts (12 ms) again."""
+    key = (which, hashlib.sha256(text.encode()).hexdigest())
+    with _render_lock:
+        if key in _validated:
+            _validated.move_to_end(key)
+            return
+    validate_urdf(text, which)
+    with _render_lock:
+        _validated[key] = None
+        while len(_validated) > RENDER_CACHE_SIZE:
+            _validated.popitem(last=False)
+
+
 # --------------------------------------------------------------------------------------------
 # files
 # --------------------------------------------------------------------------------------------
@@ -457,9 +503,10 @@ def generate(params: Params) -> GeneratedUrdfs:
     """Render and validate the three URDFs, the closure side file and the template parameters."""
     files: dict[str, str] = {}
     tparams = template_parameters(params)
+    digests: dict[str, str] = {}
     for which, stem in SUBSYSTEMS.items():
-        text = _render(params, which, tparams)
-        validate_urdf(text, which)
+        text = _render(params, which, tparams, digests)
+        _validate_once(text, which)
         files[f"{stem}.urdf"] = text
     header = (f"# generated with tawex_pin {__version__} from preset {params.name!r}; "
               "format tawex-closures/1 (docs/urdf.md). Do not edit.\n")

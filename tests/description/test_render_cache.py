@@ -19,6 +19,18 @@ from tawex_pin.description.params import load_preset
 from tawex_pin.model import build_model
 
 
+@pytest.fixture(autouse=True)
+def _renders_of_the_other_tests_kept():
+    """Several tests here empty the render cache to see xacro run; what the worker's other
+    tests had rendered is put back afterwards (each entry would cost them a xacro run again,
+    25-60 ms). The tests start from the same cache as before."""
+    saved = [(cache, list(cache.items())) for cache in (urdf._render_cache, urdf._body_cache)]
+    yield
+    for cache, items in saved:
+        for key, text in items:
+            urdf._remember(cache, key, text)
+
+
 def _variants(paper_params):
     rng = np.random.default_rng(11)
     out = [paper_params, load_preset("authors-code"), paper_params.with_overrides(
@@ -153,3 +165,52 @@ def test_a_template_that_reads_the_name_keeps_it_in_the_key(tmp_path, monkeypatc
     a = urdf.render(paper_params, "exo")
     b = urdf.render(dataclasses.replace(paper_params, name="zeta"), "exo")
     assert '<link name="p_named"/>' in a and '<link name="z_named"/>' in b
+
+
+def test_in_memory_parameters_give_the_parameter_file_text(paper_params):
+    """The templates read the document handed over as ``params_data`` as they read the YAML
+    file the xacro command is given: the same data, the same text (the subsystem and the
+    moved parameters the header-route test above, odd names included, does not run)."""
+    for p in _variants(paper_params)[:3]:  # the three contents (the rest differ in the name)
+        doc = urdf.template_parameters(p)
+        assert yaml.safe_load(urdf._dump(doc, sort_keys=False)) == doc, p.name
+    rng = np.random.default_rng(7)
+    moved = paper_params.with_overrides({
+        "exo.d_5": rng.uniform(-0.15, 0.15, 3).tolist(),
+        "wrist.d_S1": rng.uniform(-0.15, 0.15, 3).tolist(),
+        "exo.R_1": {"rpy_deg": rng.uniform(-30, 30, 3).tolist()},
+        "wrist.R_S2": {"rpy_deg": rng.uniform(-30, 30, 3).tolist()}})
+    for p, which in ((paper_params, "forearm"), (moved, "assembly")):
+        assert urdf.render(p, which) == urdf._render_with_minidom_header(p, which), which
+
+
+def test_generate_validates_a_text_once_and_digests_once(monkeypatch, tmp_path, paper_params):
+    """write then check_drift validate each of the three texts once; a text not seen before
+    is validated, and its three renders share one header digest (a renamed preset: new texts
+    on the xacro outputs of the paper)."""
+    seen: list[str] = []
+    real = urdf.validate_urdf
+
+    def counted(text, which="assembly"):
+        seen.append(which)
+        return real(text, which)
+
+    monkeypatch.setattr(urdf, "validate_urdf", counted)
+    urdf._validated.clear()
+    first = urdf.write(paper_params, tmp_path)
+    assert urdf.check_drift(paper_params, tmp_path) == []
+    assert sorted(seen) == ["assembly", "exo", "forearm"]
+    dumps: list[bool] = []
+    real_dump = urdf._dump
+
+    def dump(doc, sort_keys):
+        dumps.append(sort_keys)
+        return real_dump(doc, sort_keys)
+
+    monkeypatch.setattr(urdf, "_dump", dump)
+    renamed = urdf.generate(dataclasses.replace(paper_params, name="validated once"))
+    assert dumps == [True, False] and len(seen) == 6  # one digest; the params file
+    assert all("'validated once'" in renamed[f"{s}.urdf"] for s in urdf.SUBSYSTEMS.values())
+    urdf._validated.clear()
+    assert {p.name: p.read_text() for p in first} == urdf.generate(paper_params).files
+    assert len(seen) == 9
