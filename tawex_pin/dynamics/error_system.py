@@ -20,7 +20,7 @@ import pinocchio as pin
 from ..model import TawexModel
 from ..rotations import hat, quat_conjugate, quat_multiply
 from .coordinates import _state, disturbance_jacobian, exo_input_jacobian
-from .reduction import coupled_dynamics
+from .reduction import CoupledDynamics, coupled_dynamics
 
 __all__ = [
     "WristErrorSystem",
@@ -157,7 +157,8 @@ class WristErrorSystem:
 
 def wrist_error_system(tm: TawexModel, q: np.ndarray, v: np.ndarray | None = None,
                        hold_forearm: bool = False, quat_r: Sequence[float] | None = None,
-                       baumgarte: float | None = None) -> WristErrorSystem:
+                       baumgarte: float | None = None,
+                       coupled: CoupledDynamics | None = None) -> WristErrorSystem:
     """Assemble Eq. 23-30 at ``(q, v)``.
 
     Args:
@@ -168,9 +169,13 @@ def wrist_error_system(tm: TawexModel, q: np.ndarray, v: np.ndarray | None = Non
         quat_r: Orientation reference (x, y, z, w) of ``y_ξ``; default the current A1
             orientation (``J_h,a,ξ = ½ R_a``).
         baumgarte: Stabilisation factor α (only enters the drift, not these matrices).
+        coupled: :func:`coupled_dynamics` at this ``(q, v)`` with this ``hold_forearm`` and
+            ``baumgarte`` (computed if omitted; a caller that has it already saves the
+            reduction).
     """
     q, v = _state(tm, q, v)
-    cd = coupled_dynamics(tm, q, v, hold_forearm=hold_forearm, baumgarte=baumgarte)
+    cd = coupled if coupled is not None else coupled_dynamics(
+        tm, q, v, hold_forearm=hold_forearm, baumgarte=baumgarte)
     K, B = tm.params.dynamics.human_stiffness, tm.params.dynamics.human_damping
     if hold_forearm:
         J_h = np.eye(8)

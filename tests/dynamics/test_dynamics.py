@@ -130,14 +130,33 @@ def test_inertias_spd_over_workspace(paper_params, c_a: float) -> None:
     worst = np.inf
     for i, j in np.argwhere(g.valid):
         q = tm.q_from(np.array([g.rud[j], g.fe[i]]), g.theta_e[i, j])
-        mats = [dy.coupled_dynamics(tm, q, np.zeros(22)).M]
-        for hold in (False, True):
-            wes = dy.wrist_error_system(tm, q, hold_forearm=hold)
+        cd = dy.coupled_dynamics(tm, q, np.zeros(22))
+        mats = [cd.M]
+        for hold in (False, True):  # the floating system from the same reduction (no repeat)
+            wes = dy.wrist_error_system(tm, q, hold_forearm=hold,
+                                        coupled=None if hold else cd)
             mats += [wes.M_eps, wes.M_y]  # M_y: congruent to M (floating) / its wrist block
         for A in mats:
             assert np.allclose(A, A.T, atol=1e-15)
             worst = min(worst, float(np.linalg.eigvalsh(A)[0]))
     assert worst > 0.0
+
+
+def test_wrist_error_system_from_a_given_reduction(coupled_model: TawexModel,
+                                                  rng: np.random.Generator) -> None:
+    """``wrist_error_system(coupled=cd)`` with ``cd`` the reduction it would compute is bit
+    for bit the system it computes itself (the route of the SPD grid test)."""
+    import dataclasses
+
+    tm = coupled_model
+    for hold in (False, True):
+        q, v = random_closed_state(tm, rng, hold)
+        cd = dy.coupled_dynamics(tm, q, v, hold_forearm=hold)
+        own = dy.wrist_error_system(tm, q, v, hold_forearm=hold)
+        given = dy.wrist_error_system(tm, q, v, hold_forearm=hold, coupled=cd)
+        for f in dataclasses.fields(own):
+            a, b = getattr(own, f.name), getattr(given, f.name)
+            assert a.shape == b.shape and a.tobytes() == b.tobytes(), f.name
 
 
 def test_rnea_aba_round_trip(paper_model: TawexModel, rng: np.random.Generator) -> None:
