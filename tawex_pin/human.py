@@ -114,10 +114,11 @@ def _input_response(eng: ConstrainedDynamics, q: np.ndarray, v: np.ndarray, v_r:
                     cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(q̈_a(0) (8), A (8 x m))`` with ``q̈_a(u) = q̈_a(0) + A u`` for a muscle input ``u``
     on the ``q_a`` rows ``cols`` (damping on, as in the reduction route)."""
-    rc = eng.exo_jacobian_rcond(q)
-    if not rc >= SINGULAR_RATIO:
-        raise DynamicsError(f"singular configuration: exo Jacobian sigma_min/sigma_max = "
-                            f"{rc:.3g}")
+    if not eng.exo_jacobian_regular(q, SINGULAR_RATIO):  # the cheap proof, else the SVD
+        rc = eng.exo_jacobian_rcond(q)
+        if not rc >= SINGULAR_RATIO:
+            raise DynamicsError(f"singular configuration: exo Jacobian sigma_min/sigma_max = "
+                                f"{rc:.3g}")
     B_r = _B_ROWS.get(cols.tobytes())
     if B_r is None:
         B_r = np.zeros((20, cols.size))

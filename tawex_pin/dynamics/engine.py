@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import eigenpy
 import numpy as np
 import pinocchio as pin
 
@@ -87,6 +88,8 @@ class ConstrainedDynamics:
         self.lambda_c = np.zeros(self.n_closure_rows)
         model = tm.model
         self._data_j = model.createData()  # for the singularity measure
+        self._llt = eigenpy.LLT(6)  # exo_jacobian_regular's factorisation (reused)
+        self._eye6 = np.eye(6)
         if method in ("kkt", "kkt_update"):
             self._model = model
             self._data = model.createData()
@@ -354,3 +357,31 @@ class ConstrainedDynamics:
                                      tm.frame_ids["E2"], pin.ReferenceFrame.LOCAL)[:, tm.v_exo]
         s = np.linalg.svd(J, compute_uv=False)
         return float(s[-1] / s[0]) if s[0] > 0 else 0.0
+
+    def exo_jacobian_regular(self, q: np.ndarray, rcond_min: float) -> bool:
+        """True when :meth:`exo_jacobian_rcond` at ``q`` is certainly at least ``rcond_min``.
+
+        The cheap sufficient test of :meth:`HeldDynamics.exo_jacobian_regular
+        <tawex_pin.dynamics.held.HeldDynamics.exo_jacobian_regular>` on the full model (the
+        simulator's per-tick guard and the muscle input's check, instead of an SVD each): with
+        ``J`` the exo Jacobian of :meth:`exo_jacobian_rcond` and ``τ = max(2 rcond_min, 1e-6)``,
+        a successful Cholesky factorisation of ``JᵀJ - τ² ‖J‖_F² I`` proves
+        ``σ_min² > τ² ‖J‖_F² - O(ε ‖J‖_F²) ≥ rcond_min² σ_max²``. False means "not proven"
+        (near-singular or not finite): the caller then decides with
+        :meth:`exo_jacobian_rcond`, so a guard written ``regular or rcond >= bound`` takes
+        the decision of the SVD alone.
+
+        Args:
+            q: Configuration (24).
+            rcond_min: The bound on ``σ_min/σ_max`` (in [0, 1)).
+        """
+        tm = self.tm
+        J = pin.computeFrameJacobian(tm.model, self._data_j, np.asarray(q, float),
+                                     tm.frame_ids["E2"], pin.ReferenceFrame.LOCAL)[:, tm.v_exo]
+        A = J.T.dot(J)
+        fro2 = float(A.trace())  # ‖J‖_F²; NaN or inf when J is not finite
+        if not (math.isfinite(fro2) and fro2 > 0.0):
+            return False
+        tau = max(2.0 * rcond_min, 1e-6)
+        self._llt.compute(A - (tau * tau * fro2) * self._eye6)
+        return bool(self._llt.info() == eigenpy.ComputationInfo.Success)

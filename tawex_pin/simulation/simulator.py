@@ -448,6 +448,7 @@ class Simulator:
         w8 = np.zeros(8)
         eng = self.dynamics
         rcond = eng.exo_jacobian_rcond
+        regular = eng.exo_jacobian_regular  # the cheap proof first; the SVD decides
         measurement: Callable[[float, np.ndarray, np.ndarray], Measurement]
         accel: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
         rk4: Callable[[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray],
@@ -493,10 +494,11 @@ class Simulator:
                 if k < n:  # sample the inputs (the final row keeps the last held values)
                     meas = None
                     if k % ctrl_every == 0:
-                        rc = rcond(q)
-                        if rc < rcond_min:
-                            raise fail(f"singular configuration at t = {t:.6g} s (exo "
-                                       f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
+                        if reference or not regular(q, rcond_min):
+                            rc = rcond(q)
+                            if rc < rcond_min:
+                                raise fail(f"singular configuration at t = {t:.6g} s (exo "
+                                           f"Jacobian sigma_min/sigma_max = {rc:.3g})", k)
                         if law is not None:
                             meas = measurement(t, q, v)
                             u_e = _check_input("controller output u_e", law(t, meas),

@@ -156,3 +156,34 @@ def test_exo_regularity_proof_agrees_with_the_svd(paper_params, paper_model: Taw
     qsf, _ = sheld.split(qs, np.zeros(stm.model.nv))
     assert sheld.exo_jacobian_rcond(qsf) < SINGULAR_RATIO
     assert not sheld.exo_jacobian_regular(qsf, SINGULAR_RATIO)
+
+
+@pytest.mark.parametrize("hold_forearm", [False, True], ids=["floating", "held"])
+def test_engine_regularity_proof_agrees_with_the_svd(paper_params, paper_model: TawexModel,
+                                                     rng: np.random.Generator,
+                                                     hold_forearm: bool) -> None:
+    """``ConstrainedDynamics.exo_jacobian_regular`` (the full route's per-tick guard and the
+    muscle input's check) never claims a regular exo Jacobian that the engine's SVD measure
+    puts below the bound; it proves regular states at the default bound, and not the singular
+    configuration or a non-finite state."""
+    from helpers.dynamics_fixtures import singular_model
+
+    from tawex_pin.kinematics.exo import SINGULAR_RATIO
+
+    tm = paper_model
+    eng = ConstrainedDynamics(tm, hold_forearm)
+    for _ in range(6):
+        q, _ = random_closed_state(tm, rng, hold_forearm)
+        rc = eng.exo_jacobian_rcond(q)
+        assert eng.exo_jacobian_regular(q, SINGULAR_RATIO)
+        assert eng.exo_jacobian_regular(q, 0.0)
+        for bound in (1e-3, 0.3 * rc, 0.45 * rc, 0.9 * rc, rc, 1.1 * rc, 0.99):
+            if eng.exo_jacobian_regular(q, bound):
+                assert rc >= bound
+        assert not eng.exo_jacobian_regular(q, min(0.99, 1.01 * rc))
+    assert not eng.exo_jacobian_regular(np.full(tm.model.nq, np.nan), SINGULAR_RATIO)
+    stm, theta_e = singular_model(paper_params)
+    qs = stm.q_from(np.zeros(2), theta_e)
+    seng = ConstrainedDynamics(stm, hold_forearm)
+    assert seng.exo_jacobian_rcond(qs) < SINGULAR_RATIO
+    assert not seng.exo_jacobian_regular(qs, SINGULAR_RATIO)
