@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ControlError
-from ..signals import Controller, WristEstimate
+from ..signals import Controller, Measurement, WristEstimate
 from .controller import WristController
 
 __all__ = ["Fault", "SafetyLimiter", "SafetyLimits", "rate_limit", "saturate"]
@@ -115,6 +115,24 @@ def _estimate_finite(m: WristEstimate) -> bool | None:
             return None
         total = sum(v.tolist(), total)
     return _isfinite(total)
+
+
+def _measurement_finite(m: Measurement) -> bool | None:
+    """:func:`_all_finite` of a :class:`Measurement`'s fields (the simulator's measurements)
+    without the generic walk: the same checks in the same order (a float's ``isfinite``, an
+    array's ``isfinite(w @ w)``), so the same verdict; ``None`` when a field is neither a
+    float nor a float64 array (the general walk decides)."""
+    for v in m.__dict__.values():  # the fields, in the order _children lists them
+        if type(v) is np.ndarray and v.dtype is _F64:
+            w = v if v.ndim == 1 else v.ravel()
+            if not _isfinite(w @ w):
+                return False
+        elif type(v) is float:
+            if not _isfinite(v):
+                return False
+        else:
+            return None
+    return True
 
 
 def _numeric_fields(measurement: Any) -> list[Any]:
@@ -219,10 +237,12 @@ class SafetyLimiter:
             return self._latch(t, "time_not_increasing", f"t = {t}")
         if self._t_prev is not None and t <= self._t_prev:
             return self._latch(t, "time_not_increasing", f"t = {t} after {self._t_prev}")
-        ok = _estimate_finite(measurement) if type(measurement) is WristEstimate else None
+        kind = type(measurement)
+        ok = (_estimate_finite(measurement) if kind is WristEstimate else
+              _measurement_finite(measurement) if kind is Measurement else None)
         stamp: float | None
-        if ok:  # the real-time route: a WristEstimate of arrays, its t in the finite sum
-            stamp = float(measurement.t)
+        if ok:  # a WristEstimate of arrays (its t in the finite sum) or a Measurement of
+            stamp = float(measurement.t)  # floats and arrays (its t checked): t is finite
         elif ok is not None:
             return self._latch(t, "non_finite_measurement")
         else:

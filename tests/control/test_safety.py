@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -174,3 +176,50 @@ def test_future_time_stamp_is_named():
     np.testing.assert_array_equal(lim.update(1.0, meas(1.5)), 0.0)
     assert lim.fault is not None and lim.fault.reason == "stale_measurement"
     assert "in the future" in lim.fault.detail
+
+
+def test_measurement_fast_check_agrees_with_the_general_walk():
+    """A :class:`Measurement`'s finiteness check (the simulator's measurements) gives the
+    general walk's verdict on finite, NaN, infinite and huge (``|x| > 1e154``: ``x·x``
+    overflows) entries in every field, on a non-float time and on a non-array field; the
+    limiter latches or passes alike."""
+    from tawex_pin.control.safety import _all_finite, _measurement_finite, _numeric_fields
+    from tawex_pin.signals import Measurement
+
+    def make(**kw):
+        base = dict(t=0.01, theta_a=np.array([0.1, -0.2]), theta_a_dot=np.zeros(2),
+                    theta_e=np.linspace(0.1, 0.6, 6), theta_e_dot=np.zeros(6),
+                    q=np.linspace(-1, 1, 24), v=np.linspace(0, 2, 22))
+        base.update(kw)
+        return Measurement(**base)
+
+    cases = [make(), make(t=np.float64(0.01)), make(t=1), make(theta_a=[0.1, 0.2]),
+             make(q=np.linspace(-1, 1, 24).reshape(4, 6)), make(v=np.zeros(22, np.float32))]
+    for name, n in (("theta_a", 2), ("theta_a_dot", 2), ("theta_e", 6), ("theta_e_dot", 6),
+                    ("q", 24), ("v", 22)):
+        for bad in (np.nan, np.inf, -np.inf, 1e200, 1e150):
+            x = np.zeros(n)
+            x[n - 1] = bad
+            cases.append(make(**{name: x}))
+    cases += [make(t=math.nan), make(t=math.inf), make(t=math.nan, q=np.full(24, np.nan))]
+    seen = set()
+    for m in cases:
+        with np.errstate(over="ignore"):  # 1e200·1e200 overflows on purpose (both routes)
+            general = _all_finite(_numeric_fields(m))
+            fast = _measurement_finite(m)
+        assert fast is None or fast == general, m
+        seen.add(fast)
+        lim_fast, lim_gen = SafetyLimiter(Scripted([[0.3, -0.2]])), SafetyLimiter(
+            Scripted([[0.3, -0.2]]))
+        # the general route: the same fields in a plain namespace
+        ns = type("NS", (), {})()
+        ns.__dict__.update(m.__dict__)
+        with np.errstate(over="ignore"):
+            u = lim_fast.update(0.01, m)
+            u2 = lim_gen.update(0.01, ns)
+        assert u.tolist() == u2.tolist()
+        assert (lim_fast.fault is None) == (lim_gen.fault is None), m
+        if lim_fast.fault is not None:
+            assert (lim_fast.fault.reason, lim_fast.fault.detail) == (
+                lim_gen.fault.reason, lim_gen.fault.detail)
+    assert seen == {True, False, None}
