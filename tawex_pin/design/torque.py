@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..description.params import EXO_JOINT_AXES, Params
-from ..kinematics.exo import _exo_jacobian_from_frames, exo_joint_frames
+from ..kinematics.exo import _exo_jacobian_from_frames, cross3, exo_joint_frames
 from ..kinematics.wrist import wrist_joint_angles, wrist_kinematics
 from ..rotations import AXIS_VEC, rot_z
 
@@ -139,7 +139,7 @@ def holding_statics(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
     q = wrist_joint_angles(w, theta_a)
     a0 = np.broadcast_to(w.R_S1[:, 2], rc.shape)
     a1 = (w.R_S1 @ rot_z(q[..., 0]))[..., :, 0]
-    dp_c = np.stack([np.cross(a0, rc), np.cross(a1, rc)], axis=-1) @ w.coupling[:2]
+    dp_c = np.stack([cross3(a0, rc), cross3(a1, rc)], axis=-1) @ w.coupling[:2]
     # exoskeleton side: generalised gravity on theta_e, through d theta_e / d theta_a
     R_L, p_L, _, _ = kin.exo_frames
     axes = np.stack([R_L[:, i] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)], axis=1)
@@ -148,7 +148,7 @@ def holding_statics(params: Params, theta_a: np.ndarray, theta_e: np.ndarray,
         b = params.inertia[name]
         pk = p_L[:, k] + R_L[:, k] @ np.asarray(b.com_body)
         for j in range(k + 1):
-            terms.append((j, b.mass, np.cross(axes[:, j], pk - p_L[:, j])))
+            terms.append((j, b.mass, cross3(axes[:, j], pk - p_L[:, j])))
     J_e = _exo_jacobian_from_frames(*kin.exo_frames)
     dth = np.linalg.solve(J_e, J_w)  # (N, 6, 2)
     return HoldingStatics(params.inertia["hand"].mass, dp_h, params.inertia["carpal"].mass,

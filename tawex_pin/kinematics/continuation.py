@@ -55,7 +55,7 @@ from .closure import (
     solve_closure,
     wrap_angles,
 )
-from .exo import is_regular
+from .exo import cross3, is_regular
 
 __all__ = ["newton_grids", "solve_closure_grids"]
 
@@ -166,7 +166,7 @@ def _jacobian(f: _Frames) -> np.ndarray:
     the LOCAL ``(N, 6, 6)`` exo Jacobian at E2."""
     R_L, p_L, R_e2, p_e2 = f
     axes = np.stack([R_L[i] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)], axis=-2)
-    v = np.cross(axes, p_e2[..., None, :] - p_L)
+    v = cross3(axes, p_e2[..., None, :] - p_L)
     Rt = np.swapaxes(R_e2, -1, -2)
     v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
     w_loc = np.einsum("...ij,...kj->...ik", Rt, axes)
@@ -200,7 +200,7 @@ def _wrist_transform(P: _Points, theta_a: np.ndarray) -> tuple[np.ndarray, np.nd
 def _wrist_jacobian(P: _Points, theta_a: np.ndarray) -> np.ndarray:
     """LOCAL wrist Jacobian ``(N, 6, 2)`` of :func:`~tawex_pin.kinematics.wrist_jacobian`."""
     R_a2, p_a2, w, origins = _wrist_chain(P, theta_a)
-    v = np.cross(w, p_a2[..., None, :] - origins)
+    v = cross3(w, p_a2[..., None, :] - origins)
     Rt = np.swapaxes(R_a2, -1, -2)
     v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
     w_loc = np.einsum("...ij,...kj->...ik", Rt, w)

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..description.params import WRIST_JOINT_AXES, WristParams
 from ..rotations import rot_x, rot_z
+from .exo import cross3
 
 __all__ = [
     "WRIST_JOINT_AXES",
@@ -83,7 +84,7 @@ def wrist_jacobian(wrist: WristParams, theta_a: np.ndarray) -> np.ndarray:
 
 def _jacobian_from_chain(wrist: WristParams, R_a2, p_a2, axes, origins) -> np.ndarray:
     w = axes  # (..., 4, 3) in A1
-    v = np.cross(w, p_a2[..., None, :] - origins)
+    v = cross3(w, p_a2[..., None, :] - origins)
     Rt = np.swapaxes(R_a2, -1, -2)
     v_loc = np.einsum("...ij,...kj->...ik", Rt, v)  # (..., 3, 4)
     w_loc = np.einsum("...ij,...kj->...ik", Rt, w)
