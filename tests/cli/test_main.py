@@ -97,20 +97,35 @@ def test_urdf_write_and_check(capsys, tmp_path):
     assert run(capsys, "urdf", "--check")[0] == 0  # the committed URDFs
 
 
-def test_help_documents_units():
+@pytest.fixture(scope="module")
+def help_process() -> tuple[str, list[str]]:
+    """One fresh console process ``python -X importtime -m tawex_pin jacobian --help`` for the
+    two tests below (each started its own interpreter: a --help one and one that built the
+    parser): its stdout and the modules it imported (``-X importtime`` names each one on
+    stderr, indented by depth)."""
+    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "tawex_pin", "jacobian",
+                        "--help"], capture_output=True, text=True, check=True,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)})
+    modules = [line.rsplit("|", 1)[1].strip() for line in r.stderr.splitlines()
+               if line.startswith("import time:") and "|" in line]
+    assert "tawex_pin.cli.main" in modules and "argparse" in modules, r.stderr[-2000:]
+    return r.stdout, modules
+
+
+def test_help_documents_units(help_process):
     text = build_parser().format_help()
     assert "degrees" in text and "metres" in text
-    sub = subprocess.run([sys.executable, "-m", "tawex_pin", "jacobian", "--help"],
-                         capture_output=True, text=True, check=True).stdout
+    sub = help_process[0]
     assert "[deg]" in sub and "SI units" in sub
 
 
-def test_parser_constants_match_their_packages_and_the_parser_imports_none_of_them():
+def test_parser_constants_match_their_packages_and_the_parser_imports_none_of_them(
+        help_process):
     """The simulate choices are named in the CLI and the view poses and identify-fit defaults
     come from tawex_pin.references, so that building the parser does not import the
     scenarios, viewer or identification packages (Pinocchio, SciPy, the controllers): they are
     the packages' values, and a fresh process that builds the parser (what ``--help`` and
-    usage errors do) imports none of them."""
+    usage errors do; here the ``jacobian --help`` console process) imports none of them."""
     from tawex_pin.cli import identify, simulate, view
     from tawex_pin.identification.models import PAPER_C_D, PAPER_C_THETA
     from tawex_pin.scenarios import SCENARIOS
@@ -120,13 +135,11 @@ def test_parser_constants_match_their_packages_and_the_parser_imports_none_of_th
     # the poses and the Eq. 57 weights are the packages' own objects (tawex_pin.references)
     assert view.POSES is POSES
     assert identify.PAPER_C_D is PAPER_C_D and identify.PAPER_C_THETA is PAPER_C_THETA
-    code = ("import sys\nfrom tawex_pin.cli.main import build_parser\nbuild_parser()\n"
-            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('pinocchio', 'scipy') "
-            "or m.startswith(('tawex_pin.scenarios', 'tawex_pin.viewer', "
-            "'tawex_pin.identification', 'tawex_pin.model', 'tawex_pin.control'))))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
-    assert out.strip() == "[]", out
+    heavy = sorted(m for m in help_process[1] if m.split(".")[0] in ("pinocchio", "scipy")
+                   or m.startswith(("tawex_pin.scenarios", "tawex_pin.viewer",
+                                    "tawex_pin.identification", "tawex_pin.model",
+                                    "tawex_pin.control")))
+    assert heavy == [], heavy
 
 
 def test_file_system_errors_are_one_line(capsys, tmp_path):
