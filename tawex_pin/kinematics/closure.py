@@ -33,7 +33,7 @@ from .exo import (
     is_regular,
     sigma_ratio,
 )
-from .wrist import wrist_jacobian, wrist_transform
+from .wrist import wrist_jacobian, wrist_kinematics, wrist_transform
 
 __all__ = [
     "CLOSURE_METHODS",
@@ -256,10 +256,14 @@ def limited_step(step: np.ndarray, active: np.ndarray) -> np.ndarray:
 
 
 def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
-            tol: float = RESIDUAL_TOL, damping: float = 0.0):
-    """Batched Newton on the closure; returns (theta_e, residual, converged, J_e)."""
+            tol: float = RESIDUAL_TOL, damping: float = 0.0,
+            target: tuple[np.ndarray, np.ndarray] | None = None):
+    """Batched Newton on the closure; returns (theta_e, residual, converged, J_e).
+
+    ``target``: ``wrist_transform(params.wrist, theta_a)`` when the caller has it already.
+    """
     exo = params.exo
-    R_t, p_t = wrist_transform(params.wrist, theta_a)
+    R_t, p_t = target if target is not None else wrist_transform(params.wrist, theta_a)
     th = np.array(theta_e, dtype=float, copy=True)
     e, frames, phi = _residual_vec(exo, R_t, p_t, th)
     res = np.linalg.norm(e, axis=-1)
@@ -414,26 +418,28 @@ def solve_closure(params: Params, theta_a: np.ndarray, theta_e0: np.ndarray | No
             f"(+-{MAX_ANGLE_DEG:g} deg; degrees given? use numpy.radians): refused, not walked "
             "to", theta_a=theta_a, reason="unreachable")
     resolved = None if method == "auto" else resolve_closure_method(params, method)
-    # (auto is resolved only when needed: ~0.1 ms, not on the guess path)
+    # (auto is resolved only when needed, not on the guess path)
+    # the hand pose and wrist Jacobian at theta_a, from one pass down the wrist chain (the
+    # numbers of wrist_transform and wrist_jacobian): every route below uses them
+    R_t, p_t, _, _, J_w = wrist_kinematics(params.wrist, theta_a)
     if theta_e0 is not None:
         theta_e0 = np.asarray(theta_e0, dtype=float)
         if theta_e0.shape != (6,):
             raise ClosureError(f"theta_e0 must be 6 joint angles [rad], got shape "
                                f"{theta_e0.shape}", theta_a=theta_a, reason="not_converged")
-        th, res, ok, J = _newton(params, theta_a, theta_e0, max_iter=20)
+        th, res, ok, J = _newton(params, theta_a, theta_e0, max_iter=20, target=(R_t, p_t))
         if ok and float(res) <= 1e-10:
             _check_not_singular(J, theta_a, float(res))
             th = _within_limits(params, theta_a, th, float(res))
-            return _solved(params, ClosureSolution(
-                theta_a, th, float(res), J, wrist_jacobian(params.wrist, theta_a)), warn_range)
+            return _solved(params, ClosureSolution(theta_a, th, float(res), J, J_w),
+                           warn_range)
     if (resolved or resolve_closure_method(params, method)) == "closed_form":
-        th, res, J = _closed_form_point(params, theta_a)
+        th, res, J = _closed_form_point(params, theta_a, (R_t, p_t))
     else:
         th, res, J = _march_to(params, theta_a, max_step)
     _check_not_singular(J, theta_a, res)
     th = _within_limits(params, theta_a, th, res)
-    return _solved(params, ClosureSolution(theta_a, th, res, J,
-                                           wrist_jacobian(params.wrist, theta_a)), warn_range)
+    return _solved(params, ClosureSolution(theta_a, th, res, J, J_w), warn_range)
 
 
 def _march_to(params: Params, theta_a: np.ndarray, max_step: float
@@ -468,18 +474,20 @@ def _stacked_exo(exo: ExoParams) -> _cf.StackedExo:
     return _cf.StackedExo.from_params([exo])
 
 
-def _closed_form_point(params: Params, theta_a: np.ndarray
+def _closed_form_point(params: Params, theta_a: np.ndarray,
+                       target: tuple[np.ndarray, np.ndarray] | None = None
                        ) -> tuple[np.ndarray, float, np.ndarray]:
     """The closed-form closure at one point, checked and polished: ``(theta_e, residual, J_e)``.
 
     Accepted as the grid's closed-form route accepts a point (a solution on the branch with a
     residual <= ``CLOSED_FORM_TOL`` by the Table-1 chain), then Newton from it to
-    :data:`RESIDUAL_TOL`.
+    :data:`RESIDUAL_TOL`. ``target``: ``wrist_transform(params.wrist, theta_a)`` when the
+    caller has it already.
 
     Raises:
         ClosureError: ``"unreachable"`` otherwise.
     """
-    R_t, p_t = wrist_transform(params.wrist, theta_a)
+    R_t, p_t = target if target is not None else wrist_transform(params.wrist, theta_a)
     th = _cf.closed_form_closure(_stacked_exo(params.exo), R_t[None, None],
                                  p_t[None, None])[0, 0]
     res0 = math.inf
@@ -491,7 +499,7 @@ def _closed_form_point(params: Params, theta_a: np.ndarray
             f"no closure at theta_a = {np.degrees(theta_a).round(3).tolist()} deg (closed "
             f"form, residual {res0:.3g}): out of the exoskeleton's reach on the elbow-raised "
             "branch", theta_a=theta_a, residual=res0, reason="unreachable")
-    th_n, res_n, _, J = _newton(params, theta_a, th, max_iter=4)
+    th_n, res_n, _, J = _newton(params, theta_a, th, max_iter=4, target=(R_t, p_t))
     res = float(res_n)
     if not res <= res0:  # (Newton from a 1e-10 start does not lose it; kept for safety)
         th_n, res = th, res0
@@ -571,6 +579,14 @@ def _nearest(values: np.ndarray, x: float) -> int:
     return int(np.argmin(np.abs(values - x)))
 
 
+@functools.lru_cache(maxsize=8)
+def _closed_form_why(exo: ExoParams) -> str | None:
+    """:func:`.closed_form.closed_form_unsupported` of recent exoskeletons (each single-pose
+    closure resolves its method: ~0.1 ms of array checks per call, the same verdict for the
+    same object; ``ExoParams`` hashes by identity, as for :func:`_stacked_exo`)."""
+    return _cf.closed_form_unsupported(exo)
+
+
 def resolve_closure_method(params: Params, method: str) -> str:
     """The grid closure method that runs for ``method`` (``"closed_form"`` or ``"newton"``).
 
@@ -584,7 +600,7 @@ def resolve_closure_method(params: Params, method: str) -> str:
     if method not in CLOSURE_METHODS:
         raise ParameterError("method", f"unknown closure method {method!r} (valid: "
                                        f"{', '.join(CLOSURE_METHODS)})")
-    why = _cf.closed_form_unsupported(params.exo)
+    why = _closed_form_why(params.exo)
     if method == "closed_form" and why is not None:
         raise ParameterError("method", f"closed_form does not apply: {why} (use 'newton' or "
                                        "'auto')")
