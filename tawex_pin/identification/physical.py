@@ -238,19 +238,46 @@ def _solve_2x2(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return X
 
 
+def _left(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B`` for one 3×3 ``A`` and a stack ``B`` (N, 3, 3), as a single ``3 × 3N`` BLAS
+    product instead of N small ones: the same fused multiply-adds in the same order, so the
+    same bits (tested against the stacked product)."""
+    n = B.shape[0]
+    return (A @ B.transpose(1, 0, 2).reshape(3, 3 * n)).reshape(3, n, 3).transpose(1, 0, 2)
+
+
+def _right(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B`` for a stack ``A`` (N, 3, 3) and one ``B`` (3, k) or (3,), as a single
+    ``3N × 3`` BLAS product (the same bits as the stacked product, tested)."""
+    n = A.shape[0]
+    return (np.ascontiguousarray(A).reshape(3 * n, 3) @ B).reshape(n, 3, *B.shape[1:])
+
+
+def _cross(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """``np.cross`` of 3-vectors along ``axis`` (broadcast), by the same products and
+    differences (``a_1 b_2 - a_2 b_1``, ...: the same bits) without its axis moves."""
+    i1, i2 = [1, 2, 0], [2, 0, 1]
+    if axis == -1:
+        return a[..., i1] * b[..., i2] - a[..., i2] * b[..., i1]
+    return a[..., i1, :] * b[..., i2, :] - a[..., i2, :] * b[..., i1, :]
+
+
 def _chain(x: np.ndarray, R: tuple[np.ndarray, np.ndarray, np.ndarray], a: np.ndarray
            ) -> _Pose:
+    # The products with the constant R_Sk are single BLAS calls (_left, _right); the three
+    # with per-sample joint rotations stay stacked (their fused multiply-adds are the result).
     c = x[0]
     A1, A2, A3 = R
+    n = a.shape[0]
     u1, u2 = (1 - c) * a[:, 0], c * a[:, 1]
     u3, u4 = c * a[:, 0], (1 - c) * a[:, 1]
-    P1 = np.broadcast_to(A1, (a.shape[0], 3, 3))
-    P3 = P1 @ rot_z(u1) @ rot_x(u2)
-    P4 = P3 @ A2
+    P1 = np.broadcast_to(A1, (n, 3, 3))
+    P3 = _left(A1, rot_z(u1)) @ rot_x(u2)
+    P4 = _right(P3, A2)
     P6 = P4 @ rot_z(u3) @ rot_x(u4)
-    R_w = P6 @ A3
-    p3 = x[1:4] + P3 @ x[4:7]
-    d = p3 + P6 @ x[7:10]
+    R_w = _right(P6, A3)
+    p3 = x[1:4] + _right(P3, x[4:7])
+    d = p3 + _right(P6, x[7:10])
     return _Pose(euler_zyx_from_matrix(R_w), d, R_w, P1, P3, P4, P6, p3)
 
 
@@ -308,8 +335,8 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
-    t_z1, t_x1 = np.cross(z1, r1), np.cross(x1, r1)
-    t_z2, t_x2 = np.cross(z2, r2), np.cross(x2, r2)
+    t_z1, t_x1 = _cross(z1, r1), _cross(x1, r1)
+    t_z2, t_x2 = _cross(z2, r2), _cross(x2, r2)
     # angular (world axis) and linear columns: (N, 3, k)
     W = np.zeros((n, 3, N_PARAMS + 2))
     V = np.zeros((n, 3, N_PARAMS + 2))
@@ -320,13 +347,11 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     V[..., 4:7] = P.P3
     V[..., 7:10] = P.P6
     Jr = [right_jacobian(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
-    w1 = P.P1 @ Jr[0]
-    w2 = P.P4 @ Jr[1]
-    w3 = P.R_w @ Jr[2]
-    W[..., 10:13], V[..., 10:13] = w1, np.cross(w1, r1[..., None], axisa=-2, axisb=-2,
-                                                axisc=-2)
-    W[..., 13:16], V[..., 13:16] = w2, np.cross(w2, r2[..., None], axisa=-2, axisb=-2,
-                                                axisc=-2)
+    w1 = rots[0] @ Jr[0]  # P_1 is R_S1 at every sample
+    w2 = _right(P.P4, Jr[1])
+    w3 = _right(P.R_w, Jr[2])
+    W[..., 10:13], V[..., 10:13] = w1, _cross(w1, r1[..., None], axis=-2)
+    W[..., 13:16], V[..., 13:16] = w2, _cross(w2, r2[..., None], axis=-2)
     W[..., 16:19] = w3
     W[..., 19] = (1 - c) * z1 + c * z2
     V[..., 19] = (1 - c) * t_z1 + c * t_z2
@@ -349,22 +374,24 @@ def _latent_jacobian(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarr
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
     W = np.stack([(1 - c) * z1 + c * z2, c * x1 + (1 - c) * x2], axis=-1)
-    V = np.stack([(1 - c) * np.cross(z1, r1) + c * np.cross(z2, r2),
-                  c * np.cross(x1, r1) + (1 - c) * np.cross(x2, r2)], axis=-1)
+    V = np.stack([(1 - c) * _cross(z1, r1) + c * _cross(z2, r2),
+                  c * _cross(x1, r1) + (1 - c) * _cross(x2, r2)], axis=-1)
     return np.concatenate([P.theta, P.d], axis=-1), np.concatenate([M @ W, V], axis=-2)
 
 
 def _gauge_rows(x: np.ndarray, R_ref: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
     """Gauge residuals ``g = [R0_10, R0_21]`` with ``R0 = R_S1 R_S2 R_S3`` and ``∂g/∂x`` (2, 19)."""
     A1, A2, A3 = _rotations(x, R_ref)
-    R0 = A1 @ A2 @ A3
+    A12 = A1 @ A2
+    R0 = A12 @ A3
+    # ∂R0/∂φ_kj = left_k hat(J_r(φ_k) e_j) right_k: the nine products as two stacked ones
+    Jr = right_jacobian(x[10:19].reshape(3, 3))  # (3 k, 3, 3)
+    left = np.stack([A1, A12, R0])[:, None]
+    right = np.stack([A2 @ A3, A3, np.eye(3)])[:, None]
+    dR = left @ hat(np.swapaxes(Jr, -1, -2)) @ right  # (3 k, 3 j, 3, 3)
     G = np.zeros((2, N_PARAMS))
-    for k, (left, right) in enumerate(((A1, A2 @ A3), (A1 @ A2, A3), (R0, np.eye(3)))):
-        Jr = right_jacobian(x[10 + 3 * k:13 + 3 * k])
-        for j in range(3):
-            dR = left @ hat(Jr[:, j]) @ right
-            G[0, 10 + 3 * k + j] = dR[1, 0]
-            G[1, 10 + 3 * k + j] = dR[2, 1]
+    G[0, 10:] = dR[..., 1, 0].reshape(-1)
+    G[1, 10:] = dR[..., 2, 1].reshape(-1)
     return np.array([R0[1, 0], R0[2, 1]]), G
 
 
@@ -696,13 +723,19 @@ class _Problem:
         x = self.full(z)
         r, Jx, Ja = self.solve_latent(x)
         JaT = np.swapaxes(Ja, -1, -2)
-        Jred = Jx - Ja @ _solve_2x2(JaT @ Ja, JaT @ Jx)
         g, G = _gauge_rows(x, self.R_ref)
-        res = np.concatenate([r.reshape(-1), self.gauge_w * g])
-        J = np.concatenate([Jred.reshape(-1, N_PARAMS), self.gauge_w * G])
-        if self.prior and self.x_prior is not None:
-            res = np.concatenate([res, (x - self.x_prior) / PRIOR_SIGMAS])
-            J = np.concatenate([J, np.diag(1.0 / PRIOR_SIGMAS)])
+        # data, gauge and prior rows written into one array (no concatenation copies)
+        m = 6 * r.shape[0]
+        x_prior = self.x_prior if self.prior else None
+        res = np.empty(m + 2 + (0 if x_prior is None else N_PARAMS))
+        J = np.empty((res.size, N_PARAMS))
+        res[:m] = r.reshape(-1)
+        np.subtract(Jx, Ja @ _solve_2x2(JaT @ Ja, JaT @ Jx), out=J[:m].reshape(Jx.shape))
+        res[m:m + 2] = self.gauge_w * g
+        J[m:m + 2] = self.gauge_w * G
+        if x_prior is not None:
+            res[m + 2:] = (x - x_prior) / PRIOR_SIGMAS
+            J[m + 2:] = np.diag(1.0 / PRIOR_SIGMAS)
         if self.c_fixed is not None:
             J = J[:, 1:]
         self._key, self._cache = key, (res, J)

@@ -267,3 +267,28 @@ def test_2x2_solve_equals_the_lapack_solve(wrist) -> None:
     np.testing.assert_allclose(new / scale, old / scale, rtol=0, atol=1e-13)
     with pytest.raises(np.linalg.LinAlgError):
         _solve_2x2(np.ones((1, 2, 2)), np.ones((1, 2, 3)))
+
+
+def test_single_blas_products_and_cross_equal_the_stacked_ones() -> None:
+    """The chain's products with one constant 3×3 factor as single BLAS calls, and the
+    axis-free cross product: bitwise the stacked ``@`` and ``np.cross`` they replace."""
+    from tawex_pin.identification.physical import _cross, _left, _right
+    from tawex_pin.rotations import exp3, rot_x
+
+    rng = np.random.default_rng(43)
+    A = exp3(rng.normal(0.0, 0.3, 3))
+    B = exp3(rng.normal(0.0, 0.3, (300, 3)))
+    v = rng.normal(0.0, 0.01, 3)
+    for left in (A, np.eye(3)):  # the identity: exact zeros (their signs included)
+        new = _left(left, B)
+        old = np.broadcast_to(left, B.shape) @ B
+        assert np.array_equal(new, old) and np.array_equal(np.signbit(new), np.signbit(old))
+        u = rng.uniform(-0.5, 0.5, 300)
+        assert np.array_equal(new @ rot_x(u), old @ rot_x(u))  # a strided view, then stacked
+    for right in (A, v, np.eye(3)):
+        new, old = _right(B, right), B @ right
+        assert np.array_equal(new, old) and np.array_equal(np.signbit(new), np.signbit(old))
+    a, b = rng.normal(size=(300, 3)), rng.normal(size=(300, 3))
+    assert np.array_equal(_cross(a, b), np.cross(a, b))
+    assert np.array_equal(_cross(B, b[..., None], axis=-2),
+                          np.cross(B, b[..., None], axisa=-2, axisb=-2, axisc=-2))
