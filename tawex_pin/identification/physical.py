@@ -326,7 +326,21 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     R_ref = R_ref or (np.eye(3), np.eye(3), np.eye(3))
     x = np.asarray(x, dtype=float)
     a = np.atleast_2d(np.asarray(theta_a_star, dtype=float))
-    rots = _rotations(x, R_ref)
+    return _pose_jacobians(x, *_rotation_terms(x, R_ref), a)
+
+
+def _rotation_terms(x: np.ndarray, R_ref: tuple[np.ndarray, ...]
+                    ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """``(R_S1, R_S2, R_S3)`` and the right Jacobians of their ``φ_k`` (3, 3, 3), shared by
+    the latent solve, the Jacobians and the gauge rows of one evaluation."""
+    return _rotations(x, R_ref), right_jacobian(x[10:19].reshape(3, 3))
+
+
+def _pose_jacobians(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarray],
+                    Jr: np.ndarray, a: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`pose_jacobians` from :func:`_rotation_terms`; the columns are written into one
+    ``(N, 6, 21)`` array (no concatenation)."""
     P = _chain(x, rots, a)
     n = a.shape[0]
     c = x[0]
@@ -337,28 +351,31 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
     t_z1, t_x1 = _cross(z1, r1), _cross(x1, r1)
     t_z2, t_x2 = _cross(z2, r2), _cross(x2, r2)
-    # angular (world axis) and linear columns: (N, 3, k)
-    W = np.zeros((n, 3, N_PARAMS + 2))
-    V = np.zeros((n, 3, N_PARAMS + 2))
+    # angular (world axis) columns W (N, 3, k); the linear ones V are the rows 3: of J
+    W = np.empty((n, 3, N_PARAMS + 2))
+    J = np.empty((n, 6, N_PARAMS + 2))
+    V = J[:, 3:]
     a1, a2 = a[:, :1], a[:, 1:]
     W[..., 0] = -a1 * z1 + a2 * x1 + a1 * z2 - a2 * x2
     V[..., 0] = -a1 * t_z1 + a2 * t_x1 + a1 * t_z2 - a2 * t_x2
+    W[..., 1:10] = 0.0
     V[..., 1:4] = np.eye(3)
     V[..., 4:7] = P.P3
     V[..., 7:10] = P.P6
-    Jr = [right_jacobian(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
     w1 = rots[0] @ Jr[0]  # P_1 is R_S1 at every sample
     w2 = _right(P.P4, Jr[1])
     w3 = _right(P.R_w, Jr[2])
     W[..., 10:13], V[..., 10:13] = w1, _cross(w1, r1[..., None], axis=-2)
     W[..., 13:16], V[..., 13:16] = w2, _cross(w2, r2[..., None], axis=-2)
     W[..., 16:19] = w3
+    V[..., 16:19] = 0.0
     W[..., 19] = (1 - c) * z1 + c * z2
     V[..., 19] = (1 - c) * t_z1 + c * t_z2
     W[..., 20] = c * x1 + (1 - c) * x2
     V[..., 20] = c * t_x1 + (1 - c) * t_x2
-    J = np.concatenate([M @ W, V], axis=-2)
-    y = np.concatenate([P.theta, P.d], axis=-1)
+    np.matmul(M, W, out=J[:, :3])
+    y = np.empty((n, 6))
+    y[:, :3], y[:, 3:] = P.theta, P.d
     return y, J[..., :N_PARAMS], J[..., N_PARAMS:], P.R_w
 
 
@@ -373,19 +390,27 @@ def _latent_jacobian(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarr
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
-    W = np.stack([(1 - c) * z1 + c * z2, c * x1 + (1 - c) * x2], axis=-1)
-    V = np.stack([(1 - c) * _cross(z1, r1) + c * _cross(z2, r2),
-                  c * _cross(x1, r1) + (1 - c) * _cross(x2, r2)], axis=-1)
-    return np.concatenate([P.theta, P.d], axis=-1), np.concatenate([M @ W, V], axis=-2)
+    n = a.shape[0]
+    W = np.empty((n, 3, 2))
+    W[..., 0] = (1 - c) * z1 + c * z2
+    W[..., 1] = c * x1 + (1 - c) * x2
+    y, J = np.empty((n, 6)), np.empty((n, 6, 2))
+    y[:, :3], y[:, 3:] = P.theta, P.d
+    np.matmul(M, W, out=J[:, :3])
+    J[:, 3:, 0] = (1 - c) * _cross(z1, r1) + c * _cross(z2, r2)
+    J[:, 3:, 1] = c * _cross(x1, r1) + (1 - c) * _cross(x2, r2)
+    return y, J
 
 
-def _gauge_rows(x: np.ndarray, R_ref: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Gauge residuals ``g = [R0_10, R0_21]`` with ``R0 = R_S1 R_S2 R_S3`` and ``∂g/∂x`` (2, 19)."""
-    A1, A2, A3 = _rotations(x, R_ref)
+def _gauge_rows(x: np.ndarray, R_ref: tuple[np.ndarray, ...],
+                terms: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Gauge residuals ``g = [R0_10, R0_21]`` with ``R0 = R_S1 R_S2 R_S3`` and ``∂g/∂x`` (2, 19)
+    (``terms``: :func:`_rotation_terms` of ``x``, if already computed)."""
+    (A1, A2, A3), Jr = terms or _rotation_terms(x, R_ref)
     A12 = A1 @ A2
     R0 = A12 @ A3
     # ∂R0/∂φ_kj = left_k hat(J_r(φ_k) e_j) right_k: the nine products as two stacked ones
-    Jr = right_jacobian(x[10:19].reshape(3, 3))  # (3 k, 3, 3)
     left = np.stack([A1, A12, R0])[:, None]
     right = np.stack([A2 @ A3, A3, np.eye(3)])[:, None]
     dR = left @ hat(np.swapaxes(Jr, -1, -2)) @ right  # (3 k, 3 j, 3, 3)
@@ -695,10 +720,14 @@ class _Problem:
         e[:, :3] = _wrap(e[:, :3])
         return e * self.w
 
-    def solve_latent(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Inner Gauss-Newton: every ``θ_a*,i`` for ``x``; returns ``(r, J_x, J_a)`` weighted."""
+    def solve_latent(self, x: np.ndarray,
+                     terms: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+                     | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Inner Gauss-Newton: every ``θ_a*,i`` for ``x``; returns ``(r, J_x, J_a)`` weighted
+        (``terms``: :func:`_rotation_terms` of ``x``, if already computed)."""
         a = self.a.copy()
-        rots = _rotations(x, self.R_ref)
+        terms = terms or _rotation_terms(x, self.R_ref)
+        rots = terms[0]
         for _ in range(_INNER_MAX_ITER):
             y, Ja = _latent_jacobian(x, rots, a)
             r = self._residual(x, y)
@@ -712,7 +741,7 @@ class _Problem:
                 raise IdentificationError("physical fit: the latent wrist poses diverged")
             if np.max(np.abs(step)) < _INNER_TOL:
                 break
-        y, Jx, Ja, _ = pose_jacobians(x, a, self.R_ref)
+        y, Jx, Ja, _ = _pose_jacobians(x, *terms, a)
         self.a = a
         return self._residual(x, y), Jx * self.w[:, None], Ja * self.w[:, None]
 
@@ -721,9 +750,10 @@ class _Problem:
         if self._key == key and self._cache is not None:
             return self._cache
         x = self.full(z)
-        r, Jx, Ja = self.solve_latent(x)
+        terms = _rotation_terms(x, self.R_ref)
+        r, Jx, Ja = self.solve_latent(x, terms)
         JaT = np.swapaxes(Ja, -1, -2)
-        g, G = _gauge_rows(x, self.R_ref)
+        g, G = _gauge_rows(x, self.R_ref, terms)
         # data, gauge and prior rows written into one array (no concatenation copies)
         m = 6 * r.shape[0]
         x_prior = self.x_prior if self.prior else None
