@@ -253,13 +253,25 @@ def _right(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return (np.ascontiguousarray(A).reshape(3 * n, 3) @ B).reshape(n, 3, *B.shape[1:])
 
 
-def _cross(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
-    """``np.cross`` of 3-vectors along ``axis`` (broadcast), by the same products and
-    differences (``a_1 b_2 - a_2 b_1``, ...: the same bits) without its axis moves."""
-    i1, i2 = [1, 2, 0], [2, 0, 1]
-    if axis == -1:
-        return a[..., i1] * b[..., i2] - a[..., i2] * b[..., i1]
-    return a[..., i1, :] * b[..., i2, :] - a[..., i2, :] * b[..., i1, :]
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross(a, b)`` of (N, 3) vectors (broadcast), by the same products and differences
+    (``a_1 b_2 - a_2 b_1``, ...: the same bits) without its axis moves."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        np.subtract(a[..., i] * b[..., j], a[..., j] * b[..., i], out=out[..., k])
+    return out
+
+
+def _cross_columns(A: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``np.cross(A, r[..., None], axisa=-2, axisb=-2, axisc=-2)``: each column of ``A``
+    ((3, 3) or (N, 3, 3)) crossed with ``r`` (N, 3), the same bits. Computed over (3, N)
+    component arrays (long inner loops; the broadcast of a 3-column row is ~10x slower)."""
+    At = np.moveaxis(A, 0, -1) if A.ndim == 3 else A[..., None]  # (3 comp, 3 col, N | 1)
+    rt = r.T[:, None, :]  # (3 comp, 1, N)
+    out = np.empty((3, 3, r.shape[0]))
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        np.subtract(At[i] * rt[j], At[j] * rt[i], out=out[k])
+    return out.transpose(2, 0, 1)
 
 
 def _chain(x: np.ndarray, R: tuple[np.ndarray, np.ndarray, np.ndarray], a: np.ndarray
@@ -365,8 +377,8 @@ def _pose_jacobians(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarra
     w1 = rots[0] @ Jr[0]  # P_1 is R_S1 at every sample
     w2 = _right(P.P4, Jr[1])
     w3 = _right(P.R_w, Jr[2])
-    W[..., 10:13], V[..., 10:13] = w1, _cross(w1, r1[..., None], axis=-2)
-    W[..., 13:16], V[..., 13:16] = w2, _cross(w2, r2[..., None], axis=-2)
+    W[..., 10:13], V[..., 10:13] = w1, _cross_columns(w1, r1)
+    W[..., 13:16], V[..., 13:16] = w2, _cross_columns(w2, r2)
     W[..., 16:19] = w3
     V[..., 16:19] = 0.0
     W[..., 19] = (1 - c) * z1 + c * z2
