@@ -205,17 +205,20 @@ def _rate_inverse_rt(theta: np.ndarray, R_w: np.ndarray) -> np.ndarray:
     relative for ``|θy| < 1.4``, tested against the solve). Where it is not finite (non-finite
     angles) the solve is used, as before.
     """
-    cx, sx = np.cos(theta[..., 0]), np.sin(theta[..., 0])
-    cy, ty = np.cos(theta[..., 1]), np.tan(theta[..., 1])
-    Rt = np.swapaxes(R_w, -1, -2)
-    r1, r2 = Rt[..., 1, :], Rt[..., 2, :]
-    M = np.empty(R_w.shape)
-    M[..., 0, :] = Rt[..., 0, :] + (sx * ty)[..., None] * r1 + (cx * ty)[..., None] * r2
-    M[..., 1, :] = cx[..., None] * r1 - sx[..., None] * r2
-    M[..., 2, :] = (sx / cy)[..., None] * r1 + (cx / cy)[..., None] * r2
-    if not np.all(np.isfinite(M)):
-        return np.linalg.solve(euler_zyx_rate_matrix(theta), Rt)
-    return M
+    if R_w.ndim != 3:
+        return _rate_inverse_rt(theta.reshape(-1, 3), R_w.reshape(-1, 3, 3)).reshape(R_w.shape)
+    cx, sx = np.cos(theta[:, 0]), np.sin(theta[:, 0])
+    cy, ty = np.cos(theta[:, 1]), np.tan(theta[:, 1])
+    # rows of Rᵀ (columns of R_w) as (3, 3, N) component arrays: inner loops over the samples
+    r0, r1, r2 = R_w.transpose(2, 1, 0)
+    M = np.empty((3, 3, R_w.shape[0]))
+    M[0] = r0 + (sx * ty) * r1 + (cx * ty) * r2
+    M[1] = cx * r1 - sx * r2
+    M[2] = (sx / cy) * r1 + (cx / cy) * r2
+    out = np.ascontiguousarray(M.transpose(2, 0, 1))  # (N, 3, 3), C order for the BLAS
+    if not np.all(np.isfinite(out)):
+        return np.linalg.solve(euler_zyx_rate_matrix(theta), np.swapaxes(R_w, -1, -2))
+    return out
 
 
 def _solve_2x2(A: np.ndarray, B: np.ndarray) -> np.ndarray:
