@@ -189,7 +189,7 @@ class _Pose:
     theta: np.ndarray  # (N, 3) Euler angles of R_w
     d: np.ndarray  # (N, 3)
     R_w: np.ndarray  # (N, 3, 3)
-    P1: np.ndarray
+    P1: np.ndarray  # (1, 3, 3): R_S1, the same at every sample
     P3: np.ndarray
     P4: np.ndarray
     P6: np.ndarray
@@ -283,10 +283,9 @@ def _chain(x: np.ndarray, R: tuple[np.ndarray, np.ndarray, np.ndarray], a: np.nd
     # with per-sample joint rotations stay stacked (their fused multiply-adds are the result).
     c = x[0]
     A1, A2, A3 = R
-    n = a.shape[0]
     u1, u2 = (1 - c) * a[:, 0], c * a[:, 1]
     u3, u4 = c * a[:, 0], (1 - c) * a[:, 1]
-    P1 = np.broadcast_to(A1, (n, 3, 3))
+    P1 = A1[None]  # (1, 3, 3): the same at every sample (np.broadcast_to costs ~20 us)
     P3 = _left(A1, rot_z(u1)) @ rot_x(u2)
     P4 = _right(P3, A2)
     P6 = P4 @ rot_z(u3) @ rot_x(u4)
