@@ -189,7 +189,7 @@ class _Pose:
     theta: np.ndarray  # (N, 3) Euler angles of R_w
     d: np.ndarray  # (N, 3)
     R_w: np.ndarray  # (N, 3, 3)
-    P1: np.ndarray
+    P1: np.ndarray  # (1, 3, 3): R_S1, the same at every sample
     P3: np.ndarray
     P4: np.ndarray
     P6: np.ndarray
@@ -205,17 +205,20 @@ def _rate_inverse_rt(theta: np.ndarray, R_w: np.ndarray) -> np.ndarray:
     relative for ``|θy| < 1.4``, tested against the solve). Where it is not finite (non-finite
     angles) the solve is used, as before.
     """
-    cx, sx = np.cos(theta[..., 0]), np.sin(theta[..., 0])
-    cy, ty = np.cos(theta[..., 1]), np.tan(theta[..., 1])
-    Rt = np.swapaxes(R_w, -1, -2)
-    r1, r2 = Rt[..., 1, :], Rt[..., 2, :]
-    M = np.empty(R_w.shape)
-    M[..., 0, :] = Rt[..., 0, :] + (sx * ty)[..., None] * r1 + (cx * ty)[..., None] * r2
-    M[..., 1, :] = cx[..., None] * r1 - sx[..., None] * r2
-    M[..., 2, :] = (sx / cy)[..., None] * r1 + (cx / cy)[..., None] * r2
-    if not np.all(np.isfinite(M)):
-        return np.linalg.solve(euler_zyx_rate_matrix(theta), Rt)
-    return M
+    if R_w.ndim != 3:
+        return _rate_inverse_rt(theta.reshape(-1, 3), R_w.reshape(-1, 3, 3)).reshape(R_w.shape)
+    cx, sx = np.cos(theta[:, 0]), np.sin(theta[:, 0])
+    cy, ty = np.cos(theta[:, 1]), np.tan(theta[:, 1])
+    # rows of Rᵀ (columns of R_w) as (3, 3, N) component arrays: inner loops over the samples
+    r0, r1, r2 = R_w.transpose(2, 1, 0)
+    M = np.empty((3, 3, R_w.shape[0]))
+    M[0] = r0 + (sx * ty) * r1 + (cx * ty) * r2
+    M[1] = cx * r1 - sx * r2
+    M[2] = (sx / cy) * r1 + (cx / cy) * r2
+    out = np.ascontiguousarray(M.transpose(2, 0, 1))  # (N, 3, 3), C order for the BLAS
+    if not np.all(np.isfinite(out)):
+        return np.linalg.solve(euler_zyx_rate_matrix(theta), np.swapaxes(R_w, -1, -2))
+    return out
 
 
 def _solve_2x2(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -238,19 +241,57 @@ def _solve_2x2(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return X
 
 
+def _left(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B`` for one 3×3 ``A`` and a stack ``B`` (N, 3, 3), as a single ``3 × 3N`` BLAS
+    product instead of N small ones: the same fused multiply-adds in the same order, so the
+    same bits (tested against the stacked product)."""
+    n = B.shape[0]
+    return (A @ B.transpose(1, 0, 2).reshape(3, 3 * n)).reshape(3, n, 3).transpose(1, 0, 2)
+
+
+def _right(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B`` for a stack ``A`` (N, 3, 3) and one ``B`` (3, k) or (3,), as a single
+    ``3N × 3`` BLAS product (the same bits as the stacked product, tested)."""
+    n = A.shape[0]
+    return (np.ascontiguousarray(A).reshape(3 * n, 3) @ B).reshape(n, 3, *B.shape[1:])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross(a, b)`` of (N, 3) vectors (broadcast), by the same products and differences
+    (``a_1 b_2 - a_2 b_1``, ...: the same bits) without its axis moves."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        np.subtract(a[..., i] * b[..., j], a[..., j] * b[..., i], out=out[..., k])
+    return out
+
+
+def _cross_columns(A: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``np.cross(A, r[..., None], axisa=-2, axisb=-2, axisc=-2)``: each column of ``A``
+    ((3, 3) or (N, 3, 3)) crossed with ``r`` (N, 3), the same bits. Computed over (3, N)
+    component arrays (long inner loops; the broadcast of a 3-column row is ~10x slower)."""
+    At = np.moveaxis(A, 0, -1) if A.ndim == 3 else A[..., None]  # (3 comp, 3 col, N | 1)
+    rt = r.T[:, None, :]  # (3 comp, 1, N)
+    out = np.empty((3, 3, r.shape[0]))
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        np.subtract(At[i] * rt[j], At[j] * rt[i], out=out[k])
+    return out.transpose(2, 0, 1)
+
+
 def _chain(x: np.ndarray, R: tuple[np.ndarray, np.ndarray, np.ndarray], a: np.ndarray
            ) -> _Pose:
+    # The products with the constant R_Sk are single BLAS calls (_left, _right); the three
+    # with per-sample joint rotations stay stacked (their fused multiply-adds are the result).
     c = x[0]
     A1, A2, A3 = R
     u1, u2 = (1 - c) * a[:, 0], c * a[:, 1]
     u3, u4 = c * a[:, 0], (1 - c) * a[:, 1]
-    P1 = np.broadcast_to(A1, (a.shape[0], 3, 3))
-    P3 = P1 @ rot_z(u1) @ rot_x(u2)
-    P4 = P3 @ A2
+    P1 = A1[None]  # (1, 3, 3): the same at every sample (np.broadcast_to costs ~20 us)
+    P3 = _left(A1, rot_z(u1)) @ rot_x(u2)
+    P4 = _right(P3, A2)
     P6 = P4 @ rot_z(u3) @ rot_x(u4)
-    R_w = P6 @ A3
-    p3 = x[1:4] + P3 @ x[4:7]
-    d = p3 + P6 @ x[7:10]
+    R_w = _right(P6, A3)
+    p3 = x[1:4] + _right(P3, x[4:7])
+    d = p3 + _right(P6, x[7:10])
     return _Pose(euler_zyx_from_matrix(R_w), d, R_w, P1, P3, P4, P6, p3)
 
 
@@ -299,7 +340,21 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     R_ref = R_ref or (np.eye(3), np.eye(3), np.eye(3))
     x = np.asarray(x, dtype=float)
     a = np.atleast_2d(np.asarray(theta_a_star, dtype=float))
-    rots = _rotations(x, R_ref)
+    return _pose_jacobians(x, *_rotation_terms(x, R_ref), a)
+
+
+def _rotation_terms(x: np.ndarray, R_ref: tuple[np.ndarray, ...]
+                    ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """``(R_S1, R_S2, R_S3)`` and the right Jacobians of their ``φ_k`` (3, 3, 3), shared by
+    the latent solve, the Jacobians and the gauge rows of one evaluation."""
+    return _rotations(x, R_ref), right_jacobian(x[10:19].reshape(3, 3))
+
+
+def _pose_jacobians(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarray],
+                    Jr: np.ndarray, a: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`pose_jacobians` from :func:`_rotation_terms`; the columns are written into one
+    ``(N, 6, 21)`` array (no concatenation)."""
     P = _chain(x, rots, a)
     n = a.shape[0]
     c = x[0]
@@ -308,32 +363,33 @@ def pose_jacobians(x: np.ndarray, theta_a_star: np.ndarray,
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
-    t_z1, t_x1 = np.cross(z1, r1), np.cross(x1, r1)
-    t_z2, t_x2 = np.cross(z2, r2), np.cross(x2, r2)
-    # angular (world axis) and linear columns: (N, 3, k)
-    W = np.zeros((n, 3, N_PARAMS + 2))
-    V = np.zeros((n, 3, N_PARAMS + 2))
+    t_z1, t_x1 = _cross(z1, r1), _cross(x1, r1)
+    t_z2, t_x2 = _cross(z2, r2), _cross(x2, r2)
+    # angular (world axis) columns W (N, 3, k); the linear ones V are the rows 3: of J
+    W = np.empty((n, 3, N_PARAMS + 2))
+    J = np.empty((n, 6, N_PARAMS + 2))
+    V = J[:, 3:]
     a1, a2 = a[:, :1], a[:, 1:]
     W[..., 0] = -a1 * z1 + a2 * x1 + a1 * z2 - a2 * x2
     V[..., 0] = -a1 * t_z1 + a2 * t_x1 + a1 * t_z2 - a2 * t_x2
+    W[..., 1:10] = 0.0
     V[..., 1:4] = np.eye(3)
     V[..., 4:7] = P.P3
     V[..., 7:10] = P.P6
-    Jr = [right_jacobian(x[10 + 3 * k:13 + 3 * k]) for k in range(3)]
-    w1 = P.P1 @ Jr[0]
-    w2 = P.P4 @ Jr[1]
-    w3 = P.R_w @ Jr[2]
-    W[..., 10:13], V[..., 10:13] = w1, np.cross(w1, r1[..., None], axisa=-2, axisb=-2,
-                                                axisc=-2)
-    W[..., 13:16], V[..., 13:16] = w2, np.cross(w2, r2[..., None], axisa=-2, axisb=-2,
-                                                axisc=-2)
+    w1 = rots[0] @ Jr[0]  # P_1 is R_S1 at every sample
+    w2 = _right(P.P4, Jr[1])
+    w3 = _right(P.R_w, Jr[2])
+    W[..., 10:13], V[..., 10:13] = w1, _cross_columns(w1, r1)
+    W[..., 13:16], V[..., 13:16] = w2, _cross_columns(w2, r2)
     W[..., 16:19] = w3
+    V[..., 16:19] = 0.0
     W[..., 19] = (1 - c) * z1 + c * z2
     V[..., 19] = (1 - c) * t_z1 + c * t_z2
     W[..., 20] = c * x1 + (1 - c) * x2
     V[..., 20] = c * t_x1 + (1 - c) * t_x2
-    J = np.concatenate([M @ W, V], axis=-2)
-    y = np.concatenate([P.theta, P.d], axis=-1)
+    np.matmul(M, W, out=J[:, :3])
+    y = np.empty((n, 6))
+    y[:, :3], y[:, 3:] = P.theta, P.d
     return y, J[..., :N_PARAMS], J[..., N_PARAMS:], P.R_w
 
 
@@ -348,23 +404,33 @@ def _latent_jacobian(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarr
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
-    W = np.stack([(1 - c) * z1 + c * z2, c * x1 + (1 - c) * x2], axis=-1)
-    V = np.stack([(1 - c) * np.cross(z1, r1) + c * np.cross(z2, r2),
-                  c * np.cross(x1, r1) + (1 - c) * np.cross(x2, r2)], axis=-1)
-    return np.concatenate([P.theta, P.d], axis=-1), np.concatenate([M @ W, V], axis=-2)
+    n = a.shape[0]
+    W = np.empty((n, 3, 2))
+    W[..., 0] = (1 - c) * z1 + c * z2
+    W[..., 1] = c * x1 + (1 - c) * x2
+    y, J = np.empty((n, 6)), np.empty((n, 6, 2))
+    y[:, :3], y[:, 3:] = P.theta, P.d
+    np.matmul(M, W, out=J[:, :3])
+    J[:, 3:, 0] = (1 - c) * _cross(z1, r1) + c * _cross(z2, r2)
+    J[:, 3:, 1] = c * _cross(x1, r1) + (1 - c) * _cross(x2, r2)
+    return y, J
 
 
-def _gauge_rows(x: np.ndarray, R_ref: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Gauge residuals ``g = [R0_10, R0_21]`` with ``R0 = R_S1 R_S2 R_S3`` and ``∂g/∂x`` (2, 19)."""
-    A1, A2, A3 = _rotations(x, R_ref)
-    R0 = A1 @ A2 @ A3
+def _gauge_rows(x: np.ndarray, R_ref: tuple[np.ndarray, ...],
+                terms: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Gauge residuals ``g = [R0_10, R0_21]`` with ``R0 = R_S1 R_S2 R_S3`` and ``∂g/∂x`` (2, 19)
+    (``terms``: :func:`_rotation_terms` of ``x``, if already computed)."""
+    (A1, A2, A3), Jr = terms or _rotation_terms(x, R_ref)
+    A12 = A1 @ A2
+    R0 = A12 @ A3
+    # ∂R0/∂φ_kj = left_k hat(J_r(φ_k) e_j) right_k: the nine products as two stacked ones
+    left = np.stack([A1, A12, R0])[:, None]
+    right = np.stack([A2 @ A3, A3, np.eye(3)])[:, None]
+    dR = left @ hat(np.swapaxes(Jr, -1, -2)) @ right  # (3 k, 3 j, 3, 3)
     G = np.zeros((2, N_PARAMS))
-    for k, (left, right) in enumerate(((A1, A2 @ A3), (A1 @ A2, A3), (R0, np.eye(3)))):
-        Jr = right_jacobian(x[10 + 3 * k:13 + 3 * k])
-        for j in range(3):
-            dR = left @ hat(Jr[:, j]) @ right
-            G[0, 10 + 3 * k + j] = dR[1, 0]
-            G[1, 10 + 3 * k + j] = dR[2, 1]
+    G[0, 10:] = dR[..., 1, 0].reshape(-1)
+    G[1, 10:] = dR[..., 2, 1].reshape(-1)
     return np.array([R0[1, 0], R0[2, 1]]), G
 
 
@@ -668,10 +734,14 @@ class _Problem:
         e[:, :3] = _wrap(e[:, :3])
         return e * self.w
 
-    def solve_latent(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Inner Gauss-Newton: every ``θ_a*,i`` for ``x``; returns ``(r, J_x, J_a)`` weighted."""
+    def solve_latent(self, x: np.ndarray,
+                     terms: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+                     | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Inner Gauss-Newton: every ``θ_a*,i`` for ``x``; returns ``(r, J_x, J_a)`` weighted
+        (``terms``: :func:`_rotation_terms` of ``x``, if already computed)."""
         a = self.a.copy()
-        rots = _rotations(x, self.R_ref)
+        terms = terms or _rotation_terms(x, self.R_ref)
+        rots = terms[0]
         for _ in range(_INNER_MAX_ITER):
             y, Ja = _latent_jacobian(x, rots, a)
             r = self._residual(x, y)
@@ -685,7 +755,7 @@ class _Problem:
                 raise IdentificationError("physical fit: the latent wrist poses diverged")
             if np.max(np.abs(step)) < _INNER_TOL:
                 break
-        y, Jx, Ja, _ = pose_jacobians(x, a, self.R_ref)
+        y, Jx, Ja, _ = _pose_jacobians(x, *terms, a)
         self.a = a
         return self._residual(x, y), Jx * self.w[:, None], Ja * self.w[:, None]
 
@@ -694,15 +764,22 @@ class _Problem:
         if self._key == key and self._cache is not None:
             return self._cache
         x = self.full(z)
-        r, Jx, Ja = self.solve_latent(x)
+        terms = _rotation_terms(x, self.R_ref)
+        r, Jx, Ja = self.solve_latent(x, terms)
         JaT = np.swapaxes(Ja, -1, -2)
-        Jred = Jx - Ja @ _solve_2x2(JaT @ Ja, JaT @ Jx)
-        g, G = _gauge_rows(x, self.R_ref)
-        res = np.concatenate([r.reshape(-1), self.gauge_w * g])
-        J = np.concatenate([Jred.reshape(-1, N_PARAMS), self.gauge_w * G])
-        if self.prior and self.x_prior is not None:
-            res = np.concatenate([res, (x - self.x_prior) / PRIOR_SIGMAS])
-            J = np.concatenate([J, np.diag(1.0 / PRIOR_SIGMAS)])
+        g, G = _gauge_rows(x, self.R_ref, terms)
+        # data, gauge and prior rows written into one array (no concatenation copies)
+        m = 6 * r.shape[0]
+        x_prior = self.x_prior if self.prior else None
+        res = np.empty(m + 2 + (0 if x_prior is None else N_PARAMS))
+        J = np.empty((res.size, N_PARAMS))
+        res[:m] = r.reshape(-1)
+        np.subtract(Jx, Ja @ _solve_2x2(JaT @ Ja, JaT @ Jx), out=J[:m].reshape(Jx.shape))
+        res[m:m + 2] = self.gauge_w * g
+        J[m:m + 2] = self.gauge_w * G
+        if x_prior is not None:
+            res[m + 2:] = (x - x_prior) / PRIOR_SIGMAS
+            J[m + 2:] = np.diag(1.0 / PRIOR_SIGMAS)
         if self.c_fixed is not None:
             J = J[:, 1:]
         self._key, self._cache = key, (res, J)
