@@ -6,6 +6,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from tawex_pin.rotations import (
+    cross3,
     euler_zyx_from_matrix,
     euler_zyx_rate_matrix,
     exp3,
@@ -59,3 +60,20 @@ def test_quaternions_and_euler(rng):
     th, dth, h = theta[0], rng.normal(size=3), 1e-7
     w = log3(matrix_from_euler_zyx(th).T @ matrix_from_euler_zyx(th + h * dth)) / h
     np.testing.assert_allclose(euler_zyx_rate_matrix(th) @ dth, w, atol=1e-6)
+
+
+def test_cross3_is_numpys_cross_bitwise(rng):
+    """The Jacobians' cross product (:func:`~tawex_pin.rotations.cross3`) gives the bytes
+    of ``np.cross``, broadcast and for inf, NaN and signed zeros too."""
+    cases = [(rng.normal(size=(6, 3)), rng.normal(size=(6, 3))),
+             (rng.normal(size=(40, 6, 3)), rng.normal(size=(40, 1, 3))),
+             (rng.normal(size=(3,)), rng.normal(size=(5, 3))),
+             (np.broadcast_to(rng.normal(size=3), (7, 3)), rng.normal(size=(7, 3))),
+             (np.array([[np.inf, -0.0, np.nan], [0.0, -0.0, 1e308], [-0.0, 0.0, -0.0]]),
+              np.array([[1.0, -0.0, 2.0], [-0.0, 1e308, -1e308], [0.0, -0.0, 0.0]]))]
+    with np.errstate(all="ignore"):
+        for a, b in cases:
+            ref = np.cross(a, b)
+            out = cross3(a, b)
+            assert out.shape == ref.shape and out.dtype == ref.dtype
+            assert out.tobytes() == ref.tobytes()

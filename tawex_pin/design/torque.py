@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..description.params import EXO_JOINT_AXES, Params
-from ..kinematics.exo import _exo_jacobian_from_frames, cross3, exo_joint_frames
+from ..kinematics.exo import _exo_jacobian_from_frames, exo_joint_frames
 from ..kinematics.wrist import wrist_joint_angles, wrist_kinematics
-from ..rotations import AXIS_VEC, rot_z
+from ..rotations import AXIS_VEC, cross3, rot_z
 
 __all__ = [
     "ORIENTATIONS",

@@ -58,6 +58,7 @@ from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import write_json
 from ..kinematics.wrist import wrist_jacobian, wrist_transform
 from ..rotations import (
+    cross3,
     euler_zyx_from_matrix,
     euler_zyx_rate_matrix,
     exp3,
@@ -256,15 +257,6 @@ def _right(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return (np.ascontiguousarray(A).reshape(3 * n, 3) @ B).reshape(n, 3, *B.shape[1:])
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.cross(a, b)`` of (N, 3) vectors (broadcast), by the same products and differences
-    (``a_1 b_2 - a_2 b_1``, ...: the same bits) without its axis moves."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
-        np.subtract(a[..., i] * b[..., j], a[..., j] * b[..., i], out=out[..., k])
-    return out
-
-
 def _cross_columns(A: np.ndarray, r: np.ndarray) -> np.ndarray:
     """``np.cross(A, r[..., None], axisa=-2, axisb=-2, axisc=-2)``: each column of ``A``
     ((3, 3) or (N, 3, 3)) crossed with ``r`` (N, 3), the same bits. Computed over (3, N)
@@ -363,8 +355,8 @@ def _pose_jacobians(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarra
     r2 = P.d - P.p3
     z1, x1 = P.P1[..., :, 2], P.P3[..., :, 0]
     z2, x2 = P.P4[..., :, 2], P.P6[..., :, 0]
-    t_z1, t_x1 = _cross(z1, r1), _cross(x1, r1)
-    t_z2, t_x2 = _cross(z2, r2), _cross(x2, r2)
+    t_z1, t_x1 = cross3(z1, r1), cross3(x1, r1)
+    t_z2, t_x2 = cross3(z2, r2), cross3(x2, r2)
     # angular (world axis) columns W (N, 3, k); the linear ones V are the rows 3: of J
     W = np.empty((n, 3, N_PARAMS + 2))
     J = np.empty((n, 6, N_PARAMS + 2))
@@ -411,8 +403,8 @@ def _latent_jacobian(x: np.ndarray, rots: tuple[np.ndarray, np.ndarray, np.ndarr
     y, J = np.empty((n, 6)), np.empty((n, 6, 2))
     y[:, :3], y[:, 3:] = P.theta, P.d
     np.matmul(M, W, out=J[:, :3])
-    J[:, 3:, 0] = (1 - c) * _cross(z1, r1) + c * _cross(z2, r2)
-    J[:, 3:, 1] = c * _cross(x1, r1) + (1 - c) * _cross(x2, r2)
+    J[:, 3:, 0] = (1 - c) * cross3(z1, r1) + c * cross3(z2, r2)
+    J[:, 3:, 1] = c * cross3(x1, r1) + (1 - c) * cross3(x2, r2)
     return y, J
 
 

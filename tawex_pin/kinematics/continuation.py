@@ -38,7 +38,7 @@ import numpy as np
 from ..checks import warn_outside_range
 from ..description.params import EXO_JOINT_AXES, Params
 from ..exceptions import ClosureError, ParameterError
-from ..rotations import AXIS_ROT, AXIS_VEC, log3, right_jacobian_inv, rot_x, rot_z
+from ..rotations import AXIS_ROT, AXIS_VEC, cross3, log3, right_jacobian_inv, rot_x, rot_z
 from .closure import (
     ELBOW_RAISED_GUESS,
     RESIDUAL_TOL,
@@ -55,7 +55,7 @@ from .closure import (
     solve_closure,
     wrap_angles,
 )
-from .exo import cross3, is_regular
+from .exo import is_regular
 
 __all__ = ["newton_grids", "solve_closure_grids"]
 

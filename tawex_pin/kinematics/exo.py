@@ -16,11 +16,10 @@ import numpy as np
 
 from ..description.params import EXO_JOINT_AXES, ExoParams
 from ..exceptions import ClosureError
-from ..rotations import AXIS_ROT, AXIS_VEC, log3, right_jacobian_inv
+from ..rotations import AXIS_ROT, AXIS_VEC, cross3, log3, right_jacobian_inv
 
 __all__ = [
     "SINGULAR_RATIO",
-    "cross3",
     "exo_fk",
     "exo_ik",
     "exo_jacobian",
@@ -33,23 +32,6 @@ SINGULAR_RATIO = 1e-8
 """The one singularity threshold: a configuration is singular when ``σ_min/σ_max`` of the 6x6
 exo Jacobian (:func:`sigma_ratio`) is below it. The paper preset's workspace stays above 2e-3,
 so this only catches true singularities, far below any controllable pose."""
-
-
-def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.cross(a, b)`` of float ``(..., 3)`` vector arrays (broadcast), the same numbers.
-
-    The products and differences of ``np.cross`` (``a1 b2 - a2 b1``, ...: separate
-    multiplies and a subtraction, no fused multiply-add, so bitwise the same) without its
-    axis moves and checks, which cost more than the arithmetic for the Jacobians' small
-    batches: 9 vs 23 us for one ``(6, 3)`` pair, 0.56 vs 3.2 ms for ``(13000, 6, 3)``.
-    """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
-    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
-    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
-    return out
 
 
 def exo_joint_frames(exo: ExoParams, theta_e: np.ndarray

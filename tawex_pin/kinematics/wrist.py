@@ -16,8 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..description.params import WRIST_JOINT_AXES, WristParams
-from ..rotations import rot_x, rot_z
-from .exo import cross3
+from ..rotations import cross3, rot_x, rot_z
 
 __all__ = [
     "WRIST_JOINT_AXES",

@@ -272,8 +272,8 @@ def test_2x2_solve_equals_the_lapack_solve(wrist) -> None:
 def test_single_blas_products_and_cross_equal_the_stacked_ones() -> None:
     """The chain's products with one constant 3×3 factor as single BLAS calls, and the
     axis-free cross product: bitwise the stacked ``@`` and ``np.cross`` they replace."""
-    from tawex_pin.identification.physical import _cross, _cross_columns, _left, _right
-    from tawex_pin.rotations import exp3, rot_x
+    from tawex_pin.identification.physical import _cross_columns, _left, _right
+    from tawex_pin.rotations import cross3, exp3, rot_x
 
     rng = np.random.default_rng(43)
     A = exp3(rng.normal(0.0, 0.3, 3))
@@ -289,7 +289,7 @@ def test_single_blas_products_and_cross_equal_the_stacked_ones() -> None:
         new, old = _right(B, right), B @ right
         assert np.array_equal(new, old) and np.array_equal(np.signbit(new), np.signbit(old))
     a, b = rng.normal(size=(300, 3)), rng.normal(size=(300, 3))
-    assert np.array_equal(_cross(a, b), np.cross(a, b))
+    assert np.array_equal(cross3(a, b), np.cross(a, b))
     for cols in (A, B):
         assert np.array_equal(_cross_columns(cols, b),
                               np.cross(cols, b[..., None], axisa=-2, axisb=-2, axisc=-2))

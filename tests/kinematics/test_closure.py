@@ -179,22 +179,3 @@ def test_non_finite_wrist_jacobian_raises(paper_params):
     # and the fast single-pose path still equals the batched one on good input
     np.testing.assert_allclose(InputJacobianSolver()(sol.J_e, sol.J_w), sol.J_eps_u,
                                atol=1e-14)
-
-
-def test_cross3_is_numpys_cross_bitwise(rng):
-    """The Jacobians' cross product (:func:`~tawex_pin.kinematics.exo.cross3`) gives the bytes
-    of ``np.cross``, broadcast and for inf, NaN and signed zeros too."""
-    from tawex_pin.kinematics.exo import cross3
-
-    cases = [(rng.normal(size=(6, 3)), rng.normal(size=(6, 3))),
-             (rng.normal(size=(40, 6, 3)), rng.normal(size=(40, 1, 3))),
-             (rng.normal(size=(3,)), rng.normal(size=(5, 3))),
-             (np.broadcast_to(rng.normal(size=3), (7, 3)), rng.normal(size=(7, 3))),
-             (np.array([[np.inf, -0.0, np.nan], [0.0, -0.0, 1e308], [-0.0, 0.0, -0.0]]),
-              np.array([[1.0, -0.0, 2.0], [-0.0, 1e308, -1e308], [0.0, -0.0, 0.0]]))]
-    with np.errstate(all="ignore"):
-        for a, b in cases:
-            ref = np.cross(a, b)
-            out = cross3(a, b)
-            assert out.shape == ref.shape and out.dtype == ref.dtype
-            assert out.tobytes() == ref.tobytes()
