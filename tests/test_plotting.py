@@ -1,12 +1,12 @@
-"""The shared figure writer: a ``tight_layout`` figure is saved with one draw, to the pixels
-``fig.savefig`` gives (it draws such a figure twice)."""
+"""The shared figure writer: a ``tight_layout`` or constrained-layout figure is saved with one
+draw, to the pixels ``fig.savefig`` gives (it draws such a figure twice)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from tawex_pin.plotting import pyplot, save_figure
+from tawex_pin.plotting import _savefig_reference, pyplot, save_figure
 
 mpl_image = pytest.importorskip("matplotlib.image")
 
@@ -48,9 +48,9 @@ def test_a_tight_layout_figure_is_drawn_once_to_the_same_pixels(tmp_path, monkey
     assert a.shape == b.shape and np.array_equal(a, b)
 
 
-def test_constrained_and_plain_figures_keep_their_route(tmp_path):
-    """Constrained layout still runs at the saving dpi (the first draw is its layout); a
-    figure without an engine is untouched."""
+def test_constrained_and_plain_figures_keep_their_pixels(tmp_path):
+    """Constrained layout still runs at the saving dpi (now before the one draw); a figure
+    without an engine is untouched."""
     plt = pyplot()
     for kw in ({"constrained_layout": True}, {}):
         figs = []
@@ -66,3 +66,53 @@ def test_constrained_and_plain_figures_keep_their_route(tmp_path):
         save_figure(figs[1], tmp_path / "new.png")
         assert np.array_equal(mpl_image.imread(tmp_path / "ref.png"),
                               mpl_image.imread(tmp_path / "new.png"))
+
+
+def _constrained_figure(plain_canvas: bool):
+    """Colorbar, suptitle, a figure legend outside lower center, shared axes, mathtext: what
+    the package's constrained figures (Fig. 5, the study's, the Pareto plot) are made of."""
+    from matplotlib.figure import Figure
+
+    kw = {"figsize": (10, 5), "layout": "constrained"}
+    fig = Figure(**kw) if plain_canvas else pyplot().figure(**kw)
+    axes = fig.subplots(1, 3, sharey=True)
+    x = np.linspace(-40.0, 40.0, 61)
+    g = np.hypot(*np.meshgrid(x, x)) / 60.0
+    for k, ax in enumerate(axes):
+        mesh = ax.pcolormesh(x, x, g * (k + 1) / 3, vmin=0.0, vmax=1.0, shading="auto")
+        ax.contour(x, x, g, levels=[0.5], colors="k")
+        ax.plot(x, 0.5 * x, "r:", label="envelope")
+        ax.set_title(f"case {k}: $\\kappa_1$ < 0.25", fontsize=9)
+        ax.set_xlabel("RUD $\\theta_{a,1}$ [deg]")
+    axes[0].set_ylabel("FE $\\theta_{a,2}$ [deg]")
+    fig.colorbar(mesh, ax=list(axes), label="$\\gamma$ (Eq. 34)", shrink=0.8)
+    fig.suptitle("Fig. 5-like: $\\gamma$ over the workspace", fontsize=10)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=4)
+    return fig
+
+
+@pytest.mark.parametrize("plain_canvas", [False, True], ids=["pyplot", "Figure"])
+def test_a_constrained_figure_is_laid_out_once_and_drawn_once(tmp_path, monkeypatch,
+                                                              plain_canvas):
+    """The old route (``fig.savefig``: a rendering-disabled draw that runs the engine, then the
+    real one) and the one-draw route give the same decoded pixels; the figure keeps its
+    engine, dpi and (outside pyplot) canvas."""
+    from matplotlib.figure import Figure
+
+    _savefig_reference(_constrained_figure(plain_canvas), tmp_path / "ref.png", dpi=120)
+    draws = []
+    real = Figure.draw
+
+    def counted(self, renderer):
+        draws.append(1)
+        return real(self, renderer)
+
+    monkeypatch.setattr(Figure, "draw", counted)
+    fig = _constrained_figure(plain_canvas)
+    engine, canvas, dpi = fig.get_layout_engine(), fig.canvas, fig.get_dpi()
+    save_figure(fig, tmp_path / "new.png", dpi=120)
+    assert len(draws) == 1  # fig.savefig: 2
+    assert fig.get_layout_engine() is engine and fig.get_dpi() == dpi
+    assert fig.canvas is canvas or not plain_canvas  # pyplot.close gives a closed one a new one
+    a, b = mpl_image.imread(tmp_path / "ref.png"), mpl_image.imread(tmp_path / "new.png")
+    assert a.shape == b.shape and np.array_equal(a, b)
