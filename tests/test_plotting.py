@@ -11,6 +11,22 @@ from tawex_pin.plotting import _savefig_reference, pyplot, save_figure
 mpl_image = pytest.importorskip("matplotlib.image")
 
 
+def _count_draws(monkeypatch) -> list[int]:
+    """A list that grows by one at every ``Figure.draw`` from here on (the test's monkeypatch
+    undoes the wrapper)."""
+    from matplotlib.figure import Figure
+
+    draws: list[int] = []
+    real = Figure.draw
+
+    def counted(self, renderer):
+        draws.append(1)
+        return real(self, renderer)
+
+    monkeypatch.setattr(Figure, "draw", counted)
+    return draws
+
+
 def _tight_figure():
     plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(9, 6), sharex=True)
@@ -29,19 +45,11 @@ def _tight_figure():
 
 
 def test_a_tight_layout_figure_is_drawn_once_to_the_same_pixels(tmp_path, monkeypatch):
-    from matplotlib.figure import Figure
 
     ref = _tight_figure()
     ref.savefig(tmp_path / "ref.png", dpi=110)
     pyplot().close(ref)
-    draws = []
-    real = Figure.draw
-
-    def counted(self, renderer):
-        draws.append(1)
-        return real(self, renderer)
-
-    monkeypatch.setattr(Figure, "draw", counted)
+    draws = _count_draws(monkeypatch)
     save_figure(_tight_figure(), tmp_path / "new.png")
     assert len(draws) == 1  # fig.savefig: 2
     a, b = mpl_image.imread(tmp_path / "ref.png"), mpl_image.imread(tmp_path / "new.png")
@@ -97,17 +105,9 @@ def test_a_constrained_figure_is_laid_out_once_and_drawn_once(tmp_path, monkeypa
     """The old route (``fig.savefig``: a rendering-disabled draw that runs the engine, then the
     real one) and the one-draw route give the same decoded pixels; the figure keeps its
     engine, dpi and (outside pyplot) canvas."""
-    from matplotlib.figure import Figure
 
     _savefig_reference(_constrained_figure(plain_canvas), tmp_path / "ref.png", dpi=120)
-    draws = []
-    real = Figure.draw
-
-    def counted(self, renderer):
-        draws.append(1)
-        return real(self, renderer)
-
-    monkeypatch.setattr(Figure, "draw", counted)
+    draws = _count_draws(monkeypatch)
     fig = _constrained_figure(plain_canvas)
     engine, canvas, dpi = fig.get_layout_engine(), fig.canvas, fig.get_dpi()
     save_figure(fig, tmp_path / "new.png", dpi=120)
