@@ -45,7 +45,6 @@ def _tight_figure():
 
 
 def test_a_tight_layout_figure_is_drawn_once_to_the_same_pixels(tmp_path, monkeypatch):
-
     ref = _tight_figure()
     ref.savefig(tmp_path / "ref.png", dpi=110)
     pyplot().close(ref)
