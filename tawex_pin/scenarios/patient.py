@@ -593,12 +593,14 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
     wrist: WristParams = fitted.wrist
     params = dataclasses.replace(device, wrist=wrist)
 
-    def rom() -> PatientEnvelope:
+    def rom() -> tuple[PatientEnvelope, np.ndarray]:
         ta = theta_a_star_from_euler(wrist, np.asarray(rec.theta, float))
-        return patient_envelope(ta)
+        return patient_envelope(ta), ta
 
-    env = step("range of motion", rom,
-               lambda e: ", ".join(f"{k} {v:.1f}" for k, v in e.extremes_deg.items()))
+    # the recording's θ_a* (one Gauss-Newton over every sample) is also the range-of-motion
+    # figure's data: computed once here
+    env, ta_rec = step("range of motion", rom,
+                       lambda e: ", ".join(f"{k} {v:.1f}" for k, v in e[0].extremes_deg.items()))
     before = step("workspace", lambda: device_metrics(params, env, cfg.step_deg),
                   lambda m: f"patient envelope: reach {m['patient']['reach']:.3f}, min "
                             f"sigma ratio {m['patient']['sigma_ratio_min']:.3f}, clearance "
@@ -625,7 +627,8 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
                          f"({r.evaluations} evaluations)")
     recommended = dataclasses.replace(opt.best.design, wrist=wrist, name="patient-recommended")
     after = device_metrics(recommended, env, cfg.step_deg)
-    tm_rec = build_model(recommended)  # built once: controller check, tremor, its simulation
+    # built once: controller check, tremor calibration and simulation, the 3D view
+    tm_rec = build_model(recommended)
     ctl = step("controller check", lambda: controller_check(tm_rec, env),
                lambda c: f"PID Routh-Hurwitz {'ok' if c['pid']['routh_hurwitz'] else 'FAILS'}, "
                          f"MRAC Lyapunov {'ok' if c['mrac']['lyapunov'] else 'FAILS'}")
@@ -699,11 +702,11 @@ def _workflow(rec: Any, checked: dict[str, Any], trec: Any, device: Params,
         "exports": files,
         "parameters": {"device": device.to_dict(), "recommended": recommended.to_dict()},
     }
-    _figures(doc, maps, env, rec, analysis, wrist, tmp, theta_a_star_from_euler)
+    _figures(doc, maps, env, ta_rec, analysis, tmp)
     if cfg.view:
         from ..viewer import view_html
 
-        view_html(tmp / "view.html", recommended)
+        view_html(tmp / "view.html", tm_rec)
         doc["view"] = "view.html"
     return doc
 
@@ -720,15 +723,16 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def _figures(doc: dict[str, Any], maps: dict[str, Any], env: PatientEnvelope, rec: Any,
-             analysis: Any, wrist: WristParams, tmp: Path, theta_a_star: Any) -> None:
-    """The report's figures, each beside the numbers that make it."""
+def _figures(doc: dict[str, Any], maps: dict[str, Any], env: PatientEnvelope,
+             ta_rec: np.ndarray, analysis: Any, tmp: Path) -> None:
+    """The report's figures, each beside the numbers that make it (``ta_rec``: the
+    recording's ``θ_a*`` [rad], of the range-of-motion step)."""
     from ..kinematics.workspace_plots import envelope_curve
     from ..plotting import pyplot, save_figure
 
     plt = pyplot()
     figs: dict[str, str] = {}
-    ta = np.degrees(theta_a_star(wrist, np.asarray(rec.theta, float)))
+    ta = np.degrees(ta_rec)
     # range of motion
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ax.plot(ta[:, 1], ta[:, 0], ".", ms=1.5, color="0.6", label="recorded pose")
