@@ -28,25 +28,39 @@ def slipped(tmp_path_factory):
     return rec, drift, last_fit
 
 
-def test_fit_step_takes_the_drift_fit(slipped) -> None:
+@pytest.fixture(scope="module")
+def refitted(slipped):
+    """The last part fitted again, offered a previous fit of other samples: the part with one
+    sample less (the drift fit's numbers under those samples), which must not be taken. The
+    one fit both tests need: the fit again of the first, the refusal of the second."""
     rec, drift, last_fit = slipped
     part = rec.slice(drift["last_part_start"])
-    again = fit_any(part, "physical")
+    fewer = rec.slice(drift["last_part_start"] + 1)  # one sample less
+    other = dataclasses.replace(last_fit, theta=fewer.theta.copy(), d_w=fewer.d_w.copy())
+    assert not other.matches(part.theta, part.d_w, other.settings)
+    return part, other, fit_any(part, "physical", previous_fit=other)
+
+
+def test_fit_step_takes_the_drift_fit(slipped, refitted) -> None:
+    _, _, last_fit = slipped
+    part, _, again = refitted
     taken = fit_any(part, "physical", previous_fit=last_fit)
     assert taken.report is last_fit.report  # not fitted again
     assert _numbers(taken) == _numbers(again)
 
 
-def test_a_previous_fit_of_other_samples_or_settings_is_not_taken(slipped) -> None:
+def test_a_previous_fit_of_other_samples_or_settings_is_not_taken(slipped, refitted) -> None:
     rec, drift, last_fit = slipped
-    part = rec.slice(drift["last_part_start"] + 1)  # one sample less
-    assert not last_fit.matches(part.theta, part.d_w, last_fit.settings)
-    m = fit_any(part, "physical", previous_fit=last_fit)
-    assert m.report is not last_fit.report and m.report.n_samples == part.n_samples
+    part, other, m = refitted
+    fewer = rec.slice(drift["last_part_start"] + 1)  # one sample less
+    assert not last_fit.matches(fewer.theta, fewer.d_w, last_fit.settings)
+    # fit_any refits when its previous fit is of other samples (here: one sample less)
+    assert m.report is not other.report and m.report is not last_fit.report
+    assert m.report.n_samples == part.n_samples
     same = rec.slice(drift["last_part_start"])
-    other = dataclasses.replace(PhysicalFitSettings(), c_a_starts=(0.5,))
+    other_settings = dataclasses.replace(PhysicalFitSettings(), c_a_starts=(0.5,))
     assert last_fit.matches(same.theta, same.d_w, PhysicalFitSettings())
-    assert not last_fit.matches(same.theta, same.d_w, other)
+    assert not last_fit.matches(same.theta, same.d_w, other_settings)
     filtered = dataclasses.replace(PhysicalFitSettings(), filter_model=True)
     assert not last_fit.matches(same.theta, same.d_w, filtered)
     assert isinstance(last_fit, PhysicalFit)
