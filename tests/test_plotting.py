@@ -55,24 +55,24 @@ def test_a_tight_layout_figure_is_drawn_once_to_the_same_pixels(tmp_path, monkey
     assert a.shape == b.shape and np.array_equal(a, b)
 
 
-def test_constrained_and_plain_figures_keep_their_pixels(tmp_path):
-    """Constrained layout still runs at the saving dpi (now before the one draw); a figure
-    without an engine is untouched."""
+def test_a_figure_without_an_engine_keeps_its_pixels(tmp_path):
+    """A figure without a layout engine is saved as ``fig.savefig`` saves it (the
+    constrained-layout route has its own test below, against the two-draw route)."""
     plt = pyplot()
-    for kw in ({"constrained_layout": True}, {}):
-        figs = []
-        for _ in range(2):
-            fig, ax = plt.subplots(1, 2, figsize=(8, 3.5), **kw)
-            im = ax[0].imshow(np.arange(171 * 76.0).reshape(171, 76), aspect="auto")
-            fig.colorbar(im, ax=ax[0], label="gamma")
-            ax[1].plot([0, 1], [1, 0])
-            ax[1].set_title(r"$\kappa_1$")
-            figs.append(fig)
-        figs[0].savefig(tmp_path / "ref.png", dpi=110)
-        pyplot().close(figs[0])
-        save_figure(figs[1], tmp_path / "new.png")
-        assert np.array_equal(mpl_image.imread(tmp_path / "ref.png"),
-                              mpl_image.imread(tmp_path / "new.png"))
+    figs = []
+    for _ in range(2):
+        fig, ax = plt.subplots(1, 2, figsize=(8, 3.5))
+        im = ax[0].imshow(np.arange(171 * 76.0).reshape(171, 76), aspect="auto")
+        fig.colorbar(im, ax=ax[0], label="gamma")
+        ax[1].plot([0, 1], [1, 0])
+        ax[1].set_title(r"$\kappa_1$")
+        figs.append(fig)
+    assert figs[1].get_layout_engine() is None
+    figs[0].savefig(tmp_path / "ref.png", dpi=110)
+    pyplot().close(figs[0])
+    save_figure(figs[1], tmp_path / "new.png")
+    assert np.array_equal(mpl_image.imread(tmp_path / "ref.png"),
+                          mpl_image.imread(tmp_path / "new.png"))
 
 
 def _constrained_figure(plain_canvas: bool):
@@ -104,7 +104,6 @@ def test_a_constrained_figure_is_laid_out_once_and_drawn_once(tmp_path, monkeypa
     """The old route (``fig.savefig``: a rendering-disabled draw that runs the engine, then the
     real one) and the one-draw route give the same decoded pixels; the figure keeps its
     engine, dpi and (outside pyplot) canvas."""
-
     _savefig_reference(_constrained_figure(plain_canvas), tmp_path / "ref.png", dpi=120)
     draws = _count_draws(monkeypatch)
     fig = _constrained_figure(plain_canvas)
