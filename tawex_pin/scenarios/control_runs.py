@@ -351,6 +351,20 @@ def _continue_run(sim: Any, base: Any, k_on: int, every: int, rec: Callable[...,
     return base.continued(later)
 
 
+def _no_control_key(tm: TawexModel, cfg: Any, q0: np.ndarray, v0: np.ndarray,
+                    dist: TremorDisturbance, kalman: bool, lim: SafetyLimits) -> tuple[Any, ...]:
+    """What a tremor no-control run depends on (:func:`tremor`'s ``runs``): the model's
+    content, the simulation settings, the initial state, the tremor, ``kalman`` and the
+    limits (the muscle input and the zero controller are built from these)."""
+    from ..human import model_fingerprint
+
+    return (model_fingerprint(tm), repr(cfg), q0.tobytes(), v0.tobytes(),
+            np.asarray(dist.frequencies_hz, float).tobytes(),
+            np.asarray(dist.amplitudes, float).tobytes(),
+            np.asarray(dist.phases, float).tobytes(), float(dist.scale), bool(kalman),
+            repr(lim))
+
+
 def _torque_stats(rec: _Recorder, dt: float, t0: float = 0.0) -> dict[str, Any]:
     t = np.array(rec.t)
     u = np.array(rec.u).reshape(-1, 2)
@@ -524,7 +538,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
            controllers: Sequence[str] | None = None, integrator: str = "rk4",
            rate: float = 2000.0, progress: bool | None = None, jacobian: str = "offline",
            disturbance: TremorDisturbance | None = None,
-           shared_start: bool = True) -> dict[str, Any]:
+           shared_start: bool = True,
+           runs: dict[Any, Any] | None = None) -> dict[str, Any]:
     """Tremor suppression (paper Fig. 13).
 
     Args:
@@ -554,6 +569,14 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
             controller commands zero until then) and continue each controller's run from it,
             its controller fed the same measurements first; the same numbers as ``False``
             (every run from ``t = 0``) bit for bit, 25-37 % less simulation per controller.
+        runs: A dict of no-control runs, read and filled by this call (None: none kept): the
+            no-control run is taken from it when it holds one with the same inputs (the
+            model's content, :func:`~tawex_pin.human.model_fingerprint`; the simulation
+            settings; the initial state; the tremor, a :class:`TremorDisturbance` itself;
+            ``kalman``; the torque limit), else simulated and stored. Calls that differ only in
+            their controllers, ``t_on``, ``settle``, ``jacobian`` or output (the same seed and
+            run) then simulate it once: the same numbers bit for bit (its
+            ``wall_seconds`` is the time of its simulation).
 
     Returns:
         The JSON summary: per controller ``tremor_rms_before_rad``, ``tremor_rms_after_rad``,
@@ -638,20 +661,28 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
     h_sim = 1.0 / cfg.rate  # the simulator's times are k * h_sim
     k_on = next((k for k in range(0, cfg.n_steps, every) if k * h_sim > t_on), cfg.n_steps)
     base: Any = None
+    key = (_no_control_key(tm, cfg, q0, v0, dist, kalman, lim)
+           if runs is not None and type(dist) is TremorDisturbance else None)
     bar = Progress(len(names), "tremor", "controller", enabled=progress, every=0.0)
     for name in names:
         rec, muscle = build(name)
         t0 = time.perf_counter()
         log = None
-        if base is not None:
-            log = _continue_run(sim, base, k_on, every, rec, muscle, dist)
-            if log is None:  # a command before switch-on: this controller's own run
-                rec, muscle = build(name)
-        if log is None:
-            log = sim.run(q0, v0, u_a=muscle, controller=rec, w=dist)
+        kept = runs.get(key) if runs is not None and name == "no_control" and key else None
+        if kept is not None:  # the same inputs: the same run (its log, recorder, time)
+            log, rec, wall = kept
+        else:
+            if base is not None:
+                log = _continue_run(sim, base, k_on, every, rec, muscle, dist)
+                if log is None:  # a command before switch-on: this controller's own run
+                    rec, muscle = build(name)
+            if log is None:
+                log = sim.run(q0, v0, u_a=muscle, controller=rec, w=dist)
+            wall = time.perf_counter() - t0
+            if runs is not None and name == "no_control" and key:
+                runs[key] = (log, rec, wall)
         if name == "no_control" and shared_start and 0 < k_on < cfg.n_steps:
             base = log
-        wall = time.perf_counter() - t0
         err = log.theta_a  # truth reference: the default pose θ_a = 0
         before = band_rms(log.t, err, min(2.0, 0.5 * t_on), t_on)
         after = band_rms(log.t, err, t_on + settle, T)

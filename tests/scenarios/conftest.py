@@ -11,11 +11,22 @@ from tawex_pin.scenarios.control_runs import tremor
 
 
 @pytest.fixture(scope="session")
-def fig13(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Path]:
+def tremor_runs() -> dict[Any, Any]:
+    """The no-control runs of the session's tremor calls (``tremor(runs=...)``): a call with
+    the same model, settings and tremor as an earlier one (the Fig. 13 fixture's, in
+    test_online_jacobian.py) takes its no-control run from here, bit for bit the run it
+    would simulate."""
+    return {}
+
+
+@pytest.fixture(scope="session")
+def fig13(tmp_path_factory: pytest.TempPathFactory,
+          tremor_runs: dict[Any, Any]) -> tuple[dict[str, Any], Path]:
     """The short Fig. 13 run (8 s at 1 kHz, controllers on at 3 s, 2 s settling, seed 0, the
     paper preset, the offline ``Ĵ_eps_u``) with every tremor controller, and its output
     directory. The modules using it are in ``xdist_group("fig13")``, so it runs once. Each
     controller is simulated on its own (fresh estimator, same tremor): its numbers do not
     depend on which other controllers ran."""
     out = tmp_path_factory.mktemp("fig13")
-    return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out), out
+    return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out,
+                  runs=tremor_runs), out

@@ -128,6 +128,30 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
             np.testing.assert_array_equal(b[k], a[k], err_msg=k)
 
 
+def test_kept_no_control_runs_give_the_numbers_of_a_fresh_run(paper_model):
+    """``tremor(runs=...)``: a call with the same inputs but other controllers takes the
+    no-control run from the dict and gives, bit for bit, the numbers of a call without it; a
+    call with another tremor (seed) simulates and keeps its own. A 0.5 s run at 1 kHz: the
+    claim is equality, not its length."""
+    def strip(x):
+        if isinstance(x, dict):
+            return {k: strip(v) for k, v in x.items() if "seconds" not in k}
+        return [strip(v) for v in x] if isinstance(x, list) else x
+
+    kw = dict(duration=0.5, rate=1000.0, progress=False)
+    runs: dict = {}
+    first = tremor(paper_model, controllers=("passive_pd",), runs=runs, **kw)
+    assert len(runs) == 1
+    (log, _, _), = runs.values()
+    kept = tremor(paper_model, controllers=("active_mrac",), runs=runs, **kw)
+    assert len(runs) == 1 and runs[next(iter(runs))][0] is log  # taken, not simulated again
+    fresh = tremor(paper_model, controllers=("active_mrac",), **kw)
+    assert strip(kept) == strip(fresh)
+    assert strip(first["controllers"]["no_control"]) == strip(fresh["controllers"]["no_control"])
+    tremor(paper_model, controllers=("passive_pd",), runs=runs, seed=1, **kw)
+    assert len(runs) == 2
+
+
 def test_a_failing_continuation_reports_the_log_from_the_start(paper_model):
     """A controller that commands NaN after switch-on: the simulator's error carries the log
     from t = 0 (the shared rows, then the continued ones), as a run of its own would; a
