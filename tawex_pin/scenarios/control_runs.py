@@ -390,7 +390,8 @@ def _estimator(tm: TawexModel, kalman: bool, seed: int) -> Any:
 
 
 def _write(out_dir: Path | None, name: str, summary: dict[str, Any], traces: dict[str, Any],
-           plot: Callable[[Mapping[str, Any], Path], Path]) -> dict[str, Any]:
+           plot: Callable[[Mapping[str, Any], Path], Path] | None) -> dict[str, Any]:
+    """The NPZ, the PNG (``plot`` None: none, ``files["png"]`` None) and the JSON."""
     if out_dir is None:
         return summary
     from ..fileio import write_json
@@ -400,10 +401,12 @@ def _write(out_dir: Path | None, name: str, summary: dict[str, Any], traces: dic
     with atomic_path(npz) as tmp:
         np.savez_compressed(tmp, **traces)
     files: dict[str, str | None] = {"npz": str(npz), "json": str(out / f"{name}.json")}
-    try:
-        files["png"] = str(plot(traces, out / f"{name}.png"))
-    except ImportError:  # matplotlib missing: numbers only
-        files["png"] = None
+    files["png"] = None
+    if plot is not None:
+        try:
+            files["png"] = str(plot(traces, out / f"{name}.png"))
+        except ImportError:  # matplotlib missing: numbers only
+            pass
     summary["files"] = files
     write_json(out / f"{name}.json", summary)
     return summary
@@ -539,7 +542,7 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
            rate: float = 2000.0, progress: bool | None = None, jacobian: str = "offline",
            disturbance: TremorDisturbance | None = None,
            shared_start: bool = True,
-           runs: dict[Any, Any] | None = None) -> dict[str, Any]:
+           runs: dict[Any, Any] | None = None, figure: bool = True) -> dict[str, Any]:
     """Tremor suppression (paper Fig. 13).
 
     Args:
@@ -577,6 +580,8 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
             their controllers, ``t_on``, ``settle``, ``jacobian`` or output (the same seed and
             run) then simulate it once: the same numbers bit for bit (its
             ``wall_seconds`` is the time of its simulation).
+        figure: With ``out_dir``, also draw ``fig13.png`` (False: the NPZ and the JSON only,
+            ``files["png"]`` None).
 
     Returns:
         The JSON summary: per controller ``tremor_rms_before_rad``, ``tremor_rms_after_rad``,
@@ -733,7 +738,7 @@ def tremor(model: TawexModel | Params | str | None = None, *, duration: float = 
         "controllers": results, "findings": findings,
     }
     return _write(None if out_dir is None else Path(out_dir), "fig13", summary, traces,
-                  plot_fig13)
+                  plot_fig13 if figure else None)
 
 
 # --------------------------------------------------------------------------------------------

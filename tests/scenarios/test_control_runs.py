@@ -106,7 +106,9 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
     from the start) and the noisy sensors + Kalman filter (their random draws come in the
     replayed ticks), at ``0 < c_a < 1`` (the ``kkt_update`` engine; tests/simulation/
     test_continued_run.py has every engine). A 0.5 s run at 1 kHz (switch-on at 0.1875 s):
-    the claim is operation-for-operation equality, not its length."""
+    the claim is operation-for-operation equality, not its length. The NPZ and JSON only
+    (``figure=False``): the claim is on the numbers and traces; the figure is drawn from the
+    traces (the Fig. 13 fixture's PNG)."""
     def strip(x):
         if isinstance(x, dict):
             return {k: strip(v) for k, v in x.items() if "seconds" not in k and k != "files"}
@@ -118,8 +120,10 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
         out = tmp_path / str(shared)
         docs[shared] = tremor(params, duration=0.5, rate=1000.0, kalman=True,
                               controllers=("passive_pd", "active_mrac_bmflc"), seed=3,
-                              out_dir=out, progress=False, shared_start=shared)
+                              out_dir=out, progress=False, shared_start=shared,
+                              figure=False)
     assert strip(docs[True]) == strip(docs[False])
+    assert docs[True]["files"]["png"] is None and not (tmp_path / "True" / "fig13.png").exists()
     assert docs[True]["controllers"]["active_mrac_bmflc"]["peak_torque_nm"] > 0.0
     with np.load(tmp_path / "False" / "fig13.npz") as a, \
             np.load(tmp_path / "True" / "fig13.npz") as b:
