@@ -133,27 +133,49 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
 
 
 def test_kept_no_control_runs_give_the_numbers_of_a_fresh_run(paper_model):
-    """``tremor(runs=...)``: a call with the same inputs but other controllers takes the
-    no-control run from the dict and gives, bit for bit, the numbers of a call without it; a
-    call with another tremor (seed) simulates and keeps its own. A 0.5 s run at 1 kHz: the
-    claim is equality, not its length."""
+    """``tremor(runs=...)``: the first call simulates the no-control run and keeps it; a call
+    with the same inputs takes it from the dict (the same log object) and gives, bit for bit,
+    the first call's numbers; the key tells apart runs with another tremor, setting, initial
+    state, ``kalman`` or limits. 0.3 s runs at 1 kHz: the claim is equality, not its
+    length."""
     def strip(x):
         if isinstance(x, dict):
             return {k: strip(v) for k, v in x.items() if "seconds" not in k}
         return [strip(v) for v in x] if isinstance(x, list) else x
 
-    kw = dict(duration=0.5, rate=1000.0, progress=False)
+    kw = dict(duration=0.3, rate=1000.0, progress=False)
     runs: dict = {}
-    first = tremor(paper_model, controllers=("passive_pd",), runs=runs, **kw)
+    fresh = tremor(paper_model, controllers=("active_mrac",), runs=runs, **kw)
     assert len(runs) == 1
     (log, _, _), = runs.values()
     kept = tremor(paper_model, controllers=("active_mrac",), runs=runs, **kw)
-    assert len(runs) == 1 and runs[next(iter(runs))][0] is log  # taken, not simulated again
-    fresh = tremor(paper_model, controllers=("active_mrac",), **kw)
+    assert len(runs) == 1 and next(iter(runs.values()))[0] is log  # taken, not simulated
     assert strip(kept) == strip(fresh)
-    assert strip(first["controllers"]["no_control"]) == strip(fresh["controllers"]["no_control"])
-    tremor(paper_model, controllers=("passive_pd",), runs=runs, seed=1, **kw)
-    assert len(runs) == 2
+    assert fresh["controllers"]["active_mrac"]["tremor_rms_reduction_percent"] != 0.0
+    # the key: another tremor, simulation setting, initial state or kalman is another run
+    from tawex_pin.control.safety import SafetyLimits
+    from tawex_pin.dynamics.reduction import initial_state
+    from tawex_pin.scenarios.control_runs import _no_control_key
+    from tawex_pin.simulation.simulator import SimulationConfig
+
+    cfg = SimulationConfig(duration=0.3, rate=1000.0, hold_forearm=False)
+    q0, v0 = initial_state(paper_model, np.zeros(2), hold_forearm=False)
+    d0 = TremorDisturbance.draw(np.random.default_rng(0))
+    lim = SafetyLimits(torque_limit=1.5)
+    key = _no_control_key(paper_model, cfg, q0, v0, d0, False, lim)
+    assert key == _no_control_key(paper_model, cfg, q0.copy(), v0.copy(),
+                                  TremorDisturbance.draw(np.random.default_rng(0)), False, lim)
+    v1 = v0.copy()
+    v1[0] += 1e-12
+    others = [_no_control_key(paper_model, cfg, q0, v0,
+                              TremorDisturbance.draw(np.random.default_rng(1)), False, lim),
+              _no_control_key(paper_model, SimulationConfig(duration=0.3, rate=2000.0,
+                                                            hold_forearm=False),
+                              q0, v0, d0, False, lim),
+              _no_control_key(paper_model, cfg, q0, v1, d0, False, lim),
+              _no_control_key(paper_model, cfg, q0, v0, d0, True, lim),
+              _no_control_key(paper_model, cfg, q0, v0, d0, False, SafetyLimits(1.0))]
+    assert len({key, *others}) == 6
 
 
 def test_a_failing_continuation_reports_the_log_from_the_start(paper_model):
