@@ -43,7 +43,7 @@ from ..dynamics.coordinates import A_ORDER
 from ..dynamics.reduction import initial_state
 from ..exceptions import DependencyError, SimulationError
 from ..fileio import ensure_dir, load_npz, save_npz
-from ..human import MuscleTracking
+from ..human import MuscleTracking, model_fingerprint
 from ..model import TawexModel, placement_from_entry
 from ..references import augmentation_reference
 from ..signals import Measurement
@@ -543,51 +543,13 @@ class ValidationResult:
         return cls(**arrays, summary=js["summary"])
 
 
-def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0,
-                     settings: MujocoSettings | None = None, feedforward: str = "reference",
-                     initial_offset: tuple[float, float] = (math.radians(2.0),
-                                                            math.radians(-2.0)),
-                     measure_tiny_bodies: bool = True, route: str = "auto") -> ValidationResult:
-    """Drive Pinocchio and MuJoCo with the same tracking muscle input (Sec. 6.2, Fig. 11).
-
-    Forearm held at the identity pose (as in the authors' runs), damping on, the authors'
-    augmentation reference (:func:`~tawex_pin.simulate.augmentation_reference`) tracked by
-    ``u_a`` of :class:`~tawex_pin.simulate.MuscleTracking` (reference feedforward from the
-    analytical model, PD with K = B = 25 on each engine's own state), started
-    ``initial_offset`` away from the reference. Both engines run RK4 at ``rate`` with the input
-    held over each step.
-
-    Args:
-        tm: Model object.
-        duration: Simulated time [s].
-        rate: Integration rate of both engines [Hz].
-        settings: MuJoCo settings.
-        feedforward: ``"reference"`` (time-only, the paper's set-up) or ``"state"``.
-        initial_offset: Initial ``θ_a - θ_r(0)`` [rad].
-        measure_tiny_bodies: Also run Pinocchio with MuJoCo's tiny bodies added and report
-            the difference they make.
-        route: Simulator route (:attr:`~tawex_pin.simulation.SimulationConfig.route`).
-
-    Raises:
-        SimulationError: for a bad duration or rate, or when either run diverges.
-        DependencyError: without MuJoCo.
-    """
-    st = settings or MujocoSettings()
-    cfg = SimulationConfig(duration=duration, rate=rate, controller_rate=rate,
-                           hold_forearm=True, progress=False, route=route)  # checks the inputs
-    h = 1.0 / cfg.rate
-    n = cfg.n_steps
-    ref = augmentation_reference
-    r0, rd0, _ = ref(0.0)
-    q0, v0 = initial_state(tm, r0 + np.asarray(initial_offset), rd0, hold_forearm=True)
-    u_a = MuscleTracking(tm, ref, hold_forearm=True, feedforward=feedforward)
-    times = np.arange(n + 1) * h
-    t_pre = time.perf_counter()
-    u_a.prepare(duration)
-    t_pre = time.perf_counter() - t_pre
-    t0 = time.perf_counter()
-    log = Simulator(tm, cfg).run(q0, v0, u_a=u_a)
-    t_pin = time.perf_counter() - t0
+def _mujoco_tracking(tm: TawexModel, h: float, n: int, st: MujocoSettings, q0: np.ndarray,
+                     v0: np.ndarray, u_a: MuscleTracking
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, Any],
+                                dict[str, Any], list[str], float]:
+    """The MuJoCo side of :func:`compare_tracking`: ``n`` RK4 steps of ``h`` from
+    ``(q0, v0)`` under ``u_a`` on MuJoCo's own state; ``(θ_a, θ_e, u_a)`` rows, the settings
+    summary, the mass-matrix check, the tiny bodies and the loop's seconds."""
     asm = build_mujoco(tm, h, st, hold_forearm=True)
     mj = import_mujoco()
     asm.set_state(q0, v0)
@@ -614,6 +576,84 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
         asm.data.qfrc_applied[:] = asm.generalized_force(tau)
         mj.mj_step(asm.model, asm.data)
     t_mj = time.perf_counter() - t0
+    return (th_mj, te_mj, ua_mj, {"version": mj.__version__, **st.as_dict(h),
+                                  "tiny_bodies": asm.tiny_bodies},
+            mass_matrix_check(asm, q0), list(asm.tiny_bodies), t_mj)
+
+
+def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0,
+                     settings: MujocoSettings | None = None, feedforward: str = "reference",
+                     initial_offset: tuple[float, float] = (math.radians(2.0),
+                                                            math.radians(-2.0)),
+                     measure_tiny_bodies: bool = True, route: str = "auto",
+                     mujoco: ValidationResult | None = None) -> ValidationResult:
+    """Drive Pinocchio and MuJoCo with the same tracking muscle input (Sec. 6.2, Fig. 11).
+
+    Forearm held at the identity pose (as in the authors' runs), damping on, the authors'
+    augmentation reference (:func:`~tawex_pin.simulate.augmentation_reference`) tracked by
+    ``u_a`` of :class:`~tawex_pin.simulate.MuscleTracking` (reference feedforward from the
+    analytical model, PD with K = B = 25 on each engine's own state), started
+    ``initial_offset`` away from the reference. Both engines run RK4 at ``rate`` with the input
+    held over each step.
+
+    Args:
+        tm: Model object.
+        duration: Simulated time [s].
+        rate: Integration rate of both engines [Hz].
+        settings: MuJoCo settings.
+        feedforward: ``"reference"`` (time-only, the paper's set-up) or ``"state"``.
+        initial_offset: Initial ``θ_a - θ_r(0)`` [rad].
+        measure_tiny_bodies: Also run Pinocchio with MuJoCo's tiny bodies added and report
+            the difference they make.
+        route: Simulator route (:attr:`~tawex_pin.simulation.SimulationConfig.route`).
+        mujoco: An earlier result whose MuJoCo run to reuse (e.g. to compare another
+            Pinocchio route against the same MuJoCo trajectory): it must have been made with
+            the same inputs (model content, :func:`~tawex_pin.human.model_fingerprint`;
+            duration, rate, settings, feedforward, initial offset; the route is Pinocchio's
+            only), so its MuJoCo arrays are bit for bit the ones a new run gives.
+
+    Raises:
+        SimulationError: for a bad duration or rate, when either run diverges, or a
+            ``mujoco`` result made with other inputs.
+        DependencyError: without MuJoCo.
+    """
+    st = settings or MujocoSettings()
+    cfg = SimulationConfig(duration=duration, rate=rate, controller_rate=rate,
+                           hold_forearm=True, progress=False, route=route)  # checks the inputs
+    h = 1.0 / cfg.rate
+    n = cfg.n_steps
+    # what the MuJoCo run depends on (a ``mujoco`` result must match it)
+    inputs = {"duration_s": float(duration), "rate_hz": float(rate), "feedforward": feedforward,
+              "model_fingerprint": model_fingerprint(tm),
+              "initial_offset_rad": [float(x) for x in initial_offset],
+              "mujoco_settings": st.as_dict(h)}
+    if mujoco is not None:
+        prev = {k: mujoco.summary.get(k) for k in inputs}
+        if prev != inputs:
+            bad = sorted(k for k in inputs if prev[k] != inputs[k])
+            raise SimulationError(f"mujoco: the result was made with other inputs "
+                                  f"({', '.join(bad)}); run compare_tracking without it")
+    ref = augmentation_reference
+    r0, rd0, _ = ref(0.0)
+    q0, v0 = initial_state(tm, r0 + np.asarray(initial_offset), rd0, hold_forearm=True)
+    u_a = MuscleTracking(tm, ref, hold_forearm=True, feedforward=feedforward)
+    times = np.arange(n + 1) * h
+    t_pre = time.perf_counter()
+    u_a.prepare(duration)
+    t_pre = time.perf_counter() - t_pre
+    t0 = time.perf_counter()
+    log = Simulator(tm, cfg).run(q0, v0, u_a=u_a)
+    t_pin = time.perf_counter() - t0
+    if mujoco is not None:  # the same inputs: the same MuJoCo run (checked above)
+        th_mj, te_mj, ua_mj = (np.array(a, dtype=float) for a in (
+            mujoco.theta_a_mj, mujoco.theta_e_mj, mujoco.u_a_mj))
+        mj_summary = dict(mujoco.summary["mujoco"])
+        mass_check = dict(mujoco.summary["mass_matrix_check"])
+        tiny = list(mj_summary["tiny_bodies"])
+        t_mj = 0.0
+    else:
+        th_mj, te_mj, ua_mj, mj_summary, mass_check, tiny, t_mj = _mujoco_tracking(
+            tm, h, n, st, q0, v0, u_a)
     dev = np.abs(log.theta_a - th_mj)
     dev_e = np.linalg.norm(log.theta_e - te_mj, axis=1)
     refs = np.array([ref(t)[0] for t in times])
@@ -632,13 +672,13 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
         "pinocchio": {"method": log.meta["method"], "route": log.meta["route"], "integrator": "rk4",
                       "baumgarte": log.meta["baumgarte"],
                       "max_closure_residual_m": float(log.residual_position.max())},
-        "mujoco": {"version": mj.__version__, **st.as_dict(h),
-                   "tiny_bodies": asm.tiny_bodies},
+        "mujoco": mj_summary,
         "seconds": {"feedforward_table": t_pre, "pinocchio": t_pin, "mujoco": t_mj},
+        **inputs,
     }
-    summary["mass_matrix_check"] = mass_matrix_check(asm, q0)
-    if measure_tiny_bodies and asm.tiny_bodies:
-        tm2 = with_tiny_bodies(tm, asm.tiny_bodies, st)
+    summary["mass_matrix_check"] = mass_check
+    if measure_tiny_bodies and tiny:
+        tm2 = with_tiny_bodies(tm, tiny, st)
         log2 = Simulator(tm2, cfg).run(q0, v0, u_a=u_a)
         summary["tiny_body_effect_rad"] = float(np.abs(log2.theta_a - log.theta_a).max())
     return ValidationResult(t=times, theta_a_pin=log.theta_a, theta_a_mj=th_mj,

@@ -85,15 +85,49 @@ def test_coupled_wrist_and_tiny_bodies(paper_params) -> None:
 
 def test_held_route_agrees_with_mujoco_like_the_full_route(coupled_model: TawexModel) -> None:
     """The held route (both bases locked, one closure) against MuJoCo: the same deviation as
-    the full route, to 1e-9 rad, for every c_a (the two routes differ by round-off)."""
+    the full route, to 1e-9 rad, for every c_a (the two routes differ by round-off). Both
+    against the one MuJoCo run (the full-route call reuses the held call's, ``mujoco=``: the
+    MuJoCo side does not depend on Pinocchio's route)."""
     dev = {}
+    held = None
     for route in ("held", "full"):
         res = compare_tracking(coupled_model, duration=0.5, measure_tiny_bodies=False,
-                               route=route)
+                               route=route, mujoco=held)
         assert res.summary["pinocchio"]["route"] == route
         dev[route] = res.summary["max_theta_a_deviation_rad"]
+        held = res if held is None else held
+    assert res.summary["seconds"]["mujoco"] == 0.0 and res.theta_a_mj is not held.theta_a_mj
+    np.testing.assert_array_equal(res.theta_a_mj, held.theta_a_mj)
     assert dev["held"] < 1e-3
     assert abs(dev["held"] - dev["full"]) < 1e-9
+
+
+def test_reused_mujoco_run_is_the_one_a_new_run_gives(paper_model: TawexModel,
+                                                      tmp_path) -> None:
+    """``compare_tracking(mujoco=...)``: with the same inputs the reused MuJoCo arrays and
+    summary are bit for bit a new run's (also from a saved result); with other inputs
+    (duration, offset, settings, model) the call is refused before anything runs."""
+    from tawex_pin.exceptions import SimulationError
+
+    kw = dict(duration=0.05, measure_tiny_bodies=False)
+    a = compare_tracking(paper_model, **kw)
+    a.save_npz(tmp_path / "a.npz")
+    b = compare_tracking(paper_model, route="full", **kw)
+    c = compare_tracking(paper_model, route="full",
+                         mujoco=ValidationResult.load_npz(tmp_path / "a.npz"), **kw)
+    for name in ("theta_a_mj", "theta_e_mj", "u_a_mj", "theta_a_pin", "u_a_pin"):
+        assert getattr(c, name).tobytes() == getattr(b, name).tobytes(), name
+    strip = {k: v for k, v in b.summary.items() if k != "seconds"}
+    assert {k: v for k, v in c.summary.items() if k != "seconds"} == strip
+    for bad in (dict(duration=0.1), dict(initial_offset=(0.0, 0.0)),
+                dict(settings=MujocoSettings(iterations=50))):
+        with pytest.raises(SimulationError, match="mujoco: the result was made with other"):
+            compare_tracking(paper_model, **{**kw, **bad}, mujoco=a)
+    from tawex_pin.model import build_model
+
+    other = build_model(paper_model.params.with_overrides({"wrist.c_a": 0.37}))
+    with pytest.raises(SimulationError, match="model_fingerprint"):
+        compare_tracking(other, **kw, mujoco=a)
 
 
 def test_outputs_and_round_trip(paper_model: TawexModel, tmp_path) -> None:
