@@ -106,7 +106,9 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
     from the start) and the noisy sensors + Kalman filter (their random draws come in the
     replayed ticks), at ``0 < c_a < 1`` (the ``kkt_update`` engine; tests/simulation/
     test_continued_run.py has every engine). A 0.5 s run at 1 kHz (switch-on at 0.1875 s):
-    the claim is operation-for-operation equality, not its length."""
+    the claim is operation-for-operation equality, not its length. The NPZ and JSON only
+    (``figure=False``): the claim is on the numbers and traces; the figure is drawn from the
+    traces (the Fig. 13 fixture's PNG)."""
     def strip(x):
         if isinstance(x, dict):
             return {k: strip(v) for k, v in x.items() if "seconds" not in k and k != "files"}
@@ -118,14 +120,62 @@ def test_shared_start_gives_the_runs_of_their_own(tmp_path, paper_params):
         out = tmp_path / str(shared)
         docs[shared] = tremor(params, duration=0.5, rate=1000.0, kalman=True,
                               controllers=("passive_pd", "active_mrac_bmflc"), seed=3,
-                              out_dir=out, progress=False, shared_start=shared)
+                              out_dir=out, progress=False, shared_start=shared,
+                              figure=False)
     assert strip(docs[True]) == strip(docs[False])
+    assert docs[True]["files"]["png"] is None and not (tmp_path / "True" / "fig13.png").exists()
     assert docs[True]["controllers"]["active_mrac_bmflc"]["peak_torque_nm"] > 0.0
     with np.load(tmp_path / "False" / "fig13.npz") as a, \
             np.load(tmp_path / "True" / "fig13.npz") as b:
         assert sorted(a.files) == sorted(b.files)
         for k in a.files:
             np.testing.assert_array_equal(b[k], a[k], err_msg=k)
+
+
+def test_kept_no_control_runs_give_the_numbers_of_a_fresh_run(paper_model):
+    """``tremor(runs=...)``: the first call simulates the no-control run and keeps it; a call
+    with the same inputs takes it from the dict (the same log object) and gives, bit for bit,
+    the first call's numbers; the key tells apart runs with another tremor, setting, initial
+    state, ``kalman`` or limits. 0.3 s runs at 1 kHz: the claim is equality, not its
+    length."""
+    def strip(x):
+        if isinstance(x, dict):
+            return {k: strip(v) for k, v in x.items() if "seconds" not in k}
+        return [strip(v) for v in x] if isinstance(x, list) else x
+
+    kw = dict(duration=0.3, rate=1000.0, progress=False)
+    runs: dict = {}
+    fresh = tremor(paper_model, controllers=("active_mrac",), runs=runs, **kw)
+    assert len(runs) == 1
+    (log, _, _), = runs.values()
+    kept = tremor(paper_model, controllers=("active_mrac",), runs=runs, **kw)
+    assert len(runs) == 1 and next(iter(runs.values()))[0] is log  # taken, not simulated
+    assert strip(kept) == strip(fresh)
+    assert fresh["controllers"]["active_mrac"]["tremor_rms_reduction_percent"] != 0.0
+    # the key: another tremor, simulation setting, initial state or kalman is another run
+    from tawex_pin.control.safety import SafetyLimits
+    from tawex_pin.dynamics.reduction import initial_state
+    from tawex_pin.scenarios.control_runs import _no_control_key
+    from tawex_pin.simulation.simulator import SimulationConfig
+
+    cfg = SimulationConfig(duration=0.3, rate=1000.0, hold_forearm=False)
+    q0, v0 = initial_state(paper_model, np.zeros(2), hold_forearm=False)
+    d0 = TremorDisturbance.draw(np.random.default_rng(0))
+    lim = SafetyLimits(torque_limit=1.5)
+    key = _no_control_key(paper_model, cfg, q0, v0, d0, False, lim)
+    assert key == _no_control_key(paper_model, cfg, q0.copy(), v0.copy(),
+                                  TremorDisturbance.draw(np.random.default_rng(0)), False, lim)
+    v1 = v0.copy()
+    v1[0] += 1e-12
+    others = [_no_control_key(paper_model, cfg, q0, v0,
+                              TremorDisturbance.draw(np.random.default_rng(1)), False, lim),
+              _no_control_key(paper_model, SimulationConfig(duration=0.3, rate=2000.0,
+                                                            hold_forearm=False),
+                              q0, v0, d0, False, lim),
+              _no_control_key(paper_model, cfg, q0, v1, d0, False, lim),
+              _no_control_key(paper_model, cfg, q0, v0, d0, True, lim),
+              _no_control_key(paper_model, cfg, q0, v0, d0, False, SafetyLimits(1.0))]
+    assert len({key, *others}) == 6
 
 
 def test_a_failing_continuation_reports_the_log_from_the_start(paper_model):
