@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-import eigenpy
 import numpy as np
 import pinocchio as pin
 
@@ -33,6 +32,7 @@ from ..kinematics.exo import SINGULAR_RATIO
 from ..model import TawexModel
 from .coordinates import _state, _vector, coupling_null_space
 from .reduction import _alpha
+from .regularity import RegularityProof
 
 __all__ = ["ConstrainedDynamics"]
 
@@ -88,8 +88,7 @@ class ConstrainedDynamics:
         self.lambda_c = np.zeros(self.n_closure_rows)
         model = tm.model
         self._data_j = model.createData()  # for the singularity measure
-        self._llt = eigenpy.LLT(6)  # exo_jacobian_regular's factorisation (reused)
-        self._eye6 = np.eye(6)
+        self._regular = RegularityProof(6)  # exo_jacobian_regular's (reused)
         if method in ("kkt", "kkt_update"):
             self._model = model
             self._data = model.createData()
@@ -363,10 +362,8 @@ class ConstrainedDynamics:
 
         The cheap sufficient test of :meth:`HeldDynamics.exo_jacobian_regular
         <tawex_pin.dynamics.held.HeldDynamics.exo_jacobian_regular>` on the full model (the
-        simulator's per-tick guard and the muscle input's check, instead of an SVD each): with
-        ``J`` the exo Jacobian of :meth:`exo_jacobian_rcond` and ``τ = max(2 rcond_min, 1e-6)``,
-        a successful Cholesky factorisation of ``JᵀJ - τ² ‖J‖_F² I`` proves
-        ``σ_min² > τ² ‖J‖_F² - O(ε ‖J‖_F²) ≥ rcond_min² σ_max²``. False means "not proven"
+        simulator's per-tick guard and the muscle input's check, instead of an SVD each;
+        :class:`~tawex_pin.dynamics.regularity.RegularityProof`). False means "not proven"
         (near-singular or not finite): the caller then decides with
         :meth:`exo_jacobian_rcond`, so a guard written ``regular or rcond >= bound`` takes
         the decision of the SVD alone.
@@ -378,10 +375,4 @@ class ConstrainedDynamics:
         tm = self.tm
         J = pin.computeFrameJacobian(tm.model, self._data_j, np.asarray(q, float),
                                      tm.frame_ids["E2"], pin.ReferenceFrame.LOCAL)[:, tm.v_exo]
-        A = J.T.dot(J)
-        fro2 = float(A.trace())  # ‖J‖_F²; NaN or inf when J is not finite
-        if not (math.isfinite(fro2) and fro2 > 0.0):
-            return False
-        tau = max(2.0 * rcond_min, 1e-6)
-        self._llt.compute(A - (tau * tau * fro2) * self._eye6)
-        return bool(self._llt.info() == eigenpy.ComputationInfo.Success)
+        return self._regular(J, rcond_min)

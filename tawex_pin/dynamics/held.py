@@ -33,7 +33,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-import eigenpy
 import numpy as np
 import pinocchio as pin
 
@@ -42,6 +41,7 @@ from ..exceptions import DynamicsError, ModelError
 from ..model import TawexModel, closure_constraint
 from .coordinates import coupling_null_space
 from .reduction import _alpha
+from .regularity import RegularityProof
 
 __all__ = ["HeldDynamics"]
 
@@ -130,8 +130,7 @@ class HeldDynamics:
         self._exo_slice: slice | np.ndarray = (
             slice(c0, c0 + 6) if list(self._exo_cols) == list(range(c0, c0 + 6))
             else self._exo_cols)
-        self._llt = eigenpy.LLT(6)
-        self._eye6 = np.eye(6)
+        self._regular = RegularityProof(6)  # exo_jacobian_regular's (reused)
         # damping and force maps on the fixed coordinates (v_base = 0 exactly)
         P = tm.P
         self._P_force = (P @ np.linalg.inv(P.T @ P))[self.iv]  # nv x 20
@@ -280,13 +279,10 @@ class HeldDynamics:
     def exo_jacobian_regular(self, q: np.ndarray, rcond_min: float) -> bool:
         """True when :meth:`exo_jacobian_rcond` at ``q_f`` is certainly at least ``rcond_min``.
 
-        A cheap sufficient test for the simulator's singularity guard, instead of an SVD: with
-        ``J`` the exo Jacobian of :meth:`exo_jacobian_rcond` and ``τ = max(2 rcond_min, 1e-6)``,
-        a successful Cholesky factorisation of ``JᵀJ - τ² ‖J‖_F² I`` proves
-        ``σ_min² > τ² ‖J‖_F² - O(ε ‖J‖_F²) ≥ rcond_min² σ_max²`` (``σ_max ≤ ‖J‖_F``; the floor
-        1e-6 keeps the rounding of ``JᵀJ`` and of the factorisation, about 1e-14 ‖J‖_F², far
-        below the shift). False means "not proven" (near-singular or not finite): the caller
-        then decides with :meth:`exo_jacobian_rcond`.
+        A cheap sufficient test for the simulator's singularity guard, instead of an SVD
+        (:class:`~tawex_pin.dynamics.regularity.RegularityProof`: one 6x6 Cholesky). False
+        means "not proven" (near-singular or not finite): the caller then decides with
+        :meth:`exo_jacobian_rcond`.
 
         Args:
             q: Configuration of the fixed model (nv).
@@ -294,13 +290,7 @@ class HeldDynamics:
         """
         J = pin.computeFrameJacobian(self.model, self._data_j, q, self._fid_e2,
                                      pin.ReferenceFrame.LOCAL)[:, self._exo_slice]
-        A = J.T.dot(J)
-        fro2 = float(A.trace())  # ‖J‖_F²; NaN or inf when J is not finite
-        if not (math.isfinite(fro2) and fro2 > 0.0):
-            return False
-        tau = max(2.0 * rcond_min, 1e-6)
-        self._llt.compute(A - (tau * tau * fro2) * self._eye6)
-        return bool(self._llt.info() == eigenpy.ComputationInfo.Success)
+        return self._regular(J, rcond_min)
 
     @property
     def closure_data(self) -> pin.RigidConstraintData:
