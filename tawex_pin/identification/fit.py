@@ -515,21 +515,25 @@ def fit_constraint(theta: np.ndarray, model: ConstraintModel | None = None,
         else:
             res, dt = _run_constraint_stages(kernel, settings, n)
     else:  # the plain route: LM on ConstraintModel.evaluate / param_jacobian
-        # LM asks for the Jacobian at the point whose residuals it has just evaluated: Φ and
-        # R_Φ of that point are kept and not computed again (the same numbers, bit for bit)
-        last: list[tuple[bytes, np.ndarray, np.ndarray]] = []
+        # LM asks for the Jacobian at the point whose residuals it has just evaluated: Φ, R_Φ
+        # and the half-angle terms of that point are kept and not computed again (the same
+        # numbers, bit for bit)
+        last: list[tuple[bytes, np.ndarray, np.ndarray, Any]] = []
+        R_flat = np.ascontiguousarray(R_th.transpose(1, 2, 0)).reshape(3, 3 * th.shape[0])
 
         def fun(p: np.ndarray) -> np.ndarray:
-            phi, R_phi = model._phi(R_th, p)
-            last[:] = [(p.tobytes(), phi, R_phi)]
-            return np.concatenate([model._evaluate_at(phi, p), model.penalty_residuals(p)])
+            phi, R_phi = model._phi_flat(R_flat, p)
+            halves = model._halves(phi)
+            last[:] = [(p.tobytes(), phi, R_phi, halves)]
+            return np.concatenate([model._evaluate_at(phi, p, halves),
+                                   model.penalty_residuals(p)])
 
         def jac(p: np.ndarray) -> np.ndarray:
             if last and last[0][0] == p.tobytes():
-                _, phi, R_phi = last[0]
+                _, phi, R_phi, halves = last[0]
             else:
-                phi, R_phi = model._phi(R_th, p)
-            return np.concatenate([model._param_jacobian_at(phi, R_phi, p),
+                (phi, R_phi), halves = model._phi_flat(R_flat, p), None
+            return np.concatenate([model._param_jacobian_at(phi, R_phi, p, halves),
                                    model.penalty_jacobian(p)])
 
         res, dt = _run_lm(fun, jac, model.initial_params(), jacobian, settings, skip=bool(exc))

@@ -48,6 +48,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -422,6 +423,11 @@ def _eq44_columns(c_theta: tuple[float, float, float], sx: Any, cx: Any, sz: Any
     return cols
 
 
+_Halves = tuple[np.ndarray, np.ndarray, list[tuple[float, Any, Any, Any]]]
+"""``cos(Φ/2)``, ``sin(Φ/2)`` (component first) and the Eq. 44 columns
+(:meth:`ConstraintModel._halves`)."""
+
+
 def _q_term(q: Sequence[Any]) -> Any:
     """The project extension's basis ``ξx ξz / ξw`` (arrays or floats)."""
     return q[1] * q[3] / q[0]
@@ -489,7 +495,10 @@ class ConstraintModel:
             object.__setattr__(self, nm, v)
 
     # -- layout -------------------------------------------------------------------------------
-    @property
+    # ``blocks``, ``n_params`` and the Eq. 45 constants depend on the (frozen) fields only: they
+    # are computed once per model (cached_property) instead of at every residual evaluation of a
+    # fit (the penalty rows asked for them ~10 times per LM iteration).
+    @cached_property
     def blocks(self) -> tuple[tuple[str, int, float], ...]:
         """``(name, size, weight)`` of the parameter blocks in ``p_Θ``, in order."""
         b: list[tuple[str, int, float]] = [("p_Theta1", 3, 1.0)]
@@ -500,7 +509,7 @@ class ConstraintModel:
             b.append(("p_q", 1, self.c_q))
         return tuple(b)
 
-    @property
+    @cached_property
     def n_params(self) -> int:
         """Number of parameters of ``p_Θ``."""
         return sum(n for _, n, _ in self.blocks)
@@ -524,10 +533,20 @@ class ConstraintModel:
 
     def bound_constants(self) -> np.ndarray:
         """The constant vector ``c_C`` of Eq. 45, one entry per parameter."""
-        cc: list[float] = []
+        return self._bounds[0].copy()
+
+    @cached_property
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``c_C`` (read-only), the indices of its bounded entries and their constants."""
+        cl: list[float] = []
         for blk, n, w in self.blocks:
-            cc += [self.bound_rotation if blk == "p_Theta1" else self.bound_coefficient * w] * n
-        return np.array(cc)
+            cl += [self.bound_rotation if blk == "p_Theta1" else self.bound_coefficient * w] * n
+        cc = np.array(cl)
+        idx = np.flatnonzero(cc > 0)
+        cb = cc[idx]
+        for a in (cc, idx, cb):
+            a.flags.writeable = False
+        return cc, idx, cb
 
     def preset_rotation(self, p_theta: np.ndarray) -> np.ndarray:
         """``R_p = Exp(p_Θ,1)``, the preset rotation of Eq. 41-42 (3×3)."""
@@ -535,19 +554,33 @@ class ConstraintModel:
         return exp3(p[:3])
 
     # -- core evaluation ----------------------------------------------------------------------
-    def _terms(self, phi: np.ndarray, derivs: bool = True
+    def _halves(self, phi: np.ndarray) -> _Halves:
+        """``cos``/``sin`` of ``Φ/2`` (component first) and the Eq. 44 columns of ``Φ``: the part
+        of :meth:`_terms` that depends on ``Φ`` only, shared by the value and the Jacobian at
+        one point (the LM fit asks for both at each accepted point)."""
+        h = 0.5 * np.moveaxis(phi, -1, 0)
+        c, sn = np.cos(h), np.sin(h)
+        return c, sn, _eq44_columns(self.c_theta, sn[0], c[0], sn[2], c[2])
+
+    def _terms(self, phi: np.ndarray, derivs: bool = True, halves: _Halves | None = None
                ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray | None]:
         """Main term ``F_Θ,1`` and the weighted bases of Eq. 44 (and ``F_Θ,q``), with ``∂/∂Φ``.
+
+        ``halves``: :meth:`_halves` of ``phi`` if already computed.
 
         Returns:
             ``f1 (...)``, ``df1 (..., 3)``, ``G (..., m)`` (weight × basis, one column per
             coefficient), ``dG (..., m, 3)``; the derivatives are ``None`` unless ``derivs``.
         """
-        h = 0.5 * np.moveaxis(phi, -1, 0)
-        c, sn = np.cos(h), np.sin(h)
-        q, dq = _quat_zyx_halves(c, sn, derivs)
-        f1 = -q[2]
-        cols = _eq44_columns(self.c_theta, sn[0], c[0], sn[2], c[2])
+        c, sn, cols = self._halves(phi) if halves is None else halves
+        if derivs or self.c_q > 0:
+            q, dq = _quat_zyx_halves(c, sn, derivs)
+            f1 = -q[2]
+        else:  # only ξ_y (the y row of _quat_zyx_halves, the same operations)
+            cx, cy, cz = c
+            sx, sy, sz = sn
+            dq = None
+            f1 = -(cz * sy * cx + sz * cy * sx)
         shape = phi.shape[:-1]
         m = len(cols) + (1 if self.c_q > 0 else 0)
         G = np.empty((*shape, m))
@@ -572,9 +605,19 @@ class ConstraintModel:
         R_phi = exp3(p[:3]).T @ R_theta
         return euler_zyx_from_matrix(R_phi), R_phi
 
-    def _dF_dphi(self, phi: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                  np.ndarray]:
-        f1, df1, G, dG = self._terms(phi)
+    def _phi_flat(self, R_flat: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_phi` of ``N`` samples from ``R_Θ`` stored as the ``3 × 3N`` matrix
+        ``[R_Θ,1[:, 0] … | …]`` (``R_theta.transpose(1, 2, 0).reshape(3, 3N)``): ``R_p^T R_Θ``
+        as one matrix product instead of one per sample (the same BLAS products, the same
+        numbers: checked bit for bit for N = 1..200000), then laid out as :meth:`_phi` has it.
+        """
+        n = R_flat.shape[1] // 3
+        R_phi = np.ascontiguousarray((exp3(p[:3]).T @ R_flat).reshape(3, 3, n).transpose(2, 0, 1))
+        return euler_zyx_from_matrix(R_phi), R_phi
+
+    def _dF_dphi(self, phi: np.ndarray, p: np.ndarray, halves: _Halves | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        f1, df1, G, dG = self._terms(phi, halves=halves)
         assert df1 is not None and dG is not None
         dF = df1 + np.matmul(p[3:], dG)
         return f1 + G @ p[3:], dF, G
@@ -594,9 +637,10 @@ class ConstraintModel:
         phi, _ = self._phi(R, p)
         return self._evaluate_at(phi, p)
 
-    def _evaluate_at(self, phi: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """:meth:`evaluate` from ``Φ`` (:meth:`_phi`)."""
-        f1, _, G, _ = self._terms(phi, derivs=False)
+    def _evaluate_at(self, phi: np.ndarray, p: np.ndarray, halves: _Halves | None = None
+                     ) -> np.ndarray:
+        """:meth:`evaluate` from ``Φ`` (:meth:`_phi`; ``halves``: :meth:`_halves` of it)."""
+        f1, _, G, _ = self._terms(phi, derivs=False, halves=halves)
         return f1 + G @ p[3:]
 
     def param_jacobian(self, theta: np.ndarray, p_theta: np.ndarray,
@@ -617,10 +661,11 @@ class ConstraintModel:
         phi, R_phi = self._phi(R, p)
         return self._param_jacobian_at(phi, R_phi, p)
 
-    def _param_jacobian_at(self, phi: np.ndarray, R_phi: np.ndarray, p: np.ndarray
-                           ) -> np.ndarray:
-        """:meth:`param_jacobian` from ``Φ`` and ``R_Φ`` (:meth:`_phi`)."""
-        _, dF, G = self._dF_dphi(phi, p)
+    def _param_jacobian_at(self, phi: np.ndarray, R_phi: np.ndarray, p: np.ndarray,
+                           halves: _Halves | None = None) -> np.ndarray:
+        """:meth:`param_jacobian` from ``Φ`` and ``R_Φ`` (:meth:`_phi`; ``halves``:
+        :meth:`_halves` of ``Φ``)."""
+        _, dF, G = self._dF_dphi(phi, p, halves)
         # row vector dF E(Φ)^{-1}, then times -R_Φ^T J_r
         a = _row_times_rate_inv(dF, phi)
         b = -np.matmul(R_phi, a[..., None])[..., 0]  # row vector a R_Φ^T
@@ -698,20 +743,18 @@ class ConstraintModel:
     def penalty_residuals(self, p_theta: np.ndarray) -> np.ndarray:
         """Residuals ``sinh⁵(c_C ⋆ p_Θ)`` whose squares sum to Eq. 45 (bounded entries only)."""
         p = _params_array(p_theta, self.n_params, "p_Theta")
-        cc = self.bound_constants()
-        m = cc > 0
+        _, idx, cb = self._bounds
         with np.errstate(over="ignore"):
-            return np.sinh(cc[m] * p[m]) ** 5
+            return np.sinh(cb * p[idx]) ** 5
 
     def penalty_jacobian(self, p_theta: np.ndarray) -> np.ndarray:
         """``∂/∂p_Θ`` of :meth:`penalty_residuals`, shape ``(n_bounded, n_params)``."""
         p = _params_array(p_theta, self.n_params, "p_Theta")
-        cc = self.bound_constants()
-        idx = np.flatnonzero(cc > 0)
-        x = cc[idx] * p[idx]
+        _, idx, cb = self._bounds
+        x = cb * p[idx]
         J = np.zeros((idx.size, self.n_params))
         with np.errstate(over="ignore", invalid="ignore"):
-            J[np.arange(idx.size), idx] = 5.0 * np.sinh(x) ** 4 * np.cosh(x) * cc[idx]
+            J[np.arange(idx.size), idx] = 5.0 * np.sinh(x) ** 4 * np.cosh(x) * cb
         return J
 
     def penalty(self, p_theta: np.ndarray) -> float:
