@@ -30,6 +30,7 @@ import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any, cast
 
@@ -117,8 +118,13 @@ class StudyConfig:
         return cls(**base)
 
     def base_params(self) -> Params:
-        """``params``, or the ``preset`` loaded."""
-        return self.params if self.params is not None else load_preset(self.preset)
+        """``params``, or the ``preset`` loaded (once per configuration: every wrist, its
+        ``J_eps_u`` poses and the JSON ask for it; ``Params`` are frozen)."""
+        return self.params if self.params is not None else self._preset_params
+
+    @cached_property
+    def _preset_params(self) -> Params:
+        return load_preset(self.preset)
 
     def draw_wrist(self, rng: np.random.Generator) -> WristParams:
         """One random wrist of the study around the base wrist (``held`` fields kept)."""

@@ -34,9 +34,12 @@ THETA_Y_ATOL = 1e-6  # rad
 F_THETA_ATOL = 1e-6
 
 
+_STUDY = StudyConfig()  # one configuration: its preset is loaded once for all the cases
+
+
 def _study_case(index: int, variant: str) -> tuple[Recording, Recording]:
     """Training recording ``variant`` of wrist ``index`` of the default study, and a test."""
-    cfg = StudyConfig()
+    cfg = _STUDY
     wrists, _ = np.random.SeedSequence(cfg.seed).spawn(2)
     rng = np.random.default_rng(wrists.spawn(cfg.n_wrists)[index])
     wrist = cfg.draw_wrist(rng)
