@@ -131,6 +131,7 @@ def _save_laid_out(fig: Any, tmp: Path, dpi: int) -> None:
     fig.set_dpi(dpi)
     try:
         renderer = fig.canvas.get_renderer()
+        _share_mathtext(renderer)
         for ax in fig.axes:  # as Figure.draw does before its engine runs
             for a in (ax, *ax.get_children()):
                 if hasattr(a, "apply_aspect"):
@@ -149,3 +150,26 @@ def _save_laid_out(fig: Any, tmp: Path, dpi: int) -> None:
         fig.set_canvas(canvas)
 
 
+
+
+_MATHTEXT: list[Any] = []
+"""The one ``MathTextParser("path")`` of :func:`_share_mathtext` (made when first needed)."""
+
+
+def _share_mathtext(renderer: Any) -> None:
+    """Give an Agg renderer the package's one mathtext parser instead of its own.
+
+    Each ``RendererAgg`` makes a ``MathTextParser("path")``, whose parse cache is keyed by the
+    parser: every figure parsed its math labels (the ``10⁻²`` of a log axis) again with
+    pyparsing, ~10 ms each, ~0.2 s of the three study figures. A parse depends only on the
+    string, dpi, font properties, antialiasing and hinting (all in the cache key), so the shared
+    parser's cached parses are the ones the figure's own parser would make: the same pixels
+    (tests/test_plotting.py). Only where the renderer has such a parser."""
+    from matplotlib.mathtext import MathTextParser
+
+    own = getattr(renderer, "mathtext_parser", None)
+    if type(own) is not MathTextParser or getattr(own, "_output_type", None) != "vector":
+        return
+    if not _MATHTEXT:
+        _MATHTEXT.append(MathTextParser("path"))
+    renderer.mathtext_parser = _MATHTEXT[0]

@@ -116,3 +116,41 @@ def test_a_constrained_figure_is_laid_out_once_and_drawn_once(tmp_path, monkeypa
     assert fig.canvas is canvas or not plain_canvas  # pyplot.close gives a closed one a new one
     a, b = mpl_image.imread(tmp_path / "ref.png"), mpl_image.imread(tmp_path / "new.png")
     assert a.shape == b.shape and np.array_equal(a, b)
+
+
+def _log_figure():
+    """Two log axes with minor ticks: their labels are mathtext (the study's Fig. 7, 9)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    idx = np.arange(1, 8)
+    for k, ax in enumerate(axes):
+        ax.semilogy(idx, 10.0 ** (-(k + 2) + 0.3 * np.sin(idx)), "o", mfc="none", label="noisy")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_ylabel("RMSE of $\\dot d_w$ [cm/s]")
+    axes[0].legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8)
+    return fig
+
+
+def test_math_labels_are_parsed_once_for_all_figures_to_the_same_pixels(tmp_path, monkeypatch):
+    """save_figure gives each figure's renderer the package's one mathtext parser: a second
+    figure with the same labels parses none of them again, and both have the pixels of the
+    plain route (a renderer's own parser)."""
+    from matplotlib import _mathtext
+
+    _savefig_reference(_log_figure(), tmp_path / "ref.png", dpi=120)
+    save_figure(_log_figure(), tmp_path / "a.png", dpi=120)
+    parses = []
+    real = _mathtext.Parser.parse
+
+    def counted(self, *args, **kwargs):
+        parses.append(args[0])
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(_mathtext.Parser, "parse", counted)
+    save_figure(_log_figure(), tmp_path / "b.png", dpi=120)
+    assert parses == []
+    ref = mpl_image.imread(tmp_path / "ref.png")
+    for name in ("a.png", "b.png"):
+        assert np.array_equal(ref, mpl_image.imread(tmp_path / name)), name
