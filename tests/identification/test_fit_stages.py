@@ -7,6 +7,8 @@ and its predictions; fits that converge within ``newton_after`` evaluations are 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -37,8 +39,10 @@ F_THETA_ATOL = 1e-6
 _STUDY = StudyConfig()  # one configuration: its preset is loaded once for all the cases
 
 
+@functools.cache
 def _study_case(index: int, variant: str) -> tuple[Recording, Recording]:
-    """Training recording ``variant`` of wrist ``index`` of the default study, and a test."""
+    """Training recording ``variant`` of wrist ``index`` of the default study, and a test
+    (made once per case; the tests only read them)."""
     cfg = _STUDY
     wrists, _ = np.random.SeedSequence(cfg.seed).spawn(2)
     rng = np.random.default_rng(wrists.spawn(cfg.n_wrists)[index])
@@ -46,6 +50,15 @@ def _study_case(index: int, variant: str) -> tuple[Recording, Recording]:
     train = training_variants(rng, wrist, duration=cfg.duration, rate=cfg.rate)
     test = render_recording(wrist, random_trajectory(np.random.default_rng(5)))
     return train[variant], test
+
+
+@functools.cache
+def _plain_fit(index: int, variant: str) -> FittedWristModel:
+    """The plain LM fit (``newton_after=None``) of a study case, made once: several tests
+    compare against it (its ``report_theta`` is ``fit_constraint(rec.theta, settings=PLAIN)``,
+    which fit_wrist calls)."""
+    rec, _ = _study_case(index, variant)
+    return fit_wrist(rec, settings=PLAIN, strict=False)
 
 
 def _assert_same_model(new: FittedWristModel, old: FittedWristModel, test: Recording) -> None:
@@ -67,7 +80,7 @@ def _assert_same_model(new: FittedWristModel, old: FittedWristModel, test: Recor
 def test_newton_stage_reaches_the_plain_lm_fit(index: int, variant: str) -> None:
     """The study's slowest fits (LM needs 150-180 evaluations): same cost and predictions."""
     rec, test = _study_case(index, variant)
-    old = fit_wrist(rec, settings=PLAIN, strict=False)
+    old = _plain_fit(index, variant)
     new = fit_wrist(rec, strict=False)
     assert old.report_theta.nfev > 60 and old.report_theta.converged
     # the Newton stage ran, and converged in fewer evaluations than plain LM
@@ -82,7 +95,7 @@ def test_fits_within_the_switch_match_plain_lm(index: int, variant: str) -> None
     """Converged within 60 evaluations: the same LM run on the faster residuals (equal to
     1e-15), so the same iterations and the same model."""
     rec, test = _study_case(index, variant)
-    old = fit_wrist(rec, settings=PLAIN, strict=False)
+    old = _plain_fit(index, variant)
     new = fit_wrist(rec, strict=False)
     assert new.report_theta.nfev <= 60 and new.report_theta.converged
     assert (new.report_theta.nfev, new.report_theta.message) == (old.report_theta.nfev,
@@ -149,7 +162,7 @@ def test_projected_newton_is_a_minimum_of_the_full_problem() -> None:
     """Newton from zero on the reduced cost finds the full problem's minimum: the cost of
     plain LM's converged fit and a zero gradient of all nine parameters."""
     rec, _ = _study_case(4, "noisy")
-    old = fit_constraint(rec.theta, settings=PLAIN)
+    old = _plain_fit(4, "noisy").report_theta  # fit_constraint(rec.theta, settings=PLAIN)
     model = ConstraintModel()
     R = matrix_from_euler_zyx(rec.theta)
     pr = projected_newton(ConstraintKernel(model, R), 500)
@@ -183,7 +196,7 @@ def test_plain_route_is_lm_on_the_model_methods() -> None:
                                       model.penalty_jacobian(p)]),
         method="lm", ftol=PLAIN.ftol, xtol=PLAIN.xtol, gtol=PLAIN.gtol,
         max_nfev=PLAIN.max_nfev)
-    rep = fit_constraint(th, settings=PLAIN)
+    rep = _plain_fit(0, "noisy").report_theta  # fit_constraint(th, settings=PLAIN)
     assert (rep.nfev, rep.status) == (ref.nfev, ref.status)
     np.testing.assert_array_equal(rep.params, ref.x)
     assert rep.cost == float(ref.cost)
