@@ -681,7 +681,13 @@ class ConstraintModel:
         th = _theta_array(theta)
         p = _params_array(p_theta, self.n_params, "p_Theta")
         phi, _ = self._phi(matrix_from_euler_zyx(th), p)
-        _, dF, _ = self._dF_dphi(phi, p)
+        return self._theta_gradient_at(th, phi, p)
+
+    def _theta_gradient_at(self, th: np.ndarray, phi: np.ndarray, p: np.ndarray,
+                           halves: _Halves | None = None) -> np.ndarray:
+        """:meth:`theta_gradient` from ``Φ`` of ``th`` (:meth:`_phi`; ``halves``:
+        :meth:`_halves` of it)."""
+        _, dF, _ = self._dF_dphi(phi, p, halves)
         a = _row_times_rate_inv(dF, phi)
         return np.matmul(a[..., None, :], euler_zyx_rate_matrix(th))[..., 0, :]
 
@@ -720,10 +726,14 @@ class ConstraintModel:
         """
         tx, tz = np.broadcast_arrays(np.asarray(theta_x, float), np.asarray(theta_z, float))
         ty = np.broadcast_to(np.asarray(theta_y0, float), tx.shape).copy()
+        p = _params_array(p_theta, self.n_params, "p_Theta")
         for _ in range(max_iter):
             th = np.stack([tx, ty, tz], axis=-1)
-            f = self.evaluate(th, p_theta)
-            g = self.theta_gradient(th, p_theta)[..., 1]
+            # evaluate and theta_gradient at th, sharing R_Θ, Φ and the half-angle terms
+            phi, _ = self._phi(matrix_from_euler_zyx(th), p)
+            halves = self._halves(phi)
+            f = self._evaluate_at(phi, p, halves)
+            g = self._theta_gradient_at(th, phi, p, halves)[..., 1]
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = np.clip(f / g, -0.2, 0.2)
             ty = ty - step
