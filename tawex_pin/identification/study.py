@@ -348,12 +348,19 @@ def _worst_index(rows: Sequence[Mapping[str, Any]]) -> int:
     return int(np.argmax(score))
 
 
-def _fig8_traces(row: Mapping[str, Any], cfg: StudyConfig, root: np.random.SeedSequence
+def _fig8_traces(row: Mapping[str, Any], cfg: StudyConfig, ss: np.random.SeedSequence
                  ) -> dict[str, np.ndarray]:
-    """Recreate the worst wrist's training data and first test trajectory (same seeds)."""
-    ss = root.spawn(2)[0].spawn(cfg.n_wrists)[row["index"]]
+    """Recreate the worst wrist's training data and first test trajectory from ``ss``, the
+    seed its :func:`_wrist_task` drew from (the same draws, so the same wrist: checked).
+
+    Raises:
+        IdentificationError: the recreated wrist is not ``row``'s (a wrong seed).
+    """
     rng = np.random.default_rng(ss)
     wrist = cfg.draw_wrist(rng)
+    if wrist_to_dict(wrist) != row["wrist"]:
+        raise IdentificationError(f"Fig. 8: the recreated wrist (c_a = {wrist.c_a:.4g}) is not "
+                                  f"the worst wrist {row['index']} (c_a = {row['c_a']:.4g})")
     train = training_variants(rng, wrist, duration=cfg.duration, rate=cfg.rate)
     test = _tests(rng, wrist, dataclasses.replace(cfg, n_test=1))[0]
     out: dict[str, np.ndarray] = {
@@ -391,10 +398,11 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path | None = None,
     t0 = time.perf_counter()
     root = np.random.SeedSequence(cfg.seed)
     ss_wrists, ss_retrain = root.spawn(2)
+    # (spawn is stateful: the wrists' seeds are kept for Fig. 8, not spawned again)
+    wrist_seeds = ss_wrists.spawn(cfg.n_wrists)
     pool = _worker_pool(workers, max(cfg.n_wrists, cfg.n_retrain))
     try:
-        rows = _map(_wrist_task,
-                    [(i, s, cfg) for i, s in enumerate(ss_wrists.spawn(cfg.n_wrists))], pool,
+        rows = _map(_wrist_task, [(i, s, cfg) for i, s in enumerate(wrist_seeds)], pool,
                     workers, "study: wrists")
         worst = _worst_index(rows)
         fig9 = _map(_retrain_task, [(i, s, rows[worst]["wrist"], cfg)
@@ -421,7 +429,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path | None = None,
         from ..fileio import write_json
 
         out = ensure_dir(out_dir)
-        traces = _fig8_traces(rows[worst], cfg, root)
+        traces = _fig8_traces(rows[worst], cfg, wrist_seeds[worst])
         with atomic_path(out / "fig8_traces.npz") as tmp:
             np.savez(tmp, **cast(dict[str, Any], traces))
         files = {"json": "study.json", "fig8_traces": "fig8_traces.npz"}

@@ -79,6 +79,24 @@ def test_figures_are_written_and_redrawable(tiny) -> None:
         assert z["est_d_w_dot_noisy"].shape == z["true_d_w_dot"].shape
 
 
+def test_fig8_traces_are_the_worst_wrists(tiny) -> None:
+    """Fig. 8 draws the worst wrist's recreated data: its seed is the one that wrist's task
+    drew from (a second ``spawn`` of the root, as before, gave another wrist: refused now)."""
+    from tawex_pin.exceptions import IdentificationError
+    from tawex_pin.identification.study import _fig8_traces
+
+    saved = json.loads((tiny[1] / "study.json").read_text())
+    cfg = StudyConfig(workers=1, **TINY)
+    w = saved["worst_wrist"]["index"]
+    seeds = np.random.SeedSequence(cfg.seed).spawn(2)[0].spawn(cfg.n_wrists)
+    traces = _fig8_traces(saved["per_wrist"][w], cfg, seeds[w])
+    with np.load(tiny[1] / "fig8_traces.npz") as z:
+        for k, v in traces.items():
+            assert np.array_equal(z[k], v), k
+    with pytest.raises(IdentificationError, match="is not the worst wrist"):
+        _fig8_traces(saved["per_wrist"][w], cfg, seeds[(w + 1) % cfg.n_wrists])
+
+
 def test_noise_free_fit_beats_noisy_on_average(tiny) -> None:
     """Sanity of the pipeline: on every wrist the noise-free θ̇_y regression is the best."""
     rows = tiny[0]["per_wrist"]
