@@ -22,6 +22,7 @@ __all__ = [
     "euler_zyx_rate_matrix",
     "exp3",
     "hat",
+    "local_columns",
     "log3",
     "matrix_from_euler_zyx",
     "matrix_from_quat",
@@ -87,6 +88,38 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
     np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
     np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
+    return out
+
+
+def local_columns(R: np.ndarray, *blocks: np.ndarray) -> np.ndarray:
+    """``Rᵀ`` applied to the rows of each block, the results as column blocks stacked:
+    ``np.concatenate([np.einsum("...ij,...kj->...ik", np.swapaxes(R, -1, -2), b) for b in
+    blocks], axis=-2)`` for float ``(..., 3, 3)`` rotations ``R`` and ``(..., m, 3)`` blocks
+    (broadcast), the same numbers.
+
+    einsum sums ``j`` in order from a zero start (``((0 + p_0) + p_1) + p_2``, separate
+    multiplies and additions, no fused multiply-add); so does this, in place on the output,
+    without einsum's iterator over the broadcast axes: 15 vs 25 ms for the ``(78000, 6, 3)``
+    pair of the population Jacobians. einsum itself runs for fewer than 16 matrices (its
+    one call is cheaper there) and for an ``R`` whose rows are not C-ordered (a transposed
+    view: einsum then sums the contiguous ``j`` by another kernel, other roundings).
+    """
+    m = blocks[0].shape[-2]
+    shape = np.broadcast_shapes(R.shape[:-2], *(b.shape[:-2] for b in blocks))
+    if math.prod(shape) < 16 or R.strides[-1] != R.itemsize or \
+            R.strides[-2] != 3 * R.itemsize or R.dtype != np.float64:
+        Rt = np.swapaxes(R, -1, -2)
+        return np.concatenate([np.einsum("...ij,...kj->...ik", Rt, b) for b in blocks], axis=-2)
+    out = np.empty((*shape, 3 * len(blocks), m))
+    r0, r1, r2 = R[..., 0, :, None], R[..., 1, :, None], R[..., 2, :, None]  # R[j, i] over i
+    for g, b in enumerate(blocks):
+        o = out[..., 3 * g:3 * g + 3, :]
+        np.multiply(r0, b[..., None, :, 0], out=o)
+        o += 0.0  # einsum's zero start (a -0.0 product gives +0.0)
+        t = r1 * b[..., None, :, 1]
+        o += t
+        np.multiply(r2, b[..., None, :, 2], out=t)
+        o += t
     return out
 
 

@@ -10,6 +10,7 @@ from tawex_pin.rotations import (
     euler_zyx_from_matrix,
     euler_zyx_rate_matrix,
     exp3,
+    local_columns,
     log3,
     matrix_from_euler_zyx,
     matrix_from_quat,
@@ -77,3 +78,36 @@ def test_cross3_is_numpys_cross_bitwise(rng):
             out = cross3(a, b)
             assert out.shape == ref.shape and out.dtype == ref.dtype
             assert out.tobytes() == ref.tobytes()
+
+
+def test_local_columns_are_einsums_bitwise(rng):
+    """The Jacobians' frame change (:func:`~tawex_pin.rotations.local_columns`) gives the
+    bytes of the einsums it replaces, on both of its routes (explicit sums from 16 matrices,
+    einsum below and for a transposed ``R``), broadcast, with signed zeros, inf and NaN."""
+    def ref(R, *blocks):
+        Rt = np.swapaxes(R, -1, -2)
+        return np.concatenate([np.einsum("...ij,...kj->...ik", Rt, b) for b in blocks], axis=-2)
+
+    cases = []
+    for shape, m in (((), 6), ((), 4), ((5,), 6), ((300,), 6), ((7, 11), 4), ((0,), 6)):
+        R = rng.normal(size=(*shape, 3, 3))
+        a, b = rng.normal(size=(*shape, m, 3)), rng.normal(size=(*shape, m, 3))
+        for x in (R, a, b):
+            x[rng.random(x.shape) < 0.15] = 0.0
+            x[rng.random(x.shape) < 0.15] = -0.0
+        if R.size > 9:
+            R.flat[3], a.flat[7], b.flat[2] = np.nan, np.inf, -np.inf
+        cases.append((R, a, b))
+    cases.append((rng.normal(size=(3, 3)), rng.normal(size=(40, 6, 3)),
+                  rng.normal(size=(40, 6, 3))))  # R broadcast
+    cases.append((np.swapaxes(rng.normal(size=(40, 3, 3)), -1, -2),  # a transposed R
+                  rng.normal(size=(40, 6, 3)), rng.normal(size=(40, 6, 3))))
+    cases.append((rng.normal(size=(40, 3, 3)), rng.normal(size=(40, 6, 3))[:, ::-1],
+                  np.swapaxes(rng.normal(size=(40, 3, 6)), -1, -2)))  # strided blocks
+    with np.errstate(all="ignore"):
+        for R, a, b in cases:
+            want = ref(R, a, b)
+            out = local_columns(R, a, b)
+            assert out.shape == want.shape and out.dtype == want.dtype
+            assert out.tobytes() == want.tobytes()
+            assert local_columns(R, a).tobytes() == ref(R, a).tobytes()

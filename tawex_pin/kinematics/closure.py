@@ -293,29 +293,38 @@ def _newton(params: Params, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: 
 
 
 def _march(params: Params, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.ndarray,
-           max_step: float):
+           max_step: float, J_from: np.ndarray | None = None):
     """Predictor-corrector continuation of a batch from ``ta_from`` to ``ta_to`` (…, 2).
 
     Predictor: the 6x2 ``∂θ_e/∂θ_a`` times the step; corrector: Newton. Returns
     ``(theta_e, residual, converged, J_e)``; a point whose Newton fails stays flagged.
+    ``J_from``: ``exo_jacobian(params.exo, th_from)`` when the caller has it (the ``J_e``
+    of the march that solved ``th_from``: the same numbers).
     """
     n = max(1, math.ceil(float(np.max(np.abs(ta_to - ta_from))) / max_step))
     th = th_from
     ok = np.ones(th.shape[:-1], bool)
     res = np.zeros(th.shape[:-1])
-    J = exo_jacobian(params.exo, th)
+    J = exo_jacobian(params.exo, th) if J_from is None else J_from
     for k in range(1, n + 1):
         ta0 = ta_from + (ta_to - ta_from) * ((k - 1) / n)
         ta1 = ta_from + (ta_to - ta_from) * (k / n)
+        if k == 1:  # (after it: the previous step's, at its ta1, this ta0: the same numbers)
+            J_w = wrist_jacobian(params.wrist, ta0)
         J_e = J  # at th: the previous Newton's, from the frames at th (= exo_jacobian(exo, th))
-        J_w = wrist_jacobian(params.wrist, ta0)
+        if k < n:  # the hand pose at ta1 and the wrist Jacobian there, the next step's, at once
+            R_t, p_t, _, _, J_w_next = wrist_kinematics(params.wrist, ta1)
+        else:
+            R_t, p_t = wrist_transform(params.wrist, ta1)
         try:
             dth = np.linalg.solve(J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
         except np.linalg.LinAlgError:
             dth = np.zeros_like(th)
         dth = np.where(np.isfinite(dth), dth, 0.0)
-        th, res, ok_k, J = _newton(params, ta1, th + dth, max_iter=8)
+        th, res, ok_k, J = _newton(params, ta1, th + dth, max_iter=8, target=(R_t, p_t))
         ok &= ok_k & (res <= 1e-10)
+        if k < n:
+            J_w = J_w_next
     return th, res, ok, J
 
 
@@ -711,6 +720,9 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     i0 = _nearest(fe, 0.0)
     sol0 = solve_closure(params, np.array([rud[j0], fe[i0]]), method="newton")
     TH[i0, j0], RES[i0, j0], OK[i0, j0] = sol0.theta_e, sol0.residual, True
+    # the exo Jacobians at the solved points: each march's own (at the angles it stored)
+    JE = np.full((n_fe, n_rud, 6, 6), np.nan)
+    JE[i0, j0] = exo_jacobian(params.exo, TH[i0, j0])
 
     def sweep(n_moving: int, start: int, rows: np.ndarray, cell) -> None:
         """Continue outward from index ``start`` of a moving grid axis, both directions.
@@ -729,10 +741,11 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
                     break
                 src = (src[0][live], src[1][live])
                 dst = cell(nxt, rows[live])
-                th, res, ok, _ = _march(params, TA[src], TA[dst], TH[src], max_step)
+                th, res, ok, J = _march(params, TA[src], TA[dst], TH[src], max_step, JE[src])
                 RES[dst] = res
                 good = (dst[0][ok], dst[1][ok])
                 TH[good] = th[ok]
+                JE[good] = J[ok]
                 OK[good] = True
                 last[np.nonzero(live)[0][ok]] = nxt
                 k = nxt
@@ -764,10 +777,11 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
             return
         src = cell(coarse[best[have]], R_[have])
         dst = cell(K_[have], R_[have])
-        th, res, ok, _ = _march(params, TA[src], TA[dst], TH[src], max_step)
+        th, res, ok, J = _march(params, TA[src], TA[dst], TH[src], max_step, JE[src])
         RES[dst] = res
         good = (dst[0][ok], dst[1][ok])
         TH[good] = th[ok]
+        JE[good] = J[ok]
         OK[good] = True
 
     # 1) along FE in the column nearest RUD = 0
@@ -779,7 +793,7 @@ def solve_closure_grid(params: Params, rud: np.ndarray, fe: np.ndarray,
     # singularity check and Jacobian for the converged points
     J_eps = np.full((n_fe, n_rud, 2, 2), np.nan)
     if np.any(OK):
-        J_e = exo_jacobian(params.exo, TH[OK])
+        J_e = JE[OK]  # (exo_jacobian(params.exo, TH[OK]): the same numbers)
         nonsing = is_regular(J_e)  # (the verdict of sigma_ratio(J_e) >= SINGULAR_RATIO)
         J_w = wrist_jacobian(params.wrist, TA[OK])
         sol = np.full((J_e.shape[0], 6, 2), np.nan)

@@ -38,7 +38,16 @@ import numpy as np
 from ..checks import warn_outside_range
 from ..description.params import EXO_JOINT_AXES, Params
 from ..exceptions import ClosureError, ParameterError
-from ..rotations import AXIS_ROT, AXIS_VEC, cross3, log3, right_jacobian_inv, rot_x, rot_z
+from ..rotations import (
+    AXIS_ROT,
+    AXIS_VEC,
+    cross3,
+    local_columns,
+    log3,
+    right_jacobian_inv,
+    rot_x,
+    rot_z,
+)
 from .closure import (
     ELBOW_RAISED_GUESS,
     RESIDUAL_TOL,
@@ -55,7 +64,7 @@ from .closure import (
     solve_closure,
     wrap_angles,
 )
-from .exo import is_regular
+from .exo import identity_rotations, is_regular
 
 __all__ = ["newton_grids", "solve_closure_grids"]
 
@@ -67,6 +76,8 @@ class _Stack:
     Attributes:
         T: ``(W, 7, 3)`` exo translations ``d_1 .. d_7`` [m].
         R: ``(W, 7, 3, 3)`` exo constant rotations ``R_1 .. R_7`` [-].
+        ident: per ``R_1 .. R_6``, whether it is exactly the identity for every member
+            (:func:`~tawex_pin.kinematics.exo.identity_rotations`: the frames skip it).
         lower: ``(W, 6)`` exo joint lower limits [rad].
         upper: ``(W, 6)`` exo joint upper limits [rad].
         S: ``(W, 4, 2)`` wrist coupling maps of Eq. 33 [-].
@@ -76,6 +87,7 @@ class _Stack:
 
     T: np.ndarray
     R: np.ndarray
+    ident: tuple[bool, ...]
     lower: np.ndarray
     upper: np.ndarray
     S: np.ndarray
@@ -87,8 +99,9 @@ class _Stack:
         """Stack the exoskeletons and wrists of ``members`` (one row each)."""
         ex = [p.exo for p in members]
         wr = [p.wrist for p in members]
-        return cls(T=np.array([e.translations for e in ex], dtype=float),
-                   R=np.array([e.rotations for e in ex], dtype=float),
+        R = np.array([e.rotations for e in ex], dtype=float)
+        ident = tuple(all(f) for f in zip(*(identity_rotations(r) for r in R), strict=True))
+        return cls(T=np.array([e.translations for e in ex], dtype=float), R=R, ident=ident,
                    lower=np.array([e.joint_lower for e in ex], dtype=float),
                    upper=np.array([e.joint_upper for e in ex], dtype=float),
                    S=np.array([w.coupling for w in wr], dtype=float),
@@ -104,12 +117,15 @@ class _Points:
     wrist chain (:mod:`.wrist`) it replaces.
     """
 
-    __slots__ = ("R", "RS", "S", "ST", "T", "dS", "member")
+    __slots__ = ("R", "RS", "S", "ST", "T", "dS", "ident", "member")
 
     def __init__(self, st: _Stack, member: np.ndarray) -> None:
         self.member = member
+        self.ident = st.ident
         self.T = [np.ascontiguousarray(st.T[member, i, :, None]) for i in range(7)]
-        self.R = [np.ascontiguousarray(st.R[member, i]) for i in range(7)]
+        self.R: list[np.ndarray | None] = [  # (an identity is skipped, never gathered)
+            None if i < 6 and st.ident[i] else np.ascontiguousarray(st.R[member, i])
+            for i in range(7)]
         self.S = st.S[member]
         self.ST = np.ascontiguousarray(np.swapaxes(self.S, -1, -2))
         self.dS = [np.ascontiguousarray(st.d_S[member, i]) for i in range(3)]
@@ -119,8 +135,9 @@ class _Points:
         """The points ``sel`` (an index or boolean array)."""
         out = object.__new__(_Points)
         out.member = self.member[sel]
+        out.ident = self.ident
         out.T = [a[sel] for a in self.T]
-        out.R = [a[sel] for a in self.R]
+        out.R = [None if a is None else a[sel] for a in self.R]
         out.S, out.ST = self.S[sel], self.ST[sel]
         out.dS = [a[sel] for a in self.dS]
         out.RS = [a[sel] for a in self.RS]
@@ -149,11 +166,16 @@ def _exo_frames(P: _Points, theta_e: np.ndarray) -> _Frames:
     Rs, ps = [], []
     for i in range(6):
         p = p + (R @ P.T[i])[..., 0]
-        R = (R @ P.R[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
+        Rc = P.R[i]
+        if Rc is not None:  # (None: an identity, R @ I is R: exo.identity_rotations)
+            R = R @ Rc
+        R = R @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
         Rs.append(R)
         ps.append(p)
     p_e2 = p + (R @ P.T[6])[..., 0]
-    R_e2 = R @ P.R[6]
+    R_7 = P.R[6]
+    assert R_7 is not None  # (R_7: always gathered)
+    R_e2 = R @ R_7
     return Rs, np.stack(ps, axis=-2), R_e2, p_e2
 
 
@@ -167,10 +189,7 @@ def _jacobian(f: _Frames) -> np.ndarray:
     R_L, p_L, R_e2, p_e2 = f
     axes = np.stack([R_L[i] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)], axis=-2)
     v = cross3(axes, p_e2[..., None, :] - p_L)
-    Rt = np.swapaxes(R_e2, -1, -2)
-    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
-    w_loc = np.einsum("...ij,...kj->...ik", Rt, axes)
-    return np.concatenate([v_loc, w_loc], axis=-2)
+    return local_columns(R_e2, v, axes)
 
 
 def _wrist_chain(P: _Points, theta_a: np.ndarray):
@@ -201,10 +220,7 @@ def _wrist_jacobian(P: _Points, theta_a: np.ndarray) -> np.ndarray:
     """LOCAL wrist Jacobian ``(N, 6, 2)`` of :func:`~tawex_pin.kinematics.wrist_jacobian`."""
     R_a2, p_a2, w, origins = _wrist_chain(P, theta_a)
     v = cross3(w, p_a2[..., None, :] - origins)
-    Rt = np.swapaxes(R_a2, -1, -2)
-    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
-    w_loc = np.einsum("...ij,...kj->...ik", Rt, w)
-    return np.concatenate([v_loc, w_loc], axis=-2) @ P.S
+    return local_columns(R_a2, v, w) @ P.S
 
 
 def _exo_jacobian(P: _Points, theta_e: np.ndarray) -> np.ndarray:
@@ -353,11 +369,16 @@ def _seeds(st: _Stack, params_list: Sequence[Params], theta_a: np.ndarray
 
 
 def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.ndarray,
-           max_step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`~tawex_pin.kinematics.closure._march` of every member's batch at once.
+           J_from: np.ndarray, max_step: float
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`~tawex_pin.kinematics.closure._march` of every member's batch at once:
+    ``(theta_e, residual, converged, J_e)``.
 
-    The number of sub-steps is each member's own (its batch's largest ``|Δθ_a|`` over
-    ``max_step``); a point takes its member's sub-steps and is left alone after them.
+    ``J_from`` is the exo Jacobian at ``th_from`` (``_exo_jacobian(P, th_from)``: the one the
+    march that solved those points returned, the same numbers); the returned ``J_e`` is the
+    one at ``theta_e``, from the last Newton's frames. The number of sub-steps is each
+    member's own (its batch's largest ``|Δθ_a|`` over ``max_step``); a point takes its
+    member's sub-steps and is left alone after them.
     """
     dmax = np.zeros(W)
     np.maximum.at(dmax, P.member, np.max(np.abs(ta_to - ta_from), axis=-1))
@@ -367,7 +388,7 @@ def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: 
     ok = np.ones(th.shape[:-1], bool)
     res = np.zeros(th.shape[:-1])
     d_ta = ta_to - ta_from
-    J = _exo_jacobian(P, th)  # at th; then each Newton's (closure._march: the same numbers)
+    J = J_from  # at th; then each Newton's (closure._march: the same numbers)
     k_max = int(np.max(n_m[P.member]))
     for k in range(1, k_max + 1):
         sel = np.nonzero(n[:, 0] >= k)[0]
@@ -381,20 +402,16 @@ def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: 
         J_w = _wrist_jacobian(Q, ta0)
         dth = _solve_per_member(Q.member, J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
         dth = np.where(np.isfinite(dth), dth, 0.0)
-        t, r, ok_k, J_n = _newton(Q, ta1, t + dth, max_iter=8, need_J=k < k_max)
+        t, r, ok_k, J_n = _newton(Q, ta1, t + dth, max_iter=8, need_J=True)
+        assert J_n is not None
         if Q is P:
-            th, res = t, r
+            th, res, J = t, r, J_n
             ok &= ok_k & (r <= 1e-10)
-            if J_n is not None:
-                J = J_n
         else:
-            th = th.copy()
-            th[sel], res[sel] = t, r
+            th, J = th.copy(), J.copy()
+            th[sel], res[sel], J[sel] = t, r, J_n
             ok[sel] &= ok_k & (r <= 1e-10)
-            if J_n is not None:
-                J = J.copy()
-                J[sel] = J_n
-    return th, res, ok
+    return th, res, ok, J
 
 
 # --------------------------------------------------------------------------------------------
@@ -405,20 +422,23 @@ Cell = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 def _continuation(st: _Stack, alive: np.ndarray, TH: np.ndarray, RES: np.ndarray,
-                  OK: np.ndarray, TA: np.ndarray, rud: np.ndarray, fe: np.ndarray,
-                  i0: int, j0: int, max_step: float) -> None:
+                  OK: np.ndarray, JE: np.ndarray, TA: np.ndarray, rud: np.ndarray,
+                  fe: np.ndarray, i0: int, j0: int, max_step: float) -> None:
     """The sweeps of :func:`~tawex_pin.kinematics.closure.solve_closure_grid` (FE in the
     column ``j0``, coarse then fill; then RUD over all rows) for the members ``alive``, whose
-    seed at ``(i0, j0)`` is set; fills ``TH, RES, OK`` ``(W, n_fe, n_rud, ...)`` in place."""
+    seed at ``(i0, j0)`` is set; fills ``TH, RES, OK`` ``(W, n_fe, n_rud, ...)`` and the exo
+    Jacobians ``JE`` ``(W, n_fe, n_rud, 6, 6)`` at the solved points in place."""
     W = TH.shape[0]
     members = np.nonzero(alive)[0]
 
     def run(mem: np.ndarray, src: tuple[np.ndarray, np.ndarray],
             dst: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
         P = _Points(st, mem)
-        th, res, ok = _march(P, W, TA[src], TA[dst], TH[(mem, *src)], max_step)
+        th, res, ok, J = _march(P, W, TA[src], TA[dst], TH[(mem, *src)], JE[(mem, *src)],
+                                max_step)
         RES[(mem, *dst)] = res
         TH[mem[ok], dst[0][ok], dst[1][ok]] = th[ok]
+        JE[mem[ok], dst[0][ok], dst[1][ok]] = J[ok]
         OK[mem[ok], dst[0][ok], dst[1][ok]] = True
         return ok
 
@@ -523,14 +543,19 @@ def newton_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
     TA = np.stack(np.meshgrid(rud, fe), axis=-1)  # (n_fe, n_rud, 2) as [rud, fe]
     alive = np.ones(W, bool)
     alive[list(errors)] = False
+    # the exo Jacobians at the solved points: each march's own (at the angles it stored)
+    JE = np.full((W, n_fe, n_rud, 6, 6), np.nan)
     if np.any(alive):
-        _continuation(st, alive, TH, RES, OK, TA, rud, fe, i0, j0, max_step)
-    # singularity check and Jacobian for the converged points (solve_closure_grid's)
+        seeded = np.nonzero(alive)[0]
+        JE[seeded, i0, j0] = _exo_jacobian(_Points(st, seeded), TH[seeded, i0, j0])
+        _continuation(st, alive, TH, RES, OK, JE, TA, rud, fe, i0, j0, max_step)
+    # singularity check and Jacobian for the converged points (solve_closure_grid's:
+    # exo_jacobian at TH, the numbers of JE)
     J_eps = np.full((W, n_fe, n_rud, 2, 2), np.nan)
     if np.any(OK):
         okidx = np.argwhere(OK)
         P = _Points(st, okidx[:, 0])
-        J_e = _exo_jacobian(P, TH[OK])
+        J_e = JE[OK]
         nonsing = is_regular(J_e)  # (the verdict of sigma_ratio(J_e) >= SINGULAR_RATIO)
         J_w = _wrist_jacobian(P, TA[okidx[:, 1], okidx[:, 2]])
         sol = np.full((J_e.shape[0], 6, 2), np.nan)

@@ -12,11 +12,13 @@ and simulator all use it).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..description.params import EXO_JOINT_AXES, ExoParams
 from ..exceptions import ClosureError
-from ..rotations import AXIS_ROT, AXIS_VEC, cross3, log3, right_jacobian_inv
+from ..rotations import AXIS_ROT, AXIS_VEC, cross3, local_columns, log3, right_jacobian_inv
 
 __all__ = [
     "SINGULAR_RATIO",
@@ -24,6 +26,7 @@ __all__ = [
     "exo_ik",
     "exo_jacobian",
     "exo_joint_frames",
+    "identity_rotations",
     "is_regular",
     "sigma_ratio",
 ]
@@ -50,15 +53,43 @@ def exo_joint_frames(exo: ExoParams, theta_e: np.ndarray
     R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
     p = np.zeros((*shape, 3))
     Rs, ps = [], []
-    d, Rc = exo.translations, exo.rotations  # (properties that build their tuple per access)
+    d, Rc, ident = _chain_constants(exo)
     for i in range(6):
         p = p + R @ d[i]
-        R = (R @ Rc[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
+        if not ident[i]:  # (R @ I is R: see identity_rotations)
+            R = R @ Rc[i]
+        R = R @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
         Rs.append(R)
         ps.append(p)
     p_e2 = p + R @ exo.d_7
     R_e2 = R @ exo.R_7
     return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R_e2, p_e2
+
+
+def identity_rotations(rotations) -> tuple[bool, ...]:
+    """Which of the constant rotations ``R_1 .. R_6`` of Table 1 are exactly the identity;
+    the chain (:func:`exo_joint_frames`, the population route's frames) skips their product.
+
+    ``R @ I`` (BLAS) is ``R``: each entry is one exact product ``R_mp * 1`` plus products
+    ``R_mn * 0``, signed zeros, whose sum leaves a nonzero ``R_mp`` as it is. The frames of
+    the chain are those products of rotations with angles; an entry of them that is exactly
+    ``-0.0`` (``+0.0`` after the product) or a row with a NaN among finite entries (all NaN
+    after it; only for a NaN angle) would differ, and then only until the next joint's rotation
+    product, which sums every entry of a row into each of its entries, as ``@ I`` does. The
+    last one, ``R_7``, is always applied (its product gives ``R_E2`` itself).
+    """
+    eye = np.eye(3)
+    return tuple(bool(np.array_equal(R, eye)) for R in rotations[:6])
+
+
+@functools.lru_cache(maxsize=16)
+def _chain_constants(exo: ExoParams
+                     ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple[bool, ...]]:
+    """``(d_1 .. d_7, R_1 .. R_7, identity_rotations)`` of recent exoskeletons (the
+    properties build their tuples per access; ``ExoParams`` hashes by identity and its arrays
+    are read-only, so an entry cannot go stale)."""
+    Rc = exo.rotations
+    return exo.translations, Rc, identity_rotations(Rc)
 
 
 def exo_fk(exo: ExoParams, theta_e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -71,10 +102,7 @@ def _exo_jacobian_from_frames(R_L, p_L, R_e2, p_e2) -> np.ndarray:
     axes = np.stack([R_L[..., i, :, :] @ AXIS_VEC[EXO_JOINT_AXES[i]] for i in range(6)],
                     axis=-2)  # (..., 6, 3) in E1
     v = cross3(axes, p_e2[..., None, :] - p_L)
-    Rt = np.swapaxes(R_e2, -1, -2)
-    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)
-    w_loc = np.einsum("...ij,...kj->...ik", Rt, axes)
-    return np.concatenate([v_loc, w_loc], axis=-2)
+    return local_columns(R_e2, v, axes)  # [R_e2ᵀ vᵀ; R_e2ᵀ axesᵀ]
 
 
 def exo_jacobian(exo: ExoParams, theta_e: np.ndarray) -> np.ndarray:

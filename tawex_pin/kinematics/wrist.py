@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..description.params import WRIST_JOINT_AXES, WristParams
-from ..rotations import cross3, rot_x, rot_z
+from ..rotations import cross3, local_columns, rot_x, rot_z
 
 __all__ = [
     "WRIST_JOINT_AXES",
@@ -84,10 +84,7 @@ def wrist_jacobian(wrist: WristParams, theta_a: np.ndarray) -> np.ndarray:
 def _jacobian_from_chain(wrist: WristParams, R_a2, p_a2, axes, origins) -> np.ndarray:
     w = axes  # (..., 4, 3) in A1
     v = cross3(w, p_a2[..., None, :] - origins)
-    Rt = np.swapaxes(R_a2, -1, -2)
-    v_loc = np.einsum("...ij,...kj->...ik", Rt, v)  # (..., 3, 4)
-    w_loc = np.einsum("...ij,...kj->...ik", Rt, w)
-    J4 = np.concatenate([v_loc, w_loc], axis=-2)  # (..., 6, 4)
+    J4 = local_columns(R_a2, v, w)  # (..., 6, 4): [R_a2ᵀ vᵀ; R_a2ᵀ wᵀ]
     return J4 @ wrist.coupling
 
 

@@ -161,3 +161,47 @@ def test_is_regular_is_the_svd_verdict():
     for f in (is_regular, sigma_ratio):
         with pytest.raises(np.linalg.LinAlgError):
             f(A[:3])
+
+
+def test_frames_skip_identity_rotations_bitwise():
+    """exo_joint_frames and the population route's frames skip the products with constant
+    rotations that are exactly I (exo.identity_rotations): the bytes of the full product
+    R_L = (R_L' @ R_i) @ rot(theta_i), at random, zero, signed-zero, inf and NaN angles."""
+    from tawex_pin.description.params import EXO_JOINT_AXES
+    from tawex_pin.kinematics.continuation import _exo_frames, _Points, _Stack
+    from tawex_pin.kinematics.exo import exo_joint_frames, identity_rotations
+    from tawex_pin.rotations import AXIS_ROT
+
+    def full(exo, th):
+        R = np.broadcast_to(np.eye(3), (*th.shape[:-1], 3, 3))
+        p = np.zeros((*th.shape[:-1], 3))
+        Rs, ps = [], []
+        for i in range(6):
+            p = p + R @ exo.translations[i]
+            R = (R @ exo.rotations[i]) @ AXIS_ROT[EXO_JOINT_AXES[i]](th[..., i])
+            Rs.append(R)
+            ps.append(p)
+        return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R @ exo.R_7, p + R @ exo.d_7
+
+    rng = np.random.default_rng(5)
+    th = rng.uniform(-3.0, 3.0, size=(200, 6))
+    th[:20] = 0.0
+    th[20:40] = -0.0
+    th[40:60, ::2] = 0.0
+    th[60, 1], th[61, 4], th[62, 5], th[63, 2] = np.nan, np.inf, np.nan, -np.inf
+    paper = load_preset("paper")
+    authors = load_preset("authors-code")
+    tilted = paper.with_overrides({"exo.R_3": {"rpy_deg": [0.0, 2.0, 0.0]}})
+    assert identity_rotations(paper.exo.rotations) == (True,) * 6
+    assert identity_rotations(tilted.exo.rotations)[2] is False
+    st = _Stack.of([paper, authors, tilted])
+    assert st.ident == (True, True, False, True, True, True)
+    with np.errstate(all="ignore"):
+        for m, p in enumerate((paper, authors, tilted)):
+            ref = full(p.exo, th)
+            for a, b in zip(exo_joint_frames(p.exo, th), ref, strict=True):
+                assert a.tobytes() == b.tobytes()
+            assert exo_joint_frames(p.exo, th[7])[0].tobytes() == ref[0][7].tobytes()
+            Rs, p_L, R_e2, p_e2 = _exo_frames(_Points(st, np.full(th.shape[0], m)), th)
+            for a, b in zip((np.stack(Rs, axis=-3), p_L, R_e2, p_e2), ref, strict=True):
+                assert a.tobytes() == b.tobytes()
