@@ -218,7 +218,11 @@ def _wrist_transform(P: _Points, theta_a: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def _wrist_jacobian(P: _Points, theta_a: np.ndarray) -> np.ndarray:
     """LOCAL wrist Jacobian ``(N, 6, 2)`` of :func:`~tawex_pin.kinematics.wrist_jacobian`."""
-    R_a2, p_a2, w, origins = _wrist_chain(P, theta_a)
+    return _wrist_jacobian_of_chain(P, _wrist_chain(P, theta_a))
+
+
+def _wrist_jacobian_of_chain(P: _Points, chain) -> np.ndarray:
+    R_a2, p_a2, w, origins = chain
     v = cross3(w, p_a2[..., None, :] - origins)
     return local_columns(R_a2, v, w) @ P.S
 
@@ -250,17 +254,19 @@ def _solve_per_member(member: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.nd
 
 
 def _newton(P: _Points, theta_a: np.ndarray, theta_e: np.ndarray, max_iter: int,
-            tol: float = RESIDUAL_TOL, need_J: bool = False
+            tol: float = RESIDUAL_TOL, need_J: bool = False,
+            target: tuple[np.ndarray, np.ndarray] | None = None
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The Newton corrector of :func:`~tawex_pin.kinematics.closure._newton` (no damping):
     ``(theta_e, residual, converged, J_e)``, ``J_e`` (the exo Jacobian at ``theta_e``, from
-    the last frames of each point) only with ``need_J``.
+    the last frames of each point) only with ``need_J``. ``target``: ``_wrist_transform(P,
+    theta_a)`` when the caller has it.
 
     A point whose residual is at most ``tol`` takes no further step (there: a zero step,
     its frames recomputed at the same angles; here it is left out of the next iteration,
     which gives the same numbers), so each iteration works on the points still active.
     """
-    R_t, p_t = _wrist_transform(P, theta_a)
+    R_t, p_t = _wrist_transform(P, theta_a) if target is None else target
     th = np.array(theta_e, dtype=float, copy=True)
     e, frames, phi = _residual_vec(P, R_t, p_t, th)
     res = np.linalg.norm(e, axis=-1)
@@ -368,17 +374,26 @@ def _seeds(st: _Stack, params_list: Sequence[Params], theta_a: np.ndarray
     return out
 
 
+def _same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per row of ``(N, 2)`` float arrays: the same bytes (``-0.0`` is not ``0.0``)."""
+    out: np.ndarray = np.all(a.view(np.int64) == b.view(np.int64), axis=-1)
+    return out
+
+
 def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: np.ndarray,
-           J_from: np.ndarray, max_step: float
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+           J_from: np.ndarray, Jw_from: np.ndarray, have_w: np.ndarray, max_step: float
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`~tawex_pin.kinematics.closure._march` of every member's batch at once:
-    ``(theta_e, residual, converged, J_e)``.
+    ``(theta_e, residual, converged, J_e, J_w, exact)``.
 
     ``J_from`` is the exo Jacobian at ``th_from`` (``_exo_jacobian(P, th_from)``: the one the
     march that solved those points returned, the same numbers); the returned ``J_e`` is the
-    one at ``theta_e``, from the last Newton's frames. The number of sub-steps is each
-    member's own (its batch's largest ``|Δθ_a|`` over ``max_step``); a point takes its
-    member's sub-steps and is left alone after them.
+    one at ``theta_e``, from the last Newton's frames. ``Jw_from`` is the wrist Jacobian at
+    ``ta_from`` where ``have_w`` (a march's, see below), the first predictor's; the returned
+    ``J_w`` is the one at each point's last ``θ_a``, ``exact`` where that has the bytes of
+    ``ta_to`` (``a + (b - a)`` is ``b`` on usual grids, not always). The number of sub-steps
+    is each member's own (its batch's largest ``|Δθ_a|`` over ``max_step``); a point takes
+    its member's sub-steps and is left alone after them.
     """
     dmax = np.zeros(W)
     np.maximum.at(dmax, P.member, np.max(np.abs(ta_to - ta_from), axis=-1))
@@ -390,6 +405,9 @@ def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: 
     d_ta = ta_to - ta_from
     J = J_from  # at th; then each Newton's (closure._march: the same numbers)
     k_max = int(np.max(n_m[P.member]))
+    prev, J_w_next = None, None
+    Jw_to = np.empty((th.shape[0], 6, 2))
+    ta_last = np.empty(ta_to.shape)
     for k in range(1, k_max + 1):
         sel = np.nonzero(n[:, 0] >= k)[0]
         if sel.size == n.shape[0]:  # every point (the usual case: one grid step for all)
@@ -399,10 +417,24 @@ def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: 
                                      J[sel])
         ta0 = a0 + dd * ((k - 1) / nn)
         ta1 = a0 + dd * (k / nn)
-        J_w = _wrist_jacobian(Q, ta0)
+        if prev is None or J_w_next is None:  # k = 1 (Q is P): the given ones where exact
+            use = have_w & _same_bits(ta0, a0)
+            if np.all(use):
+                J_w = Jw_from
+            else:
+                J_w = Jw_from.copy()
+                rest = np.nonzero(~use)[0]
+                J_w[rest] = _wrist_jacobian(Q.take(rest), ta0[rest])
+        else:  # the previous step's, at its ta1 (this ta0: the same expression and numbers)
+            J_w = J_w_next if sel.size == prev.size else J_w_next[np.searchsorted(prev, sel)]
         dth = _solve_per_member(Q.member, J_e, J_w @ (ta1 - ta0)[..., None])[..., 0]
         dth = np.where(np.isfinite(dth), dth, 0.0)
-        t, r, ok_k, J_n = _newton(Q, ta1, t + dth, max_iter=8, need_J=True)
+        chain = _wrist_chain(Q, ta1)  # the hand pose for Newton, the next step's J_w
+        J_w_next = _wrist_jacobian_of_chain(Q, chain)
+        Jw_to[sel], ta_last[sel] = J_w_next, ta1
+        prev = sel
+        t, r, ok_k, J_n = _newton(Q, ta1, t + dth, max_iter=8, need_J=True,
+                                  target=(chain[0], chain[1]))
         assert J_n is not None
         if Q is P:
             th, res, J = t, r, J_n
@@ -411,7 +443,7 @@ def _march(P: _Points, W: int, ta_from: np.ndarray, ta_to: np.ndarray, th_from: 
             th, J = th.copy(), J.copy()
             th[sel], res[sel], J[sel] = t, r, J_n
             ok[sel] &= ok_k & (r <= 1e-10)
-    return th, res, ok, J
+    return th, res, ok, J, Jw_to, _same_bits(ta_last, ta_to)
 
 
 # --------------------------------------------------------------------------------------------
@@ -422,24 +454,27 @@ Cell = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 def _continuation(st: _Stack, alive: np.ndarray, TH: np.ndarray, RES: np.ndarray,
-                  OK: np.ndarray, JE: np.ndarray, TA: np.ndarray, rud: np.ndarray,
-                  fe: np.ndarray, i0: int, j0: int, max_step: float) -> None:
+                  OK: np.ndarray, JE: np.ndarray, JW: np.ndarray, HW: np.ndarray,
+                  TA: np.ndarray, rud: np.ndarray, fe: np.ndarray, i0: int, j0: int,
+                  max_step: float) -> None:
     """The sweeps of :func:`~tawex_pin.kinematics.closure.solve_closure_grid` (FE in the
     column ``j0``, coarse then fill; then RUD over all rows) for the members ``alive``, whose
-    seed at ``(i0, j0)`` is set; fills ``TH, RES, OK`` ``(W, n_fe, n_rud, ...)`` and the exo
-    Jacobians ``JE`` ``(W, n_fe, n_rud, 6, 6)`` at the solved points in place."""
+    seed at ``(i0, j0)`` is set; fills ``TH, RES, OK`` ``(W, n_fe, n_rud, ...)``, the exo
+    Jacobians ``JE`` ``(W, n_fe, n_rud, 6, 6)`` at the solved points and the wrist Jacobians
+    ``JW`` ``(W, n_fe, n_rud, 6, 2)`` at the grid's ``θ_a`` where ``HW`` in place."""
     W = TH.shape[0]
     members = np.nonzero(alive)[0]
 
     def run(mem: np.ndarray, src: tuple[np.ndarray, np.ndarray],
             dst: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
         P = _Points(st, mem)
-        th, res, ok, J = _march(P, W, TA[src], TA[dst], TH[(mem, *src)], JE[(mem, *src)],
-                                max_step)
+        th, res, ok, J, J_w, exact = _march(P, W, TA[src], TA[dst], TH[(mem, *src)],
+                                            JE[(mem, *src)], JW[(mem, *src)],
+                                            HW[(mem, *src)], max_step)
         RES[(mem, *dst)] = res
-        TH[mem[ok], dst[0][ok], dst[1][ok]] = th[ok]
-        JE[mem[ok], dst[0][ok], dst[1][ok]] = J[ok]
-        OK[mem[ok], dst[0][ok], dst[1][ok]] = True
+        good = (mem[ok], dst[0][ok], dst[1][ok])
+        TH[good], JE[good], OK[good] = th[ok], J[ok], True
+        JW[good], HW[good] = J_w[ok], exact[ok]
         return ok
 
     def sweep(n_moving: int, start: int, rows: np.ndarray, cell: Cell) -> None:
@@ -545,10 +580,13 @@ def newton_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
     alive[list(errors)] = False
     # the exo Jacobians at the solved points: each march's own (at the angles it stored)
     JE = np.full((W, n_fe, n_rud, 6, 6), np.nan)
+    # and the wrist Jacobians at the grid's θ_a where a march gave them (HW)
+    JW = np.full((W, n_fe, n_rud, 6, 2), np.nan)
+    HW = np.zeros((W, n_fe, n_rud), bool)
     if np.any(alive):
         seeded = np.nonzero(alive)[0]
         JE[seeded, i0, j0] = _exo_jacobian(_Points(st, seeded), TH[seeded, i0, j0])
-        _continuation(st, alive, TH, RES, OK, JE, TA, rud, fe, i0, j0, max_step)
+        _continuation(st, alive, TH, RES, OK, JE, JW, HW, TA, rud, fe, i0, j0, max_step)
     # singularity check and Jacobian for the converged points (solve_closure_grid's:
     # exo_jacobian at TH, the numbers of JE)
     J_eps = np.full((W, n_fe, n_rud, 2, 2), np.nan)
@@ -557,7 +595,10 @@ def newton_grids(params_list: Sequence[Params], rud: np.ndarray, fe: np.ndarray,
         P = _Points(st, okidx[:, 0])
         J_e = JE[OK]
         nonsing = is_regular(J_e)  # (the verdict of sigma_ratio(J_e) >= SINGULAR_RATIO)
-        J_w = _wrist_jacobian(P, TA[okidx[:, 1], okidx[:, 2]])
+        J_w = JW[OK]  # (_wrist_jacobian(P, TA[...]): the same numbers) where HW, else:
+        rest = np.nonzero(~HW[OK])[0]
+        if rest.size:
+            J_w[rest] = _wrist_jacobian(P.take(rest), TA[okidx[rest, 1], okidx[rest, 2]])
         sol = np.full((J_e.shape[0], 6, 2), np.nan)
         sol[nonsing] = np.linalg.solve(J_e[nonsing], J_w[nonsing])
         J_eps[OK] = sol[:, :2, :]
