@@ -42,9 +42,19 @@ __all__ = [
 ]
 
 
+_EYE = np.eye(3)
+_EYE.setflags(write=False)
+
+
 def _rot(angle: np.ndarray, axis: int) -> np.ndarray:
     a = np.asarray(angle, dtype=float)
     c, s = np.cos(a), np.sin(a)
+    if a.ndim == 0:  # one matrix from its entries (the same numbers, ~3x faster)
+        if axis == 0:
+            return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+        if axis == 1:
+            return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     R = np.zeros((*a.shape, 3, 3))
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
     R[..., axis, axis] = 1.0
@@ -135,10 +145,13 @@ def hat(w: np.ndarray) -> np.ndarray:
 
 def vee(W: np.ndarray) -> np.ndarray:
     """Inverse of :func:`hat` (antisymmetric part)."""
-    return 0.5 * np.stack(
-        [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
-        axis=-1,
-    )
+    W = np.asarray(W)
+    out = np.empty((*W.shape[:-2], 3), dtype=np.result_type(W.dtype, 0.5))
+    np.subtract(W[..., 2, 1], W[..., 1, 2], out=out[..., 0])
+    np.subtract(W[..., 0, 2], W[..., 2, 0], out=out[..., 1])
+    np.subtract(W[..., 1, 0], W[..., 0, 1], out=out[..., 2])
+    out *= 0.5  # (0.5 * the differences)
+    return out
 
 
 def log3(R: np.ndarray) -> np.ndarray:
@@ -217,7 +230,7 @@ def right_jacobian_inv(phi: np.ndarray) -> np.ndarray:
         1.0 / 12.0 + th**2 / 720.0,
         1.0 / ths**2 - (1.0 + np.cos(ths)) / (2.0 * ths * np.sin(ths)),
     )
-    return np.eye(3) + 0.5 * P + coef[..., None, None] * (P @ P)
+    return _EYE + 0.5 * P + coef[..., None, None] * (P @ P)
 
 
 def matrix_from_euler_zyx(theta: np.ndarray) -> np.ndarray:

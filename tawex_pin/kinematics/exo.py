@@ -31,6 +31,9 @@ __all__ = [
     "sigma_ratio",
 ]
 
+_EYE = np.eye(3)
+_EYE.setflags(write=False)
+
 SINGULAR_RATIO = 1e-8
 """The one singularity threshold: a configuration is singular when ``σ_min/σ_max`` of the 6x6
 exo Jacobian (:func:`sigma_ratio`) is below it. The paper preset's workspace stays above 2e-3,
@@ -50,20 +53,21 @@ def exo_joint_frames(exo: ExoParams, theta_e: np.ndarray
     """
     theta_e = np.asarray(theta_e, dtype=float)
     shape = theta_e.shape[:-1]
-    R = np.broadcast_to(np.eye(3), (*shape, 3, 3))
+    R = np.broadcast_to(_EYE, (*shape, 3, 3)) if shape else _EYE
     p = np.zeros((*shape, 3))
-    Rs, ps = [], []
+    R_L = np.empty((*shape, 6, 3, 3))
+    p_L = np.empty((*shape, 6, 3))
     d, Rc, ident = _chain_constants(exo)
     for i in range(6):
         p = p + R @ d[i]
         if not ident[i]:  # (R @ I is R: see identity_rotations)
             R = R @ Rc[i]
         R = R @ AXIS_ROT[EXO_JOINT_AXES[i]](theta_e[..., i])
-        Rs.append(R)
-        ps.append(p)
+        R_L[..., i, :, :] = R
+        p_L[..., i, :] = p
     p_e2 = p + R @ exo.d_7
     R_e2 = R @ exo.R_7
-    return np.stack(Rs, axis=-3), np.stack(ps, axis=-2), R_e2, p_e2
+    return R_L, p_L, R_e2, p_e2
 
 
 def identity_rotations(rotations) -> tuple[bool, ...]:
