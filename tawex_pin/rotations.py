@@ -22,6 +22,7 @@ __all__ = [
     "euler_zyx_rate_matrix",
     "exp3",
     "hat",
+    "local_columns",
     "log3",
     "matrix_from_euler_zyx",
     "matrix_from_quat",
@@ -41,9 +42,19 @@ __all__ = [
 ]
 
 
+_EYE = np.eye(3)
+_EYE.setflags(write=False)
+
+
 def _rot(angle: np.ndarray, axis: int) -> np.ndarray:
     a = np.asarray(angle, dtype=float)
     c, s = np.cos(a), np.sin(a)
+    if a.ndim == 0:  # one matrix from its entries (the same numbers, ~3x faster)
+        if axis == 0:
+            return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+        if axis == 1:
+            return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     R = np.zeros((*a.shape, 3, 3))
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
     R[..., axis, axis] = 1.0
@@ -90,6 +101,38 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+def local_columns(R: np.ndarray, *blocks: np.ndarray) -> np.ndarray:
+    """``Rᵀ`` applied to the rows of each block, the results as column blocks stacked:
+    ``np.concatenate([np.einsum("...ij,...kj->...ik", np.swapaxes(R, -1, -2), b) for b in
+    blocks], axis=-2)`` for float ``(..., 3, 3)`` rotations ``R`` and ``(..., m, 3)`` blocks
+    (broadcast), the same numbers.
+
+    einsum sums ``j`` in order from a zero start (``((0 + p_0) + p_1) + p_2``, separate
+    multiplies and additions, no fused multiply-add); so does this, in place on the output,
+    without einsum's iterator over the broadcast axes: 15 vs 25 ms for the ``(78000, 6, 3)``
+    pair of the population Jacobians. einsum itself runs for fewer than 16 matrices (its
+    one call is cheaper there) and for an ``R`` whose rows are not C-ordered (a transposed
+    view: einsum then sums the contiguous ``j`` by another kernel, other roundings).
+    """
+    m = blocks[0].shape[-2]
+    shape = np.broadcast_shapes(R.shape[:-2], *(b.shape[:-2] for b in blocks))
+    if math.prod(shape) < 16 or R.strides[-1] != R.itemsize or \
+            R.strides[-2] != 3 * R.itemsize or R.dtype != np.float64:
+        Rt = np.swapaxes(R, -1, -2)
+        return np.concatenate([np.einsum("...ij,...kj->...ik", Rt, b) for b in blocks], axis=-2)
+    out = np.empty((*shape, 3 * len(blocks), m))
+    r0, r1, r2 = R[..., 0, :, None], R[..., 1, :, None], R[..., 2, :, None]  # R[j, i] over i
+    for g, b in enumerate(blocks):
+        o = out[..., 3 * g:3 * g + 3, :]
+        np.multiply(r0, b[..., None, :, 0], out=o)
+        o += 0.0  # einsum's zero start (a -0.0 product gives +0.0)
+        t = r1 * b[..., None, :, 1]
+        o += t
+        np.multiply(r2, b[..., None, :, 2], out=t)
+        o += t
+    return out
+
+
 def hat(w: np.ndarray) -> np.ndarray:
     """Skew-symmetric matrix ``[w]x`` of ``(..., 3)`` vectors."""
     w = np.asarray(w, dtype=float)
@@ -102,10 +145,13 @@ def hat(w: np.ndarray) -> np.ndarray:
 
 def vee(W: np.ndarray) -> np.ndarray:
     """Inverse of :func:`hat` (antisymmetric part)."""
-    return 0.5 * np.stack(
-        [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
-        axis=-1,
-    )
+    W = np.asarray(W)
+    out = np.empty((*W.shape[:-2], 3), dtype=np.result_type(W.dtype, 0.5))
+    np.subtract(W[..., 2, 1], W[..., 1, 2], out=out[..., 0])
+    np.subtract(W[..., 0, 2], W[..., 2, 0], out=out[..., 1])
+    np.subtract(W[..., 1, 0], W[..., 0, 1], out=out[..., 2])
+    out *= 0.5  # (0.5 * the differences)
+    return out
 
 
 def log3(R: np.ndarray) -> np.ndarray:
@@ -184,7 +230,7 @@ def right_jacobian_inv(phi: np.ndarray) -> np.ndarray:
         1.0 / 12.0 + th**2 / 720.0,
         1.0 / ths**2 - (1.0 + np.cos(ths)) / (2.0 * ths * np.sin(ths)),
     )
-    return np.eye(3) + 0.5 * P + coef[..., None, None] * (P @ P)
+    return _EYE + 0.5 * P + coef[..., None, None] * (P @ P)
 
 
 def matrix_from_euler_zyx(theta: np.ndarray) -> np.ndarray:
