@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import gc
 import os
+from typing import TYPE_CHECKING
 
-import numpy as np
 import pytest
 
-from tawex_pin.description.params import Params, load_preset
-from tawex_pin.model import TawexModel, build_model
+if TYPE_CHECKING:  # (imported where used: the xdist controller loads this file before it
+    # starts the workers and runs no test; tawex_pin.model alone cost it ~0.11 s there)
+    import numpy as np
+
+    from tawex_pin.description.params import Params
+    from tawex_pin.model import TawexModel
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -43,24 +47,32 @@ def pytest_collection_finish(session: pytest.Session) -> None:
 @pytest.fixture(scope="session")
 def paper_params() -> Params:
     """The default ``paper`` preset."""
+    from tawex_pin.description.params import load_preset
+
     return load_preset("paper")
 
 
 @pytest.fixture(scope="session")
 def authors_params() -> Params:
     """The ``authors-code`` preset."""
+    from tawex_pin.description.params import load_preset
+
     return load_preset("authors-code")
 
 
 @pytest.fixture(scope="session")
 def paper_model(paper_params: Params) -> TawexModel:
     """Model object of the paper preset (c_a = 0). Do not mutate: build your own for that."""
+    from tawex_pin.model import build_model
+
     return build_model(paper_params)
 
 
 @pytest.fixture(scope="session", params=[0.0, 0.37, 1.0], ids=["ca0", "ca0.37", "ca1"])
 def coupled_model(request: pytest.FixtureRequest, paper_params: Params) -> TawexModel:
     """Model objects for c_a in {0, 0.37, 1}."""
+    from tawex_pin.model import build_model
+
     return build_model(paper_params.with_overrides({"wrist.c_a": request.param}))
 
 
@@ -85,6 +97,8 @@ def bench_quick_json() -> tuple[int, str]:
 @pytest.fixture()
 def rng() -> np.random.Generator:
     """A seeded generator (same numbers in every test run)."""
+    import numpy as np
+
     return np.random.default_rng(20201)
 
 
