@@ -664,9 +664,7 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
         "max_theta_e_norm_deviation_rad": float(dev_e.max()),
         "max_tracking_error_rad": float(np.abs(log.theta_a - refs).max()),
         "max_u_a_difference_Nm": float(np.abs(log.u_a[:, :2] - ua_mj).max()),
-        "duration_s": float(duration),
-        "rate_hz": float(rate),
-        "feedforward": feedforward,
+        **inputs,  # duration_s, rate_hz, feedforward and what else the MuJoCo run depends on
         "c_a": tm.params.wrist.c_a,
         "preset": tm.params.name,
         "pinocchio": {"method": log.meta["method"], "route": log.meta["route"], "integrator": "rk4",
@@ -674,7 +672,6 @@ def compare_tracking(tm: TawexModel, duration: float = 5.0, rate: float = 2000.0
                       "max_closure_residual_m": float(log.residual_position.max())},
         "mujoco": mj_summary,
         "seconds": {"feedforward_table": t_pre, "pinocchio": t_pin, "mujoco": t_mj},
-        **inputs,
     }
     summary["mass_matrix_check"] = mass_check
     if measure_tiny_bodies and tiny:
