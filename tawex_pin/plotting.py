@@ -150,8 +150,6 @@ def _save_laid_out(fig: Any, tmp: Path, dpi: int) -> None:
         fig.set_canvas(canvas)
 
 
-
-
 _MATHTEXT: list[Any] = []
 """The one ``MathTextParser("path")`` of :func:`_share_mathtext` (made when first needed)."""
 
