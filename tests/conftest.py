@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 import os
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 import pytest
@@ -32,16 +33,38 @@ def pytest_configure(config: pytest.Config) -> None:
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
-    """Keep the garbage collector's full passes off what collection imported: after it, the
-    objects alive (modules, test items, ~250k objects) move to the permanent generation
-    (``gc.freeze``), and a young collection waits for 10000 allocations instead of 700. The
-    suite's tests make much cyclic garbage (xacro's DOMs, figures), and each full pass over a
-    worker's ~400k objects took 0.1-0.2 s: 8-11 CPU-s of the two workers went to the
-    collector, 5-6 with this (measured with ``gc.callbacks``). Test processes only: the package
-    leaves the collector as Python sets it."""
+    """Keep the garbage collector's passes off what collection imported and off the tests:
+    after collection, the objects alive (modules, test items, ~250k objects) move to the
+    permanent generation (``gc.freeze``) and automatic collection stops; the cyclic garbage the
+    tests make (xacro's DOMs, figures) is collected once per test module instead
+    (:func:`pytest_runtest_teardown`). Each full pass over a worker's ~400k objects took
+    0.1-0.2 s: 8-11 CPU-s of the two workers went to the collector with Python's thresholds,
+    5-6 with a young threshold of 10000 after the freeze; on a serial subset (identification,
+    description, design, plotting) this cut the collector's time from 3.1 to 2.4 CPU-s, for a
+    peak of 0.52 GB instead of 0.42 GB (measured with ``gc.callbacks``). Test processes only:
+    the package leaves the collector as Python sets it."""
     gc.collect()
     gc.freeze()
-    gc.set_threshold(10_000, 10, 10)
+    gc.disable()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> Iterator[None]:
+    """After a test module's last test (and its module fixtures' teardown), collect its cyclic
+    garbage and freeze what survives: the next collection then passes only over objects made
+    after it, never again over the session's fixtures and caches."""
+    yield
+    if nextitem is None or nextitem.module is not item.module:
+        gc.collect()
+        gc.freeze()
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    """Collect once and freeze before pytest's own clean-up, which runs five full collections
+    to surface unraisable exceptions (~0.2 s each over a worker's heap at the end): this one
+    finds the garbage, the five then pass over almost nothing."""
+    gc.collect()
+    gc.freeze()
 
 
 @pytest.fixture(scope="session")
