@@ -31,6 +31,7 @@ the neutral pose (Eq. 23, 29): ``|τ| = |θ| |M_ε| |K - ω² + i ω B|`` at the
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import shutil
@@ -202,12 +203,37 @@ def cuff_drift(rec: Any) -> dict[str, Any]:
     return cuff_drift_fits(rec)[0]
 
 
+#: How many drift checks :func:`cuff_drift_fits` keeps (their samples and results).
+DRIFT_CHECKS_KEPT = 4
+# the kept checks, newest last: (t, theta, d_w, result, fit of the last part)
+_drift_checks: list[tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, Any], Any]] = []
+
+
+def _kept_drift_check(t: np.ndarray, theta: np.ndarray, d_w: np.ndarray
+                      ) -> tuple[dict[str, Any], Any] | None:
+    """The kept check of bitwise these samples (a copy of its result, its fit), else None."""
+    for kt, kth, kdw, doc, fit in reversed(_drift_checks):
+        if np.array_equal(kt, t) and np.array_equal(kth, theta) and np.array_equal(kdw, d_w):
+            return copy.deepcopy(doc), fit
+    return None
+
+
 def cuff_drift_fits(rec: Any) -> tuple[dict[str, Any], Any]:
     """:func:`cuff_drift` and its fit of the last part
     (:class:`~tawex_pin.identification.physical.PhysicalFit`, default settings), which the
-    workflow's fit step takes after a slip instead of fitting the same samples again."""
+    workflow's fit step takes after a slip instead of fitting the same samples again.
+
+    The last :data:`DRIFT_CHECKS_KEPT` checks are kept: a check of bitwise the same samples
+    (``t``, ``theta``, ``d_w``) as a kept one, such as the workflow's check of a recording that
+    its caller checked first (``cuff_drift``, then ``run_patient``), takes its two fits instead
+    of repeating them (the same numbers; a copy of the result, the same fit object)."""
     from ..identification.physical import PARAM_NAMES, PhysicalFit, rotation_error_deg
 
+    t = np.asarray(rec.t, float)
+    theta, d_w = np.asarray(rec.theta, float), np.asarray(rec.d_w, float)
+    kept = _kept_drift_check(t, theta, d_w)
+    if kept is not None:
+        return kept
     n = rec.n_samples
     k = max(1, int(SETTLED_SHARE * n))
     fit1 = PhysicalFit.run(rec.theta[:k], rec.d_w[:k])
@@ -222,11 +248,12 @@ def cuff_drift_fits(rec: Any) -> tuple[dict[str, Any], Any]:
     dd = 1e3 * float(np.linalg.norm(np.asarray(last.d_S3) - np.asarray(first.d_S3)))
     ang = rotation_error_deg(first.R_S3, last.R_S3)
     both = bool(r1.success and r2.success)
-    t = np.asarray(rec.t, float)
     doc = {"moved": bool(both and z_max > DRIFT_SIGMAS and (dd > DRIFT_MM or ang > DRIFT_DEG)),
            "d_S3_change_mm": dd, "R_S3_change_deg": ang, "c_a_change": last.c_a - first.c_a,
            "max_change_std_errors": z_max, "trusted": both, "last_part_start": n - k,
            "compared_parts_s": [[float(t[0]), float(t[k - 1])], [float(t[n - k]), float(t[-1])]]}
+    _drift_checks.append((t.copy(), theta.copy(), d_w.copy(), copy.deepcopy(doc), fit2))
+    del _drift_checks[:-DRIFT_CHECKS_KEPT]
     return doc, fit2
 
 

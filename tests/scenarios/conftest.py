@@ -30,3 +30,16 @@ def fig13(tmp_path_factory: pytest.TempPathFactory,
     out = tmp_path_factory.mktemp("fig13")
     return tremor(duration=8.0, t_on=3.0, settle=2.0, rate=1000.0, out_dir=out,
                   runs=tremor_runs), out
+
+
+@pytest.fixture(scope="session")
+def slipped_patient(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    """The synthetic patient whose cuff slips (seed 3, a 30 s range-of-motion recording and a
+    tremor recording, :func:`~tawex_pin.scenarios.patient.synthetic_patient`) and its
+    directory. Its users (the workflow in test_patient.py, the fit reuse in
+    test_patient_fit_reuse.py) carry ``xdist_group("patient")``: on one worker, the second
+    drift check of the recording takes the first one's fits (``cuff_drift_fits`` keeps them)."""
+    from tawex_pin.scenarios.patient import synthetic_patient
+
+    d = tmp_path_factory.mktemp("patient")
+    return d, synthetic_patient(d / "data", seed=3, duration=30.0)

@@ -17,26 +17,22 @@ from tawex_pin.exceptions import DataError
 from tawex_pin.scenarios import patient as pt
 from tawex_pin.scenarios.report import format_value, lookup
 
-# the workflow runs once (module fixture ``report``): tests/conftest.py keeps the tests that
-# use it on one xdist worker; the others (the still-cuff fit, the bad recordings) go where
-# there is room
+# the workflow runs once (module fixture ``report``) on the session's slipped patient: the
+# tests that use it are in xdist_group("patient") with test_patient_fit_reuse.py, whose drift
+# check of the same recording takes the workflow's fits; the others (the still-cuff fit, the
+# bad recordings) go where there is room
+patient_group = pytest.mark.xdist_group("patient")
 
 
 @pytest.fixture(scope="module")
-def synthetic(tmp_path_factory):
-    d = tmp_path_factory.mktemp("patient")
-    return d, pt.synthetic_patient(d / "data", seed=3, duration=30.0)
-
-
-@pytest.fixture(scope="module")
-def report(synthetic, paper_params_module):
+def report(slipped_patient, paper_params_module):
     """The whole workflow once, with ``--model physical``: the physical wrist is what every
     check below needs (the device checks refuse a regression model), and the cross-validated
     ``auto`` choice would add 2 x 4 fits (a third of the fixture's time) that decide nothing
     here; that choice is tested on its own in tests/identification/test_physical.py
     (``test_auto_choice_*``). The recording stays 30 s long: the slip must stay significant
     (~4 standard errors) and the fit within 3 %."""
-    d, syn = synthetic
+    d, syn = slipped_patient
     cfg = pt.PatientConfig(model="physical", step_deg=5.0, budget=12, tremor_duration=4.0,
                            seed=1)
     lines: list[str] = []
@@ -71,6 +67,7 @@ def test_patient_envelope_contains_what_was_reached():
     assert env.extremes_deg["extension_deg"] == pytest.approx(50.0, abs=0.1)
 
 
+@patient_group
 def test_workflow_steps_and_summary_lines(report):
     out, doc, _, lines = report
     names = [ln.split("]")[1].split(":")[0].strip() for ln in lines if ln.endswith(")")]
@@ -83,6 +80,7 @@ def test_workflow_steps_and_summary_lines(report):
     assert json.loads((out / "report.json").read_text())["recording"] == doc["recording"]
 
 
+@patient_group
 def test_fitted_wrist_is_close_to_the_truth(report):
     """The report's wrist against the synthetic truth after the cuff slip: ``Ĵ_eps_u`` over the
     envelope within the identification issue's 3 % (relative Frobenius, compared at the same
@@ -107,6 +105,7 @@ def test_fitted_wrist_is_close_to_the_truth(report):
     assert doc["cuff_drift"]["moved"] and doc["wrist"]["fitted_on"] == "last part of the recording"
 
 
+@patient_group
 def test_recommended_settings_improve_the_true_wrist(report):
     import dataclasses
 
@@ -123,6 +122,7 @@ def test_recommended_settings_improve_the_true_wrist(report):
 
 
 @pytest.mark.browser
+@patient_group
 def test_report_renders_offline_with_every_figure_and_the_json_numbers(report):
     from tawex_pin.viewer.browser import dump_dom, find_chromium
 

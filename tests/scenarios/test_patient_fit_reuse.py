@@ -19,10 +19,14 @@ def _numbers(model) -> dict:
     return d
 
 
+# the session's slipped patient, as the workflow of test_patient.py: on one worker with it
+# (xdist_group "patient"), this module's drift check takes the fits of the workflow's
+pytestmark = pytest.mark.xdist_group("patient")
+
+
 @pytest.fixture(scope="module")
-def slipped(tmp_path_factory):
-    d = tmp_path_factory.mktemp("slip")
-    rec = load_recording(pt.synthetic_patient(d, seed=3, duration=30.0)["recording"])
+def slipped(slipped_patient):
+    rec = load_recording(slipped_patient[1]["recording"])
     drift, last_fit = pt.cuff_drift_fits(rec)  # cuff_drift returns its first element
     assert drift["moved"]
     return rec, drift, last_fit
@@ -64,3 +68,15 @@ def test_a_previous_fit_of_other_samples_or_settings_is_not_taken(slipped, refit
     filtered = dataclasses.replace(PhysicalFitSettings(), filter_model=True)
     assert not last_fit.matches(same.theta, same.d_w, filtered)
     assert isinstance(last_fit, PhysicalFit)
+
+
+def test_a_drift_check_of_the_same_samples_takes_the_kept_fits(slipped_patient, slipped) -> None:
+    rec, drift, last_fit = slipped
+    again, fit = pt.cuff_drift_fits(load_recording(slipped_patient[1]["recording"]))
+    assert fit is last_fit and again == drift and again is not drift  # a copy of the result
+    again["moved"] = None  # the kept result is not the caller's
+    assert pt.cuff_drift_fits(rec)[0] == drift
+    # other samples: the same motion 1 s later, one sample less
+    assert pt._kept_drift_check(rec.t + 1.0, rec.theta, rec.d_w) is None
+    fewer = rec.slice(1)
+    assert pt._kept_drift_check(fewer.t, fewer.theta, fewer.d_w) is None
