@@ -421,7 +421,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
                  quick: bool = False, out_dir: str | Path | None = None, seed: int = 0,
                  kalman: bool = False, controllers: Sequence[str] | None = None,
                  integrator: str = "rk4", rate: float = 2000.0,
-                 progress: bool | None = None, jacobian: str = "offline") -> dict[str, Any]:
+                 progress: bool | None = None, jacobian: str = "offline",
+                 figure: bool = True) -> dict[str, Any]:
     """Light-power motion augmentation (paper Fig. 12).
 
     Args:
@@ -439,6 +440,8 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
             default on).
         jacobian: Source of ``Ĵ_eps_u`` of the ``hat_J`` controllers (:class:`JacobianSource`:
             ``offline``, the paper's; ``online``; ``true``).
+        figure: With ``out_dir``, also draw ``fig12.png`` (False: the NPZ and the JSON only,
+            ``files["png"]`` None; :func:`plot_fig12` draws it from the NPZ's traces).
 
     Returns:
         The JSON summary: per controller ``tracking_rmse_rad`` (whole run),
@@ -526,7 +529,7 @@ def augmentation(model: TawexModel | Params | str | None = None, *, duration: fl
         "controllers": results, "findings": findings,
     }
     return _write(None if out_dir is None else Path(out_dir), "fig12", summary, traces,
-                  plot_fig12)
+                  plot_fig12 if figure else None)
 
 
 # --------------------------------------------------------------------------------------------

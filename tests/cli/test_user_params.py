@@ -44,6 +44,10 @@ def test_simulate_augmentation_runs_the_users_c_a(capsys, tmp_path: Path) -> Non
     assert d["preset"] == "paper+wrist.c_a=0.4"
     on_disk = json.loads((tmp_path / "fig12.json").read_text())
     assert on_disk["c_a"] == 0.4 and on_disk["wrist"]["c_a"] == 0.4
+    # with --out the figure is drawn by default (tests/scenarios/test_control_runs.py draws
+    # its own from the NPZ)
+    assert on_disk["files"]["png"] == str(tmp_path / "fig12.png")
+    assert (tmp_path / "fig12.png").stat().st_size > 10_000
 
 
 @pytest.mark.slow

@@ -21,8 +21,11 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def aug(tmp_path_factory):
+    """The short Fig. 12 run, its NPZ and JSON (``figure=False``): the test draws the figure
+    once, from the saved NPZ (the default ``figure=True`` path writes it with the same
+    :func:`plot_fig12`: tests/cli/test_user_params.py)."""
     out = tmp_path_factory.mktemp("fig12")
-    return augmentation(duration=15.0, rate=1000.0, out_dir=out), out
+    return augmentation(duration=15.0, rate=1000.0, out_dir=out, figure=False), out
 
 
 @pytest.fixture(scope="module")
@@ -52,10 +55,12 @@ def test_augmentation_mrac_ends_better_than_pid_with_jhat(aug):
         assert v["fault"] is None
     assert doc["kappa_m_range"][0] > 100.0  # the paper: min(κ_m) > 100 in the workspace
     assert all(s["ok"] for s in doc["stability"].values())
-    assert (out / "fig12.png").stat().st_size > 10_000
+    assert doc["files"]["png"] is None and not (out / "fig12.png").exists()
     traces = np.load(out / "fig12.npz")
     assert traces["pid_true_J/theta_a"].shape == (traces["t"].size, 2)
-    plot_fig12({k: traces[k] for k in traces.files}, out / "redraw.png")  # from saved data
+    # the figure from the saved data (one draw: the fixture wrote none)
+    png = plot_fig12({k: traces[k] for k in traces.files}, out / "fig12.png")
+    assert png.stat().st_size > 10_000
 
 
 # the Fig. 13 run (session fixture ``fig13``) is shared with test_online_jacobian.py
