@@ -127,18 +127,23 @@ def test_inertias_spd_over_workspace(paper_params, c_a: float) -> None:
     g = solve_closure_grid(params, np.radians(np.arange(-45.0, 30.1, 5.0)),
                            np.radians(np.arange(-85.0, 85.1, 5.0)))
     assert g.valid.all()
-    worst = np.inf
+    mats: dict[tuple[int, ...], list[np.ndarray]] = {}  # by shape
     for i, j in np.argwhere(g.valid):
         q = tm.q_from(np.array([g.rud[j], g.fe[i]]), g.theta_e[i, j])
         cd = dy.coupled_dynamics(tm, q, np.zeros(22))
-        mats = [cd.M]
+        grid_point = [cd.M]
         for hold in (False, True):  # the floating system from the same reduction (no repeat)
             wes = dy.wrist_error_system(tm, q, hold_forearm=hold,
                                         coupled=None if hold else cd)
-            mats += [wes.M_eps, wes.M_y]  # M_y: congruent to M (floating) / its wrist block
-        for A in mats:
-            assert np.allclose(A, A.T, atol=1e-15)
-            worst = min(worst, float(np.linalg.eigvalsh(A)[0]))
+            grid_point += [wes.M_eps, wes.M_y]  # M_y: congruent to M (floating) / its wrist block
+        for A in grid_point:
+            mats.setdefault(A.shape, []).append(A)
+    # every matrix checked at once per shape: the same element-wise test and, per matrix, the
+    # same LAPACK call as one by one (the checks took ~10 % of the test one matrix at a time)
+    worst = np.inf
+    for stack in map(np.array, mats.values()):
+        assert np.allclose(stack, stack.transpose(0, 2, 1), atol=1e-15)
+        worst = min(worst, float(np.linalg.eigvalsh(stack)[:, 0].min()))
     assert worst > 0.0
 
 
