@@ -171,27 +171,34 @@ class MujocoAssembly:
         self._hinge = (idx(0), idx(1), idx(2), idx(3))
         self._free = [(ps, ms, pv, mv) for (ps, ms, kind), (pv, mv, _) in
                       zip(self.q_map, self.v_map, strict=True) if kind == "free"]
+        # per free joint: MuJoCo's (w, x, y, z) quaternion read as Pinocchio's (x, y, z, w)
+        # in one index (the per-step maps below; the same values as the element copies)
+        self._free_quat = [np.array([ms.start + 4, ms.start + 5, ms.start + 6, ms.start + 3],
+                                    dtype=np.intp) for _ps, ms, _pv, _mv in self._free]
         P = self.tm.P
         self._PtP = P.T @ P
 
+    # Both maps run every step of a twin run: ``np.linalg.norm(x)`` of a vector is
+    # ``sqrt(x.dot(x))`` (the same dot, the same correctly rounded root), written out here
+    # without its ~3 µs of argument handling; every other operation is the joint-by-joint
+    # route's (bitwise equal, tested).
     def get_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The current state in Pinocchio's coordinates ``(q (24), v (22))``."""
         d = self.data
+        qpos, qvel = d.qpos, d.qvel
         q = np.zeros(self.tm.model.nq)
         v = np.zeros(self.tm.model.nv)
         qp, qm, vp, vm = self._hinge
-        q[qp] = d.qpos[qm]
-        v[vp] = d.qvel[vm]
-        quat = np.empty(4)
-        for ps, ms, pv, mv in self._free:
-            x = d.qpos[ms]
-            quat[:3] = x[4:7]
-            quat[3] = x[3]
+        q[qp] = qpos[qm]
+        v[vp] = qvel[vm]
+        sqrt, quaternion = math.sqrt, pin.Quaternion
+        for (ps, ms, pv, mv), iquat in zip(self._free, self._free_quat, strict=True):
+            quat = qpos[iquat]  # (x, y, z, w), a copy
             qs = q[ps]  # a view
-            qs[:3] = x[:3]
-            qs[3:] = quat / np.linalg.norm(quat)
-            R = pin.Quaternion(qs[3:7]).toRotationMatrix()
-            w = d.qvel[mv]
+            qs[:3] = qpos[ms.start:ms.start + 3]
+            qs[3:] = quat / sqrt(quat.dot(quat))
+            R = quaternion(qs[3:7]).toRotationMatrix()
+            w = qvel[mv]
             vs = v[pv]
             vs[:3] = R.T @ w[:3]
             vs[3:] = w[3:]
@@ -206,13 +213,11 @@ class MujocoAssembly:
         out = np.zeros(self.model.nv)
         _qp, _qm, vp, vm = self._hinge
         out[vm] = tau[vp]
-        d = self.data
-        quat = np.empty(4)
-        for _ps, ms, pv, mv in self._free:
-            x = d.qpos[ms]
-            quat[:3] = x[4:7]
-            quat[3] = x[3]
-            R = pin.Quaternion(quat / np.linalg.norm(x[3:7])).toRotationMatrix()
+        qpos = self.data.qpos
+        sqrt, quaternion = math.sqrt, pin.Quaternion
+        for (_ps, ms, pv, mv), iquat in zip(self._free, self._free_quat, strict=True):
+            wxyz = qpos[ms.start + 3:ms.start + 7]  # the norm of MuJoCo's (w, x, y, z) order
+            R = quaternion(qpos[iquat] / sqrt(wxyz.dot(wxyz))).toRotationMatrix()
             t = tau[pv]
             o = out[mv]
             o[:3] = R @ t[:3]
@@ -557,24 +562,32 @@ def _mujoco_tracking(tm: TawexModel, h: float, n: int, st: MujocoSettings, q0: n
     th_mj = np.zeros((n + 1, 2))
     te_mj = np.zeros((n + 1, 6))
     ua_mj = np.zeros((n + 1, 2))
+    # the loop's operands bound once (the same operations per step as written out before)
+    qw, vw, qe, ve = tm.q_wrist, tm.v_wrist, tm.q_exo, tm.v_exo
+    ia = A_ORDER[:2]
+    get_state, force, step = asm.get_state, asm.generalized_force, mj.mj_step
+    mmodel, mdata = asm.model, asm.data
+    qfrc = mdata.qfrc_applied
+    isfinite = math.isfinite
     t0 = time.perf_counter()
     for k in range(n + 1):
-        q, v = asm.get_state()
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        q, v = get_state()
+        # finite dot products prove every entry finite; otherwise the entries decide
+        if not ((isfinite(q.dot(q)) and isfinite(v.dot(v)))
+                or (np.all(np.isfinite(q)) and np.all(np.isfinite(v)))):
             raise SimulationError(f"MuJoCo run diverged at t = {k * h:.6g} s")
-        th = S_pinv @ q[tm.q_wrist]
+        th = S_pinv @ q[qw]
         th_mj[k] = th
-        te_mj[k] = q[tm.q_exo]
-        m = Measurement(t=k * h, theta_a=th, theta_a_dot=S_pinv @ v[tm.v_wrist],
-                        theta_e=q[tm.q_exo], theta_e_dot=v[tm.v_exo], q=q, v=v)
+        te_mj[k] = q[qe]
+        m = Measurement(k * h, th, S_pinv @ v[vw], q[qe], v[ve], q, v)
         u = np.asarray(u_a(k * h, m), float)
         ua_mj[k] = u[:2]
         if k == n:
             break
         tau = np.zeros(20)
-        tau[A_ORDER[:2]] = u[:2]
-        asm.data.qfrc_applied[:] = asm.generalized_force(tau)
-        mj.mj_step(asm.model, asm.data)
+        tau[ia] = u[:2]
+        qfrc[:] = force(tau)
+        step(mmodel, mdata)
     t_mj = time.perf_counter() - t0
     return (th_mj, te_mj, ua_mj, {"version": mj.__version__, **st.as_dict(h),
                                   "tiny_bodies": asm.tiny_bodies},
