@@ -740,9 +740,17 @@ def plot_comparison(res: ValidationResult, path: str | Path) -> Path:
 
 
 def validate(tm: TawexModel, out_dir: str | Path | None = None, duration: float = 5.0,
-             rate: float = 2000.0, settings: MujocoSettings | None = None) -> dict[str, Any]:
+             rate: float = 2000.0, settings: MujocoSettings | None = None,
+             figure: bool = True) -> dict[str, Any]:
     """Run :func:`compare_tracking` and write ``validate.json``, ``validate.npz`` and
     ``validate.png`` (Fig. 11 layout) into ``out_dir`` (if given).
+
+    Args:
+        tm: Model object.
+        out_dir: Where to write the files (None: nothing written).
+        duration, rate, settings: As :func:`compare_tracking`.
+        figure: Also draw ``validate.png`` (False: the NPZ and the JSON only,
+            ``files["png"]`` None; :func:`plot_comparison` draws it from the NPZ).
 
     Returns:
         The summary dict (with the output paths under ``"files"``).
@@ -752,7 +760,7 @@ def validate(tm: TawexModel, out_dir: str | Path | None = None, duration: float 
     if out_dir is not None:
         out = ensure_dir(out_dir)
         files = {"npz": str(res.save_npz(out / "validate.npz")),
-                 "png": str(plot_comparison(res, out / "validate.png"))}
+                 "png": str(plot_comparison(res, out / "validate.png")) if figure else None}
         jp = out / "validate.json"
         summary["files"] = {**files, "json": str(jp)}
         from ..fileio import write_json

@@ -63,6 +63,7 @@ def test_cli_validate_json(capsys: pytest.CaptureFixture[str], tmp_path) -> None
     assert doc["max_theta_a_deviation_rad"] < 1e-3
     assert {"integrator", "solver", "solref", "solimp", "timestep"} <= set(doc["mujoco"])
     assert (tmp_path / "validate.png").is_file() and (tmp_path / "validate.json").is_file()
+    assert doc["files"]["png"] == str(tmp_path / "validate.png")  # drawn by default
 
 
 def test_cli_validate_writes_nothing_by_default(capsys: pytest.CaptureFixture[str], tmp_path,

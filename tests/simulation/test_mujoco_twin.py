@@ -131,14 +131,18 @@ def test_reused_mujoco_run_is_the_one_a_new_run_gives(paper_model: TawexModel,
 
 
 def test_outputs_and_round_trip(paper_model: TawexModel, tmp_path) -> None:
-    s = validate(paper_model, tmp_path, duration=0.2)
-    for kind in ("json", "npz", "png"):
+    """The files, and the figure drawn once, from the saved NPZ (``figure=False``; the
+    default writes it with the same :func:`plot_comparison`:
+    tests/scenarios/test_dynamics_runs.py::test_cli_validate_json)."""
+    s = validate(paper_model, tmp_path, duration=0.2, figure=False)
+    for kind in ("json", "npz"):
         assert (tmp_path / f"validate.{kind}").is_file()
+    assert s["files"]["png"] is None and not (tmp_path / "validate.png").exists()
     doc = json.loads((tmp_path / "validate.json").read_text())
     assert doc["max_theta_a_deviation_rad"] == pytest.approx(s["max_theta_a_deviation_rad"])
     back = ValidationResult.load_npz(tmp_path / "validate.npz")
     assert back.theta_a_mj.shape == (401, 2)
-    assert plot_comparison(back, tmp_path / "again.png").stat().st_size > 10_000
+    assert plot_comparison(back, tmp_path / "validate.png").stat().st_size > 10_000
 
 
 def test_missing_mujoco_gives_install_hint(monkeypatch: pytest.MonkeyPatch) -> None:
