@@ -12,7 +12,7 @@ sees is the shape that is checked. The exoskeleton is wrapped in:
 URDF has no capsule element: a capsule is written as its exact decomposition, a cylinder of
 the same radius and length plus a sphere on each end (``NAME``, ``NAME_end0``, ``NAME_end1``).
 :func:`collision_shapes` gives the primitives with capsules kept whole (for ``coal``);
-:func:`urdf_collision_items` the strings the ``tawex_collision_item`` xacro macro reads.
+:func:`urdf_collision_items` the strings the ``tawex_collisions`` xacro macro reads.
 
 Which pairs are checked (:data:`CHECKED_PAIRS`): every exoskeleton body against the forearm,
 the carpal and the hand, except the two rigid attachments (the base on the forearm pad,

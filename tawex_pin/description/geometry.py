@@ -297,7 +297,7 @@ def visual_items(params: Params, bodies: Collection[str] | None = None
 
     Returns:
         ``{body: [item, ...]}`` with every value a string (SI units), in the form the
-        ``tawex_visual_item`` xacro macro reads.
+        ``tawex_visuals`` xacro macro reads.
     """
     want = set(BODY_NAMES) if bodies is None else set(bodies)
     out: dict[str, list[dict[str, str]]] = {name: [] for name in BODY_NAMES}
