@@ -17,6 +17,7 @@ file* ``tawex_assembly.closures.yaml`` (format ``tawex-closures/1``, see
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import json
@@ -353,9 +354,22 @@ def _xacro_doc_from_file(tparams: dict[str, Any], template: Path) -> xml.dom.min
         return _run_xacro(template, {"params": str(ppath)})
 
 
+#: :func:`compile`, memoized, for xacro's ``${...}`` expressions: its ``safe_eval`` compiles
+#: the expression text at every evaluation (~1300 per assembly render, of ~100 distinct
+#: texts: a fifth of the run). compile is a function of its arguments alone and code objects
+#: are immutable; xacro checks the code's names and evaluates it as before (errors are not
+#: cached: they are raised again).
+_memo_compile = functools.lru_cache(maxsize=1024)(compile)
+_UNSET = object()
+
+
 def _run_xacro(template: Path, mappings: dict[str, Any]) -> xml.dom.minidom.Document:
     import xacro
 
+    # safe_eval finds compile by its name in xacro's module globals: there, for this run,
+    # the memoized one (put back after it: other users of xacro in the process see none)
+    before = vars(xacro).get("compile", _UNSET)
+    xacro.compile = _memo_compile
     try:
         # xacro resolves includes relative to the file on its stack: an absolute template
         # path needs no change of the working directory (process-wide state)
@@ -364,6 +378,11 @@ def _run_xacro(template: Path, mappings: dict[str, Any]) -> xml.dom.minidom.Docu
         xacro.process_doc(doc, mappings=mappings)
     except Exception as exc:  # xacro raises plain exceptions
         raise UrdfError(f"xacro failed on {template.name}: {exc}") from exc
+    finally:
+        if before is _UNSET:
+            del xacro.compile
+        else:
+            xacro.compile = before
     return doc
 
 

@@ -16,6 +16,7 @@ import yaml
 from tawex_pin import fileio
 from tawex_pin.description import urdf
 from tawex_pin.description.params import load_preset
+from tawex_pin.exceptions import UrdfError
 from tawex_pin.model import build_model
 
 
@@ -214,3 +215,22 @@ def test_generate_validates_a_text_once_and_digests_once(monkeypatch, tmp_path, 
     urdf._validated.clear()
     assert {p.name: p.read_text() for p in first} == urdf.generate(paper_params).files
     assert len(seen) == 9
+
+
+def test_xacro_compiles_through_the_memo_only_during_a_run(tmp_path, paper_params):
+    """The memoized ``compile`` is xacro's for the run alone, also when it fails; and the
+    memo's texts equal the ones xacro compiles itself (the plain xacro command in
+    tests/description/test_urdf.py)."""
+    import xacro
+
+    template = urdf.template_dir() / "exo.urdf.xacro"
+    assert "compile" not in vars(xacro)
+    urdf._memo_compile.cache_clear()
+    text = urdf._xacro_output(urdf.template_parameters(paper_params), template)
+    assert "compile" not in vars(xacro) and urdf._memo_compile.cache_info().hits > 0
+    assert 'name="exo_joint6"' in text
+    bad = tmp_path / "bad.urdf.xacro"
+    bad.write_text('<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="${1 +}"/>')
+    with pytest.raises(UrdfError, match=r"xacro failed on bad\.urdf\.xacro"):
+        urdf._run_xacro(bad, {})
+    assert "compile" not in vars(xacro)
