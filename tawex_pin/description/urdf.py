@@ -26,6 +26,7 @@ import shutil
 import tempfile
 import threading
 import xml.dom.minidom
+import xml.parsers.expat
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
@@ -428,19 +429,73 @@ def _render_with_minidom_header(params: Params, which: str) -> str:
 # --------------------------------------------------------------------------------------------
 
 
-def _check_inertias(text: str, which: str) -> None:
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+_Block = list[dict[str, str] | None]  # an <inertial>: attributes of its <mass>, <inertia>
+
+
+def _inertial_blocks(text: str, which: str) -> list[tuple[str, list[_Block]]]:
+    """Each ``<link>`` of ``text`` (its ``name``) with its ``<inertial>`` descendants, each as
+    the attributes of its first ``<mass>`` and first ``<inertia>`` descendant (None: absent),
+    all in document order: what ``xml.dom.minidom``'s ``getElementsByTagName`` walks give,
+    read from expat's events without building the DOM (4.8 ms of a validation, now ~1).
+    Names are matched as minidom's ``tagName``: qualified, expat's namespace mode as the
+    minidom parser sets it (tests/description/test_urdf.py compares the two on odd texts).
+
+    Raises:
+        UrdfError: if ``text`` is not well-formed XML.
+    """
+    links: list[tuple[str, list[_Block]]] = []
+    open_links: list[list[_Block] | None] = []  # per open element: its blocks if a <link>
+    open_inertials: list[_Block | None] = []  # per open element: itself if an <inertial>
+
+    def start(name: str, attrs: dict[str, str]) -> None:
+        parts = name.split(" ")  # "uri local prefix", "uri local" or "local"
+        tag = f"{parts[2]}:{parts[1]}" if len(parts) == 3 else parts[-1]
+        link: list[_Block] | None = None
+        inertial: _Block | None = None
+        if tag == "link":
+            link = []
+            links.append((attrs.get("name", ""), link))
+        elif tag == "inertial":
+            inertial = [None, None]
+            for held in open_links:
+                if held is not None:
+                    held.append(inertial)
+        elif tag in ("mass", "inertia"):
+            slot = 1 if tag == "inertia" else 0
+            for block in open_inertials:
+                if block is not None and block[slot] is None:
+                    block[slot] = attrs
+        open_links.append(link)
+        open_inertials.append(inertial)
+
+    def end(_name: str) -> None:
+        open_links.pop()
+        open_inertials.pop()
+
+    parser = xml.parsers.expat.ParserCreate(namespace_separator=" ")
+    parser.namespace_prefixes = True
+    parser.StartElementHandler = start
+    parser.EndElementHandler = end
     try:
-        root = xml.dom.minidom.parseString(text)
-    except Exception as exc:  # expat raises its own ExpatError
+        parser.Parse(text, True)
+    except xml.parsers.expat.ExpatError as exc:
         raise UrdfError(f"{which}: not well-formed XML: {exc}") from exc
-    for link in root.getElementsByTagName("link"):
-        name = link.getAttribute("name")
-        for inertial in link.getElementsByTagName("inertial"):
+    return links
+
+
+def _check_inertias(text: str, which: str) -> None:
+    for name, inertials in _inertial_blocks(text, which):
+        for mass, inertia in inertials:
             try:
-                m = float(inertial.getElementsByTagName("mass")[0].getAttribute("value"))
-                el = inertial.getElementsByTagName("inertia")[0]
-                g = {k: float(el.getAttribute(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz",
-                                                            "izz")}
+                # as getElementsByTagName(...)[0].getAttribute(...) failed: IndexError for a
+                # missing element ("" for a missing attribute), checked in that order
+                if mass is None:
+                    raise IndexError("list index out of range")
+                m = float(mass.get("value", ""))
+                if inertia is None:
+                    raise IndexError("list index out of range")
+                g = {k: float(inertia.get(k, "")) for k in _INERTIA_KEYS}
             except (IndexError, ValueError) as exc:
                 raise UrdfError(f"{which}: link {name!r} has a malformed <inertial> "
                                 f"({exc})") from exc

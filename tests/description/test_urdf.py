@@ -79,6 +79,92 @@ def test_validation_rejects_nonphysical_inertia(paper_params):
                                         "<joint name=\"exo_joint1\""), "exo")
 
 
+def _minidom_check_inertias(text: str, which: str) -> None:
+    """The inertia check as it was written on minidom's DOM (the reference of the expat one)."""
+    try:
+        root = xml.dom.minidom.parseString(text)
+    except Exception as exc:
+        raise UrdfError(f"{which}: not well-formed XML: {exc}") from exc
+    for link in root.getElementsByTagName("link"):
+        name = link.getAttribute("name")
+        for inertial in link.getElementsByTagName("inertial"):
+            try:
+                m = float(inertial.getElementsByTagName("mass")[0].getAttribute("value"))
+                el = inertial.getElementsByTagName("inertia")[0]
+                g = {k: float(el.getAttribute(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz",
+                                                            "izz")}
+            except (IndexError, ValueError) as exc:
+                raise UrdfError(f"{which}: link {name!r} has a malformed <inertial> "
+                                f"({exc})") from exc
+            if not all(np.isfinite(list(g.values()))):
+                raise UrdfError(f"{which}: link {name!r} has a non-finite inertia")
+            I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
+                          [g["ixz"], g["iyz"], g["izz"]]])
+            ev = np.linalg.eigvalsh(I)
+            if not (m > 0 and np.isfinite(m)):
+                raise UrdfError(f"{which}: link {name!r} has non-physical mass {m}")
+            if ev[0] <= 0 or ev[0] + ev[1] < ev[2] * (1 - 1e-9):
+                raise UrdfError(f"{which}: link {name!r} has a non-physical inertia "
+                                f"(principal moments {ev.tolist()})")
+
+
+def test_inertia_check_reads_what_the_minidom_walk_read(paper_params, authors_params):
+    """The expat-event inertia check gives the verdict and message of the DOM walk it replaced,
+    on the rendered URDFs and on odd texts (missing elements and attributes, nesting,
+    namespaces, XML that is not well-formed)."""
+    ok = '<mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>'
+    no_izz, nan = ok.replace(' izz="1"', ""), ok.replace('ixy="0"', 'ixy="nan"')
+    heavy_z, light = ok.replace('izz="1"', 'izz="9"'), ok.replace('value="1"', 'value="-1"')
+
+    def robot(body: str, attrs: str = "") -> str:
+        return f'<?xml version="1.0"?><robot name="r"{attrs}>{body}</robot>'
+
+    texts = [urdf.render(p, w) for p in (paper_params, authors_params)
+             for w in ("assembly", "exo")]
+    texts += [robot(b) for b in (
+        f'<link name="a"><inertial>{ok}</inertial></link>',
+        '<link name="a"><inertial><mass value="1"/></inertial></link>',
+        '<link name="a"><inertial><inertia ixx="1"/></inertial></link>',
+        '<link name="a"><inertial><mass value="x"/></inertial></link>',
+        '<link name="a"><inertial><mass/><inertia/></inertial></link>',
+        f'<link name="a"><inertial>{no_izz}</inertial></link>',
+        f"<link><inertial>{light}</inertial></link>",
+        f'<link name="a"><inertial>{nan}</inertial></link>',
+        f'<link name="a"><inertial>{heavy_z}</inertial></link>',
+        f'<link name="outer"><inertial>{ok}</inertial><link name="inner"><inertial>'
+        '<mass value="0"/></inertial></link></link>',
+        f'<link name="a"><x><inertial><y>{ok}</y><mass value="-1"/></inertial></x></link>',
+        f'<inertial>{ok.replace("1", "0")}</inertial><link name="empty"/>',
+        f'<link name="a"><inertial><inertial>{ok}</inertial></inertial></link>',
+        f'<link name="a"><inertial><mass value="2"/>{ok}</inertial></link>',
+        '<p:link xmlns:p="urn:p" name="p"><inertial><mass value="-1"/></inertial></p:link>',
+        f'<link name="a"><inertial><p:mass xmlns:p="urn:p" value="-1"/>{ok}</inertial></link>',
+        f'<link name="a"><inertial><mass p:value="1" xmlns:p="urn:p"/>{ok}</inertial></link>',
+        "<link name='a'><inertial></link>", "<link", "",
+    )]
+    texts.append(robot('<link name="d"><inertial><mass value="-2"/></inertial></link>',
+                       ' xmlns="urn:default"'))
+    texts += ["", "<robot", "<a/><b/>", '<?xml version="1.0"?>\n<!-- c --><link name="x"/>']
+    verdicts = []
+    for text in texts:
+        got = want = None
+        try:
+            urdf._check_inertias(text, "exo")
+        except UrdfError as exc:
+            got = str(exc)
+        try:
+            _minidom_check_inertias(text, "exo")
+        except UrdfError as exc:
+            want = str(exc)
+        assert got == want, text[:300]
+        verdicts.append(got)
+    assert verdicts[:4] == [None] * 4  # the rendered URDFs pass, the odd texts fail each way
+    for kind in ("not well-formed", "index out of range", "to float: 'x'", "to float: ''",
+                 "non-finite", "non-physical mass", "non-physical inertia", "link 'outer'",
+                 "link 'd'"):
+        assert any(v is not None and kind in v for v in verdicts), kind
+
+
 def test_write_is_atomic_on_failure(tmp_path, paper_params):
     from tawex_pin.description.params import Params
 
