@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import sys
 import sysconfig
+from collections.abc import Iterator
 from pathlib import Path
 
 from ..exceptions import PresetError
@@ -17,17 +18,17 @@ from ..exceptions import PresetError
 __all__ = ["urdf_root"]
 
 
-def _candidates() -> list[Path]:
-    out = []
+def _candidates() -> Iterator[Path]:
+    """The places to look, in order; the install prefixes only when asked for (sysconfig's
+    look-ups were 0.4 ms of every :func:`urdf_root` call, i.e. of every render)."""
     env = os.environ.get("TAWEX_URDF_DIR")
     if env:
-        out.append(Path(env))
-    out.append(Path(__file__).resolve().parents[2] / "urdf")
+        yield Path(env)
+    yield Path(__file__).resolve().parents[2] / "urdf"
     prefixes = {sysconfig.get_path("data"), sys.prefix}
     user = sysconfig.get_preferred_scheme("user")
     prefixes.add(sysconfig.get_path("data", scheme=user))
-    out.extend(Path(p) / "share" / "tawex_pin" / "urdf" for p in prefixes if p)
-    return out
+    yield from (Path(p) / "share" / "tawex_pin" / "urdf" for p in prefixes if p)
 
 
 def urdf_root() -> Path:
@@ -36,10 +37,9 @@ def urdf_root() -> Path:
     Raises:
         PresetError: when no candidate exists (set ``TAWEX_URDF_DIR``).
     """
-    cands = _candidates()
-    for c in cands:
+    for c in _candidates():
         if (c / "presets" / "paper.yaml").is_file():
             return c
     raise PresetError(
         "tawex_pin's urdf/ data (presets, xacro templates) was not found; looked in "
-        f"{', '.join(map(str, cands))}. Reinstall the package or set TAWEX_URDF_DIR.")
+        f"{', '.join(map(str, _candidates()))}. Reinstall the package or set TAWEX_URDF_DIR.")
