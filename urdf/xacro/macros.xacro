@@ -3,8 +3,8 @@
 
      Layout: inside a macro body the line breaks sit inside the tags ("<a\n  ><b/></a\n>"), so
      the body has no whitespace text between its elements. xacro deep-copies and walks every
-     node of a body at each call (~290 calls per assembly render), and those whitespace nodes,
-     which never reach the output, were two fifths of a render's cost. -->
+     node of a body at each call (188 calls per assembly render), and those whitespace nodes,
+     which never reach the output, took a quarter of a render. -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="tawex_macros">
 
   <!-- A link with the mass properties of body B (an entry of P['bodies']), its visuals V and
