@@ -74,7 +74,8 @@ def test_study_quick_json(tmp_path: Path, capsys, monkeypatch) -> None:
 
     res = _identification(load_preset("paper"), tmp_path / "r", True)
     assert (tmp_path / "r" / "identification" / "study.json").is_file()
-    assert (tmp_path / "r" / "identification" / "fig7.png").is_file()
+    for name in ("fig7.png", "fig8.png", "fig9.png"):  # run_study(plots=True) draws them all
+        assert (tmp_path / "r" / "identification" / name).stat().st_size > 10_000
     assert res["findings"]["notes"]
 
 

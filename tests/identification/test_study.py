@@ -32,8 +32,12 @@ def _strip(d: dict) -> dict:
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
+    """The 2-worker study with its result files, without the figures: run_study(plots=True)
+    draws them by plot_study(out) from those files, which test_figures_are_written_and_redrawable
+    calls once (drawing them here too cost ~1 CPU-s); that run_study writes them is checked by
+    tests/cli/test_identify.py::test_study_quick_json (the reproduce step)."""
     out = tmp_path_factory.mktemp("study")
-    return run_study(StudyConfig(workers=2, **TINY), out), out
+    return run_study(StudyConfig(workers=2, **TINY), out, plots=False), out
 
 
 def test_study_is_seeded_and_independent_of_workers(tiny) -> None:
@@ -68,13 +72,15 @@ def test_study_json_has_the_summary_per_variant(tiny) -> None:
 
 
 def test_figures_are_written_and_redrawable(tiny) -> None:
+    """Drawn from the saved files alone (study.json, fig8_traces.npz), as run_study does."""
     _, out = tiny
     for name in ("fig7.png", "fig8.png", "fig9.png"):
-        assert (out / name).stat().st_size > 10_000
-        (out / name).unlink()
+        assert not (out / name).exists()
     paths = plot_study(out)
     assert [p.name for p in paths] == ["fig7.png", "fig8.png", "fig9.png"]
     assert all(p.is_file() for p in paths)
+    for name in ("fig7.png", "fig8.png", "fig9.png"):
+        assert (out / name).stat().st_size > 10_000
     with np.load(out / "fig8_traces.npz") as z:
         assert z["est_d_w_dot_noisy"].shape == z["true_d_w_dot"].shape
 
