@@ -40,7 +40,8 @@ def test_evaluate_bad_input_exits_2(capsys, argv, msg):
 
 
 @pytest.mark.slow
-def test_optimise_quick_writes_everything_and_best_yaml_is_a_preset(capsys, tmp_path):
+def test_optimise_quick_writes_everything_and_best_yaml_is_a_preset(capsys, tmp_path,
+                                                                    monkeypatch):
     out = tmp_path / "opt"
     argv = ["design", "optimise", "--quick", "--population", "random:2", "--step", "15",
             "--budget", "4", "--pareto-budget", "8", "--workers", "1", "--no-progress",
@@ -53,9 +54,23 @@ def test_optimise_quick_writes_everything_and_best_yaml_is_a_preset(capsys, tmp_
         assert (out / f).is_file(), f
     rep = json.loads((out / "report.json").read_text())
     assert rep["cmaes"]["evaluations"] == 4
-    # a rerun resumes from the checkpoints: same report
+    # a rerun resumes from the checkpoints: same report. Its figures are not drawn again (the
+    # first run's are checked above; drawing them cost ~0.8 CPU-s): the rerun asks for the
+    # same two, at the same paths
+    from tawex_pin.design import report
+
+    asked: list[str] = []
+
+    def not_drawn(*args):  # the path (third argument), as the figure functions return
+        asked.append(args[2].name)
+        return args[2]
+
+    monkeypatch.setattr(report, "plot_pareto", not_drawn)
+    monkeypatch.setattr(report, "fig5_best", not_drawn)
     assert main(argv) == 0
     capsys.readouterr()
+    assert asked == ["pareto.png", "fig5_best.png"]
+    monkeypatch.undo()
     assert json.loads((out / "report.json").read_text())["cmaes"]["history"] == \
         rep["cmaes"]["history"]
     best = str(out / "best.yaml")
