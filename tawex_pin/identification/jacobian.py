@@ -39,7 +39,7 @@ import numpy as np
 
 from ..description.params import ExoParams, Params, WristParams
 from ..exceptions import ClosureError, IdentificationError
-from ..kinematics.wrist import wrist_jacobian, wrist_transform
+from ..kinematics.wrist import wrist_kinematics, wrist_transform
 from ..rotations import (
     euler_zyx_from_matrix,
     euler_zyx_rate_matrix,
@@ -255,25 +255,40 @@ def estimated_input_jacobian(model: FittedWristModel, exo: ExoParams, theta: np.
     return _kinematics().input_jacobian(exo, np.asarray(theta_e, dtype=float), J_w)
 
 
+def euler_chart(wrist: WristParams, theta_a_star: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The true wrist's pose, Euler angles, Jacobian and chart Jacobian from one pass down the
+    chain (:func:`~tawex_pin.kinematics.wrist.wrist_kinematics`).
+
+    The same numbers, bit for bit, as :func:`~tawex_pin.kinematics.wrist.wrist_transform`,
+    ``euler_zyx_from_matrix`` of its rotation, :func:`~tawex_pin.kinematics.wrist.wrist_jacobian`
+    and :func:`euler_chart_jacobian` (the same operations on the same arrays), for callers that
+    need several of them at one pose: each of those functions walks the chain again.
+
+    Returns:
+        ``(R_w (..., 3, 3), Θ (..., 3), J_w (..., 6, 2), ∂Θ/∂θ_a* (..., 3, 2), C (..., 2, 2))``.
+    """
+    ta = np.asarray(theta_a_star, dtype=float)
+    R, _, _, _, Jw = wrist_kinematics(wrist, ta)
+    theta = euler_zyx_from_matrix(R)
+    dTheta = np.linalg.solve(euler_zyx_rate_matrix(theta), Jw[..., 3:, :])
+    return R, theta, Jw, dTheta, np.stack([dTheta[..., 2, :], dTheta[..., 0, :]], axis=-2)
+
+
 def euler_chart_jacobian(wrist: WristParams, theta_a_star: np.ndarray) -> np.ndarray:
     """``C = ∂[θz, θx]/∂θ_a*`` of the true wrist, shape ``(..., 2, 2)`` [-].
 
     ``∂Θ/∂θ_a* = E(Θ)^{-1} J_ω(θ_a*)`` with ``J_ω`` the LOCAL angular rows of the wrist Jacobian
     and ``Θ`` the Euler angles of ``R_w(θ_a*)``; ``C`` keeps rows θz and θx.
     """
-    ta = np.asarray(theta_a_star, dtype=float)
-    R, _ = wrist_transform(wrist, ta)
-    theta = euler_zyx_from_matrix(R)
-    dTheta = np.linalg.solve(euler_zyx_rate_matrix(theta), wrist_jacobian(wrist, ta)[..., 3:, :])
-    return np.stack([dTheta[..., 2, :], dTheta[..., 0, :]], axis=-2)
+    return euler_chart(wrist, theta_a_star)[4]
 
 
 def true_wrist_jacobian_euler(wrist: WristParams, theta_a_star: np.ndarray) -> np.ndarray:
     """True LOCAL twist Jacobian of A2 per ``θ_a = [θz, θx]``: ``J_w(θ_a*) C^{-1}`` (..., 6, 2).
     """
-    ta = np.asarray(theta_a_star, dtype=float)
-    C = euler_chart_jacobian(wrist, ta)
-    return wrist_jacobian(wrist, ta) @ np.linalg.inv(C)
+    _, _, Jw, _, C = euler_chart(wrist, theta_a_star)
+    return Jw @ np.linalg.inv(C)
 
 
 def true_input_jacobian_euler(params: Params, theta_a_star: np.ndarray
@@ -335,9 +350,9 @@ def theta_a_star_from_euler(wrist: WristParams, theta: np.ndarray,
     ta = np.stack([th[..., 2], th[..., 0]], axis=-1) if theta_a0 is None else \
         np.array(theta_a0, dtype=float)
     for _ in range(max_iter):
-        R_w, _ = wrist_transform(wrist, ta)
+        R_w, _, _, _, Jw = wrist_kinematics(wrist, ta)  # one pass down the chain for both
         err = log3(np.swapaxes(R_w, -1, -2) @ R_t)  # body-frame rotation error
-        Jw = wrist_jacobian(wrist, ta)[..., 3:, :]
+        Jw = Jw[..., 3:, :]
         JT = np.swapaxes(Jw, -1, -2)
         step = np.linalg.solve(JT @ Jw, (JT @ err[..., None]))[..., 0]
         ta = ta + step

@@ -56,7 +56,7 @@ import numpy as np
 from ..description.params import ExoParams, WristParams
 from ..exceptions import DataError, IdentificationError, ParameterError
 from ..fileio import write_json
-from ..kinematics.wrist import wrist_jacobian, wrist_transform
+from ..kinematics.wrist import wrist_transform
 from ..rotations import (
     cross3,
     euler_zyx_from_matrix,
@@ -437,15 +437,13 @@ def _chart_newton(wrist: WristParams, theta_za_x: np.ndarray, a0: np.ndarray,
     Raises:
         IdentificationError: no convergence (the measured pose is outside the model's chart).
     """
-    from .jacobian import euler_chart_jacobian
+    from .jacobian import euler_chart
 
     target = np.asarray(theta_za_x, dtype=float)
     a = np.array(a0, dtype=float)
     for _ in range(max_iter):
-        R, _ = wrist_transform(wrist, a)
-        th = euler_zyx_from_matrix(R)
+        _, th, _, _, C = euler_chart(wrist, a)  # one pass down the chain for Θ and C
         err = _wrap(np.stack([th[:, 2], th[:, 0]], axis=-1) - target)
-        C = euler_chart_jacobian(wrist, a)
         step = -np.linalg.solve(C, err[..., None])[..., 0]
         big = np.max(np.abs(step), axis=-1, keepdims=True)
         step = np.where(big > 0.3, step * 0.3 / np.maximum(big, 1e-300), step)
@@ -1059,14 +1057,13 @@ class PhysicalWristModel:
     def _rates(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         th = np.asarray(theta, dtype=float)
         a = self.chart_inverse(th)
-        from .jacobian import euler_chart_jacobian
+        from .jacobian import euler_chart
 
-        C = euler_chart_jacobian(self.wrist, a)
-        Jw = wrist_jacobian(self.wrist, a)
-        R, _ = wrist_transform(self.wrist, a)
-        th_m = euler_zyx_from_matrix(R)
+        # one pass down the chain (it was four: C, J_w, R_w, and C's own); ∂Θ/∂θ_a* is the
+        # E(Θ)^{-1} J_ω that C keeps two rows of
+        R, th_m, Jw, dTheta_a, C = euler_chart(self.wrist, a)
         Cinv = np.linalg.inv(C)
-        dTheta = np.linalg.solve(euler_zyx_rate_matrix(th_m), Jw[..., 3:, :]) @ Cinv
+        dTheta = dTheta_a @ Cinv
         dd = R @ Jw[..., :3, :] @ Cinv  # ḋ_w per [θ̇z, θ̇x] in A1
         return dTheta, dd, th_m
 
