@@ -39,7 +39,7 @@ from ..checks import finite_vector
 from ..description.params import ExoParams, Params
 from ..exceptions import EstimationError
 from ..kinematics.closure import solve_closure
-from ..kinematics.exo import exo_fk, exo_ik, exo_jacobian
+from ..kinematics.exo import _exo_jacobian_from_frames, exo_ik, exo_joint_frames
 from ..kinematics.wrist import wrist_transform
 from ..rotations import (
     euler_zyx_from_matrix,
@@ -111,9 +111,9 @@ class _Kinematics:
 
     def pose_jacobian(self, theta_e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(R, p, J)``: E2 in E1 and its LOCAL Jacobian ``[v; ω]`` (6x6)."""
-        if self.model is None:
-            R, p = exo_fk(self.exo, theta_e)
-            return R, p, exo_jacobian(self.exo, theta_e)
+        if self.model is None:  # exo_fk and exo_jacobian from one pass down the chain
+            frames = exo_joint_frames(self.exo, theta_e)
+            return frames[2], frames[3], _exo_jacobian_from_frames(*frames)
         m = self.model
         q = self._q
         q[m.q_exo] = theta_e

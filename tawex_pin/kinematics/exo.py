@@ -168,13 +168,16 @@ def exo_ik(exo: ExoParams, R_t: np.ndarray, p_t: np.ndarray, theta_e0: np.ndarra
     th = np.array(theta_e0, dtype=float, copy=True)
     res = np.inf
     for _ in range(iters):
-        R, p = exo_fk(exo, th)
+        # the frames give the pose and, if a step is needed, the Jacobian at the same θ_e
+        # (exo_fk and exo_jacobian each computed them: the same numbers, one chain)
+        frames = exo_joint_frames(exo, th)
+        R, p = frames[2], frames[3]
         phi = log3(np.swapaxes(R_t, -1, -2) @ R)
         e = np.concatenate([p - p_t, phi], axis=-1)
         res = float(np.max(np.linalg.norm(e, axis=-1)))
         if res < tol:
             break
-        J = exo_jacobian(exo, th)
+        J = _exo_jacobian_from_frames(*frames)
         A = np.concatenate([R @ J[..., :3, :], right_jacobian_inv(phi) @ J[..., 3:, :]],
                            axis=-2)
         th = th - np.linalg.solve(A, e[..., None])[..., 0]
