@@ -120,14 +120,15 @@ def test_refined_window_is_the_offline_map_fit(noisy_window) -> None:
     assert np.linalg.norm(J_on - J_off) / np.linalg.norm(J_off) < 1e-6
 
 
-def test_online_on_exact_data_approaches_the_batch_solution() -> None:
+def test_online_on_exact_data_approaches_the_batch_solution(online_fed_8s) -> None:
     """Noise-free data: after the recording the online estimate (no refinement) is within
     1e-5 (relative Ĵ_w) of the batch MAP fit of the same data; both are 1e-3 from the truth
-    (the prior's bias)."""
-    rng = np.random.default_rng(5)
-    w = random_wrist(rng, c_a=0.4)
+    (the prior's bias). The estimator is the session's (8 s of a random wrist, no forgetting,
+    fed sample by sample: this test fed its own before, of another seed's wrist)."""
+    est, w = online_fed_8s
+    rng = np.random.default_rng(3)  # the fixture's recording, drawn again
+    assert np.array_equal(pack_params(random_wrist(rng, c_a=0.45)), pack_params(w))
     rec = render_recording(w, random_trajectory(rng, duration=8.0))
-    _, est = run_online(rec, OnlineSettings(memory_s=math.inf))
     wrist, _ = fit_physical(rec.theta, rec.d_w)
     poses = rec.theta[::50]
     J_on = PhysicalWristModel(est.wrist()).wrist_jacobian_euler(poses)
