@@ -116,11 +116,11 @@ def test_a_constrained_figure_is_laid_out_once_and_drawn_once(tmp_path, monkeypa
     assert a.shape == b.shape and np.array_equal(a, b)
 
 
-def _log_figure():
+def _log_figure(layout: str | None = "constrained"):
     """Two log axes with minor ticks: their labels are mathtext (the study's Fig. 7, 9)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 6), layout="constrained")
+    fig = Figure(figsize=(9, 6), layout=layout)
     axes = fig.subplots(2, 1, sharex=True)
     idx = np.arange(1, 8)
     for k, ax in enumerate(axes):
@@ -133,11 +133,13 @@ def _log_figure():
 
 def test_math_labels_are_parsed_once_for_all_figures_to_the_same_pixels(tmp_path, monkeypatch):
     """save_figure gives each figure's renderer the package's one mathtext parser: a second
-    figure with the same labels parses none of them again, and both have the pixels of the
-    plain route (a renderer's own parser)."""
+    figure with the same labels parses none of them again, with a layout engine or without
+    one (the two routes of save_figure), and each has the pixels of the plain route (a
+    renderer's own parser)."""
     from matplotlib import _mathtext
 
     _savefig_reference(_log_figure(), tmp_path / "ref.png", dpi=120)
+    _savefig_reference(_log_figure(None), tmp_path / "ref_plain.png", dpi=120)
     save_figure(_log_figure(), tmp_path / "a.png", dpi=120)
     parses = []
     real = _mathtext.Parser.parse
@@ -148,7 +150,10 @@ def test_math_labels_are_parsed_once_for_all_figures_to_the_same_pixels(tmp_path
 
     monkeypatch.setattr(_mathtext.Parser, "parse", counted)
     save_figure(_log_figure(), tmp_path / "b.png", dpi=120)
-    assert parses == []
+    save_figure(_log_figure(None), tmp_path / "c.png", dpi=120)
+    assert parses == [], parses
     ref = mpl_image.imread(tmp_path / "ref.png")
     for name in ("a.png", "b.png"):
         assert np.array_equal(ref, mpl_image.imread(tmp_path / name)), name
+    assert np.array_equal(mpl_image.imread(tmp_path / "ref_plain.png"),
+                          mpl_image.imread(tmp_path / "c.png"))
