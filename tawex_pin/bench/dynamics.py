@@ -45,8 +45,9 @@ def run(quick: bool = False) -> dict[str, Any]:
     """Run the simulator benchmark.
 
     Args:
-        quick: Shorter runs (0.1 s step timing, a 1 s real-time run, 0.5 s passive and
-            tracking checks) to prove it runs.
+        quick: Shorter runs to prove it runs (one 0.1 s step timing per route instead of five
+            1 s ones, a 0.25 s real-time run, 0.2 s passive and tracking checks; each figure
+            names its duration).
 
     Returns:
         ``{"figures": [...], "details": {...}}`` (see :func:`~tawex_pin.bench.common.figure`).
@@ -78,7 +79,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                                                       hold_pose=base, progress=False,
                                                       route=route))
                 for route in ("held", "full")}
-        us, mj = _interleaved(sims, q0, v0, mj_step, 200 if quick else 1000, 2 if quick else 5)
+        us, mj = _interleaved(sims, q0, v0, mj_step, 200 if quick else 1000, 1 if quick else 5)
         for route in ("held", "full"):
             figs.append(figure(f"RK4 step in a run, {route} route, c_a = {c_a:g}", us[route],
                                "us", "MuJoCo RK4 step, same assembly", mj,
@@ -86,7 +87,7 @@ def run(quick: bool = False) -> dict[str, Any]:
 
     # real-time factor: 20 s at 2 kHz with logging
     tm = build_model(load_preset("paper"))
-    seconds = 1.0 if quick else 20.0
+    seconds = 0.25 if quick else 20.0
     q0, v0 = initial_state(tm, *PASSIVE_START, base=base)
     log = Simulator(tm, SimulationConfig(duration=seconds, rate=rate, hold_pose=base,
                                          progress=False)).run(q0, v0)
@@ -96,7 +97,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                        ratio=seconds / wall))
 
     # accuracy: passive run (10 s at 1 kHz), held route against the full route
-    dur = 0.5 if quick else 10.0
+    dur = 0.2 if quick else 10.0
     acc = {route: passive(tm, duration=dur, route=route) for route in ("held", "full")}
     details["passive"] = {r: {k: acc[r][k] for k in ("max_closure_residual",
                                                      "energy_drift_relative")} for r in acc}
@@ -108,7 +109,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                        acc["full"]["energy_drift_relative"], "<= 1.6e-9"))
 
     # agreement with MuJoCo on the Fig. 11 tracking run
-    dur = 0.5 if quick else 5.0
+    dur = 0.2 if quick else 5.0
     dev = {}
     for route in ("held", "full"):
         res = compare_tracking(tm, duration=dur, measure_tiny_bodies=False, route=route)

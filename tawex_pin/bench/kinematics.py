@@ -13,7 +13,8 @@ same load of the shared machine):
   (``method="newton"``), today's route before the closed form, per point / FK.
 
 Usage: ``python -m tawex_pin.bench.kinematics [--quick] [--json]``. ``--quick`` runs 1 repeat
-and 20 wrists (proof that it runs; its figures are not the claims).
+of one call each, without warm-up calls, 20 wrists and one baseline sample before the maps (proof
+that it runs; its figures are not the claims).
 """
 
 from __future__ import annotations
@@ -40,14 +41,16 @@ machine's time-sharing alike (a 2-ms sample often runs unpreempted, a 20-ms one 
 
 
 def _median_seconds(fn: Callable[[], Any], repeats: int, inner: int | None = None,
-                    between: Callable[[], Any] | None = None) -> float:
+                    between: Callable[[], Any] | None = None, warm_up: bool = True) -> float:
     """Median over ``repeats`` of the mean time of ``inner`` calls of ``fn`` [s] (``None``: as
     many as make a sample last :data:`SAMPLE_SECONDS`, from the warm-up call); ``between`` runs
-    before each repeat (the baseline, so that both see the same load of the machine)."""
-    t0 = time.perf_counter()
-    fn()  # warm-up
-    if inner is None:
-        inner = max(1, math.ceil(SAMPLE_SECONDS / max(time.perf_counter() - t0, 1e-9)))
+    before each repeat (the baseline, so that both see the same load of the machine).
+    ``warm_up=False`` (quick mode, with an ``inner`` given): no call before the timed ones."""
+    if warm_up or inner is None:
+        t0 = time.perf_counter()
+        fn()  # warm-up
+        if inner is None:
+            inner = max(1, math.ceil(SAMPLE_SECONDS / max(time.perf_counter() - t0, 1e-9)))
     vals = []
     for _ in range(repeats):
         if between is not None:
@@ -63,7 +66,8 @@ def measure(quick: bool = False) -> dict[str, Any]:
     """Run the kinematics benchmark and return its figures with their baselines.
 
     Args:
-        quick: 1 repeat, 20 wrists, no Newton map (to prove it runs; seconds, not minutes).
+        quick: 1 repeat of one call each without warm-up, 20 wrists, one baseline sample
+            before the maps, no Newton map (to prove it runs; seconds, not minutes).
 
     Returns:
         Dict with ``fk_us`` (the baseline [µs]), and for each of ``map_1deg``, ``map_2p5deg``,
@@ -90,7 +94,7 @@ def measure(quick: bool = False) -> dict[str, Any]:
         fk_samples.append(_median_seconds(
             lambda: pin.framesForwardKinematics(m.model, data, q), 1, inner=20000))
 
-    for _ in range(3):
+    for _ in range(1 if quick else 3):
         fk_batch()
 
     recorded: list[tuple[str, float, int]] = []
@@ -99,13 +103,16 @@ def measure(quick: bool = False) -> dict[str, Any]:
         recorded.append((key, seconds, points))
 
     holder: dict[str, Any] = {}
+    # quick: one timed call per figure, no warm-up (the population's warm-up alone was ~0.16 s)
+    once: dict[str, Any] = {"inner": 1, "warm_up": False} if quick else {}
+
     def one_map(step: float) -> Callable[[], None]:
         def fn() -> None:
             holder["m"] = workspace_map(params, step)
         return fn
 
     for key, step in (("map_1deg", 1.0), ("map_2p5deg", 2.5)):
-        t = _median_seconds(one_map(step), repeats, between=fk_batch)
+        t = _median_seconds(one_map(step), repeats, between=fk_batch, **once)
         record(key, t, int(holder["m"].valid.size))
         holder[key] = int(holder["m"].valid.size)
         out[f"{key}_all_valid"] = bool(holder["m"].valid.all())
@@ -114,7 +121,7 @@ def measure(quick: bool = False) -> dict[str, Any]:
     wrists = [random_wrist(rng) for _ in range(n_w)]
     t = _median_seconds(
         lambda: holder.__setitem__("p", workspace_maps(params, wrists, step_deg=2.5)),
-        1 if quick else 3, between=fk_batch)
+        1 if quick else 3, between=fk_batch, **once)
     record("population", t, sum(int(mm.valid.size) for mm in holder["p"]))
     out["population_seconds"] = t
     out["population_wrists"] = n_w
@@ -159,7 +166,8 @@ def _print(res: dict[str, Any]) -> None:
 def main(argv: list[str] | None = None) -> int:
     """CLI: print the figures (or ``--json``); exit status 0."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
-    ap.add_argument("--quick", action="store_true", help="1 repeat, 20 wrists (proof of run)")
+    ap.add_argument("--quick", action="store_true",
+                    help="1 repeat without warm-up, 20 wrists (proof of run)")
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
     args = ap.parse_args(argv)
     res = measure(args.quick)
