@@ -205,10 +205,15 @@ def test_fallback_to_newton_outside_the_structure(paper_params):
     TA = np.stack(np.meshgrid(RUD_1[::10], FE_1[::10]), axis=-1)
     g_wrong = solve_closure_grid(paper_params.with_overrides({}), RUD_1[::10], FE_1[::10])
     assert float(np.min(closure_residual(tilted, TA, g_wrong.theta_e))) > 1e-6
-    # populations: the tilted member runs Newton, the others the closed form
+    # populations: the tilted member runs Newton, the others the closed form; the 10-degree
+    # map's grid is the one above (the same bytes), whose Newton grid is g_nt (that of
+    # workspace_map(tilted, 10.0, method="newton"), which would solve it again)
     maps = workspace_maps(paper_params, [paper_params.wrist, tilted], step_deg=10.0)
-    ref = workspace_map(tilted, step_deg=10.0, method="newton")
-    np.testing.assert_array_equal(maps[1].theta_e, ref.theta_e)
+    assert maps[1].rud.tobytes() == g_nt.rud.tobytes()
+    assert maps[1].fe.tobytes() == g_nt.fe.tobytes()
+    np.testing.assert_array_equal(maps[1].theta_e, g_nt.theta_e)
+    np.testing.assert_array_equal(maps[0].theta_e, solve_closure_grid(
+        paper_params, g_nt.rud, g_nt.fe, method="closed_form").theta_e)
     with pytest.raises(ParameterError, match="closed_form does not apply"):
         workspace_maps(paper_params, [tilted], step_deg=10.0, method="closed_form")
 
