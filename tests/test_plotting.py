@@ -116,11 +116,12 @@ def test_a_constrained_figure_is_laid_out_once_and_drawn_once(tmp_path, monkeypa
     assert a.shape == b.shape and np.array_equal(a, b)
 
 
-def _log_figure(layout: str | None = "constrained"):
-    """Two log axes with minor ticks: their labels are mathtext (the study's Fig. 7, 9)."""
+def _log_figure(layout: str | None = "constrained", size: tuple[float, float] = (9, 6)):
+    """Two log axes with minor ticks: their labels are mathtext (the study's Fig. 7, 9). At
+    ``size`` (5, 4) the labels are the same (the same parses: cheaper to draw)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 6), layout=layout)
+    fig = Figure(figsize=size, layout=layout)
     axes = fig.subplots(2, 1, sharex=True)
     idx = np.arange(1, 8)
     for k, ax in enumerate(axes):
@@ -139,7 +140,7 @@ def test_math_labels_are_parsed_once_for_all_figures_to_the_same_pixels(tmp_path
     from matplotlib import _mathtext
 
     _savefig_reference(_log_figure(), tmp_path / "ref.png", dpi=120)
-    _savefig_reference(_log_figure(None), tmp_path / "ref_plain.png", dpi=120)
+    _savefig_reference(_log_figure(None, (5, 4)), tmp_path / "ref_plain.png", dpi=120)
     save_figure(_log_figure(), tmp_path / "a.png", dpi=120)
     parses = []
     real = _mathtext.Parser.parse
@@ -150,7 +151,7 @@ def test_math_labels_are_parsed_once_for_all_figures_to_the_same_pixels(tmp_path
 
     monkeypatch.setattr(_mathtext.Parser, "parse", counted)
     save_figure(_log_figure(), tmp_path / "b.png", dpi=120)
-    save_figure(_log_figure(None), tmp_path / "c.png", dpi=120)
+    save_figure(_log_figure(None, (5, 4)), tmp_path / "c.png", dpi=120)
     assert parses == [], parses
     ref = mpl_image.imread(tmp_path / "ref.png")
     for name in ("a.png", "b.png"):
