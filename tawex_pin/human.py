@@ -36,6 +36,7 @@ from .dynamics.engine import ConstrainedDynamics
 from .dynamics.error_system import _orientation_error, output_jacobian, output_jacobian_rate
 from .dynamics.reduction import _alpha, coupled_dynamics, initial_state, inverse_dynamics
 from .exceptions import DynamicsError, SimulationError
+from .kinematics.closed_form import StackedExo, StackedWrist, closure_batch, has_closed_form
 from .kinematics.exo import SINGULAR_RATIO
 from .model import TawexModel
 from .signals import Measurement
@@ -415,7 +416,11 @@ class MuscleTracking:
         """Tabulate the reference terms on ``[0, t_end]`` (called by the simulator).
 
         The rows are :meth:`reference_point` on the grid ``k / table_rate``, each solved from
-        the previous row's ``θ_e``; they are taken from the in-process cache of tabulated rows
+        its closed-form ``θ_e`` (:func:`~tawex_pin.kinematics.closure_batch`, all rows at
+        once: the closure's Newton then stops at once, the closed form closes to ~1e-15) or,
+        where the exoskeleton has no closed form or it fails at a row, from the previous
+        row's ``θ_e`` (the Newton of :func:`~tawex_pin.kinematics.solve_closure` either way);
+        they are taken from the in-process cache of tabulated rows
         (:data:`FEEDFORWARD_CACHE_SIZE` entries, :func:`clear_feedforward_cache`) when an entry
         has the same model content (:func:`model_fingerprint`), hold pose and table rate and the
         reference gives bitwise the same ``(θ_r, θ̇_r, θ̈_r)`` on the grid: a longer entry
@@ -452,8 +457,9 @@ class MuscleTracking:
                         _feedforward_cache.move_to_end(key)
                     return entry.rows[:n].copy()
                 rows, th = list(entry.rows), entry.theta_e
-        for t in times[len(rows):]:
-            u, M, th = self.reference_point(float(t), th)
+        for t, guess in zip(times[len(rows):], self._closure_guesses(samples[len(rows):, :2]),
+                            strict=True):
+            u, M, th = self.reference_point(float(t), th if guess is None else guess)
             rows.append(np.r_[u, M.ravel()])
         table = np.array(rows)
         with _cache_lock:
@@ -462,6 +468,21 @@ class MuscleTracking:
             while len(_feedforward_cache) > FEEDFORWARD_CACHE_SIZE:
                 _feedforward_cache.popitem(last=False)
         return table.copy()
+
+    def _closure_guesses(self, theta_r: np.ndarray) -> list[np.ndarray | None]:
+        """The closed-form ``θ_e`` at each ``θ_r`` (n, 2), None where there is none (no closed
+        form for the exoskeleton, or not valid there).
+
+        One batched call for the table (~5 µs a row) instead of a Newton solve from the
+        previous row (~0.7 ms a row, to a residual of up to 1e-12); a row's guess does not
+        depend on the other rows (the batch is element-wise: a table extended from a cached
+        entry has the rows of one made at once, tested)."""
+        params = self.tm.params
+        if theta_r.shape[0] == 0 or not has_closed_form(params.exo):
+            return [None] * theta_r.shape[0]
+        b = closure_batch(StackedExo.from_params([params.exo]),
+                          StackedWrist.from_params([params.wrist]), theta_r)
+        return [th if ok else None for th, ok in zip(b.theta_e[0], b.valid[0], strict=True)]
 
     def reference_terms(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """``(u_ff (2), M_θθ (2x2))`` at ``t`` from the table (built on demand)."""

@@ -8,18 +8,24 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from tawex_pin import human
+from tawex_pin.kinematics import StackedExo, StackedWrist, closure_batch, has_closed_form
 from tawex_pin.model import TawexModel, build_model
 from tawex_pin.references import augmentation_reference
 
 
 def _fresh_rows(u: human.MuscleTracking, t_end: float) -> np.ndarray:
-    """The old route of ``prepare``: every row solved here, from the previous row's θ_e, and
-    the spline through them (its coefficients)."""
+    """The route of ``prepare`` written out: every row solved here, on its own, from its
+    closed-form θ_e (a batch of one point), and the spline through them (its coefficients)."""
     dt = 1.0 / u.table_rate
     times = np.arange(int(np.ceil(t_end / dt)) + 3) * dt
-    rows, th = [], None
+    p = u.tm.params
+    assert has_closed_form(p.exo)
+    ex, wr = StackedExo.from_params([p.exo]), StackedWrist.from_params([p.wrist])
+    rows = []
     for t in times:
-        uu, M, th = u.reference_point(float(t), th)
+        b = closure_batch(ex, wr, np.asarray(u.reference(float(t))[0], float)[None])
+        assert b.valid[0, 0]
+        uu, M, _ = u.reference_point(float(t), b.theta_e[0, 0])
         rows.append(np.r_[uu, M.ravel()])
     return np.asarray(CubicSpline(times, np.array(rows), axis=0).c)
 
@@ -89,3 +95,26 @@ def test_cache_is_bounded(paper_params, monkeypatch: pytest.MonkeyPatch) -> None
     for c_a in (0.2, 0.4):
         _table(build_model(paper_params.with_overrides({"wrist.c_a": c_a})), 0.02)
     assert len(human._feedforward_cache) == 1
+
+
+def test_without_closed_form_rows_follow_the_previous_row(paper_params,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """An exoskeleton without the closed form: each row is solved from the previous row's
+    θ_e (the route before the closed-form guesses): rows (the splines' values at the knots,
+    ``c[-1]``) within 1e-10 of the closed-form ones."""
+    tm = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}))
+    human.clear_feedforward_cache()
+    closed = _table(tm, 0.03)
+    human.clear_feedforward_cache()
+    monkeypatch.setattr(human, "has_closed_form", lambda exo: False)
+    u = human.MuscleTracking(tm, augmentation_reference)
+    times = np.arange(6) * 0.01
+    rows, th = [], None
+    for t in times:
+        uu, M, th = u.reference_point(float(t), th)
+        rows.append(np.r_[uu, M.ravel()])
+    chain = np.asarray(CubicSpline(times, np.array(rows), axis=0).c)
+    table = _table(tm, 0.03)
+    assert np.array_equal(table, chain)
+    assert np.allclose(table[-1], closed[-1], rtol=0.0, atol=1e-10)
+    assert not np.array_equal(table, closed)
