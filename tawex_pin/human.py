@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .checks import outside_range
 from .dynamics.coordinates import (
     A_ORDER,
     _state,
@@ -34,11 +35,18 @@ from .dynamics.coordinates import (
 )
 from .dynamics.engine import ConstrainedDynamics
 from .dynamics.error_system import _orientation_error, output_jacobian, output_jacobian_rate
-from .dynamics.reduction import _alpha, coupled_dynamics, initial_state, inverse_dynamics
+from .dynamics.reduction import (
+    _alpha,
+    coupled_dynamics,
+    initial_state,
+    inverse_dynamics,
+    project_velocity,
+)
 from .exceptions import DynamicsError, SimulationError
 from .kinematics.closed_form import StackedExo, StackedWrist, closure_batch, has_closed_form
+from .kinematics.closure import closure_residual, wrap_angles
 from .kinematics.exo import SINGULAR_RATIO
-from .model import TawexModel
+from .model import R_WRIST, TawexModel
 from .signals import Measurement
 
 __all__ = ["FEEDFORWARD_CACHE_SIZE", "MUSCLE_ROUTES", "MuscleReference", "MuscleTracking",
@@ -407,6 +415,24 @@ class MuscleTracking:
         """``(u_ff (2), M_θθ (2x2), θ_e)`` on the reference at ``t`` (exact, no table)."""
         r, rd, rdd = self.reference(t)
         q, v = initial_state(self.tm, r, rd, self.hold_pose, True, theta_e0)
+        return self._terms(q, v, rdd)
+
+    def _closed_point(self, t: float, theta_e: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`reference_point` ``(t, theta_e)`` for a ``θ_e`` that
+        :func:`~tawex_pin.kinematics.solve_closure` returns as it is (see
+        :meth:`_closure_guesses`): :func:`~tawex_pin.dynamics.initial_state`'s steps after
+        the closure, so the same numbers without the closure's Newton set-up and checks."""
+        tm = self.tm
+        r, rd, rdd = self.reference(t)
+        q = tm.q_from(np.asarray(r, float), theta_e, self.hold_pose)
+        v_r = np.zeros(20)
+        v_r[R_WRIST] = np.asarray(rd, float)
+        return self._terms(q, project_velocity(tm, q, tm.P @ v_r, True), rdd)
+
+    def _terms(self, q: np.ndarray, v: np.ndarray, rdd: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(u_ff, M_θθ, θ_e)`` at the closed reference state ``(q, v)``."""
         cd = coupled_dynamics(self.tm, q, v, hold_forearm=True, hold_pose=self.hold_pose)
         u = inverse_dynamics(self.tm, q, v, rdd, hold_forearm=True, hold_pose=self.hold_pose,
                              coupled=cd)
@@ -457,9 +483,13 @@ class MuscleTracking:
                         _feedforward_cache.move_to_end(key)
                     return entry.rows[:n].copy()
                 rows, th = list(entry.rows), entry.theta_e
-        for t, guess in zip(times[len(rows):], self._closure_guesses(samples[len(rows):, :2]),
-                            strict=True):
-            u, M, th = self.reference_point(float(t), th if guess is None else guess)
+        for t, (guess, closed) in zip(times[len(rows):],
+                                      self._closure_guesses(samples[len(rows):, :2]),
+                                      strict=True):
+            if guess is not None and closed:  # solve_closure would return it as it is
+                u, M, th = self._closed_point(float(t), guess)
+            else:
+                u, M, th = self.reference_point(float(t), th if guess is None else guess)
             rows.append(np.r_[u, M.ravel()])
         table = np.array(rows)
         with _cache_lock:
@@ -469,20 +499,39 @@ class MuscleTracking:
                 _feedforward_cache.popitem(last=False)
         return table.copy()
 
-    def _closure_guesses(self, theta_r: np.ndarray) -> list[np.ndarray | None]:
-        """The closed-form ``θ_e`` at each ``θ_r`` (n, 2), None where there is none (no closed
-        form for the exoskeleton, or not valid there).
+    def _closure_guesses(self, theta_r: np.ndarray) -> list[tuple[np.ndarray | None, bool]]:
+        """``(θ_e, closed)`` at each ``θ_r`` (n, 2): the closed-form ``θ_e`` (None where
+        there is none: no closed form for the exoskeleton, or not valid there), and whether
+        :func:`~tawex_pin.kinematics.solve_closure` from it returns it as it is (wrapped).
 
         One batched call for the table (~5 µs a row) instead of a Newton solve from the
         previous row (~0.7 ms a row, to a residual of up to 1e-12); a row's guess does not
         depend on the other rows (the batch is element-wise: a table extended from a cached
-        entry has the rows of one made at once, tested)."""
+        entry has the rows of one made at once, tested). ``closed`` holds with margins on
+        each of the closure's tests, so the single-point numbers cannot decide otherwise:
+        residual <= 1e-13 (its Newton stops at 1e-12 before a step), ``σ_min/σ_max`` at
+        least 10 x its bound, the joints 1e-9 rad inside their limits and ``θ_r`` inside
+        the examined range (no warning to give)."""
         params = self.tm.params
-        if theta_r.shape[0] == 0 or not has_closed_form(params.exo):
-            return [None] * theta_r.shape[0]
-        b = closure_batch(StackedExo.from_params([params.exo]),
-                          StackedWrist.from_params([params.wrist]), theta_r)
-        return [th if ok else None for th, ok in zip(b.theta_e[0], b.valid[0], strict=True)]
+        n = theta_r.shape[0]
+        if n == 0 or not has_closed_form(params.exo):
+            return [(None, False)] * n
+        ex, wr = StackedExo.from_params([params.exo]), StackedWrist.from_params([params.wrist])
+        b = closure_batch(ex, wr, theta_r)
+        th, valid = b.theta_e[0], b.valid[0]
+        ok = valid & closure_batch(ex, wr, theta_r, 10.0 * SINGULAR_RATIO).valid[0]
+        th_w = wrap_angles(np.where(valid[:, None], th, 0.0))
+        lo, hi = params.exo.joint_lower, params.exo.joint_upper
+        ok &= np.all((th_w > lo + 1e-9) & (th_w < hi - 1e-9), axis=1)
+        ok[ok] &= closure_residual(params, theta_r[ok], th[ok]) <= 1e-13
+        w = params.wrist
+        out: list[tuple[np.ndarray | None, bool]] = []
+        for k in range(n):
+            if ok[k] and outside_range(theta_r[k], w.rud_range, w.fe_range) is None:
+                out.append((th_w[k], True))
+            else:
+                out.append((th[k] if valid[k] else None, False))
+        return out
 
     def reference_terms(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """``(u_ff (2), M_θθ (2x2))`` at ``t`` from the table (built on demand)."""

@@ -118,3 +118,22 @@ def test_without_closed_form_rows_follow_the_previous_row(paper_params,
     assert np.array_equal(table, chain)
     assert np.allclose(table[-1], closed[-1], rtol=0.0, atol=1e-10)
     assert not np.array_equal(table, closed)
+
+
+def test_rows_outside_the_range_take_the_closure_with_its_warning(paper_params) -> None:
+    """A row the closure warns about (θ_r outside the examined range) is solved by the closure
+    itself from its closed-form guess, with the warning; the rows are the fresh ones."""
+    from tawex_pin.exceptions import TawexWarning
+
+    tm = build_model(paper_params.with_overrides({"wrist.c_a": 0.37}))
+    fe_hi = tm.params.wrist.fe_range[1]
+
+    def beyond(t: float) -> tuple[np.ndarray, ...]:
+        return np.array([0.0, fe_hi - 0.02 + t]), np.array([0.0, 1.0]), np.zeros(2)
+
+    human.clear_feedforward_cache()
+    with pytest.warns(TawexWarning, match="outside the examined range"):
+        table = _table(tm, 0.03, beyond)
+    with pytest.warns(TawexWarning, match="outside the examined range"):
+        fresh = _fresh_rows(human.MuscleTracking(tm, beyond), 0.03)
+    assert np.array_equal(table, fresh)
