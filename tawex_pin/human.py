@@ -445,12 +445,14 @@ class MuscleTracking:
         its closed-form ``θ_e`` (:func:`~tawex_pin.kinematics.closure_batch`, all rows at
         once: the closure's Newton then stops at once, the closed form closes to ~1e-15) or,
         where the exoskeleton has no closed form or it fails at a row, from the previous
-        row's ``θ_e`` (the Newton of :func:`~tawex_pin.kinematics.solve_closure` either way);
-        they are taken from the in-process cache of tabulated rows
-        (:data:`FEEDFORWARD_CACHE_SIZE` entries, :func:`clear_feedforward_cache`) when an entry
-        has the same model content (:func:`model_fingerprint`), hold pose and table rate and the
-        reference gives bitwise the same ``(θ_r, θ̇_r, θ̈_r)`` on the grid: a longer entry
-        serves its first rows, a shorter one is extended from its last row. Either way the rows
+        row's ``θ_e`` (the Newton of :func:`~tawex_pin.kinematics.solve_closure` either way;
+        a row whose closed-form ``θ_e`` passes the closure's tests with margins skips the call
+        and takes the numbers it would return, :meth:`_closure_guesses`). They are taken from
+        the in-process cache of tabulated rows (:data:`FEEDFORWARD_CACHE_SIZE` entries,
+        :func:`clear_feedforward_cache`) when an entry has the same model content
+        (:func:`model_fingerprint`), hold pose and table rate and the reference gives bitwise
+        the same ``(θ_r, θ̇_r, θ̈_r)`` on the grid: a longer entry serves its first rows, a
+        shorter one is extended from its last row. Either way the rows
         are bitwise the ones computed afresh (tested), so the spline is too.
         """
         if self.feedforward != "reference" or t_end <= self._t_end:
