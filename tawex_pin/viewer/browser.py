@@ -78,6 +78,14 @@ def chromium_command(exe: str, url: str, png: Path | None, user_data_dir: Path,
            "--disable-quic", "--disable-extensions", "--disable-default-apps",
            "--hide-scrollbars", "--mute-audio",
            "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+           # no preloaded address-bar popup (its WebUI renderer cost ~1 CPU-s per launch and
+           # ~0.08 CPU-s per second after, for nothing a headless page shows)
+           "--disable-features=WebUIOmniboxPopup,WebUIOmniboxAimPopup",
+           # a frame is drawn only once every stage of it is done: with virtual time paused
+           # for a capture, a frame of a page that is still animating (the replay) otherwise
+           # could wait forever under load (measured: 10 of 10 session captures of the replay
+           # instead of 5 of 12; the pictures are identical)
+           "--run-all-compositor-stages-before-draw",
            f"--user-data-dir={user_data_dir}", f"--window-size={int(width)},{int(height)}",
            f"--virtual-time-budget={int(budget_ms)}", *action]
     if block_network:
