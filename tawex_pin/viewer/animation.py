@@ -159,7 +159,7 @@ def build_animation(scene: MeshcatScene, model: TawexModel, t: np.ndarray, q: np
     anim = meshcat.animation.Animation(default_framerate=fps)
     data = model.model.createData()
     gdata = pin.GeometryData(gm)
-    paths = [viz.getViewerNodeName(go, pin.GeometryType.VISUAL) for go in gm.geometryObjects]
+    paths = [viz.node_name(go) for go in gm.geometryObjects]
     for frame, i in enumerate(idx):
         pin.forwardKinematics(model.model, data, _normalised(model, q[i]))
         pin.updateGeometryPlacements(model.model, data, gm, gdata)

@@ -1,12 +1,13 @@
 """3D views of the forearm-TAWEx assembly (Fig. 2, 10): meshcat scene, live viewer, static HTML.
 
-Viewer choice: Pinocchio's :class:`pinocchio.visualize.MeshcatVisualizer` with the visual
-``GeometryModel`` built by ``pin.buildGeomFromUrdfString`` from the very URDF text the model
-object was parsed from (:attr:`TawexModel.urdf`). The picture is then placed by Pinocchio's own
-forward kinematics on the same ``pin.Model`` the dynamics use: what you see is the model that
-is tested, not a second kinematic implementation (yourdfpy would re-do the kinematics from the
-URDF and convert primitives through trimesh). Both are already dependencies; Pinocchio's path
-needs no meshes and no extra package.
+Viewer choice: the drawing of Pinocchio's ``pinocchio.visualize.MeshcatVisualizer`` (the same
+meshcat commands, sent by :class:`AssemblyDrawing` without importing ``pinocchio.visualize``)
+with the visual ``GeometryModel`` built by ``pin.buildGeomFromUrdfString`` from the very URDF
+text the model object was parsed from (:attr:`TawexModel.urdf`). The picture is then placed by
+Pinocchio's own forward kinematics on the same ``pin.Model`` the dynamics use: what you see is
+the model that is tested, not a second kinematic implementation (yourdfpy would re-do the
+kinematics from the URDF and convert primitives through trimesh). Both are already
+dependencies; Pinocchio's path needs no meshes and no extra package.
 
 Meshcat 0.3.2 has no ``set_cam_pos``/``set_cam_target`` (Pinocchio's ``setCameraTarget``
 calls them and fails), and its orbit controls always look at the scene origin. So the camera is
@@ -56,6 +57,7 @@ __all__ = [
     "FILL",
     "LINK_TO_BODY",
     "VIEW_DIRECTION",
+    "AssemblyDrawing",
     "MeshcatScene",
     "SceneTreeWindow",
     "camera_framing",
@@ -98,14 +100,114 @@ def _meshcat() -> Any:
     return meshcat
 
 
-def _pin_meshcat_visualizer() -> Any:
-    _meshcat()
-    try:
-        from pinocchio.visualize import MeshcatVisualizer
-    except ImportError as exc:  # pragma: no cover
-        raise DependencyError("Pinocchio's MeshcatVisualizer is missing: pip install 'pin>=4.1' "
-                              "'meshcat>=0.3.2'") from exc
-    return MeshcatVisualizer
+#: Pinocchio's ``MeshcatVisualizer`` turns a URDF cylinder (axis z) into a three.js cylinder
+#: (axis y) by this intrinsic transform.
+_CYLINDER_TO_THREE = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0],
+                               [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+
+class AssemblyDrawing:
+    """One assembly drawn into a meshcat scene: the commands of Pinocchio's ``MeshcatVisualizer``.
+
+    ``pinocchio.visualize.MeshcatVisualizer(model, None, gm)`` with ``initViewer(viewer=vis)``,
+    ``loadViewerModel(rootNodeName=root)`` and ``display(q)`` sends, for the primitives of the
+    assembly URDF (boxes, cylinders, spheres): the ``collisions`` group hidden, per visual a
+    ``set_object`` (geometry, a ``MeshPhongMaterial`` of the URDF colour), the ``visuals``
+    group shown, the ``frames`` group hidden, then per visual a ``set_transform`` of its
+    placement by Pinocchio's forward kinematics. This class sends the same commands, in the
+    same order, without importing ``pinocchio.visualize``: that package also imports its other
+    viewers' dependencies (viser, trimesh, SciPy's spatial module), ~1 CPU-s per process. The
+    pages are Pinocchio's byte for byte (checked on the five-pose page, the one-pose page and
+    the replay with the UUIDs fixed). Pinocchio's visualizer also places the visuals once at
+    the neutral kinematics before ``display``; the scene tree keeps only a node's last
+    transform, so those commands are not sent here.
+
+    Args:
+        vis: The ``meshcat.Visualizer`` to draw into.
+        model: Model object (its ``pin.Model`` places the visuals).
+        gm: Its visual ``GeometryModel`` (:func:`visual_model`).
+        root: Scene node of the drawing (e.g. ``tawex/flexion``).
+
+    Raises:
+        TawexError: a visual that is not a box, cylinder or sphere.
+    """
+
+    def __init__(self, vis: Any, model: TawexModel, gm: Any, root: str) -> None:
+        import pinocchio as pin
+
+        self.vis = vis
+        self.model = model.model
+        self.gm = gm
+        self.root = root
+        self._data = self.model.createData()
+        self._gdata = pin.GeometryData(gm)
+        vis[f"{root}/collisions"].set_property("visible", False)
+        for go in gm.geometryObjects:
+            vis[self.node_name(go)].set_object(_primitive(go), _material(go, pin))
+        vis[f"{root}/visuals"].set_property("visible", True)
+        vis[f"{root}/frames"].set_property("visible", False)
+
+    def node_name(self, go: Any) -> str:
+        """Scene node of a visual (``<root>/visuals/<name>``, Pinocchio's name)."""
+        return f"{self.root}/visuals/{go.name}"
+
+    def display(self, q: np.ndarray) -> None:
+        """Place every visual at configuration ``q`` (Pinocchio's forward kinematics)."""
+        import pinocchio as pin
+
+        pin.forwardKinematics(self.model, self._data, q)
+        pin.updateGeometryPlacements(self.model, self._data, self.gm, self._gdata)
+        for go in self.gm.geometryObjects:
+            M = self._gdata.oMg[self.gm.getGeometryId(go.name)]
+            scale = np.diag(np.concatenate((np.array(go.meshScale).flatten(), [1.0])))
+            self.vis[self.node_name(go)].set_transform(M.homogeneous @ scale)
+
+
+def _primitive(go: Any) -> Any:
+    """The meshcat geometry of a URDF primitive, as Pinocchio's ``loadPrimitive`` builds it."""
+    mg = _meshcat().geometry
+    g = go.geometry
+    kind = type(g).__name__
+    if kind == "Box":
+        return mg.Box(tuple((2.0 * g.halfSide).tolist()))
+    if kind == "Cylinder":
+        return _rotated_cylinder(mg)(2.0 * g.halfLength, g.radius)
+    if kind == "Sphere":
+        return mg.Sphere(g.radius)
+    raise TawexError(f"visual {go.name}: a {kind} is not drawn (only boxes, cylinders and "
+                     "spheres are generated)")
+
+
+_ROTATED_CYLINDER: list[Any] = []
+
+
+def _rotated_cylinder(mg: Any) -> Any:
+    """``meshcat.geometry.Cylinder`` with Pinocchio's z-to-y intrinsic transform (one class)."""
+    if not _ROTATED_CYLINDER:
+        _ROTATED_CYLINDER.append(type("RotatedCylinder", (mg.Cylinder,), {
+            "intrinsic_transform": lambda self: _CYLINDER_TO_THREE}))
+    return _ROTATED_CYLINDER[0]
+
+
+def _material(go: Any, pin: Any) -> Any:
+    """The ``MeshPhongMaterial`` Pinocchio's ``loadViewerGeometryObject`` gives a visual."""
+    mg = _meshcat().geometry
+
+    def colour(rgba: Any) -> int:
+        return int(rgba[0] * 255) * 256**2 + int(rgba[1] * 255) * 256 + int(rgba[2] * 255)
+
+    material = mg.MeshPhongMaterial()
+    rgba = go.meshColor
+    material.color = colour(rgba)
+    if float(rgba[3]) != 1.0:
+        material.transparent = True
+        material.opacity = float(rgba[3])
+    phong = go.meshMaterial
+    if go.overrideMaterial and isinstance(phong, pin.GeometryPhongMaterial):
+        material.emissive = colour(phong.meshEmissionColor)
+        material.specular = colour(phong.meshSpecularColor)
+        material.shininess = phong.meshShininess * 100.0
+    return material
 
 
 # --------------------------------------------------------------------------------------------
@@ -323,7 +425,7 @@ class MeshcatScene:
                 self.vis = meshcat.Visualizer(zmq_url=zmq_url)
         else:
             self.vis = meshcat.Visualizer(window=SceneTreeWindow())
-        self._visualizers: list[Any] = []
+        self._visualizers: list[AssemblyDrawing] = []
         self._points: list[np.ndarray] = []
         self._set_stage()
 
@@ -370,13 +472,10 @@ class MeshcatScene:
         """Draw the assembly at configuration ``q``, shifted by ``offset`` [m] in the world.
 
         Returns:
-            The Pinocchio ``MeshcatVisualizer`` of this drawing (node ``tawex/<name>``).
+            The :class:`AssemblyDrawing` (node ``tawex/<name>``).
         """
-        Viz = _pin_meshcat_visualizer()
         gm = visual_model(model) if gm is None else gm
-        viz = Viz(model.model, None, gm)
-        viz.initViewer(viewer=self.vis)
-        viz.loadViewerModel(rootNodeName=f"{self.ROOT}/{name}")
+        viz = AssemblyDrawing(self.vis, model, gm, f"{self.ROOT}/{name}")
         q = self.shifted(model, q, offset)
         viz.display(q)
         self._visualizers.append(viz)
