@@ -4,7 +4,12 @@ Chromium runs with a fresh ``--user-data-dir`` (a temporary directory removed af
 no first-run, sync, component updates or background networking. WebGL has no GPU under
 headless, so the page is rendered by SwiftShader (``--use-angle=swiftshader
 --enable-unsafe-swiftshader``, the software GL that ships with Chromium);
-``--virtual-time-budget`` lets the page run its scripts and draw before the screenshot.
+``--virtual-time-budget`` lets the page run its scripts and draw before the screenshot, and
+``--run-all-compositor-stages-before-draw`` makes each frame wait for all of its stages (a
+capture with virtual time paused could otherwise wait forever for a frame of a page that is
+still animating, under load). The address bar's popup WebUI, which Chromium preloads even
+headless, is disabled (``--disable-features=WebUIOmniboxPopup,WebUIOmniboxAimPopup``: a
+renderer that cost ~1 CPU-s per launch).
 With ``block_network`` every host name resolves to nothing and every connection goes to a
 dead proxy, so a page that needs the network cannot render.
 
@@ -164,7 +169,8 @@ class BrowserSession:
     --virtual-time-budget`` (:meth:`screenshots`: real-time load, then the budget, then the
     capture with virtual time paused; several budgets capture one load at several instants).
     A launch costs ~1.1 CPU-s on the 2-core machine (its renderer and GPU processes
-    included), which is what a session saves per screenshot after the first.
+    included; measured before the popup WebUI was disabled, which saves about as much again),
+    which is what a session saves per screenshot after the first.
 
     Use it as a context manager; on exit (or a timeout) Chromium's whole process group is
     killed and its temporary profile removed.
