@@ -499,16 +499,23 @@ def _check_inertias(text: str, which: str) -> None:
             except (IndexError, ValueError) as exc:
                 raise UrdfError(f"{which}: link {name!r} has a malformed <inertial> "
                                 f"({exc})") from exc
-            if not all(np.isfinite(list(g.values()))):
-                raise UrdfError(f"{which}: link {name!r} has a non-finite inertia")
-            I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
-                          [g["ixz"], g["iyz"], g["izz"]]])
-            ev = np.linalg.eigvalsh(I)
-            if not (m > 0 and np.isfinite(m)):
-                raise UrdfError(f"{which}: link {name!r} has non-physical mass {m}")
-            if ev[0] <= 0 or ev[0] + ev[1] < ev[2] * (1 - 1e-9):
-                raise UrdfError(f"{which}: link {name!r} has a non-physical inertia "
-                                f"(principal moments {ev.tolist()})")
+            _check_inertial(which, name, m, g)
+
+
+def _check_inertial(which: str, name: str, m: float, g: dict[str, float]) -> None:
+    """The verdict on one ``<inertial>``: mass ``m`` (kg) and inertia entries ``g`` (kg m^2,
+    keys ``ixx .. izz``) finite, ``m > 0``, principal moments positive and satisfying the
+    triangle inequality (1e-9 relative slack)."""
+    if not all(np.isfinite(list(g.values()))):
+        raise UrdfError(f"{which}: link {name!r} has a non-finite inertia")
+    I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
+                  [g["ixz"], g["iyz"], g["izz"]]])
+    ev = np.linalg.eigvalsh(I)
+    if not (m > 0 and np.isfinite(m)):
+        raise UrdfError(f"{which}: link {name!r} has non-physical mass {m}")
+    if ev[0] <= 0 or ev[0] + ev[1] < ev[2] * (1 - 1e-9):
+        raise UrdfError(f"{which}: link {name!r} has a non-physical inertia "
+                        f"(principal moments {ev.tolist()})")
 
 
 def validate_urdf(text: str, which: str = "assembly") -> None:

@@ -80,7 +80,8 @@ def test_validation_rejects_nonphysical_inertia(paper_params):
 
 
 def _minidom_check_inertias(text: str, which: str) -> None:
-    """The inertia check as it was written on minidom's DOM (the reference of the expat one)."""
+    """The inertia check's reading as it was written on minidom's DOM (the reference of the
+    expat one); the verdict on each block is the package's."""
     try:
         root = xml.dom.minidom.parseString(text)
     except Exception as exc:
@@ -96,16 +97,7 @@ def _minidom_check_inertias(text: str, which: str) -> None:
             except (IndexError, ValueError) as exc:
                 raise UrdfError(f"{which}: link {name!r} has a malformed <inertial> "
                                 f"({exc})") from exc
-            if not all(np.isfinite(list(g.values()))):
-                raise UrdfError(f"{which}: link {name!r} has a non-finite inertia")
-            I = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
-                          [g["ixz"], g["iyz"], g["izz"]]])
-            ev = np.linalg.eigvalsh(I)
-            if not (m > 0 and np.isfinite(m)):
-                raise UrdfError(f"{which}: link {name!r} has non-physical mass {m}")
-            if ev[0] <= 0 or ev[0] + ev[1] < ev[2] * (1 - 1e-9):
-                raise UrdfError(f"{which}: link {name!r} has a non-physical inertia "
-                                f"(principal moments {ev.tolist()})")
+            urdf._check_inertial(which, name, m, g)  # the verdict: shared
 
 
 def test_inertia_check_reads_what_the_minidom_walk_read(paper_params, authors_params):
