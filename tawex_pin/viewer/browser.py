@@ -158,6 +158,16 @@ def screenshot(page: str | Path, png: str | Path, width: int = 1600, height: int
     return Screenshot(path=out, seconds=dt, command=cmd)
 
 
+CAPTURE_STALL_S = 30.0
+"""Seconds a :class:`BrowserSession` capture may take before it counts as stalled (a 1600x900
+capture takes ~0.1-2 s on the loaded 2-core machine) [s]."""
+
+
+class _Stall(TawexError):
+    """Chromium did not answer in time (a :class:`BrowserSession` restarts once on a stalled
+    capture)."""
+
+
 class BrowserSession:
     """One headless Chromium for several screenshots (fewer launches than :func:`screenshot`).
 
@@ -182,14 +192,21 @@ class BrowserSession:
 
     def __init__(self, block_network: bool = True, timeout: float = 90.0,
                  exe: str | None = None) -> None:
-        self.exe = exe or find_chromium()
-        if self.exe is None:
+        found = exe or find_chromium()
+        if found is None:
             raise DependencyError(f"headless Chromium not found: {INSTALL_HINT}")
+        self.exe: str = found
         self.block_network = block_network
         self.timeout = float(timeout)
+        self.restarts = 0
+        """How many times a stalled capture restarted Chromium (see :meth:`screenshots`)."""
+        self._start()
+
+    def _start(self) -> None:
+        """Start Chromium with a fresh profile and check that it answers."""
         self._tmp = tempfile.TemporaryDirectory(prefix="tawex_chromium_")
         cmd = chromium_command(self.exe, "about:blank", None, Path(self._tmp.name) / "profile",
-                               block_network=block_network)
+                               block_network=self.block_network)
         # the DOM-dump action and the virtual-time flag are per page here (DevTools)
         self.command = [c for c in cmd if not c.startswith(
             ("--dump-dom", "--enable-logging", "--v=", "--virtual-time-budget"))]
@@ -250,11 +267,12 @@ class BrowserSession:
             data = data[os.write(self._w, data):]
         return self._id
 
-    def _read(self, deadline: float) -> dict:
+    def _read(self, deadline: float, limit: float | None = None) -> dict:
         while b"\0" not in self._buf:
             left = deadline - time.monotonic()
             if left <= 0 or not select.select([self._r], [], [], left)[0]:
-                raise TawexError(f"Chromium did not answer within {self.timeout:g} s")
+                raise _Stall(f"Chromium did not answer within "
+                             f"{self.timeout if limit is None else limit:g} s")
             chunk = os.read(self._r, 1 << 20)
             if not chunk:
                 raise TawexError(f"Chromium exited (code {self._proc.poll()})")
@@ -263,11 +281,11 @@ class BrowserSession:
         return dict(json.loads(msg))
 
     def _call(self, method: str, params: dict | None = None,
-              session: str | None = None) -> dict:
+              session: str | None = None, limit: float | None = None) -> dict:
         mid = self._send(method, params, session)
-        deadline = time.monotonic() + self.timeout
+        deadline = time.monotonic() + (self.timeout if limit is None else limit)
         while True:
-            msg = self._read(deadline)
+            msg = self._read(deadline, limit)
             if msg.get("id") == mid:
                 if "error" in msg:
                     raise TawexError(f"Chromium: {method} failed: {msg['error']}")
@@ -358,8 +376,30 @@ class BrowserSession:
             raise TawexError(f"budgets must be >= 1 ms and increasing, got {budgets}")
         outs = [Path(png).resolve() for png, _ in shots]
         t0 = time.perf_counter()
+        try:
+            data, times = self._shoot(url, budgets, width, height, t0)
+        except _Stall:
+            # a capture with virtual time paused can wait forever for a frame (rarely, seen
+            # about once in 50 session captures): the same steps again in a fresh Chromium
+            # give the same pictures (virtual time); a second stall is an error
+            self.close()
+            self._start()
+            self.restarts += 1
+            data, times = self._shoot(url, budgets, width, height, t0)
+        for out, b64 in zip(outs, data, strict=True):
+            with atomic_path(out) as shot:
+                shot.write_bytes(base64.b64decode(b64))
+        return [Screenshot(path=out, seconds=dt, command=list(self.command))
+                for out, dt in zip(outs, times, strict=True)]
+
+    def _shoot(self, url: str, budgets: list[int], width: int, height: int,
+               t0: float) -> tuple[list[str], list[float]]:
+        """One load of ``url`` in a fresh tab, captured after each budget: the base64 PNGs
+        and the seconds since ``t0``. Raises :class:`_Stall` if a capture does not answer
+        within :data:`CAPTURE_STALL_S` (the tab is then left to the restart)."""
         target, sid = self._tab(width, height)
         data, times, spent = [], [], 0
+        stalled = False
         try:
             self._call("Page.enable", None, sid)
             self._call("Page.setLifecycleEventsEnabled", {"enabled": True}, sid)
@@ -375,16 +415,17 @@ class BrowserSession:
                     "maxVirtualTimeTaskStarvationCount": 9999}, sid)
                 self._wait_event("Emulation.virtualTimeBudgetExpired", sid)
                 spent = budget
-                data.append(self._call("Page.captureScreenshot", {"format": "png"},
-                                       sid)["data"])
+                try:
+                    data.append(self._call("Page.captureScreenshot", {"format": "png"}, sid,
+                                           limit=min(self.timeout, CAPTURE_STALL_S))["data"])
+                except _Stall:
+                    stalled = True
+                    raise
                 times.append(time.perf_counter() - t0)
         finally:
-            self._close_tab(target)
-        for out, b64 in zip(outs, data, strict=True):
-            with atomic_path(out) as shot:
-                shot.write_bytes(base64.b64decode(b64))
-        return [Screenshot(path=out, seconds=dt, command=list(self.command))
-                for out, dt in zip(outs, times, strict=True)]
+            if not stalled:
+                self._close_tab(target)
+        return data, times
 
 
 def _page_url(page: str | Path) -> str:

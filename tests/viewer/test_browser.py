@@ -146,3 +146,30 @@ def test_live_viewer_renders_framed(paper_model, tmp_path):
     img = load_rgb(shot.path)
     assert colour_mask(img, SKIN).sum() > 0.05 * img.shape[0] * img.shape[1]
     assert colour_mask(img, EXO).sum() > 0.01 * img.shape[0] * img.shape[1]
+
+
+def test_a_stalled_capture_restarts_chromium_once(browser, tmp_path, monkeypatch):
+    """A capture that does not answer in time (here: given no time at all, the first time)
+    is taken again in a fresh Chromium, to the same picture; a second stall is one error and
+    writes no PNG."""
+    page = tmp_path / "green.html"
+    page.write_text('<html><body style="margin:0;background:#0f0"></body></html>')
+    plain = load_rgb(browser.screenshot(page, tmp_path / "plain.png", 200, 200, 50).path)
+    real = BrowserSession._call
+    stalls = []
+
+    def call(self, method, params=None, session=None, limit=None):
+        if method == "Page.captureScreenshot" and len(stalls) < allowed:
+            stalls.append(method)
+            limit = 1e-9  # the answer cannot be there yet: a stall
+        return real(self, method, params, session, limit)
+
+    monkeypatch.setattr(BrowserSession, "_call", call)
+    allowed, before, pid = 1, browser.restarts, browser._proc.pid
+    again = load_rgb(browser.screenshot(page, tmp_path / "again.png", 200, 200, 50).path)
+    assert browser.restarts == before + 1 and browser._proc.pid != pid and len(stalls) == 1
+    assert np.array_equal(again, plain) and again[..., 1].min() > 200
+    allowed = 3
+    with pytest.raises(TawexError, match=r"did not answer within 1e-09 s"):
+        browser.screenshot(page, tmp_path / "never.png", 200, 200, 50)
+    assert len(stalls) == 3 and not (tmp_path / "never.png").exists()
