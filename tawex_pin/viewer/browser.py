@@ -182,8 +182,10 @@ class BrowserSession:
     included; measured before the popup WebUI was disabled, which saves about as much again),
     which is what a session saves per screenshot after the first.
 
-    Use it as a context manager; on exit (or a timeout) Chromium's whole process group is
-    killed and its temporary profile removed.
+    A capture that stalls (no answer within :data:`CAPTURE_STALL_S`) is taken again, once,
+    in a fresh Chromium (:attr:`restarts` counts those). Use it as a context manager; on exit
+    (or a timeout) Chromium's whole process group is killed and its temporary profile
+    removed.
 
     Raises:
         DependencyError: no Chromium found.
