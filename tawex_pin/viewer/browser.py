@@ -30,13 +30,14 @@ import signal
 import subprocess
 import tempfile
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import DependencyError, TawexError
+from ..exceptions import DependencyError, TawexError, TawexWarning
 from ..fileio import atomic_path
 
 __all__ = [
@@ -380,7 +381,9 @@ class BrowserSession:
         t0 = time.perf_counter()
         try:
             data, times = self._shoot(url, budgets, width, height, t0)
-        except _Stall:
+        except _Stall as exc:
+            warnings.warn(f"{exc} on a capture of {url}: taken again in a fresh Chromium",
+                          TawexWarning, stacklevel=2)
             # a capture with virtual time paused can wait forever for a frame (rarely, seen
             # about once in 50 session captures): the same steps again in a fresh Chromium
             # give the same pictures (virtual time); a second stall is an error

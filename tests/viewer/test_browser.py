@@ -9,7 +9,7 @@ import pytest
 
 from tawex_pin import viewer as viz
 from tawex_pin.description.geometry import MATERIALS
-from tawex_pin.exceptions import TawexError
+from tawex_pin.exceptions import TawexError, TawexWarning
 from tawex_pin.scenarios.reproduce import _poses
 from tawex_pin.viewer.browser import (
     BrowserSession,
@@ -166,10 +166,12 @@ def test_a_stalled_capture_restarts_chromium_once(browser, tmp_path, monkeypatch
 
     monkeypatch.setattr(BrowserSession, "_call", call)
     allowed, before, pid = 1, browser.restarts, browser._proc.pid
-    again = load_rgb(browser.screenshot(page, tmp_path / "again.png", 200, 200, 50).path)
+    with pytest.warns(TawexWarning, match="taken again in a fresh Chromium"):
+        again = load_rgb(browser.screenshot(page, tmp_path / "again.png", 200, 200, 50).path)
     assert browser.restarts == before + 1 and browser._proc.pid != pid and len(stalls) == 1
     assert np.array_equal(again, plain) and again[..., 1].min() > 200
     allowed = 3
-    with pytest.raises(TawexError, match=r"did not answer within 1e-09 s"):
+    with pytest.raises(TawexError, match=r"did not answer within 1e-09 s"), \
+            pytest.warns(TawexWarning):
         browser.screenshot(page, tmp_path / "never.png", 200, 200, 50)
     assert len(stalls) == 3 and not (tmp_path / "never.png").exists()
