@@ -37,16 +37,16 @@ from .dynamics.engine import ConstrainedDynamics
 from .dynamics.error_system import _orientation_error, output_jacobian, output_jacobian_rate
 from .dynamics.reduction import (
     _alpha,
+    closed_state,
     coupled_dynamics,
     initial_state,
     inverse_dynamics,
-    project_velocity,
 )
 from .exceptions import DynamicsError, SimulationError
 from .kinematics.closed_form import StackedExo, StackedWrist, closure_batch, has_closed_form
 from .kinematics.closure import closure_residual, wrap_angles
 from .kinematics.exo import SINGULAR_RATIO
-from .model import R_WRIST, TawexModel
+from .model import TawexModel
 from .signals import Measurement
 
 __all__ = ["FEEDFORWARD_CACHE_SIZE", "MUSCLE_ROUTES", "MuscleReference", "MuscleTracking",
@@ -421,14 +421,11 @@ class MuscleTracking:
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`reference_point` ``(t, theta_e)`` for a ``θ_e`` that
         :func:`~tawex_pin.kinematics.solve_closure` returns as it is (see
-        :meth:`_closure_guesses`): :func:`~tawex_pin.dynamics.initial_state`'s steps after
-        the closure, so the same numbers without the closure's Newton set-up and checks."""
-        tm = self.tm
+        :meth:`_closure_guesses`): :func:`~tawex_pin.dynamics.reduction.closed_state`, so the
+        same numbers without the closure's Newton set-up and checks."""
         r, rd, rdd = self.reference(t)
-        q = tm.q_from(np.asarray(r, float), theta_e, self.hold_pose)
-        v_r = np.zeros(20)
-        v_r[R_WRIST] = np.asarray(rd, float)
-        return self._terms(q, project_velocity(tm, q, tm.P @ v_r, True), rdd)
+        q, v = closed_state(self.tm, r, theta_e, rd, self.hold_pose, True)
+        return self._terms(q, v, rdd)
 
     def _terms(self, q: np.ndarray, v: np.ndarray, rdd: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -52,6 +52,7 @@ __all__ = [
     "ConstraintTerms",
     "CoupledDynamics",
     "SubsystemDynamics",
+    "closed_state",
     "constraint_force",
     "constraint_jacobians",
     "constraint_terms",
@@ -617,7 +618,27 @@ def initial_state(tm: TawexModel, theta_a: np.ndarray, theta_a_dot: np.ndarray |
         ClosureError: if the closure cannot be solved there.
     """
     sol = solve_closure(tm.params, np.asarray(theta_a, float), theta_e0)
-    q = tm.q_from(sol.theta_a, sol.theta_e, base)
+    return closed_state(tm, sol.theta_a, sol.theta_e, theta_a_dot, base, hold_forearm)
+
+
+def closed_state(tm: TawexModel, theta_a: np.ndarray, theta_e: np.ndarray,
+                 theta_a_dot: np.ndarray | None = None, base: pin.SE3 | None = None,
+                 hold_forearm: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`initial_state` at a closure ``(θ_a, θ_e)`` the caller already has (not checked
+    here): the configuration and the velocity projected onto the constraints.
+
+    Args:
+        tm: Model object.
+        theta_a: [RUD, FE] [rad].
+        theta_e: The exoskeleton joints closing the chain there (6) [rad].
+        theta_a_dot: Wrist rates [rad/s] (default zero).
+        base: World pose of both bases (E1 = A1); default identity.
+        hold_forearm: Zero base velocity (forearm held).
+
+    Returns:
+        ``(q, v)`` (24, 22).
+    """
+    q = tm.q_from(np.asarray(theta_a, float), theta_e, base)
     v_r = np.zeros(20)
     if theta_a_dot is not None:
         v_r[R_WRIST] = np.asarray(theta_a_dot, float)
