@@ -166,7 +166,7 @@ capture takes ~0.1-2 s on the loaded 2-core machine) [s]."""
 
 class _Stall(TawexError):
     """Chromium did not answer in time (a :class:`BrowserSession` restarts once on a stalled
-    capture)."""
+    shot)."""
 
 
 class BrowserSession:
@@ -183,10 +183,10 @@ class BrowserSession:
     included; measured before the popup WebUI was disabled, which saves about as much again),
     which is what a session saves per screenshot after the first.
 
-    A capture that stalls (no answer within :data:`CAPTURE_STALL_S`) is taken again, once,
-    in a fresh Chromium (:attr:`restarts` counts those). Use it as a context manager; on exit
-    (or a timeout) Chromium's whole process group is killed and its temporary profile
-    removed.
+    A shot that stalls (a capture with no answer within :data:`CAPTURE_STALL_S`, another
+    step with none within ``timeout``) is taken again, once, in a fresh Chromium
+    (:attr:`restarts` counts those). Use it as a context manager; on exit (or a timeout)
+    Chromium's whole process group is killed and its temporary profile removed.
 
     Raises:
         DependencyError: no Chromium found.
@@ -382,7 +382,7 @@ class BrowserSession:
         try:
             data, times = self._shoot(url, budgets, width, height, t0)
         except _Stall as exc:
-            warnings.warn(f"{exc} on a capture of {url}: taken again in a fresh Chromium",
+            warnings.warn(f"{exc} on {url}: the shot is taken again in a fresh Chromium",
                           TawexWarning, stacklevel=2)
             # a capture with virtual time paused can wait forever for a frame (rarely, seen
             # about once in 50 session captures): the same steps again in a fresh Chromium
@@ -401,7 +401,8 @@ class BrowserSession:
                t0: float) -> tuple[list[str], list[float]]:
         """One load of ``url`` in a fresh tab, captured after each budget: the base64 PNGs
         and the seconds since ``t0``. Raises :class:`_Stall` if a capture does not answer
-        within :data:`CAPTURE_STALL_S` (the tab is then left to the restart)."""
+        within :data:`CAPTURE_STALL_S`, or another step within the session's timeout (the
+        tab is then left to the restart)."""
         target, sid = self._tab(width, height)
         data, times, spent = [], [], 0
         stalled = False
@@ -420,13 +421,12 @@ class BrowserSession:
                     "maxVirtualTimeTaskStarvationCount": 9999}, sid)
                 self._wait_event("Emulation.virtualTimeBudgetExpired", sid)
                 spent = budget
-                try:
-                    data.append(self._call("Page.captureScreenshot", {"format": "png"}, sid,
-                                           limit=min(self.timeout, CAPTURE_STALL_S))["data"])
-                except _Stall:
-                    stalled = True
-                    raise
+                data.append(self._call("Page.captureScreenshot", {"format": "png"}, sid,
+                                       limit=min(self.timeout, CAPTURE_STALL_S))["data"])
                 times.append(time.perf_counter() - t0)
+        except _Stall:
+            stalled = True  # closing the tab would wait on the stalled browser again
+            raise
         finally:
             if not stalled:
                 self._close_tab(target)
