@@ -37,6 +37,7 @@ Poses: :mod:`tawex_pin.viewer.poses`; log replay: :mod:`tawex_pin.viewer.animati
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import math
 from collections.abc import Iterator, Sequence
@@ -178,15 +179,11 @@ def _primitive(go: Any) -> Any:
                      "spheres are generated)")
 
 
-_ROTATED_CYLINDER: list[Any] = []
-
-
+@functools.cache
 def _rotated_cylinder(mg: Any) -> Any:
     """``meshcat.geometry.Cylinder`` with Pinocchio's z-to-y intrinsic transform (one class)."""
-    if not _ROTATED_CYLINDER:
-        _ROTATED_CYLINDER.append(type("RotatedCylinder", (mg.Cylinder,), {
-            "intrinsic_transform": lambda self: _CYLINDER_TO_THREE}))
-    return _ROTATED_CYLINDER[0]
+    return type("RotatedCylinder", (mg.Cylinder,), {
+        "intrinsic_transform": lambda self: _CYLINDER_TO_THREE})
 
 
 def _material(go: Any, pin: Any) -> Any:
